@@ -1,0 +1,2 @@
+"""Controller pieces (funnel, surfaces, reaching laws, observer, command filter) and the controllers
+assembled from them."""

@@ -1,0 +1,95 @@
+"""A controller as an assembly of pieces: per loop, an error transform, the surface, a reaching law and
+the observer gain; per channel, the funnel. ``Design.gain_rows`` packs it into the kernel's rows.
+
+The funnel parameters are kept by every design, also by those that do not transform their error: the
+kernel then uses them only to monitor funnel exits, so every controller is judged against the same
+prescribed performance.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..layout import (
+    G_A, G_C1, G_C2, G_C3, G_C4, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_R0, G_RHO0, G_RHOINF, N_GAIN,
+)
+from .funnel import TRANSFORM_NAMES
+from .reaching import PARAMETERS, REACHING_NAMES
+
+
+@dataclass(frozen=True)
+class Funnel:
+    """rho(t) = (rho0 - rhoinf) exp(-kappa t) + rhoinf; -delta_plus rho < e < delta_minus rho."""
+
+    rho0: float
+    rhoinf: float
+    kappa: float
+    delta_plus: float = 1.0
+    delta_minus: float = 1.0
+
+
+@dataclass(frozen=True)
+class Surface:
+    """s = lam' + [1 + c1 ln(c2 cosh lam)] [c3 lam + c4 sig^a(lam)]; c1 = c4 = 0 is linear."""
+
+    c1: float = 0.0
+    c2: float = 1.0
+    c3: float = 1.0
+    c4: float = 0.0
+    a: float = 1.5
+
+
+@dataclass(frozen=True)
+class Loop:
+    """One loop (outer: x, y, z; inner: phi, theta, psi) of a design."""
+
+    transform: str  # a name of funnel.TRANSFORM_NAMES
+    law: str  # a name of reaching.REACHING_NAMES
+    law_params: dict  # slot name -> value, names from reaching.PARAMETERS
+    surface: Surface
+    funnels: tuple  # three Funnel, one per channel
+    observer_gain: float = 0.0  # L; 0 switches the observer off
+
+    def codes(self):
+        return TRANSFORM_NAMES.index(self.transform), REACHING_NAMES.index(self.law)
+
+    def rows(self) -> np.ndarray:
+        names = PARAMETERS[self.codes()[1]]
+        unknown = set(self.law_params) - set(names)
+        if unknown:
+            raise ValueError(f"reaching law {self.law!r} has no parameter {sorted(unknown)[0]!r}; it takes {names}")
+        missing = set(names) - set(self.law_params)
+        if missing:
+            raise ValueError(f"reaching law {self.law!r} needs parameter {sorted(missing)[0]!r}")
+        rows = np.zeros((3, N_GAIN))
+        for c, fn in enumerate(self.funnels):
+            rows[c, [G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS]] = (
+                fn.rho0, fn.rhoinf, fn.kappa, fn.delta_plus, fn.delta_minus)
+            sf = self.surface
+            rows[c, [G_C1, G_C2, G_C3, G_C4, G_A]] = sf.c1, sf.c2, sf.c3, sf.c4, sf.a
+            for i, name in enumerate(names):
+                rows[c, G_R0 + i] = self.law_params[name]
+            rows[c, G_LOBS] = self.observer_gain
+        return rows
+
+
+@dataclass(frozen=True)
+class Design:
+    """A two-loop controller: its name and its outer and inner loop."""
+
+    name: str
+    outer: Loop
+    inner: Loop
+    description: str = ""
+
+    def gain_rows(self) -> np.ndarray:
+        return np.vstack([self.outer.rows(), self.inner.rows()])
+
+    def codes(self):
+        """(outer transform, outer law, inner transform, inner law) codes for the kernel structure."""
+        return self.outer.codes() + self.inner.codes()
+
+    def with_loops(self, name, description="", **changes):
+        """A copy with both loops changed alike: ``changes`` are Loop fields (e.g. observer_gain=0)."""
+        return replace(self, name=name, description=description,
+                       outer=replace(self.outer, **changes), inner=replace(self.inner, **changes))

@@ -1,0 +1,96 @@
+"""Reaching laws: the target s' that a controller imposes on its sliding variable.
+
+Every law has the signature ``law(s, e, g, z) -> (s_dot, z_dot, ok)``: sliding variable s, raw
+tracking error e, the channel's gain row g (the law reads slots G_R0 .. G_R0+5), and the law's
+internal state z (the super-twisting integral, or an integrator). It returns the target s', the rate
+of its state and False when the law cannot be evaluated (an exponential gain about to overflow).
+The slot meanings of each law are listed in ``PARAMETERS``.
+"""
+
+import math
+
+from ..jit import jit
+from ..layout import G_R0
+
+# sqrt|s| beyond which exp(2 beta sqrt|s|) would come close to overflowing a double (e^709).
+_EXP_ARG_MAX = 300.0
+
+
+@jit
+def _sign(s):
+    return (s > 0.0) - (s < 0.0)
+
+
+@jit
+def exponential_super_twisting(s, e, g, z):
+    """Super-twisting with exponential gain (seed's reaching law; controller-math section 5).
+
+    Lambda1 = k exp(beta |s|^1/2) |s|^1/2 sign s,
+    Lambda2' = -kp2 k^2 exp(2 beta |s|^1/2) sign(s) (1 + beta |s|^1/2),   s' = -kp1 Lambda1 + Lambda2.
+    beta = 1 is the seed's law; beta = 0 is the constant-gain generalized super-twisting algorithm,
+    equal to Levant's classic s' = -k1 |s|^1/2 sign s + v, v' = -k2 sign s with k1 = kp1 k, k2 = kp2 k^2.
+    Slots: k, kp1, kp2, beta.
+    """
+    k, kp1, kp2, beta = g[G_R0], g[G_R0 + 1], g[G_R0 + 2], g[G_R0 + 3]
+    sq = math.sqrt(abs(s))
+    if beta * sq > _EXP_ARG_MAX:
+        return 0.0, 0.0, False
+    eg = math.exp(beta * sq)
+    sg = _sign(s)
+    lambda1 = k * eg * sq * sg
+    return -kp1 * lambda1 + z, -kp2 * k * k * eg * eg * sg * (1.0 + beta * sq), True
+
+
+@jit
+def enhanced_exponential(s, e, g, z):
+    """EERL (Mozayan et al., IEEE TIE 63(10):6148-6159, 2016; baselines.md).
+
+    s' = -k / N(s, e) sign s, N = delta0 + (1 + 1/|e| - delta0) exp(-alpha |s|^p), with |e| floored at
+    e_floor. Slots: k, delta0, alpha, p, e_floor.
+    """
+    k, delta0, alpha, p, e_floor = g[G_R0], g[G_R0 + 1], g[G_R0 + 2], g[G_R0 + 3], g[G_R0 + 4]
+    n = delta0 + (1.0 + 1.0 / max(abs(e), e_floor) - delta0) * math.exp(-alpha * abs(s) ** p)
+    return -k / n * _sign(s), 0.0, True
+
+
+@jit
+def fixed_time_power(s, e, g, z):
+    """IFPRRL, ASSUMED FORM (no source defines the name; baselines.md): a double-power fixed-time law
+    plus a linear term, s' = -k1 |s|^a1 sign s - k2 |s|^a2 sign s - k3 s, 0 < a1 < 1 < a2.
+    Slots: k1, k2, k3, a1, a2.
+    """
+    k1, k2, k3, a1, a2 = g[G_R0], g[G_R0 + 1], g[G_R0 + 2], g[G_R0 + 3], g[G_R0 + 4]
+    a = abs(s)
+    return -(k1 * a**a1 + k2 * a**a2) * _sign(s) - k3 * s, 0.0, True
+
+
+@jit
+def proportional_integral(s, e, g, z):
+    """Linear law with integral action, s' = -kp s - ki z, z' = s. On s = e' + c e it is a PID with
+    reference feed-forward in every channel (the cascaded PID of flight stacks). Slots: kp, ki.
+    """
+    return -g[G_R0] * s - g[G_R0 + 1] * z, s, True
+
+
+RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI = 0, 1, 2, 3
+REACHING_NAMES = ("exp_super_twisting", "eerl", "ifpprl", "pi")
+"""Names of the reaching laws, indexed by their code."""
+
+
+@jit
+def reaching_law(code, s, e, g, z):
+    """The reaching law with code ``code``."""
+    if code == RL_EXP_STA:
+        return exponential_super_twisting(s, e, g, z)
+    if code == RL_EERL:
+        return enhanced_exponential(s, e, g, z)
+    if code == RL_IFPRRL:
+        return fixed_time_power(s, e, g, z)
+    return proportional_integral(s, e, g, z)
+PARAMETERS = (
+    ("k", "kp1", "kp2", "beta"),
+    ("k", "delta0", "alpha", "p", "e_floor"),
+    ("k1", "k2", "k3", "a1", "a2"),
+    ("kp", "ki"),
+)
+"""Slot names of each law's parameters, in slot order from G_R0."""

@@ -1,0 +1,101 @@
+"""Named slots of the flat float arrays that the compiled core reads.
+
+The compiled kernel takes plain ``float64`` arrays; this module is the one place that says which slot
+holds which quantity. Python code builds and reads the arrays through these names only, so a slot
+moves in one line. Module-level integers are compile-time constants for numba.
+"""
+
+# --- state vector (seed model, controller-math section 1) -------------------------------------
+X, Y, Z, PHI, THETA, PSI = 0, 1, 2, 3, 4, 5
+VX, VY, VZ, DPHI, DTHETA, DPSI = 6, 7, 8, 9, 10, 11
+N_STATE = 12
+STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "dphi", "dtheta", "dpsi")
+
+# --- channels: outer loop x, y, z; inner loop phi, theta, psi -------------------------------
+CHANNELS = ("x", "y", "z", "phi", "theta", "psi")
+N_CHANNEL = 6
+
+# --- physical parameters (the plant's truth and the controller's belief share this layout) ----
+P_MASS, P_GRAV, P_IX, P_IY, P_IZ, P_ARM, P_KYAW, P_FMIN, P_FMAX = range(9)
+N_PLANT = 9
+PLANT_NAMES = ("mass", "gravity", "ix", "iy", "iz", "arm", "yaw_coefficient", "rotor_min", "rotor_max")
+
+# --- per-channel controller gains: one row per channel ---------------------------------------
+G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS = 0, 1, 2, 3, 4  # funnel, section 3
+G_C1, G_C2, G_C3, G_C4, G_A = 5, 6, 7, 8, 9  # sliding surface, section 4
+G_R0 = 10  # first of the reaching law's slots, section 5 (meaning per law: control/reaching.py)
+N_REACH = 6
+G_LOBS = G_R0 + N_REACH  # observer gain L, section 7 (0 switches the observer off exactly)
+N_GAIN = G_LOBS + 1
+
+# --- loop-level controller settings ----------------------------------------------------------
+C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
+C_UZ_MIN = 1  # floor on the vertical virtual input u_z before the thrust extraction (N)
+C_TILT_MAX = 2  # bound on the commanded tilt angles phi_d, theta_d (rad)
+N_CTRL = 3
+
+# --- reference parameters (meaning per kind: references.py) -----------------------------------
+N_REF = 8
+
+# --- disturbance: one row per channel (meaning per kind: disturbances.py) ---------------------
+N_DIST = 7
+
+# --- simulation settings (shared by every run of a batch) -------------------------------------
+S_DT, S_NSTEP, S_NSUB, S_REC_EVERY = 0, 1, 2, 3
+N_SIM = 4
+
+# --- recorded time series columns -------------------------------------------------------------
+REC_COLUMNS = (
+    ("t",)
+    + STATE_NAMES
+    + ("x_d", "y_d", "z_d", "psi_d", "phi_d", "theta_d")
+    + ("U1", "U2", "U3", "U4", "F1", "F2", "F3", "F4")
+    + tuple("d_" + c for c in CHANNELS)
+    + tuple("d_hat_" + c for c in CHANNELS)
+    + tuple("s_" + c for c in CHANNELS)
+    + tuple("e_" + c for c in CHANNELS)
+    + tuple("rho_" + c for c in CHANNELS)
+)
+R_T = 0
+R_STATE = 1
+R_REF = R_STATE + N_STATE  # x_d, y_d, z_d, psi_d, then the filtered phi_d, theta_d
+R_U = R_REF + 6
+R_F = R_U + 4
+R_D = R_F + 4
+R_DHAT = R_D + N_CHANNEL
+R_S = R_DHAT + N_CHANNEL
+R_E = R_S + N_CHANNEL
+R_RHO = R_E + N_CHANNEL
+N_REC = R_RHO + N_CHANNEL
+
+# --- per-run metrics computed on the fly in the kernel ----------------------------------------
+# Per channel c (0..5): sum |e|, |e(0)|, first time |e| <= 0.9|e0|, first time |e| <= 0.1|e0|,
+# last time |e| > 0.05|e0|, funnel exits, worst |e|/bound. Then run-wide figures.
+M_SUM_ABS_E = 0
+M_E0 = M_SUM_ABS_E + N_CHANNEL
+M_T10 = M_E0 + N_CHANNEL
+M_T90 = M_T10 + N_CHANNEL
+M_TSETTLE = M_T90 + N_CHANNEL
+M_FUNNEL_EXITS = M_TSETTLE + N_CHANNEL
+M_FUNNEL_WORST = M_FUNNEL_EXITS + N_CHANNEL
+M_TV_U = M_FUNNEL_WORST + N_CHANNEL  # total variation of U1..U4
+M_PEAK_F = M_TV_U + 4
+M_MIN_F = M_PEAK_F + 1
+M_PEAK_TILT = M_MIN_F + 1
+M_UZ_CLAMPS = M_PEAK_TILT + 1
+M_SAT_STEPS = M_UZ_CLAMPS + 1  # control steps with a rotor at a thrust limit
+M_N_SAMPLES = M_SAT_STEPS + 1
+M_T_END = M_N_SAMPLES + 1  # time of the last valid sample
+M_T_STATUS = M_T_END + 1  # time the status was raised (NaN when the run ended normally)
+N_METRIC = M_T_STATUS + 1
+
+# --- run status -------------------------------------------------------------------------------
+ST_OK, ST_NONFINITE, ST_STATE_LIMIT, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW = 0, 1, 2, 3, 4
+STATUS_NAMES = ("ok", "non_finite_state", "state_limit", "funnel_exit", "gain_overflow")
+STATUS_TEXT = (
+    "completed",
+    "the state or a command became non-finite",
+    "the state left its physical sanity limits",
+    "a tracking error left its prescribed-performance funnel",
+    "the exponential super-twisting gain was about to overflow",
+)

@@ -1,0 +1,1 @@
+"""The vehicle: rigid-body dynamics, rotor allocation and the thrust/attitude extraction."""

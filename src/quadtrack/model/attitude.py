@@ -1,0 +1,38 @@
+"""Virtual inputs to desired attitude and total thrust, and back (controller-math section 2)."""
+
+import math
+
+from ..jit import jit
+from .dynamics import rotation_terms
+
+
+@jit
+def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
+    """Desired roll, pitch and total thrust U1 from the outer loop's virtual inputs.
+
+    theta_d = atan((ux cpsi_d + uy spsi_d) / uz), phi_d = atan(cos theta_d (ux spsi_d - uy cpsi_d) / uz),
+    U1 = uz / (cos theta_d cos phi_d). The inverse is exact when u_z > 0; a command with u_z below
+    ``uz_min`` is raised to it, and a tilt beyond ``tilt_max`` is clipped (both reported through the
+    returned flag). Returns ``(phi_d, theta_d, U1, limited)``.
+    """
+    limited = False
+    if not uz >= uz_min:  # also catches NaN
+        uz = uz_min
+        limited = True
+    cpsi, spsi = math.cos(psi_d), math.sin(psi_d)
+    theta_d = math.atan((ux * cpsi + uy * spsi) / uz)
+    phi_d = math.atan(math.cos(theta_d) * (ux * spsi - uy * cpsi) / uz)
+    if abs(theta_d) > tilt_max:
+        theta_d = math.copysign(tilt_max, theta_d)
+        limited = True
+    if abs(phi_d) > tilt_max:
+        phi_d = math.copysign(tilt_max, phi_d)
+        limited = True
+    return phi_d, theta_d, uz / (math.cos(theta_d) * math.cos(phi_d)), limited
+
+
+@jit
+def virtual_inputs(u1, phi, theta, psi):
+    """Forward map: the virtual inputs ``(ux, uy, uz)`` that thrust U1 produces at an attitude."""
+    rx, ry, rz = rotation_terms(phi, theta, psi)
+    return u1 * rx, u1 * ry, u1 * rz

@@ -1,0 +1,82 @@
+"""Reference trajectories with analytic derivatives.
+
+Every reference has the signature ``ref(t, p, out)`` and a code in ``reference``: it writes into ``out`` (4 x 3) the rows x, y, z,
+psi and the columns value, first and second time derivative. ``p`` holds the kind's parameters in the
+order of ``PARAMETERS``; unused slots are ignored.
+"""
+
+import math
+
+from .jit import jit
+
+_W5, _W10 = math.pi / 5.0, math.pi / 10.0
+
+
+@jit
+def seed(t, p, out):
+    """Seed trajectory [sin(pi t/5), cos(pi t/10) - 1, t + 0.5, psi = 0]."""
+    out[0, 0] = math.sin(_W5 * t)
+    out[0, 1] = _W5 * math.cos(_W5 * t)
+    out[0, 2] = -_W5 * _W5 * math.sin(_W5 * t)
+    out[1, 0] = math.cos(_W10 * t) - 1.0
+    out[1, 1] = -_W10 * math.sin(_W10 * t)
+    out[1, 2] = -_W10 * _W10 * math.cos(_W10 * t)
+    out[2, 0] = t + 0.5
+    out[2, 1] = 1.0
+    out[2, 2] = 0.0
+    out[3, :] = 0.0
+
+
+@jit
+def hover(t, p, out):
+    """Constant point (x, y, z) with constant yaw psi."""
+    out[:, 1:] = 0.0
+    for i in range(4):
+        out[i, 0] = p[i]
+
+
+@jit
+def circle(t, p, out):
+    """Circle of radius R at angular rate w about (cx, cy), at height z0 + vz t, constant yaw psi."""
+    radius, w, cx, cy, z0, vz, psi = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    c, s = math.cos(w * t), math.sin(w * t)
+    out[0, 0], out[0, 1], out[0, 2] = cx + radius * c, -radius * w * s, -radius * w * w * c
+    out[1, 0], out[1, 1], out[1, 2] = cy + radius * s, radius * w * c, -radius * w * w * s
+    out[2, 0], out[2, 1], out[2, 2] = z0 + vz * t, vz, 0.0
+    out[3, 0], out[3, 1], out[3, 2] = psi, 0.0, 0.0
+
+
+@jit
+def figure_eight(t, p, out):
+    """Lemniscate x = cx + A sin(w t), y = cy + B sin(2 w t) at height z0, constant yaw psi."""
+    ax, by, w, cx, cy, z0, psi = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    s1, c1 = math.sin(w * t), math.cos(w * t)
+    s2, c2 = math.sin(2.0 * w * t), math.cos(2.0 * w * t)
+    out[0, 0], out[0, 1], out[0, 2] = cx + ax * s1, ax * w * c1, -ax * w * w * s1
+    out[1, 0], out[1, 1], out[1, 2] = cy + by * s2, 2.0 * by * w * c2, -4.0 * by * w * w * s2
+    out[2, 0], out[2, 1], out[2, 2] = z0, 0.0, 0.0
+    out[3, 0], out[3, 1], out[3, 2] = psi, 0.0, 0.0
+
+
+REFERENCE_NAMES = ("seed", "hover", "circle", "figure_eight")
+"""Names of the references, indexed by their code."""
+
+
+@jit
+def reference(code, t, p, out):
+    """The reference with code ``code`` at time t."""
+    if code == 0:
+        seed(t, p, out)
+    elif code == 1:
+        hover(t, p, out)
+    elif code == 2:
+        circle(t, p, out)
+    else:
+        figure_eight(t, p, out)
+PARAMETERS = (
+    (),
+    ("x", "y", "z", "psi"),
+    ("radius", "omega", "cx", "cy", "z0", "vz", "psi"),
+    ("ax", "by", "omega", "cx", "cy", "z0", "psi"),
+)
+"""Parameter names of each reference, in slot order."""
