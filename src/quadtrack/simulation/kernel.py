@@ -178,8 +178,8 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, dt, nstep, nsub,
         )
         if limited:
             m[M_UZ_CLAMPS] += 1.0
-        if k == 0:  # start the command filter on the first command, at rest
-            att[0, 0], att[1, 0] = phi_cmd, theta_cmd
+        if k == 0:  # the command filter starts at the initial attitude, so phi and theta start on it
+            att[0, 0], att[1, 0] = x[3], x[4]
         att[0, 2] = command_filter.acceleration(att[0, 0], att[0, 1], phi_cmd, wn)
         att[1, 2] = command_filter.acceleration(att[1, 0], att[1, 1], theta_cmd, wn)
         att[2, 0], att[2, 1], att[2, 2] = r[3, 0], r[3, 1], r[3, 2]

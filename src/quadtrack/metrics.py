@@ -1,0 +1,84 @@
+"""Per-run figures of merit, read from the kernel's running metrics (layout M_*).
+
+The seed names its table columns but defines none of them; the definitions used here are:
+
+- mean_abs_error: time average of |e| over the valid part of the run, one sample per control step;
+  e = x1 - x1d, with phi and theta measured against the filtered attitude command.
+- rise_time: 10 %-90 % removal of the initial error, t(|e| <= 0.1 |e(0)|) - t(|e| <= 0.9 |e(0)|),
+  each the first such time. Undefined (null) for a channel that starts on its reference or never
+  gets there. "min" and "max" are taken over x, y, z and psi, as in the seed's table.
+- settling_time: the time after which |e| stays within 5 % of |e(0)| until the end of the run.
+- funnel_exits: number of times an error left its prescribed-performance funnel (every controller
+  is monitored with the same funnel); funnel_worst: max over the run of |e| / bound (< 1 inside).
+- peak_rotor_thrust / min_rotor_thrust: extremes over the run and the four rotors (N), as produced.
+- peak_tilt: max over the run of acos(cos phi cos theta) (rad).
+- chattering: total variation of each U_i divided by the run's length, sum |U_i(k+1) - U_i(k)| / T
+  (N/s for U1, N m/s for U2..U4).
+"""
+
+import math
+
+import numpy as np
+
+from .layout import (
+    CHANNELS, M_E0, M_FUNNEL_EXITS, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT,
+    M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
+    STATUS_NAMES, STATUS_TEXT,
+)
+
+TABLE_CHANNELS = ("x", "y", "z", "psi")
+"""The channels of the seed's tables."""
+
+DEFINITIONS = {
+    "mean_abs_error": "time average of |e| over the run (m, rad)",
+    "rise_time": "10 %-90 % removal of the initial error: t(|e| <= 0.1|e0|) - t(|e| <= 0.9|e0|) (s)",
+    "settling_time": "time after which |e| stays within 5 % of |e0| (s)",
+    "funnel_exits": "times an error left the prescribed-performance funnel",
+    "peak_rotor_thrust": "largest rotor thrust over the run (N)",
+    "peak_tilt": "largest acos(cos phi cos theta) (rad)",
+    "chattering": "total variation of U_i per second, sum |dU_i| / T",
+}
+"""One-line definitions printed next to the figures."""
+
+
+def _finite(v):
+    """A JSON-safe float: None for NaN or infinity (no non-finite number leaves this module)."""
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
+    """The JSON-ready metrics of one run from its kernel metrics row ``m``."""
+    n = max(m[M_N_SAMPLES], 1.0)
+    duration = max(m[M_T_END], dt)
+    rise, settle = {}, {}
+    for c, name in enumerate(CHANNELS):
+        has_error = m[M_E0 + c] > 0.0
+        rise[name] = _finite(m[M_T90 + c] - m[M_T10 + c]) if has_error else None
+        settled = has_error and status == 0 and m[M_TSETTLE + c] < m[M_T_END]
+        settle[name] = _finite(m[M_TSETTLE + c] + dt) if settled else None
+    table_rises = [rise[c] for c in TABLE_CHANNELS if rise[c] is not None]
+    rise_time = {c: rise[c] for c in TABLE_CHANNELS}
+    rise_time["min"] = min(table_rises) if table_rises else None
+    rise_time["max"] = max(table_rises) if table_rises else None
+    return {
+        "status": STATUS_NAMES[status],
+        "diverged": status != 0,
+        "status_time": _finite(m[M_T_STATUS]),
+        "status_text": STATUS_TEXT[status],
+        "valid_until": _finite(m[M_T_END]),
+        "mean_abs_error": {c: _finite(m[M_SUM_ABS_E + i] / n) for i, c in enumerate(CHANNELS)},
+        "initial_error": {c: _finite(m[M_E0 + i]) for i, c in enumerate(CHANNELS)},
+        "rise_time": rise_time,
+        "rise_time_attitude": {c: rise[c] for c in ("phi", "theta")},
+        "settling_time": settle,
+        "funnel_exits": int(m[M_FUNNEL_EXITS : M_FUNNEL_EXITS + 6].sum()),
+        "funnel_exits_per_channel": {c: int(m[M_FUNNEL_EXITS + i]) for i, c in enumerate(CHANNELS)},
+        "funnel_worst": {c: _finite(m[M_FUNNEL_WORST + i]) for i, c in enumerate(CHANNELS)},
+        "peak_rotor_thrust": _finite(m[M_PEAK_F]),
+        "min_rotor_thrust": _finite(m[M_MIN_F]),
+        "peak_tilt": _finite(m[M_PEAK_TILT]),
+        "chattering": {f"U{i + 1}": _finite(m[M_TV_U + i] / duration) for i in range(4)},
+        "thrust_extraction_limited_steps": int(m[M_UZ_CLAMPS]),
+        "rotor_saturated_steps": int(m[M_SAT_STEPS]),
+    }

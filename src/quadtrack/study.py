@@ -1,0 +1,54 @@
+"""Run a set of configurations as one batch and collect JSON-ready results."""
+
+from dataclasses import dataclass, field
+
+from . import __version__
+from .config import Config, build_spec
+from .metrics import DEFINITIONS, run_metrics
+from .simulation.run import simulate_batch
+
+
+@dataclass
+class Outcome:
+    """One run's results: its configuration, metrics and (when recorded) time series."""
+
+    config: Config
+    metrics: dict
+    series: dict | None = None
+
+
+@dataclass
+class Study:
+    """Results keyed by scenario, then controller."""
+
+    runs: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return {
+            "scenarios": {s: {c: o.metrics for c, o in ctrls.items()} for s, ctrls in self.runs.items()},
+            "settings": self.settings,
+            "definitions": DEFINITIONS,
+            "version": __version__,
+        }
+
+
+def run_study(configs: dict, record: bool = True) -> Study:
+    """Simulate ``configs`` ({scenario: {controller: Config}}) in one parallel batch.
+
+    All configurations must share the simulation settings (checked)."""
+    keys = [(s, c) for s, ctrls in configs.items() for c in ctrls]
+    cfgs = [configs[s][c] for s, c in keys]
+    sims = {tuple(cfg.simulation.model_dump().items()) for cfg in cfgs}
+    if len(sims) != 1:
+        raise ValueError("all runs of a study must share the [simulation] settings")
+    settings = cfgs[0].simulation.settings()
+    result = simulate_batch([build_spec(c) for c in cfgs], settings,
+                            record=range(len(cfgs)) if record else ())
+    study = Study(settings={"simulation": cfgs[0].simulation.model_dump(),
+                            "configs": {f"{s}/{c}": configs[s][c].model_dump() for s, c in keys}})
+    for i, (s, c) in enumerate(keys):
+        outcome = Outcome(cfgs[i], run_metrics(result.metrics[i], int(result.status[i]), settings.dt),
+                          result.series(i) if record else None)
+        study.runs.setdefault(s, {})[c] = outcome
+    return study
