@@ -18,7 +18,11 @@ _EXP_ARG_MAX = 300.0
 
 @jit
 def _sign(s):
-    return (s > 0.0) - (s < 0.0)
+    if s > 0.0:
+        return 1.0
+    if s < 0.0:
+        return -1.0
+    return 0.0
 
 
 @jit

@@ -1,0 +1,164 @@
+"""The pieces of the core, one by one: exact inverses and derivatives against finite differences."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from quadtrack.control import funnel, observer
+from quadtrack.control.surfaces import log_cosh, surface
+from quadtrack.layout import G_A, G_C1, G_C2, G_C3, G_C4, G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF, N_GAIN
+from quadtrack.model.allocation import inputs_from_thrusts, mixer, thrusts_from_inputs
+from quadtrack.model.attitude import extract, virtual_inputs
+
+finite = st.floats(-50.0, 50.0, allow_nan=False)
+
+
+@given(ux=finite, uy=finite, uz=st.floats(0.5, 100.0), psi=st.floats(-math.pi, math.pi))
+def test_thrust_extraction_inverts_exactly(ux, uy, uz, psi):
+    phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, 1.5)
+    assert not limited or max(abs(phi_d), abs(theta_d)) == pytest.approx(1.5)
+    if not limited:
+        back = virtual_inputs(u1, phi_d, theta_d, psi)
+        assert back == pytest.approx((ux, uy, uz), rel=1e-12, abs=1e-11)
+
+
+def test_thrust_extraction_clamps_downward_thrust():
+    phi_d, theta_d, u1, limited = extract(1.0, 0.0, -5.0, 0.0, 0.1, 1.2)
+    assert limited and u1 > 0 and math.isfinite(phi_d) and math.isfinite(theta_d)
+
+
+@given(u=st.lists(st.floats(-100, 100), min_size=4, max_size=4), arm=st.floats(0.05, 1.0),
+       kyaw=st.floats(0.005, 1.0))
+def test_rotor_allocation_inverts_exactly(u, arm, kyaw):
+    u = np.array(u)
+    f, back = np.zeros(4), np.zeros(4)
+    thrusts_from_inputs(u, arm, kyaw, f)
+    inputs_from_thrusts(f, arm, kyaw, back)
+    np.testing.assert_allclose(back, u, rtol=1e-12, atol=1e-11)
+    np.testing.assert_allclose(mixer(arm, kyaw) @ f, u, rtol=1e-12, atol=1e-11)
+
+
+def test_seed_mixer_and_hover_thrust():
+    a = mixer(0.2, 0.2)
+    assert np.linalg.det(a) == pytest.approx(-0.064)
+    f = np.zeros(4)
+    thrusts_from_inputs(np.array([2.0 * 9.8, 0.0, 0.0, 0.0]), 0.2, 0.2, f)
+    np.testing.assert_allclose(f, 4.9)
+
+
+@given(alpha=st.floats(-0.999, 0.999), dp=st.floats(0.2, 3.0), dm=st.floats(0.2, 3.0))
+def test_error_transform_round_trip(alpha, dp, dm):
+    alpha = alpha * (dp if alpha < 0 else dm)  # inside (-delta+, delta-)
+    lam = funnel.transform(alpha, dp, dm)
+    assert funnel.inverse_transform(lam, dp, dm) == pytest.approx(alpha, abs=1e-9)
+
+
+def _row(**values):
+    g = np.zeros(N_GAIN)
+    defaults = dict(rho0=1.0, rhoinf=0.05, kappa=1.5, dp=0.8, dm=1.3, c1=0.5, c2=1.2, c3=2.0, c4=0.7, a=1.4)
+    defaults.update(values)
+    idx = dict(rho0=G_RHO0, rhoinf=G_RHOINF, kappa=G_KAPPA, dp=G_DPLUS, dm=G_DMINUS, c1=G_C1, c2=G_C2,
+               c3=G_C3, c4=G_C4, a=G_A)
+    for k, v in defaults.items():
+        g[idx[k]] = v
+    return g
+
+
+def test_performance_function_derivatives():
+    h = 1e-5
+    for t in (0.0, 0.3, 2.0):
+        rho, rhod, rhodd = funnel.performance(t, 1.0, 0.05, 1.5)
+        fd1 = (funnel.performance(t + h, 1.0, 0.05, 1.5)[0] - funnel.performance(t - h, 1.0, 0.05, 1.5)[0]) / (2 * h)
+        fd2 = (funnel.performance(t + h, 1.0, 0.05, 1.5)[1] - funnel.performance(t - h, 1.0, 0.05, 1.5)[1]) / (2 * h)
+        assert rhod == pytest.approx(fd1, rel=1e-7) and rhodd == pytest.approx(fd2, rel=1e-7)
+
+
+def test_transformed_error_derivatives_match_finite_differences():
+    """lam' = r beta, and lam'' = r e'' + F along an analytic error trajectory e(t)."""
+    g = _row()
+    xdd = 0.37  # reference acceleration; e'' = a_x - xdd, so with e'' given, the plant term is e'' + xdd
+
+    def derivs(t):
+        e = 0.3 * math.cos(2.0 * t) * math.exp(-t)
+        ed = 0.3 * math.exp(-t) * (-2.0 * math.sin(2.0 * t) - math.cos(2.0 * t))
+        edd = 0.3 * math.exp(-t) * (-3.0 * math.cos(2.0 * t) + 4.0 * math.sin(2.0 * t))
+        return e, ed, edd
+
+    h = 1e-5
+    for t in (0.05, 0.4, 1.3):
+        e, ed, edd = derivs(t)
+        lam, lam_dot, r, big_f, inside = funnel.funnel_error(e, ed, xdd, t, g)
+        assert inside
+        lam_p = funnel.funnel_error(*derivs(t + h)[:2], xdd, t + h, g)
+        lam_m = funnel.funnel_error(*derivs(t - h)[:2], xdd, t - h, g)
+        assert lam_dot == pytest.approx((lam_p[0] - lam_m[0]) / (2 * h), rel=1e-6)
+        # lam'' = r G u + r (f + d) + F with r (G u + f + d) = r (e'' + x1d'')
+        lam_ddot = r * (edd + xdd) + big_f
+        assert lam_ddot == pytest.approx((lam_p[1] - lam_m[1]) / (2 * h), rel=1e-5)
+        assert r == pytest.approx(0.5 * (1 / (0.8 + e / funnel.performance(t, 1, 0.05, 1.5)[0])
+                                         + 1 / (1.3 - e / funnel.performance(t, 1, 0.05, 1.5)[0]))
+                                  / funnel.performance(t, 1, 0.05, 1.5)[0])
+
+
+def test_funnel_error_refuses_outside():
+    g = _row()
+    rho = funnel.performance(0.0, 1.0, 0.05, 1.5)[0]
+    assert not funnel.funnel_error(1.3 * rho + 1e-9, 0.0, 0.0, 0.0, g)[4]
+    assert not funnel.funnel_error(-0.8 * rho - 1e-9, 0.0, 0.0, 0.0, g)[4]
+    assert funnel.funnel_error(1.29 * rho, 0.0, 0.0, 0.0, g)[4]
+
+
+def test_surface_coefficient_is_the_derivative_of_the_surface_term():
+    """s = lam' + g(lam) q(lam) and s' = lam'' + K lam', so K = d(g q)/d lam."""
+    g = _row()
+    h = 1e-6
+    for lam in (-1.7, -0.2, 0.05, 0.9):
+        _, k = surface(lam, 0.0, g)
+        gq = lambda v: surface(v, 0.0, g)[0]  # noqa: E731 - s with lam' = 0 is g q
+        assert k == pytest.approx((gq(lam + h) - gq(lam - h)) / (2 * h), rel=1e-6, abs=1e-6)
+    # at lam = 0, |lam|^(a-1) -> 0 (no singularity for 1 < a < 2): K = g(0) c3
+    assert surface(0.0, 0.0, g)[1] == pytest.approx((1 + 0.5 * math.log(1.2)) * 2.0)
+
+
+def test_linear_surface_is_the_special_case():
+    g = _row(c1=0.0, c4=0.0, c3=3.0)
+    s, k = surface(0.4, -0.1, g)
+    assert s == pytest.approx(-0.1 + 3.0 * 0.4) and k == pytest.approx(3.0)
+
+
+def test_log_cosh_is_stable():
+    assert log_cosh(0.3) == pytest.approx(math.log(math.cosh(0.3)))
+    assert log_cosh(800.0) == pytest.approx(800.0 - math.log(2.0))
+
+
+@pytest.mark.parametrize("lobs", [5.0, 20.0])
+def test_observer_converges_at_its_gain_rate(lobs):
+    """On a double integrator x2' = f + G u + d the estimate error decays as exp(-L t); stepped by
+    Euler, exactly as (1 - L dt)^n."""
+    dt, d, f, gu = 1e-4, 1.7, -0.4, 0.9
+    x2, z = 0.0, 0.0
+    t_check = 3.0 / lobs
+    n = int(round(t_check / dt))
+    for _ in range(n):
+        z += dt * observer.state_rate(z, x2, f, gu, lobs)
+        x2 += dt * (f + gu + d)
+    err = d - observer.estimate(z, x2, lobs)
+    assert err == pytest.approx(d * (1.0 - lobs * dt) ** n, rel=1e-9)
+    assert err == pytest.approx(d * math.exp(-lobs * t_check), rel=5e-3)
+
+
+def test_observer_tracks_a_sinusoid_with_the_predicted_lag():
+    """For d = A sin(w t), d_tilde' = d' - L d_tilde: steady amplitude A w / sqrt(L^2 + w^2)."""
+    dt, amp, w, lobs = 1e-4, 1.0, 2.0, 10.0
+    x2, z, t, worst = 0.0, 0.0, 0.0, 0.0
+    while t < 8.0:
+        d = amp * math.sin(w * t)
+        if t > 5.0:
+            worst = max(worst, abs(d - observer.estimate(z, x2, lobs)))
+        z += dt * observer.state_rate(z, x2, 0.0, 0.0, lobs)
+        x2 += dt * d
+        t += dt
+    assert worst == pytest.approx(amp * w / math.hypot(lobs, w), rel=1e-2)
