@@ -90,7 +90,7 @@ def test_transformed_error_derivatives_match_finite_differences():
     h = 1e-5
     for t in (0.05, 0.4, 1.3):
         e, ed, edd = derivs(t)
-        lam, lam_dot, r, big_f, inside = funnel.funnel_error(e, ed, xdd, t, g)
+        lam, lam_dot, r, big_f, inside, _ = funnel.funnel_error(e, ed, xdd, t, g)
         assert inside
         lam_p = funnel.funnel_error(*derivs(t + h)[:2], xdd, t + h, g)
         lam_m = funnel.funnel_error(*derivs(t - h)[:2], xdd, t - h, g)

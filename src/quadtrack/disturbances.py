@@ -1,28 +1,29 @@
 """External disturbances d_x .. d_psi, added to the channel accelerations as in the seed.
 
-Every disturbance has the signature ``dist(t, p, out)``: ``p`` has one row per channel with the
-kind's parameters (``PARAMETERS``), and the six channel values are written into ``out``. A new kind
-is one more function and one more branch of ``disturbance``; the simulator does not change.
+Every kind gives one channel's value, ``kind(t, row) -> d``: ``row`` is that channel's row of the
+disturbance parameters (``PARAMETERS``). A new kind is one more function and one more branch of
+``channel_disturbance``; the simulator does not change.
 """
 
 import math
 
+import numpy as np
+
 from .jit import jit
+from .layout import N_CHANNEL, N_DIST
 
 
 @jit
-def harmonic(t, p, out):
-    """d_i = [a sin(w t + phase) + b cos(w t + phase) exp(-c t) + d0] for t >= t_on, else 0.
+def harmonic(t, row):
+    """d = a sin(w t + phase) + b cos(w t + phase) exp(-c t) + d0 for t >= t_on, else 0.
 
     The seed's d_i = sin t + 0.5 cos t exp(-0.001 t) is a = 1, b = 0.5, w = 1, c = 0.001; a constant
     disturbance is d0 alone; all zero is no disturbance.
     """
-    for i in range(6):
-        a, b, w, ph, c, d0, t_on = p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[i, 4], p[i, 5], p[i, 6]
-        if t < t_on:
-            out[i] = 0.0
-        else:
-            out[i] = a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0
+    a, b, w, ph, c, d0, t_on = row[0], row[1], row[2], row[3], row[4], row[5], row[6]
+    if t < t_on:
+        return 0.0
+    return a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0
 
 
 DISTURBANCE_NAMES = ("harmonic",)
@@ -30,8 +31,34 @@ DISTURBANCE_NAMES = ("harmonic",)
 
 
 @jit
-def disturbance(code, t, p, out):
-    """The disturbance of kind ``code`` at time t."""
-    harmonic(t, p, out)
+def channel_disturbance(code, t, row):
+    """One channel's disturbance of kind ``code`` at time t."""
+    return harmonic(t, row)
+
+
+@jit
+def sources(p):
+    """For each channel, the first channel with the same parameters (itself if none before it has):
+    computed once per run, so that ``disturbance`` evaluates each distinct row once (the seed puts
+    one disturbance on all six channels)."""
+    src = np.arange(N_CHANNEL)
+    for i in range(N_CHANNEL):
+        for j in range(i):
+            same = True
+            for n in range(N_DIST):
+                same = same and p[i, n] == p[j, n]
+            if same:
+                src[i] = j
+                break
+    return src
+
+
+@jit
+def disturbance(code, t, p, src, out):
+    """The six channel disturbances of kind ``code`` at time t into ``out``; ``src`` is ``sources(p)``."""
+    for i in range(N_CHANNEL):
+        out[i] = out[src[i]] if src[i] < i else channel_disturbance(code, t, p[i])
+
+
 PARAMETERS = (("a", "b", "omega", "phase", "decay", "offset", "t_on"),)
 """Parameter names of each kind, in column order."""

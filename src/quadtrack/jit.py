@@ -1,8 +1,14 @@
-"""The one numba decorator of the compiled core.
+"""The numba decorators of the compiled core.
 
-``cache=True`` makes a second process start from machine code on disk. ``fastmath`` stays off: it
-lets LLVM assume no NaN, which would silently remove the kernel's finiteness checks. With
-``NUMBA_DISABLE_JIT=1`` the same functions run as plain Python, for debugging.
+Only the batch kernel is cached (``cache=True``): a second process starts from its machine code on
+disk. The pieces it calls (plant, controller, observer, integrator) are compiled into it, inlined
+(``forceinline``), which lets LLVM keep their arrays' reference counts and temporaries out of the
+step. They are not cached themselves: numba caches machine code, and a piece loaded from the cache
+can only be called, not inlined, by a kernel being compiled. Called from Python (tests,
+configuration checks), a piece compiles on its first call in each process.
+
+``fastmath`` stays off: it lets LLVM assume no NaN, which would silently remove the kernel's
+finiteness checks. With ``NUMBA_DISABLE_JIT=1`` the same functions run as plain Python, for debugging.
 
 Plug-in pieces of one kind (error transforms, reaching laws, references, disturbances) share one
 signature and are chosen by a small integer code through one dispatch function per kind. numba cannot
@@ -13,5 +19,8 @@ may mix controllers.
 
 from numba import njit
 
-jit = njit(cache=True, fastmath=False, error_model="numpy")
+jit = njit(cache=False, fastmath=False, error_model="numpy", forceinline=True)
 """Decorator for the scalar pieces of the core (plant, controller, observer, integrator)."""
+
+parallel_jit = njit(cache=True, fastmath=False, error_model="numpy", parallel=True)
+"""Decorator for the batch kernel: cached, with ``prange`` loops run on numba's threads."""

@@ -44,6 +44,9 @@ N_DIST = 7
 S_DT, S_NSTEP, S_NSUB, S_REC_EVERY = 0, 1, 2, 3
 N_SIM = 4
 
+# --- measurement noise on the fed-back state: one standard deviation per state slot (X .. DPSI) --
+N_NOISE = N_STATE
+
 # --- recorded time series columns -------------------------------------------------------------
 REC_COLUMNS = (
     ("t",)
@@ -87,7 +90,8 @@ M_SAT_STEPS = M_UZ_CLAMPS + 1  # control steps with a rotor at a thrust limit
 M_N_SAMPLES = M_SAT_STEPS + 1
 M_T_END = M_N_SAMPLES + 1  # time of the last valid sample
 M_T_STATUS = M_T_END + 1  # time the status was raised (NaN when the run ended normally)
-N_METRIC = M_T_STATUS + 1
+M_T_LIMITED = M_T_STATUS + 1  # first time the thrust extraction was limited (NaN if never)
+N_METRIC = M_T_LIMITED + 1
 
 # --- run status -------------------------------------------------------------------------------
 ST_OK, ST_NONFINITE, ST_STATE_LIMIT, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW = 0, 1, 2, 3, 4

@@ -14,6 +14,8 @@ The seed names its table columns but defines none of them; the definitions used 
 - peak_tilt: max over the run of acos(cos phi cos theta) (rad).
 - chattering: total variation of each U_i divided by the run's length, sum |U_i(k+1) - U_i(k)| / T
   (N/s for U1, N m/s for U2..U4).
+- thrust_extraction_limited_steps / _from: control steps at which the thrust extraction was limited
+  (u_z below uz_min raised to it, or a tilt command clipped to tilt_max), and the first such time.
 """
 
 import math
@@ -22,7 +24,7 @@ import numpy as np
 
 from .layout import (
     CHANNELS, M_E0, M_FUNNEL_EXITS, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT,
-    M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
+    M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_LIMITED, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
     STATUS_NAMES, STATUS_TEXT,
 )
 
@@ -80,5 +82,6 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         "peak_tilt": _finite(m[M_PEAK_TILT]),
         "chattering": {f"U{i + 1}": _finite(m[M_TV_U + i] / duration) for i in range(4)},
         "thrust_extraction_limited_steps": int(m[M_UZ_CLAMPS]),
+        "thrust_extraction_limited_from": _finite(m[M_T_LIMITED]),
         "rotor_saturated_steps": int(m[M_SAT_STEPS]),
     }

@@ -1,23 +1,52 @@
 """Writing result files safely: to a temporary name beside the target, then renamed into place, so an
-interrupted command never leaves a half-written file, and never over an existing result unless asked."""
+interrupted command never leaves a half-written file, and never over an existing result unless asked.
+
+A command claims its outputs (``claim``, ``check_folder_free``) before it computes anything, so a
+refused run costs nothing; ``written()`` lists what this process has completed, for the message of an
+interrupted command.
+"""
 
 import json
 import os
+import shutil
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+_written: list = []  # complete results written by this process, in order
+
 
 class OutputExists(Exception):
-    """The target exists and overwriting was not allowed."""
+    """The target exists and overwriting was not allowed, or it cannot be a result file."""
 
 
 def check_free(path, force: bool) -> Path:
     """``path`` as a Path, after checking that it may be written (raises OutputExists)."""
     path = Path(path)
+    if path.is_dir():
+        raise OutputExists(f"{path} is a folder; give the name of a file to write")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise OutputExists(f"{path}: {parent} is not a folder")
+            break
+    _refuse_existing(path, force)
+    return path
+
+
+def _refuse_existing(path: Path, force: bool) -> None:
     if path.exists() and not force:
         raise OutputExists(f"{path} exists; pass --force to overwrite it")
-    return path
+
+
+def claim(paths, force: bool) -> list:
+    """Check every output path of a command before it starts (raises OutputExists); None is skipped."""
+    return [check_free(p, force) for p in paths if p is not None]
+
+
+def written() -> tuple:
+    """The results this process has written completely so far."""
+    return tuple(_written)
 
 
 @contextmanager
@@ -27,9 +56,11 @@ def atomic_path(path, force: bool = False):
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes the file private; a result is an ordinary file
     try:
         yield Path(tmp)
         os.replace(tmp, path)
+        _written.append(path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -44,3 +75,60 @@ def write_text(path, text: str, force: bool = False) -> Path:
 def write_json(path, data, force: bool = False) -> Path:
     """JSON with non-finite numbers refused (they must have been turned into null before)."""
     return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n", force)
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+@contextmanager
+def atomic_folder(path, entries, force: bool = False):
+    """Write a folder of results: yield an empty staging folder beside ``path``; when the body succeeds,
+    what it wrote there is moved into ``path`` (checked first by ``check_folder_free``).
+
+    ``entries`` are the top-level names the body may write. Without ``force``, any of them already in
+    ``path`` is refused before the body runs (and checked again before the move). A new ``path`` is the
+    staging folder renamed, one atomic step; into an existing folder each entry replaces its namesake
+    whole, and files that are not entries are left alone. A failed body leaves nothing behind."""
+    path = check_folder_free(path, entries, force)
+    parent = path.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{path.absolute().name}.", suffix=".part", dir=parent))
+    try:
+        yield stage
+        written = sorted(p.name for p in stage.iterdir())
+        undeclared = set(written) - set(entries)
+        if undeclared:
+            raise ValueError(f"atomic_folder: {sorted(undeclared)} written but not declared as entries")
+        for name in written:
+            _refuse_existing(path / name, force)
+        os.chmod(stage, 0o777 & ~_umask())  # mkdtemp makes the folder private
+        if not path.exists():
+            os.replace(stage, path)
+            _written.append(path)
+            return
+        for name in written:
+            target = path / name
+            if target.is_dir() and not target.is_symlink():
+                old = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".old", dir=path))
+                os.replace(target, old / name)
+                os.replace(stage / name, target)
+                shutil.rmtree(old)
+            else:
+                os.replace(stage / name, target)
+        _written.append(path)
+    finally:
+        _written[:] = [p for p in _written if stage not in p.absolute().parents]
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def check_folder_free(path, entries, force: bool) -> Path:
+    """``path`` as a Path, after checking that a result folder with ``entries`` may be written there."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputExists(f"{path} exists and is not a folder")
+    for name in entries:
+        _refuse_existing(path / name, force)
+    return path

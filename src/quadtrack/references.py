@@ -14,13 +14,16 @@ _W5, _W10 = math.pi / 5.0, math.pi / 10.0
 
 @jit
 def seed(t, p, out):
-    """Seed trajectory [sin(pi t/5), cos(pi t/10) - 1, t + 0.5, psi = 0]."""
-    out[0, 0] = math.sin(_W5 * t)
-    out[0, 1] = _W5 * math.cos(_W5 * t)
-    out[0, 2] = -_W5 * _W5 * math.sin(_W5 * t)
-    out[1, 0] = math.cos(_W10 * t) - 1.0
-    out[1, 1] = -_W10 * math.sin(_W10 * t)
-    out[1, 2] = -_W10 * _W10 * math.cos(_W10 * t)
+    """Seed trajectory [sin(pi t/5), cos(pi t/10) - 1, t + 0.5, psi = 0]; pi/5 = 2 pi/10, so one sine and
+    cosine give both harmonics (double-angle formulas)."""
+    s10, c10 = math.sin(_W10 * t), math.cos(_W10 * t)
+    s5, c5 = 2.0 * s10 * c10, (c10 - s10) * (c10 + s10)
+    out[0, 0] = s5
+    out[0, 1] = _W5 * c5
+    out[0, 2] = -_W5 * _W5 * s5
+    out[1, 0] = c10 - 1.0
+    out[1, 1] = -_W10 * s10
+    out[1, 2] = -_W10 * _W10 * c10
     out[2, 0] = t + 0.5
     out[2, 1] = 1.0
     out[2, 2] = 0.0

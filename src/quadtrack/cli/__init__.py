@@ -8,15 +8,15 @@ import argparse
 import sys
 
 from .. import __version__
-from . import reproduce, simulate
-from .errors import UserError, describe
+from . import montecarlo, plot, reproduce, simulate, tune
+from .errors import UserError, describe, internal, interrupted
 
-COMMANDS = (reproduce, simulate)
+COMMANDS = (reproduce, simulate, plot, tune, montecarlo)
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own usage errors: one line, status 2
-        raise UserError(f"{self.prog}: {message}")
+        raise UserError(f"{message}; see '{self.prog} --help'")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -33,13 +33,12 @@ def main(argv=None) -> int:
         args = parser().parse_args(argv)
         return args.run(args) or 0
     except KeyboardInterrupt:
-        print("quadtrack: interrupted; no partial result was written", file=sys.stderr)
+        print(interrupted(), file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - the one place that turns errors into messages
         message = describe(exc)
         if message is None:
-            print(f"quadtrack: internal error: {type(exc).__name__}: {exc}. Please report it with the "
-                  f"command line and configuration at the project's issue tracker.", file=sys.stderr)
+            print(internal(exc), file=sys.stderr)
             return 1
         print(f"quadtrack: {message}", file=sys.stderr)
         return 2

@@ -1,31 +1,47 @@
-"""Turning exceptions into one-line messages a user can act on."""
+"""Turning exceptions into one-line messages: a user error (exit 2) says what to change, an internal
+error (exit 1) says how to report it, an interrupt (exit 130) says what was kept."""
 
-import tomllib
+import os
+import re
+import traceback
 
 from pydantic import ValidationError
 
-from ..output import OutputExists
+from ..config import ConfigFileError, FieldError, explain
+from ..output import OutputExists, written
+
+REPORT = ("please report it with the command line, the configuration file and this message at the "
+          "project's issue tracker (QUADTRACK_DEBUG=1 prints the traceback)")
 
 
 class UserError(Exception):
     """An error in what the user asked for; its text is the whole message."""
 
 
+def one_line(text) -> str:
+    return re.sub(r"\s*\n\s*", " ", str(text)).strip()
+
+
 def describe(exc: BaseException) -> str | None:
     """The one-line message for a user error, or None for an internal error."""
-    if isinstance(exc, (UserError, OutputExists)):
-        return str(exc)
     if isinstance(exc, ValidationError):
-        err = exc.errors()[0]
-        where = ".".join(str(p) for p in err["loc"])
-        msg = err["msg"].removeprefix("Value error, ")
-        value = err.get("input")
-        shown = "" if isinstance(value, dict) or value is None else f" (got {value!r})"
-        return f"{where}: {msg}{shown}" if where else f"{msg}{shown}"
-    if isinstance(exc, tomllib.TOMLDecodeError):
-        return f"the configuration is not valid TOML: {exc}"
-    if isinstance(exc, (FileNotFoundError, IsADirectoryError, PermissionError)):
-        return f"{exc.strerror}: {exc.filename}"
-    if isinstance(exc, UnicodeDecodeError):
-        return "the configuration is not UTF-8 text"
+        return one_line(explain(exc))
+    if isinstance(exc, (UserError, OutputExists, ConfigFileError, FieldError)):
+        return one_line(exc)
+    if isinstance(exc, OSError):  # the file system refused: nothing the code can fix
+        where = f": {exc.filename}" if exc.filename else ""
+        return one_line(f"{exc.strerror or exc}{where}")
     return None
+
+
+def internal(exc: BaseException) -> str:
+    """The message of an internal error (with the traceback first when QUADTRACK_DEBUG is set)."""
+    trace = "".join(traceback.format_exception(exc)) if os.environ.get("QUADTRACK_DEBUG") else ""
+    return f"{trace}quadtrack: internal error: {type(exc).__name__}: {one_line(exc)}; {REPORT}"
+
+
+def interrupted() -> str:
+    """The message of an interrupted command: no partial file is left, and what was completed."""
+    kept = written()
+    what = "kept " + ", ".join(str(p) for p in kept) if kept else "no result was written"
+    return f"quadtrack: interrupted; {what}; no partial file was left"

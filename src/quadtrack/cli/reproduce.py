@@ -1,30 +1,44 @@
 """``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's."""
 
-from ..output import write_json
+from ..output import claim, write_json
+from ..reports import bundle
 from ..reports.tables import print_study
 from ..scenarios import SCENARIOS, scenario_config
 from ..study import run_study
+from . import results
+from .progress import Phases
 
-CONTROLLERS = ("ppstsmc",)
-"""Controllers that ``reproduce`` flies, in table order."""
+CONTROLLERS = (
+    "eerl", "ifpprl", "ppstsmc", "pid", "se3", "sta",
+    "ppstsmc-funnel", "ppstsmc-surface", "ppstsmc-expgain", "ppstsmc-observer",
+    "eerl-observer", "ifpprl-observer", "pid-observer", "se3-observer", "sta-observer",
+)
+"""Controllers that ``reproduce`` flies, in table order: the seed's three, what users would pick
+instead, the ablations of the proposed controller, then every baseline without its observer."""
 
 
 def register(sub):
     p = sub.add_parser("reproduce", help="run the seed's normal and disturbed scenarios and print its two tables")
     p.add_argument("--json", metavar="PATH", help="write the results as JSON")
-    p.add_argument("--out", metavar="DIR", help="write tables and results into this folder")
-    p.add_argument("--force", action="store_true", help="overwrite existing result files")
+    results.add_options(p, "saved runs")
     p.set_defaults(run=run)
 
 
 def run(args):
+    claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     configs = {s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
-    study = run_study(configs, record=bool(args.out))
-    print_study(study)
-    if args.json:
-        write_json(args.json, study.to_json(), args.force)
-    if args.out:
-        from pathlib import Path
-
-        write_json(Path(args.out) / "results.json", study.to_json(), args.force)
+    with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
+        phases.expect(1)
+        phases.step(f"simulating {sum(map(len, configs.values()))} runs")
+        study = run_study(configs, record=stage is not None)
+        if not args.quiet:
+            print_study(study, phases.console)
+        if args.json:
+            write_json(args.json, study.to_json(), args.force)
+        if stage is not None:
+            runs = bundle.recorded(study)
+            phases.expect(bundle.steps(runs))
+            bundle.write(stage, runs, study.to_json(), "Reproduction of the seed's scenarios",
+                         f"quadtrack reproduce --out {args.out}", seed_tables=True, exports=args.export,
+                         step=phases.step, workers=bundle.cpus())
     return 0

@@ -1,28 +1,41 @@
 """``quadtrack simulate CONFIG.toml``: one configured run."""
 
+from pathlib import Path
+
 from .. import config as cfg
-from ..output import write_json
+from ..output import claim, write_json
+from ..reports import bundle
 from ..reports.tables import print_run
 from ..study import run_study
-from .errors import UserError
+from . import results
+from .progress import Phases
 
 
 def register(sub):
     p = sub.add_parser("simulate", help="simulate one run configured by a TOML file")
     p.add_argument("config", metavar="CONFIG.toml", help="configuration (every field defaults to the seed)")
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
-    p.add_argument("--force", action="store_true", help="overwrite existing result files")
+    results.add_options(p, "the saved run")
     p.set_defaults(run=run)
 
 
 def run(args):
-    try:
-        config = cfg.load(args.config)
-    except IsADirectoryError:
-        raise UserError(f"{args.config} is a folder, not a configuration file") from None
-    study = run_study({"run": {config.controller.name: config}}, record=False)
-    outcome = study.runs["run"][config.controller.name]
-    print_run(config.controller.name, outcome.metrics)
-    if args.json:
-        write_json(args.json, {"metrics": outcome.metrics, "settings": study.settings}, args.force)
+    config = cfg.load(args.config)
+    claim([args.json], args.force)  # before simulating, so a refused run costs nothing
+    name, scenario = config.controller.name, Path(args.config).stem
+    with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
+        phases.expect(1)
+        phases.step("simulating")
+        study = run_study({scenario: {name: config}}, record=stage is not None)
+        outcome = study.runs[scenario][name]
+        if not args.quiet:
+            print_run(name, outcome.metrics, phases.console)
+        if args.json:
+            write_json(args.json, {"metrics": outcome.metrics, "settings": study.settings}, args.force)
+        if stage is not None:
+            runs = bundle.recorded(study)
+            phases.expect(bundle.steps(runs))
+            bundle.write(stage, runs, study.to_json(), f"Run {scenario} ({name})",
+                         f"quadtrack simulate {args.config} --out {args.out}", seed_tables=False,
+                         exports=args.export, step=phases.step, workers=bundle.cpus())
     return 0

@@ -14,6 +14,7 @@ from ..layout import (
     G_A, G_C1, G_C2, G_C3, G_C4, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_R0, G_RHO0, G_RHOINF, N_GAIN,
 )
 from .funnel import TRANSFORM_NAMES
+from .geometric import ATTITUDE_NAMES
 from .reaching import PARAMETERS, REACHING_NAMES
 
 
@@ -75,19 +76,30 @@ class Loop:
 
 @dataclass(frozen=True)
 class Design:
-    """A two-loop controller: its name and its outer and inner loop."""
+    """A two-loop controller: its name, its outer and inner loop, and the attitude errors its inner
+    loop acts on (a name of geometric.ATTITUDE_NAMES: per-channel Euler errors or Lee's SO(3) errors)."""
 
     name: str
     outer: Loop
     inner: Loop
     description: str = ""
+    attitude: str = "euler"
+
+    def __post_init__(self):
+        if self.attitude not in ATTITUDE_NAMES:
+            raise ValueError(f"attitude must be one of {', '.join(ATTITUDE_NAMES)}, not {self.attitude!r}")
+        if self.attitude == "geometric" and self.inner.transform != "raw":
+            raise ValueError("geometric attitude errors need the raw transform in the inner loop "
+                             "(the funnel is defined on the Euler-angle errors)")
 
     def gain_rows(self) -> np.ndarray:
         return np.vstack([self.outer.rows(), self.inner.rows()])
 
-    def codes(self):
-        """(outer transform, outer law, inner transform, inner law) codes for the kernel structure."""
-        return self.outer.codes() + self.inner.codes()
+    def codes(self) -> dict:
+        """The kernel-structure fields this design sets (``simulation.kernel.Structure``), by name."""
+        (ot, ol), (it, il) = self.outer.codes(), self.inner.codes()
+        return {"outer_transform": ot, "outer_law": ol, "inner_transform": it, "inner_law": il,
+                "attitude": ATTITUDE_NAMES.index(self.attitude)}
 
     def with_loops(self, name, description="", **changes):
         """A copy with both loops changed alike: ``changes`` are Loop fields (e.g. observer_gain=0)."""

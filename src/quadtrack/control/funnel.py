@@ -12,10 +12,16 @@ from ..layout import G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF
 
 
 @jit
+def performance_from_decay(decay, rho0, rhoinf, kappa):
+    """rho, rho' and rho'' from the decay factor exp(-kappa t), which funnels of one kappa share."""
+    a = (rho0 - rhoinf) * decay
+    return a + rhoinf, -kappa * a, kappa * kappa * a
+
+
+@jit
 def performance(t, rho0, rhoinf, kappa):
     """rho, rho' and rho'' at time t (section 3)."""
-    a = (rho0 - rhoinf) * math.exp(-kappa * t)
-    return a + rhoinf, -kappa * a, kappa * kappa * a
+    return performance_from_decay(math.exp(-kappa * t), rho0, rhoinf, kappa)
 
 
 @jit
@@ -40,33 +46,45 @@ def bound_ratio(e, rho, dplus, dminus):
 
 
 @jit
-def funnel_error(e, ed, xdd, t, g):
-    """Transformed error of one channel with the funnel of gain row ``g`` (section 3).
+def funnel_error_at(e, ed, xdd, funnel, g):
+    """Transformed error of one channel against the funnel value ``funnel = (rho, rho', rho'')``
+    (section 3); the deltas come from the gain row ``g``.
 
-    Parameters: error e = x1 - x1d, its rate ed, the reference acceleration xdd = x1d'', time t.
-    Returns ``(lam, lam_dot, r, F, inside)`` with lam_dot = r beta, beta = e' - e rho'/rho, and
+    Parameters: error e = x1 - x1d, its rate ed, the reference acceleration xdd = x1d''.
+    Returns ``(lam, lam_dot, r, F, inside, m)`` with lam_dot = r beta, beta = e' - e rho'/rho, and
     F = F1 + F2 such that lam'' = r G u + r (f + d) + F. ``inside`` is False when e has left the
-    funnel, where lambda does not exist (the other values are then zero).
+    funnel, where lambda does not exist (the other values are then zero). m = e^(-2|lam|) - 1, which the
+    surface needs: e^(2 lam) = (delta+ + alpha) / (delta- - alpha) gives it without an exponential.
     """
     dp, dm = g[G_DPLUS], g[G_DMINUS]
-    rho, rhod, rhodd = performance(t, g[G_RHO0], g[G_RHOINF], g[G_KAPPA])
-    alpha = e / rho
+    rho, rhod, rhodd = funnel
+    inv = 1.0 / rho
+    alpha = e * inv
     if not (-dp < alpha < dm):
-        return 0.0, 0.0, 0.0, 0.0, False
+        return 0.0, 0.0, 0.0, 0.0, False, 0.0
     ip, im = 1.0 / (dp + alpha), 1.0 / (dm - alpha)
     h = ip + im
     hp = im * im - ip * ip
-    r = h / (2.0 * rho)
-    beta = ed - e * rhod / rho
-    rd = -rhod * h / (2.0 * rho * rho) + hp * (beta / rho) / (2.0 * rho)
-    f1 = -r * (xdd + ed * rhod / rho + e * (rhodd / rho - (rhod / rho) ** 2))
-    return 0.5 * math.log((dp + alpha) / (dm - alpha)), r * beta, r, f1 + rd * beta, True
+    mu = rhod * inv  # rho'/rho
+    r = 0.5 * h * inv
+    beta = ed - e * mu
+    rd = 0.5 * inv * (hp * beta * inv - mu * h)
+    f1 = -r * (xdd + ed * mu + e * (rhodd * inv - mu * mu))
+    diff = dp - dm + 2.0 * alpha  # (delta+ + alpha) - (delta- - alpha), the sign of lam
+    m = -diff * ip if diff >= 0.0 else diff * im
+    return 0.5 * math.log((dp + alpha) * im), r * beta, r, f1 + rd * beta, True, m
 
 
 @jit
-def raw_error(e, ed, xdd, t, g):
+def funnel_error(e, ed, xdd, t, g):
+    """``funnel_error_at`` with the funnel of gain row ``g`` evaluated at time t."""
+    return funnel_error_at(e, ed, xdd, performance(t, g[G_RHO0], g[G_RHOINF], g[G_KAPPA]), g)
+
+
+@jit
+def raw_error(e, ed, xdd, funnel, g):
     """No funnel: lambda = e, r = 1, F = -x1d'' (the conventional controllers of baselines.md)."""
-    return e, ed, 1.0, -xdd, True
+    return e, ed, 1.0, -xdd, True, math.expm1(-2.0 * abs(e))
 
 
 TR_RAW, TR_FUNNEL = 0, 1
@@ -75,8 +93,9 @@ TRANSFORM_NAMES = ("raw", "funnel")
 
 
 @jit
-def error_transform(code, e, ed, xdd, t, g):
-    """The error transform with code ``code``: (e, e', x1d'', t, gains) -> (lam, lam', r, F, ok)."""
+def error_transform(code, e, ed, xdd, funnel, g):
+    """The error transform with code ``code``: (e, e', x1d'', (rho, rho', rho''), gains)
+    -> (lam, lam', r, F, ok, e^(-2|lam|) - 1)."""
     if code == TR_FUNNEL:
-        return funnel_error(e, ed, xdd, t, g)
-    return raw_error(e, ed, xdd, t, g)
+        return funnel_error_at(e, ed, xdd, funnel, g)
+    return raw_error(e, ed, xdd, funnel, g)

@@ -70,14 +70,29 @@ def fixed_time_power(s, e, g, z):
 
 @jit
 def proportional_integral(s, e, g, z):
-    """Linear law with integral action, s' = -kp s - ki z, z' = s. On s = e' + c e it is a PID with
-    reference feed-forward in every channel (the cascaded PID of flight stacks). Slots: kp, ki.
+    """Linear law with integral action, s' = -kp s - ki z, z' = s (z starts at 0).
+
+    On s = e' + c e with the raw error this is the cascade of flight stacks (PX4): a P loop on the
+    error, v_sp = v_d - c e, and a PI loop on the velocity error s = v - v_sp, with feed-forward.
+    Since z = int(s) = e - e(0) + c int(e), it is the PID e'' = -Kd e' - Kp e - Ki I on e with
+    Kd = c + kp, Kp = kp c + ki, Ki = ki c and the integral I = int(e) - e(0)/c (the velocity
+    integrator starts at 0). Every stable PID with Ki > 0 has such a (c, kp, ki): -c is a real root of
+    its characteristic polynomial. Slots: kp, ki.
     """
     return -g[G_R0] * s - g[G_R0 + 1] * z, s, True
 
 
-RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI = 0, 1, 2, 3
-REACHING_NAMES = ("exp_super_twisting", "eerl", "ifpprl", "pi")
+@jit
+def error_feedback(s, e, g, z):
+    """s' = -k e. On s = e' + c e with the raw error it closes e'' = -c e' - k e: a PD on e with
+    feed-forward and any damping (the outer loop of Lee et al.'s SE(3) controller, k_x = m k,
+    k_v = m c). Slot: k.
+    """
+    return -g[G_R0] * e, 0.0, True
+
+
+RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI, RL_PD = 0, 1, 2, 3, 4
+REACHING_NAMES = ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")
 """Names of the reaching laws, indexed by their code."""
 
 
@@ -90,11 +105,14 @@ def reaching_law(code, s, e, g, z):
         return enhanced_exponential(s, e, g, z)
     if code == RL_IFPRRL:
         return fixed_time_power(s, e, g, z)
-    return proportional_integral(s, e, g, z)
+    if code == RL_PI:
+        return proportional_integral(s, e, g, z)
+    return error_feedback(s, e, g, z)
 PARAMETERS = (
     ("k", "kp1", "kp2", "beta"),
     ("k", "delta0", "alpha", "p", "e_floor"),
     ("k1", "k2", "k3", "a1", "a2"),
     ("kp", "ki"),
+    ("k",),
 )
 """Slot names of each law's parameters, in slot order from G_R0."""

@@ -20,15 +20,21 @@ def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
         uz = uz_min
         limited = True
     cpsi, spsi = math.cos(psi_d), math.sin(psi_d)
-    theta_d = math.atan((ux * cpsi + uy * spsi) / uz)
-    phi_d = math.atan(math.cos(theta_d) * (ux * spsi - uy * cpsi) / uz)
+    tan_theta = (ux * cpsi + uy * spsi) / uz
+    theta_d = math.atan(tan_theta)
+    cos_theta = 1.0 / math.sqrt(1.0 + tan_theta * tan_theta)  # cos(atan y) without a cosine
+    tan_phi = cos_theta * (ux * spsi - uy * cpsi) / uz
+    phi_d = math.atan(tan_phi)
+    cos_phi = 1.0 / math.sqrt(1.0 + tan_phi * tan_phi)
     if abs(theta_d) > tilt_max:
         theta_d = math.copysign(tilt_max, theta_d)
+        cos_theta = math.cos(tilt_max)
         limited = True
     if abs(phi_d) > tilt_max:
         phi_d = math.copysign(tilt_max, phi_d)
+        cos_phi = math.cos(tilt_max)
         limited = True
-    return phi_d, theta_d, uz / (math.cos(theta_d) * math.cos(phi_d)), limited
+    return phi_d, theta_d, uz / (cos_theta * cos_phi), limited
 
 
 @jit

@@ -13,14 +13,15 @@ from ..layout import (
 
 
 @jit
-def rotation_terms(phi, theta, psi):
-    """Direction of the thrust in the inertial frame, the factors of U1 in the translational equations.
+def attitude_trig(phi, theta, psi):
+    """``(cos phi, sin phi, cos theta, sin theta, cos psi, sin psi)``, what the dynamics need of the attitude."""
+    return math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
 
-    Returns ``(cphi sth cpsi + sphi spsi, cphi sth spsi - sphi cpsi, cphi cth)``.
-    """
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
+
+@jit
+def thrust_direction(trig):
+    """``rotation_terms`` from the attitude's ``attitude_trig``."""
+    cphi, sphi, cth, sth, cpsi, spsi = trig
     return (
         cphi * sth * cpsi + sphi * spsi,
         cphi * sth * spsi - sphi * cpsi,
@@ -29,18 +30,42 @@ def rotation_terms(phi, theta, psi):
 
 
 @jit
+def rotation_terms(phi, theta, psi):
+    """Direction of the thrust in the inertial frame, the factors of U1 in the translational equations.
+
+    Returns ``(cphi sth cpsi + sphi spsi, cphi sth spsi - sphi cpsi, cphi cth)``.
+    """
+    return thrust_direction(attitude_trig(phi, theta, psi))
+
+
+@jit
 def drift(x, p, out):
     """Drift terms f(x) of the six channels (controller-math section 1 table), written into ``out``.
 
     ``p`` is a physical-parameter row (truth for the plant, belief for a controller).
     """
-    ix, iy, iz = p[P_IX], p[P_IY], p[P_IZ]
+    drift_given(x, rigid_body(p), out)
+
+
+@jit
+def drift_given(x, body, out):
+    """``drift`` with the parameter row's ``rigid_body`` already known."""
+    grav, a_phi, a_theta, a_psi = body[1], body[5], body[6], body[7]
     out[0] = 0.0
     out[1] = 0.0
-    out[2] = -p[P_GRAV]
-    out[3] = (iy - iz) * x[DTHETA] * x[DPSI] / ix
-    out[4] = (iz - ix) * x[DPHI] * x[DPSI] / iy
-    out[5] = (ix - iy) * x[DPHI] * x[DTHETA] / iz
+    out[2] = -grav
+    out[3] = a_phi * x[DTHETA] * x[DPSI]
+    out[4] = a_theta * x[DPHI] * x[DPSI]
+    out[5] = a_psi * x[DPHI] * x[DTHETA]
+
+
+@jit
+def rigid_body(p):
+    """The constants of the equations of motion for the parameter row p, computed once per run so that
+    a step divides by nothing: ``(1/m, g, 1/ix, 1/iy, 1/iz, (iy - iz)/ix, (iz - ix)/iy, (ix - iy)/iz)``."""
+    ix, iy, iz = p[P_IX], p[P_IY], p[P_IZ]
+    return (1.0 / p[P_MASS], p[P_GRAV], 1.0 / ix, 1.0 / iy, 1.0 / iz,
+            (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz)
 
 
 @jit
@@ -49,17 +74,23 @@ def derivative(x, u, d, p, xdot):
 
     ``d`` holds the six additive channel disturbances d_x .. d_psi (accelerations, as in the seed).
     """
-    rx, ry, rz = rotation_terms(x[PHI], x[THETA], x[PSI])
-    m = p[P_MASS]
+    derivative_at(x, attitude_trig(x[PHI], x[THETA], x[PSI]), u, d, rigid_body(p), xdot)
+
+
+@jit
+def derivative_at(x, trig, u, d, body, xdot):
+    """``derivative`` with the ``attitude_trig`` of x and the plant's ``rigid_body`` already known."""
+    inv_m, grav, inv_ix, inv_iy, inv_iz, a_phi, a_theta, a_psi = body
+    rx, ry, rz = thrust_direction(trig)
     for i in range(6):
         xdot[i] = x[6 + i]
-    xdot[VX] = u[0] / m * rx + d[0]
-    xdot[VY] = u[0] / m * ry + d[1]
-    xdot[VZ] = u[0] / m * rz - p[P_GRAV] + d[2]
-    ix, iy, iz = p[P_IX], p[P_IY], p[P_IZ]
-    xdot[DPHI] = (u[1] + (iy - iz) * x[DTHETA] * x[DPSI]) / ix + d[3]
-    xdot[DTHETA] = (u[2] + (iz - ix) * x[DPHI] * x[DPSI]) / iy + d[4]
-    xdot[DPSI] = (u[3] + (ix - iy) * x[DPHI] * x[DTHETA]) / iz + d[5]
+    a = u[0] * inv_m
+    xdot[VX] = a * rx + d[0]
+    xdot[VY] = a * ry + d[1]
+    xdot[VZ] = a * rz - grav + d[2]
+    xdot[DPHI] = u[1] * inv_ix + a_phi * x[DTHETA] * x[DPSI] + d[3]
+    xdot[DTHETA] = u[2] * inv_iy + a_theta * x[DPHI] * x[DPSI] + d[4]
+    xdot[DPSI] = u[3] * inv_iz + a_psi * x[DPHI] * x[DTHETA] + d[5]
 
 
 @jit

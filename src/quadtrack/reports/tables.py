@@ -8,6 +8,8 @@ from ..scenarios import SEED_TABLES
 
 DISPLAY_NAMES = {"ppstsmc": "Proposed", "eerl": "EERL", "ifpprl": "IFPRRL"}
 """Row labels of the seed's methods; other controllers show their key."""
+SEED_METHODS = ("eerl", "ifpprl", "ppstsmc")
+"""The seed's rows, first in every table; the other controllers follow in the study's order."""
 
 COLUMNS = ("x", "y", "z", "psi", "min", "max")
 HEADERS = ("avg |e_x| m", "avg |e_y| m", "avg |e_z| m", "avg |e_psi| rad", "min rise s", "max rise s")
@@ -17,15 +19,19 @@ def _fmt(v, digits=4):
     return "-" if v is None else f"{v:.{digits}f}"
 
 
+def _seed_columns(m: dict) -> list:
+    """One run's figures in the seed's columns (COLUMNS)."""
+    return [m["mean_abs_error"][c] for c in TABLE_CHANNELS] + [m["rise_time"]["min"], m["rise_time"]["max"]]
+
+
 def table_rows(scenario: str, results: dict):
     """Rows (label, cells) for one scenario: ours with the seed's in brackets, then the fairness columns."""
     rows = []
-    order = [c for c in ("eerl", "ifpprl", "ppstsmc") if c in results] + sorted(
-        c for c in results if c not in ("eerl", "ifpprl", "ppstsmc"))
+    order = [c for c in SEED_METHODS if c in results] + [c for c in results if c not in SEED_METHODS]
     for name in order:
         m = results[name]
         seed = SEED_TABLES.get(scenario, {}).get(name)
-        ours = [m["mean_abs_error"][c] for c in TABLE_CHANNELS] + [m["rise_time"]["min"], m["rise_time"]["max"]]
+        ours = _seed_columns(m)
         cells = []
         for col, v in zip(COLUMNS, ours):
             digits = 2 if col in ("min", "max") else 4
@@ -49,7 +55,7 @@ def _print_tables(title: str, scenario: str, results: dict, console: Console) ->
     for part, headers, cut in ((title, HEADERS, slice(0, n)),
                                (f"{title}: budget, chattering, status", EXTRA_HEADERS, slice(n, None))):
         t = Table(title=part)
-        t.add_column("Method")
+        t.add_column("Method", no_wrap=True)
         for h in headers:
             t.add_column(h, justify="right")
         for label, cells in rows:
@@ -57,11 +63,57 @@ def _print_tables(title: str, scenario: str, results: dict, console: Console) ->
         console.print(t)
 
 
+def seed_claim(results: dict) -> dict:
+    """The seed's claim on one scenario's results {controller: metrics}: for EERL and IFPRRL, the ratio
+    baseline / proposed of each seed column (> 1: the proposed controller is better; None when a figure
+    is missing or the proposed one is 0) and whether the proposed controller is better in every column
+    (every average error and both rise times) with a run that ended normally. Empty without ppstsmc."""
+    proposed = results.get("ppstsmc")
+    if proposed is None:
+        return {}
+    ours = _seed_columns(proposed)
+    out = {}
+    for name in ("eerl", "ifpprl"):
+        if name not in results:
+            continue
+        ratios = {col: (b / p if b is not None and p else None)
+                  for col, b, p in zip(COLUMNS, _seed_columns(results[name]), ours)}
+        holds = not proposed["diverged"] and all(r is not None and r > 1.0 for r in ratios.values())
+        out[name] = {"ratios": ratios, "proposed_better_in_every_column": holds}
+    return out
+
+
+def _print_claims(claims: dict, console: Console) -> None:
+    """Per scenario, the ratios baseline / proposed, then whether the seed's claim holds overall."""
+    for scenario, claim in claims.items():
+        t = Table(title=f"{scenario}: baseline / proposed (> 1: proposed better)")
+        t.add_column("Baseline")
+        for h in HEADERS:
+            t.add_column(h, justify="right")
+        t.add_column("proposed better in all", justify="right")
+        for name, c in claim.items():
+            t.add_row(DISPLAY_NAMES[name], *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
+                      "yes" if c["proposed_better_in_every_column"] else "no")
+        console.print(t)
+    verdicts = [c["proposed_better_in_every_column"] for claim in claims.values() for c in claim.values()]
+    if verdicts:
+        failed = [f"{DISPLAY_NAMES[n]} ({s})" for s, claim in claims.items() for n, c in claim.items()
+                  if not c["proposed_better_in_every_column"]]
+        console.print("Seed's claim (proposed better than EERL and IFPRRL in every average error and rise "
+                      "time, in both scenarios): " + ("HOLDS" if all(verdicts) else
+                                                     "DOES NOT HOLD; not better in all columns against "
+                                                     + ", ".join(failed)))
+
+
 def print_study(study, console: Console | None = None) -> None:
     console = console or Console()
+    claims = {}
     for scenario, ctrls in study.runs.items():
-        _print_tables(f"{scenario}: ours (seed's figure in brackets)", scenario,
-                      {c: o.metrics for c, o in ctrls.items()}, console)
+        results = {c: o.metrics for c, o in ctrls.items()}
+        _print_tables(f"{scenario}: ours (seed's figure in brackets)", scenario, results, console)
+        if scenario in SEED_TABLES and seed_claim(results):
+            claims[scenario] = seed_claim(results)
+    _print_claims(claims, console)
     console.print("Definitions: " + "; ".join(f"{k}: {v}" for k, v in DEFINITIONS.items()))
 
 

@@ -4,13 +4,13 @@ A ``RunSpec`` is one fully numeric configuration (what the kernel sees for one r
 runs one spec and ``simulate_batch`` a list of specs, in parallel.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..layout import (
-    M_N_SAMPLES, N_CTRL, N_DIST, N_GAIN, N_METRIC, N_PLANT, N_REC, N_REF, N_SIM, N_STATE, REC_COLUMNS, S_DT,
-    S_NSTEP, S_NSUB, S_REC_EVERY, STATUS_NAMES,
+    M_N_SAMPLES, M_T_END, M_T_STATUS, N_CTRL, N_DIST, N_GAIN, N_METRIC, N_NOISE, N_PLANT, N_REC, N_REF, N_SIM,
+    N_STATE, REC_COLUMNS, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_OK, STATUS_NAMES,
 )
 from .kernel import Structure, run_batch
 
@@ -51,10 +51,14 @@ class RunSpec:
     ref: np.ndarray  # (N_REF,)
     dist: np.ndarray  # (6, N_DIST)
     x0: np.ndarray  # (12,)
+    noise: np.ndarray = field(default_factory=lambda: np.zeros(N_NOISE))  # (N_NOISE,) std of the measured state
+    seed: int = 0  # seed of the measurement noise, 0 <= seed < 2**63
 
     def __post_init__(self):
+        if not 0 <= self.seed < 2**63:
+            raise ValueError(f"RunSpec.seed must be in [0, 2**63), got {self.seed}")
         shapes = {"plant": (N_PLANT,), "model": (N_PLANT,), "gains": (6, N_GAIN), "ctrl": (N_CTRL,),
-                  "ref": (N_REF,), "dist": (6, N_DIST), "x0": (N_STATE,)}
+                  "ref": (N_REF,), "dist": (6, N_DIST), "x0": (N_STATE,), "noise": (N_NOISE,)}
         for name, shape in shapes.items():
             if np.shape(getattr(self, name)) != shape:
                 raise ValueError(f"RunSpec.{name} must have shape {shape}, got {np.shape(getattr(self, name))}")
@@ -78,8 +82,11 @@ class BatchResult:
         """Recorded time series of batch run i as a dict of column name -> array, cut at its last
         valid sample (a run that stopped early has no samples after it)."""
         row = self.recorded.index(i)
-        n_valid = int(self.metrics[i, M_N_SAMPLES])
-        n = (n_valid - 1) // self.settings.record_every + 1
+        m = self.metrics[i]
+        last = int(m[M_N_SAMPLES]) - 1  # the last step folded into the metrics
+        if self.status[i] != ST_OK and m[M_T_STATUS] == m[M_T_END]:
+            last -= 1  # a run stopped inside a step: its last sample was measured but not recorded
+        n = last // self.settings.record_every + 1 if last >= 0 else 0
         data = self.records[row, :n]
         return {name: data[:, j].copy() for j, name in enumerate(REC_COLUMNS)}
 
@@ -92,7 +99,8 @@ def simulate_batch(specs, settings: SimSettings = SimSettings(), record=()) -> B
     n = len(specs)
     codes = np.array([tuple(s.structure) for s in specs], dtype=np.int64)
     stack = {name: np.ascontiguousarray(np.stack([getattr(s, name) for s in specs]), dtype=np.float64)
-             for name in ("plant", "model", "gains", "ctrl", "ref", "dist", "x0")}
+             for name in ("plant", "model", "gains", "ctrl", "ref", "dist", "x0", "noise")}
+    seeds = np.array([s.seed for s in specs], dtype=np.int64)
     record = tuple(int(i) for i in record)
     rec_slot = np.full(n, -1, dtype=np.int64)
     for row, i in enumerate(record):
@@ -103,7 +111,7 @@ def simulate_batch(specs, settings: SimSettings = SimSettings(), record=()) -> B
     status = np.zeros(n, dtype=np.int64)
     run_batch(
         codes, stack["plant"], stack["model"], stack["gains"], stack["ctrl"], stack["ref"], stack["dist"],
-        settings.array(), stack["x0"], rec_slot, records, metrics, status,
+        settings.array(), stack["x0"], stack["noise"], seeds, rec_slot, records, metrics, status,
     )
     return BatchResult(metrics, status, records, record, settings)
 

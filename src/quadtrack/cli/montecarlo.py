@@ -1,0 +1,89 @@
+"""``quadtrack montecarlo CONFIG.toml --runs N --seed S``: a Monte-Carlo robustness study
+(quadtrack.montecarlo), in-process or on a Dask cluster, kept chunk by chunk so it can be resumed."""
+
+import argparse
+import sys
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from .. import config as cfg
+from ..control.presets import PRESETS
+from ..montecarlo import DEFAULT_CHUNK_SIZE, Plan, StudyConfig, run_study
+from ..reports.montecarlo import markdown_summary, print_summary
+from .errors import UserError
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"must be a whole number in [0, 2**63), got {text!r}")
+    return value
+
+
+def _controllers(text: str) -> list:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in PRESETS]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"unknown controller {unknown[0] if unknown else text!r}; "
+                                         f"choose among {', '.join(PRESETS)}")
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"a controller is listed twice in {text!r}")
+    return names
+
+
+def register(sub):
+    p = sub.add_parser("montecarlo", help="Monte-Carlo robustness study of one or more controllers under the "
+                                          "uncertainty of a TOML file's [uncertainty] section")
+    p.add_argument("config", metavar="CONFIG.toml", help="run configuration plus an [uncertainty] section")
+    p.add_argument("--runs", type=_count, required=True, help="number of drawn runs (each flown by every controller)")
+    p.add_argument("--seed", type=_seed, required=True, help="seed of the draws; run i draws from (seed, i)")
+    p.add_argument("--controllers", type=_controllers, metavar="A,B",
+                   help="comma-separated presets flown over the same draws (default: the file's controller)")
+    p.add_argument("--out", metavar="DIR", help="write runs.csv, runs.parquet, summary.json, summary.md here, "
+                                                "and each chunk as it finishes (chunks/)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the chunks on this Dask distributed scheduler (e.g. tcp://host:8786)")
+    p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
+    p.add_argument("--chunk-size", type=_count, metavar="K",
+                   help=f"runs per chunk (default {DEFAULT_CHUNK_SIZE}, or the resumed study's)")
+    p.add_argument("--force", action="store_true", help="start over in an --out folder that holds a study")
+    p.add_argument("--quiet", action="store_true", help="print neither the summary nor a progress bar")
+    p.set_defaults(run=run)
+
+
+def run(args):
+    if args.resume and not args.out:
+        raise UserError("--resume needs the --out folder of the study to continue")
+    study = StudyConfig.model_validate(cfg.read(args.config))
+    names = args.controllers or [study.controller.name]
+    plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
+    console = Console()
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   TimeRemainingColumn(), console=console, transient=True,
+                   disable=args.quiet or not console.is_terminal)
+    task = bar.add_task(f"{args.runs} runs x {len(names)} controllers", total=args.runs)
+    try:
+        with bar:
+            _, summary = run_study(plan, args.chunk_size, args.out, args.resume, args.force, args.scheduler,
+                                   on_chunk=lambda n: bar.advance(task, n), markdown=markdown_summary)
+    except KeyboardInterrupt:
+        kept = f"; the finished chunks are kept in {args.out}, --resume continues" if args.out else ""
+        print(f"quadtrack: interrupted{kept}", file=sys.stderr)
+        return 130
+    if not args.quiet:
+        print_summary(summary, console)
+    return 0

@@ -1,0 +1,24 @@
+"""The options of the commands that write a results folder (``reproduce``, ``simulate``)."""
+
+import argparse
+
+from ..saved import EXPORTS
+
+
+def add_options(p, what: str) -> None:
+    """--out, --export, --force and --quiet; ``what`` names the runs ("saved runs", "the saved run")."""
+    p.add_argument("--out", metavar="DIR",
+                   help=f"write figures (PNG, SVG), tables, {what}, results.json and the HTML/Markdown report here")
+    p.add_argument("--export", metavar="FORMATS", type=export_kinds, default=(),
+                   help=f"also save each run as {' and/or '.join(EXPORTS[1:])} (comma-separated), beside the .npz")
+    p.add_argument("--force", action="store_true", help="overwrite existing result files")
+    p.add_argument("--quiet", action="store_true", help="print neither the tables nor a progress bar")
+
+
+def export_kinds(text: str) -> tuple:
+    """``csv,mat`` -> ("csv", "mat"), each checked against the export formats."""
+    kinds = tuple(k.strip() for k in text.split(",") if k.strip())
+    for k in kinds:
+        if k not in EXPORTS[1:]:
+            raise argparse.ArgumentTypeError(f"{k!r} is not an export format; choose from {', '.join(EXPORTS[1:])}")
+    return kinds

@@ -1,0 +1,419 @@
+"""Figures of recorded runs, in one style, rendered by Agg (PNG) and the SVG backend.
+
+Every figure function takes the runs of one scenario (``saved.RecordedRun``; one run, or several
+controllers to compare), draws each run in its controller's line style (``style``: the same colour
+and dash in every figure), and returns a ``matplotlib.figure.Figure``. A series that is the same in
+every run (the reference, the true disturbance, a shared funnel) is drawn once, in black or grey; one
+that differs (e.g. each controller's filtered attitude command) is dotted in each run's colour.
+
+The funnel figure has three views per channel: the whole run, the late part zoomed to the funnel
+(whose final width rhoinf is small against the initial error), and |e| against its bound on a log
+scale, where the enclosure can be read at every scale. No pyplot: figures are plain ``Figure``
+objects, so importing this module changes no global backend.
+"""
+
+import math
+import zlib
+from contextlib import contextmanager
+from functools import partial, wraps
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
+
+from ..layout import CHANNELS
+from ..output import atomic_path
+from .tables import DISPLAY_NAMES
+
+STYLE = {
+    "font.family": "DejaVu Sans",
+    "mathtext.fontset": "dejavusans",
+    "font.size": 9,
+    "axes.titlesize": 9,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8.5,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "figure.titlesize": 11,
+    "lines.linewidth": 1.2,
+    "axes.grid": True,
+    "grid.linewidth": 0.5,
+    "grid.alpha": 0.35,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.formatter.useoffset": False,
+    "axes.formatter.limits": (-3, 4),
+    "savefig.dpi": 150,
+    "svg.fonttype": "none",  # text stays text: smaller files, searchable labels
+    "svg.hashsalt": "quadtrack",  # deterministic element ids, so the same data gives the same SVG
+}
+"""rcParams of every figure."""
+
+PROPOSED = "ppstsmc"
+"""The seed's controller: drawn on top of the others."""
+COLOURS = {
+    "ppstsmc": "#D55E00", "eerl": "#0072B2", "ifpprl": "#009E73", "sta": "#CC79A7", "pid": "#E69F00",
+    "se3": "#56B4E9",
+}
+"""Colour of each base controller (Okabe-Ito, readable with colour-blindness)."""
+VARIANT_COLOURS = {"funnel": "#332288", "surface": "#882255", "expgain": "#999933"}
+"""Colour of an ablation ``<base>-<ingredient>`` by its ingredient; ``<base>-observer`` is the base's
+colour dashed."""
+_SPARE = ("#44AA99", "#AA4499", "#8C564B", "#CC6677", "#117733", "#6699CC", "#661100")
+"""Colours for any other name, chosen by a stable hash of it (Tol's palettes, less those in use)."""
+DASHED = (0, (5, 2))
+DOTTED = (0, (1, 1.5))
+TARGET = {"color": "black", "linestyle": (0, (4, 2)), "linewidth": 1.0, "zorder": 3}
+"""Style of a series shared by every run: reference, command, true disturbance."""
+BOUND = "#7A7A7A"
+LOG_FLOOR = 1e-9
+"""Lower end of the log |e| axis (m, rad): below a nanometre the error is numerical noise."""
+
+UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "theta": "rad", "psi": "rad"}
+SYMBOL = {"x": "x", "y": "y", "z": "z", "phi": r"\phi", "theta": r"\theta", "psi": r"\psi"}
+ACCEL = {"m": "m/s$^2$", "rad": "rad/s$^2$"}
+RATE = {"m": "m/s", "rad": "rad/s"}
+
+
+def base_name(controller: str) -> str:
+    """``eerl`` of ``eerl-observer``: the controller a variant drops an ingredient of."""
+    return controller.partition("-")[0]
+
+
+def style(controller: str) -> dict:
+    """The controller's colour and dash, the same in every figure."""
+    base, _, variant = controller.partition("-")
+    if controller in COLOURS:
+        return {"color": COLOURS[controller], "linestyle": "-"}
+    if variant == "observer" and base in COLOURS:
+        return {"color": COLOURS[base], "linestyle": DASHED}
+    if variant in VARIANT_COLOURS:
+        return {"color": VARIANT_COLOURS[variant], "linestyle": "-"}
+    return {"color": _SPARE[zlib.crc32(controller.encode()) % len(_SPARE)], "linestyle": "-"}
+
+
+def colour(controller: str) -> str:
+    return style(controller)["color"]
+
+
+def label(controller: str) -> str:
+    return DISPLAY_NAMES.get(controller, controller)
+
+
+@contextmanager
+def _style():
+    """Matplotlib's defaults and STYLE, whatever the user's matplotlibrc: the same data gives the
+    same figure everywhere."""
+    with matplotlib.rc_context():
+        matplotlib.rcdefaults()
+        matplotlib.rcParams.update(STYLE)
+        yield
+
+
+def _styled(fn):
+    """Build the figure in the style (axes read it when they are made)."""
+    @wraps(fn)
+    def wrapper(*args, **kwargs):
+        with _style():
+            return fn(*args, **kwargs)
+    return wrapper
+
+
+def _shared(runs, columns):
+    """The longest run's arrays of ``columns`` when every run's are the same (or a prefix of them,
+    for a run that stopped early), else None."""
+    longest = max(runs, key=lambda r: len(r.series["t"]))
+    for run in runs:
+        n = len(run.series["t"])
+        for c in ("t",) + tuple(columns):
+            if not np.array_equal(run.series[c], longest.series[c][:n]):
+                return None
+    return longest
+
+
+def _target(ax, runs, columns, name, t_from=None):
+    """Draw a target series (reference, command, true value): once in black if shared, else dotted
+    in each run's colour. ``columns`` are plotted against t, or against each other in 3-D."""
+    shared = _shared(runs, columns)
+    for run in [shared] if shared is not None else runs:
+        line = TARGET if shared is not None else {**TARGET, "color": colour(run.controller),
+                                                  "linestyle": DOTTED}
+        ax.plot(*_data(run, columns, t_from), label=name, **line)
+
+
+def _runs(ax, runs, columns, t_from=None, transform=None):
+    """Draw each run's ``columns`` (against t, or against each other in 3-D) in its style, the
+    proposed controller on top, then the runs in their order."""
+    for i, run in enumerate(runs):
+        data = _data(run, columns, t_from)
+        if transform is not None:
+            data = (data[0], transform(run, data[1]))
+        top = 2.95 if run.controller == PROPOSED else 2.9 - 0.9 * i / len(runs)
+        ax.plot(*data, label=label(run.controller), zorder=top, **style(run.controller))
+
+
+def _data(run, columns, t_from=None):
+    s = run.series
+    keep = slice(None) if t_from is None else s["t"] >= t_from
+    if len(columns) == 1:
+        return s["t"][keep], s[columns[0]][keep]
+    return tuple(s[c][keep] for c in columns)
+
+
+def _late_start(runs) -> float:
+    """Start of the late window: when every funnel is within 1.5 rhoinf (half-second steps), at most
+    three quarters into the shortest run."""
+    t = 0.0
+    for run in runs:
+        for c in CHANNELS:
+            f = run.funnel(c)
+            t = max(t, math.log(2.0 * (f["rho0"] - f["rhoinf"]) / f["rhoinf"]) / f["kappa"])
+    t_end = min(run.series["t"][-1] for run in runs)
+    return min(math.ceil(2.0 * t) / 2.0, 0.75 * t_end)
+
+
+def _grid(runs, title, nrows, ncols, size):
+    fig = Figure(figsize=size, layout="constrained")
+    axes = fig.subplots(nrows, ncols, sharex="col", squeeze=False)
+    fig.suptitle(_title(runs, title))
+    return fig, axes
+
+
+def _title(runs, title):
+    """"<scenario>: title", naming the controller of a single run, or the base of a base and its variants."""
+    bases = {base_name(r.controller) for r in runs}
+    who = ""
+    if len(runs) == 1:
+        who = f", {label(runs[0].controller)}"
+    elif len(bases) == 1 and runs[0].controller in bases:
+        who = f", {label(runs[0].controller)} and its variants"
+    return f"{', '.join(sorted({r.scenario for r in runs}))}{who}: {title}"
+
+
+def _finish(fig, runs, axes=None):
+    """Time labels on the bottom row, one legend for the whole figure below the panels: the runs
+    in their order, then the shared series."""
+    if axes is not None:
+        for ax in axes[-1]:
+            ax.set_xlabel("t (s)")
+    entries = {}
+    for ax in fig.axes:
+        for handle, text in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(text, handle)
+    first = [label(r.controller) for r in runs]
+    names = sorted(entries, key=lambda k: first.index(k) if k in first else len(first))
+    fig.legend([entries[k] for k in names], names, loc="outside lower center", ncol=min(len(names), 7),
+               frameon=False)
+    return fig
+
+
+def _ylabel(symbol, unit):
+    return f"${symbol}$ ({unit})"
+
+
+@_styled
+def trajectory(runs) -> Figure:
+    """3-D path of every run against the reference, with the start marked."""
+    fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    _target(ax, runs, ("x_d", "y_d", "z_d"), "reference")
+    _runs(ax, runs, ("x", "y", "z"))
+    for run in runs:
+        s = run.series
+        ax.scatter([s["x"][0]], [s["y"][0]], [s["z"][0]], color=colour(run.controller), s=18, marker="o")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_box_aspect(None, zoom=0.9)
+    fig.suptitle(_title(runs, "3-D trajectory (start marked)"))
+    return _finish(fig, runs)
+
+
+@_styled
+def tracking(runs) -> Figure:
+    """x, y, z and psi against their references."""
+    fig, axes = _grid(runs, "position and yaw tracking", 2, 2, (9.0, 6.0))
+    for ax, c in zip(axes.flat, ("x", "y", "z", "psi")):
+        _target(ax, runs, (f"{c}_d",), "reference")
+        _runs(ax, runs, (c,))
+        ax.set_ylabel(_ylabel(SYMBOL[c], UNITS[c]))
+    return _finish(fig, runs, axes)
+
+
+@_styled
+def attitude(runs) -> Figure:
+    """phi, theta against the filtered attitude commands, psi against its reference."""
+    fig, axes = _grid(runs, "attitude against the commanded attitude", 3, 1, (8.0, 7.0))
+    for ax, c in zip(axes[:, 0], ("phi", "theta", "psi")):
+        _target(ax, runs, (f"{c}_d",), "command")
+        _runs(ax, runs, (c,))
+        ax.set_ylabel(_ylabel(SYMBOL[c], UNITS[c]))
+    return _finish(fig, runs, axes)
+
+
+@_styled
+def errors(runs) -> Figure:
+    """Each tracking error in its funnel (-delta+ rho, delta- rho): whole run, the late part zoomed to
+    the funnel, and |e| against the bound on a log scale."""
+    t_late = _late_start(runs)
+    fig, axes = _grid(runs, "tracking errors in their prescribed-performance funnels", 6, 3, (13.0, 13.5))
+    for row, c in zip(axes, CHANNELS):
+        unit = UNITS[c]
+        for ax, t_from in zip(row[:2], (None, t_late)):
+            lo, hi = _funnel(ax, runs, c, t_from)
+            _runs(ax, runs, (f"e_{c}",), t_from)
+            ax.set_ylabel(_ylabel(f"e_{{{SYMBOL[c]}}}", unit))
+            if t_from is not None:
+                ax.set_ylim(1.2 * lo, 1.2 * hi)
+        ax = row[2]
+        _funnel(ax, runs, c, None, magnitude=True)
+        _runs(ax, runs, (f"e_{c}",), transform=lambda run, e: np.abs(e))
+        ax.set_yscale("log")
+        ax.yaxis.set_minor_locator(NullLocator())  # nine decades: minor ticks would only clutter
+        ax.set_ylim(bottom=max(ax.get_ylim()[0], LOG_FLOOR))
+        ax.set_ylabel(_ylabel(f"|e_{{{SYMBOL[c]}}}|", unit))
+    axes[0, 0].set_title("whole run")
+    axes[0, 1].set_title(f"t $\\geq$ {t_late:g} s, zoomed to the funnel")
+    axes[0, 2].set_title("|e| against its bound, log scale (floor $10^{-9}$)")
+    return _finish(fig, runs, axes)
+
+
+def _funnel(ax, runs, channel, t_from, magnitude=False):
+    """Shade the funnel of ``channel`` (once if shared, else each run's bounds dotted in its colour);
+    returns the most negative lower and the largest upper bound drawn. ``magnitude`` draws the bounds
+    delta+ rho and delta- rho of |e| instead."""
+    shared = _shared(runs, (f"rho_{channel}",))
+    if shared is not None and len({tuple(r.funnel(channel).values()) for r in runs}) > 1:
+        shared = None
+    lo = hi = 0.0
+    for run in [shared] if shared is not None else runs:
+        f = run.funnel(channel)
+        t, rho = _data(run, (f"rho_{channel}",), t_from)
+        lower, upper = -f["delta_plus"] * rho, f["delta_minus"] * rho
+        lo, hi = min(lo, lower.min()), max(hi, upper.max())
+        line = {"color": BOUND if shared is not None else colour(run.controller), "linewidth": 0.9}
+        if shared is None:
+            line["linestyle"] = DOTTED
+        if magnitude:
+            ax.plot(t, upper, label="funnel bound", **line)
+            if f["delta_plus"] != f["delta_minus"]:
+                ax.plot(t, -lower, **{**line, "linestyle": (0, (1, 2))})
+            continue
+        if shared is not None:  # rho is smooth: ~500 vertices draw the band (a polygon is not simplified)
+            k = slice(None, None, max(1, len(t) // 500))
+            ax.fill_between(np.append(t[k], t[-1]), np.append(lower[k], lower[-1]),
+                            np.append(upper[k], upper[-1]), color=BOUND, alpha=0.12, linewidth=0)
+        ax.plot(t, lower, label="funnel bound", **line)
+        ax.plot(t, upper, **line)
+    return lo, hi
+
+
+@_styled
+def inputs(runs) -> Figure:
+    """U1..U4 and the four rotor thrusts as produced, with the rotor limits when set."""
+    fig, axes = _grid(runs, "control inputs and rotor thrusts", 4, 2, (11.0, 8.5))
+    for i in range(4):
+        ax = axes[i, 0]
+        _runs(ax, runs, (f"U{i + 1}",))
+        ax.set_ylabel(_ylabel(f"U_{i + 1}", "N" if i == 0 else "N m"))
+        ax = axes[i, 1]
+        _runs(ax, runs, (f"F{i + 1}",))
+        ax.set_ylabel(_ylabel(f"F_{i + 1}", "N"))
+        for key in ("rotor_min", "rotor_max"):
+            limits = {r.metadata["config"]["plant"][key] for r in runs}
+            if len(limits) == 1 and None not in limits:
+                ax.axhline(limits.pop(), color=BOUND, linestyle=":", linewidth=0.9, label="rotor limit")
+    axes[0, 0].set_title("inputs $U_i$")
+    axes[0, 1].set_title("rotor thrusts $F_i$ (as produced)")
+    return _finish(fig, runs, axes)
+
+
+@_styled
+def observer(runs) -> Figure:
+    """Each observer estimate d_hat against the true disturbance d, and the estimation error."""
+    fig, axes = _grid(runs, "disturbance observer, estimate against the true disturbance", 6, 2, (11.0, 12.0))
+    for row, c in zip(axes, CHANNELS):
+        unit = ACCEL[UNITS[c]]
+        _target(row[0], runs, (f"d_{c}",), "true disturbance")
+        _runs(row[0], runs, (f"d_hat_{c}",))
+        row[0].set_ylabel(_ylabel(f"d_{{{SYMBOL[c]}}},\\ \\hat{{d}}_{{{SYMBOL[c]}}}", unit))
+        _runs(row[1], runs, (f"d_{c}",), transform=lambda run, d, c=c: d - run.series[f"d_hat_{c}"])
+        row[1].set_ylabel(_ylabel(f"d_{{{SYMBOL[c]}}} - \\hat{{d}}_{{{SYMBOL[c]}}}", unit))
+    axes[0, 0].set_title("estimate (solid) and true disturbance")
+    axes[0, 1].set_title("estimation error")
+    return _finish(fig, runs, axes)
+
+
+@_styled
+def sliding(runs) -> Figure:
+    """The sliding variables s, whole run and late part. s is in 1/s for a funnel-transformed error
+    (lambda has no unit) and in m/s or rad/s for the raw error."""
+    t_late = _late_start(runs)
+    fig, axes = _grid(runs, "sliding variables", 6, 2, (11.0, 12.0))
+    for row, c in zip(axes, CHANNELS):
+        units = {r.transform(c): "1/s" if r.transform(c) == "funnel" else RATE[UNITS[c]] for r in runs}
+        unit = "; ".join(f"{u} {t}" for t, u in sorted(units.items())) if len(units) > 1 else [*units.values()][0]
+        for ax, t_from in zip(row, (None, t_late)):
+            _runs(ax, runs, (f"s_{c}",), t_from)
+            ax.set_ylabel(_ylabel(f"s_{{{SYMBOL[c]}}}", unit))
+    axes[0, 0].set_title("whole run")
+    axes[0, 1].set_title(f"t $\\geq$ {t_late:g} s")
+    return _finish(fig, runs, axes)
+
+
+FIGURES = {
+    "trajectory": (trajectory, "3-D trajectory against the reference."),
+    "tracking": (tracking, "x, y, z and yaw against the reference."),
+    "errors": (errors, "Tracking errors in the prescribed-performance funnel (-delta+ rho, delta- rho): "
+                       "whole run, late part zoomed to the funnel, |e| against the bound (log scale)."),
+    "attitude": (attitude, "Roll and pitch against the filtered attitude command, yaw against its reference."),
+    "inputs": (inputs, "Control inputs U1..U4 and the rotor thrusts F1..F4 the rotors produced."),
+    "observer": (observer, "Disturbance observer: estimate against the true disturbance, and the "
+                           "estimation error."),
+    "sliding": (sliding, "Sliding variables, whole run and late part."),
+}
+"""Figure name -> (function, caption)."""
+
+
+def plan(runs):
+    """The figures of one scenario's runs: [(name, caption, build)] with build() -> Figure.
+
+    A variant ``<base>-<ingredient>`` (its base with one ingredient dropped) whose base is among the
+    runs is compared with its base in one funnel figure, ``errors_<base>-variants``. The other runs
+    are overlaid in every figure. When there are several, a run without variants, and the proposed
+    controller always, also get their own funnel figure ``errors_<controller>``: overlaid errors hide
+    each other."""
+    names = {r.controller for r in runs}
+    variant = {r.controller for r in runs
+               if base_name(r.controller) != r.controller and base_name(r.controller) in names}
+    main = [r for r in runs if r.controller not in variant]
+    variants = {m.controller: [v for v in runs if v.controller in variant and base_name(v.controller) == m.controller]
+                for m in main}
+    items = [(name, caption, partial(fn, main)) for name, (fn, caption) in FIGURES.items()]
+    fn, caption = FIGURES["errors"]
+    for r in main if len(main) > 1 else ():
+        if r.controller == PROPOSED or not variants[r.controller]:
+            items.append((f"errors_{r.controller}", f"{label(r.controller)}. {caption}", partial(fn, [r])))
+    for r in main:
+        if variants[r.controller]:
+            which = ", ".join(v.controller for v in variants[r.controller])
+            items.append((f"errors_{r.controller}-variants",
+                          f"{label(r.controller)} against its variants without one ingredient ({which}). "
+                          f"{caption}", partial(fn, [r, *variants[r.controller]])))
+    return items
+
+
+def save(fig: Figure, stem, force: bool = False) -> list:
+    """Write ``stem.png`` and ``stem.svg`` atomically; returns the paths."""
+    stem = Path(stem)
+    paths = []
+    with _style():
+        for fmt in ("png", "svg"):
+            path = stem.with_name(f"{stem.name}.{fmt}")
+            with atomic_path(path, force) as tmp:
+                fig.savefig(tmp, format=fmt, metadata={"Date": None} if fmt == "svg" else None)
+            paths.append(path)
+            fig.set_layout_engine("none")  # keep the layout just computed: the SVG is laid out alike, faster
+    return paths

@@ -1,0 +1,164 @@
+"""The batch engine: results independent of threads and batch company, divergent runs reported and
+isolated, and the measurement noise (counter-based, so deterministic per run)."""
+
+import dataclasses
+
+import numba
+import numpy as np
+import pytest
+from scipy import stats
+
+from quadtrack import layout as L
+from quadtrack.config import build_spec
+from quadtrack.metrics import run_metrics
+from quadtrack.scenarios import scenario_config
+from quadtrack.simulation.noise import normal_pair, philox
+from quadtrack.simulation.run import SimSettings, simulate_batch
+
+SHORT = SimSettings(duration=2.0)
+SIGMA = np.repeat([1e-3, 1e-3, 1e-2, 1e-2], 3)  # position, attitude, velocity, rates
+
+
+def _with(spec, **changes):
+    """``spec`` with single array slots changed: name=(index, value)."""
+    arrays = {}
+    for name, (index, value) in changes.items():
+        a = getattr(spec, name).copy()
+        a[index] = value
+        arrays[name] = a
+    return dataclasses.replace(spec, **arrays)
+
+
+@pytest.fixture(scope="module")
+def specs():
+    ppstsmc = build_spec(scenario_config("disturbed"))
+    pid = build_spec(scenario_config("disturbed", "pid"))
+    return {
+        "ppstsmc": ppstsmc,
+        "pid": pid,
+        "noisy": dataclasses.replace(ppstsmc, noise=SIGMA, seed=12345),
+        "fast_start": _with(ppstsmc, x0=(L.VX, 5.0)),  # runs out of its x funnel
+        "observer_unstable": _with(ppstsmc, gains=((3, L.G_LOBS), 3000.0)),  # L dt = 3: Euler blows up
+        "negative_gain": _with(pid, gains=((3, L.G_R0), -50.0)),  # a roll loop that pushes away
+        "spinning": _with(pid, x0=(L.DPHI, 900.0)),  # starts just below the rate sanity limit
+    }
+
+
+def _status(result, i):
+    return result.status_name(i)
+
+
+def test_divergent_runs_are_reported_and_the_others_unchanged(specs):
+    names = list(specs)
+    batch = simulate_batch(list(specs.values()), SHORT)
+    expected = {"ppstsmc": "ok", "pid": "ok", "noisy": "ok", "fast_start": "funnel_exit",
+                "observer_unstable": "state_limit", "negative_gain": "state_limit", "spinning": "state_limit"}
+    assert {n: _status(batch, i) for i, n in enumerate(names)} == expected
+    for i, n in enumerate(names):
+        m = run_metrics(batch.metrics[i], int(batch.status[i]), SHORT.dt)
+        if expected[n] == "ok":
+            assert m["valid_until"] == pytest.approx(2.0) and m["status_time"] is None
+        else:
+            assert m["diverged"] and 0.0 <= m["status_time"] < 1.0
+        alone = simulate_batch([specs[n]], SHORT)  # the same run with no company
+        np.testing.assert_array_equal(alone.metrics[0], batch.metrics[i], err_msg=n)
+        assert alone.status[0] == batch.status[i]
+
+
+def test_results_do_not_depend_on_the_thread_count(specs):
+    runs = list(specs.values()) * 2
+    counts = sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)})
+    results = []
+    for n in counts:
+        numba.set_num_threads(n)
+        try:
+            results.append(simulate_batch(runs, SHORT))
+        finally:
+            numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    for r in results[1:]:
+        np.testing.assert_array_equal(r.metrics, results[0].metrics)
+        np.testing.assert_array_equal(r.status, results[0].status)
+
+
+def test_measurement_noise_is_a_function_of_the_run_seed(specs):
+    noisy = specs["noisy"]
+    other_seed = dataclasses.replace(noisy, seed=noisy.seed + 1)
+    r = simulate_batch([specs["ppstsmc"], noisy, other_seed, noisy], SHORT, record=(0, 1))
+    np.testing.assert_array_equal(r.metrics[1], r.metrics[3])  # same seed, other batch slot
+    assert not np.array_equal(r.metrics[1], r.metrics[2], equal_nan=True)
+    assert not np.array_equal(r.metrics[0], r.metrics[1], equal_nan=True)
+    # the noise reaches the controller, not the plant's truth: small, but the flight differs
+    clean, measured = r.series(0), r.series(1)
+    gap = np.max(np.abs(clean["x"] - measured["x"]))
+    assert 1e-6 < gap < 1e-2
+    zero = dataclasses.replace(specs["ppstsmc"], noise=np.zeros(L.N_NOISE), seed=99)
+    np.testing.assert_array_equal(simulate_batch([zero], SHORT).metrics[0], r.metrics[0])
+
+
+def test_philox_matches_the_random123_known_answers():
+    u = np.uint64
+    cases = [((0, 0, 0, 0), (0, 0), (0x6627E8D5, 0xE169C58D, 0xBC57AC4C, 0x9B00DBD8)),
+             ((0xFFFFFFFF,) * 4, (0xFFFFFFFF,) * 2, (0x408F276D, 0x41C83B0E, 0xA20BC7C6, 0x6D5451FD)),
+             ((0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344), (0xA4093822, 0x299F31D0),
+              (0xD16CFE09, 0x94FDCCEB, 0x5001E420, 0x24126EA1))]
+    for counter, key, expected in cases:
+        assert tuple(int(w) for w in philox(*map(u, counter), *map(u, key))) == expected
+
+
+def test_noise_draws_are_standard_normal_and_independent():
+    draws = np.array([normal_pair(7, k, p) for k in range(4000) for p in range(3)]).ravel()
+    n = draws.size  # 24,000 draws
+    assert abs(draws.mean()) < 4 / np.sqrt(n)  # 4 standard errors
+    assert abs(draws.std() - 1.0) < 4 * np.sqrt(0.5 / n)
+    assert abs(np.mean(draws**4) - 3.0) < 4 * np.sqrt(96 / n)  # Gaussian kurtosis; Var z^4 = 105 - 9
+    assert stats.kstest(draws, "norm").pvalue > 0.01
+    assert abs(np.corrcoef(draws[:-1], draws[1:])[0, 1]) < 4 / np.sqrt(n)
+    other = np.array([normal_pair(8, k, 0) for k in range(2000)]).ravel()  # another seed, same counters
+    assert abs(np.corrcoef(draws[: other.size], other)[0, 1]) < 4 / np.sqrt(other.size)
+
+
+def test_the_kernels_shortcuts_equal_the_direct_formulas():
+    """The step avoids transcendental functions where algebra gives the same number to round-off."""
+    import math
+
+    from quadtrack.control import funnel, surfaces
+    from quadtrack.disturbances import channel_disturbance, disturbance, sources
+    from quadtrack.model.dynamics import derivative
+    from quadtrack.references import seed
+    from quadtrack.simulation.integrator import _rotate
+    from quadtrack.simulation.kernel import _spread
+
+    g = build_spec(scenario_config("normal")).gains[0].copy()
+    g[L.G_DPLUS], g[L.G_DMINUS] = 0.8, 1.3
+    for alpha in (-0.79, -0.3, -1e-9, 0.0, 0.25, 0.25 + 1e-12, 0.4, 1.29):  # 0.25: the centre, lam = 0
+        lam, *_, m = funnel.funnel_error_at(alpha * 0.5, 0.1, 0.0, (0.5, -0.2, 0.1), g)
+        assert m == pytest.approx(math.expm1(-2 * abs(lam)), rel=1e-12, abs=1e-15)
+    lin = g.copy()
+    lin[L.G_C1], lin[L.G_C4] = 0.0, 0.0
+    assert surfaces.surface(0.3, -0.2, lin) == (-0.2 + lin[L.G_C3] * 0.3, lin[L.G_C3])
+    for angle in (0.3, -2.0, 3.1):
+        for delta in (1e-4, -0.02, 0.029, 0.5, -1.0):
+            c, s = _rotate(math.cos(angle), math.sin(angle), delta)
+            assert abs(c - math.cos(angle + delta)) < 4e-16 and abs(s - math.sin(angle + delta)) < 4e-16
+    dist = build_spec(scenario_config("disturbed")).dist.copy()
+    dist[4, 0] = 0.3  # one channel differs from the others
+    src = sources(dist)
+    assert list(src) == [0, 0, 0, 0, 4, 0]
+    out = np.zeros(6)
+    disturbance(0, 2.7, dist, src, out)
+    np.testing.assert_array_equal(out, [channel_disturbance(0, 2.7, dist[i]) for i in range(6)])
+    r = np.zeros((4, 3))
+    seed(7.3, np.zeros(L.N_REF), r)
+    w = math.pi / 5
+    np.testing.assert_allclose(r[0], [math.sin(w * 7.3), w * math.cos(w * 7.3), -w * w * math.sin(w * 7.3)],
+                               rtol=0, atol=1e-15)
+    spec = build_spec(scenario_config("disturbed"))
+    x = np.array([0.1, -0.2, 0.3, 0.2, -0.1, 0.4, 1.0, -1.0, 0.5, 2.0, -3.0, 1.5])
+    u, d, xdot = np.array([21.0, 0.01, -0.02, 0.003]), np.full(6, 0.1), np.zeros(12)
+    derivative(x, u, d, spec.plant, xdot)
+    m_, grav, ix, iy, iz = (spec.plant[i] for i in (L.P_MASS, L.P_GRAV, L.P_IX, L.P_IY, L.P_IZ))
+    rz = math.cos(0.2) * math.cos(-0.1)
+    assert xdot[L.VZ] == pytest.approx(u[0] / m_ * rz - grav + 0.1, rel=1e-14)
+    assert xdot[L.DPHI] == pytest.approx((u[1] + (iy - iz) * x[10] * x[11]) / ix + 0.1, rel=1e-13)
+    for n in (1, 2, 10, 200, 1000):
+        assert sorted((i * _spread(n)) % n for i in range(n)) == list(range(n))

@@ -1,0 +1,409 @@
+"""The command line with bad input, numerical faults and interrupts.
+
+Every user error exits with status 2 and one line on stderr; an internal error exits 1 and says how
+to report it; a diverging run reports its cause and time in its JSON and its table; outputs are
+claimed before any simulation and written atomically; Ctrl-C (SIGINT) exits 130, leaves no partial
+file and says what was kept. ``test_bad_inputs_table`` also writes docs/bad-inputs.md (see there).
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import settings
+
+import quadtrack.simulation.run as run_module
+from quadtrack import output
+from quadtrack.cli import main, parser
+from quadtrack.config import Config
+from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
+from quadtrack.study import run_study
+
+DOC = Path(__file__).parents[1] / "docs" / "bad-inputs.md"
+CONFIG = "config.toml"
+
+
+@pytest.fixture(autouse=True)
+def fresh_process(monkeypatch):
+    """Each in-process command starts as a new process would: nothing written yet."""
+    monkeypatch.setattr(output, "_written", [])
+
+
+def cli(capsys, *argv):
+    """Run the command in-process: (exit status, stdout, stderr)."""
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+# --- bad inputs: (what, configuration file text or None, command line, text the message must hold) --
+# The command line's CONFIG stands for the configuration file written from the text.
+BAD_INPUTS = [
+    ("negative mass", "[plant]\nmass = -2.0", ["simulate", CONFIG], "plant.mass"),
+    ("zero inertia", "[plant]\nix = 0.0", ["simulate", CONFIG], "plant.ix"),
+    ("number given as a string", '[plant]\nmass = "2 kg"', ["simulate", CONFIG], "plant.mass"),
+    ("boolean for a number", "[simulation]\ndt = true", ["simulate", CONFIG], "simulation.dt"),
+    ("TOML nan", "[plant]\ngravity = nan", ["simulate", CONFIG], "plant.gravity"),
+    ("TOML inf in a gain", "[controller.outer.law_params]\nk = inf", ["simulate", CONFIG],
+     "controller.outer.law_params.k"),
+    ("misspelled key", "[plant]\nmas = 2.0", ["simulate", CONFIG], "plant.mas: unknown key; did you mean 'mass'?"),
+    ("misspelled section", "[plnt]\nmass = 2.0", ["simulate", CONFIG], "plnt: unknown key; did you mean 'plant'?"),
+    ("misspelled override key", "[controller.outer.surface]\nc33 = 2.0", ["simulate", CONFIG],
+     "controller.outer.surface.c33: unknown key; did you mean 'c3'?"),
+    ("misspelled law parameter", "[controller.inner.law_params]\nkp3 = 1.0", ["simulate", CONFIG],
+     "controller.inner.law_params.kp3: unknown key"),
+    ("unknown controller", '[controller]\nname = "ppstmc"', ["simulate", CONFIG], "controller.name"),
+    ("unknown reaching law", '[controller.outer]\nlaw = "super_twisting"', ["simulate", CONFIG],
+     "controller.outer.law"),
+    ("section given as a number", "plant = 3", ["simulate", CONFIG], "plant: not a table"),
+    ("rotor limits reversed", "[plant]\nrotor_min = 5.0\nrotor_max = 2.0", ["simulate", CONFIG], "plant.rotor_min"),
+    ("negative model mass", "[model]\nmass = -1.0", ["simulate", CONFIG], "model.mass"),
+    ("rho0 not above rhoinf", "[controller.outer.funnel.x]\nrho0 = 0.01", ["simulate", CONFIG],
+     "controller.outer.funnel.x.rho0"),
+    ("rhoinf zero", "[controller.outer.funnel.z]\nrhoinf = 0.0", ["simulate", CONFIG],
+     "controller.outer.funnel.z.rhoinf"),
+    ("kappa negative", "[controller.inner.funnel.psi]\nkappa = -1.0", ["simulate", CONFIG],
+     "controller.inner.funnel.psi.kappa"),
+    ("delta+ zero", "[controller.outer.funnel.y]\ndelta_plus = 0.0", ["simulate", CONFIG],
+     "controller.outer.funnel.y.delta_plus"),
+    ("delta- negative", "[controller.inner.funnel.phi]\ndelta_minus = -0.5", ["simulate", CONFIG],
+     "controller.inner.funnel.phi.delta_minus"),
+    ("unknown funnel channel", "[controller.inner.funnel.ps]\nrho0 = 1.0", ["simulate", CONFIG],
+     "controller.inner.funnel.ps"),
+    ("surface exponent a = 2", "[controller.outer.surface]\na = 2.0", ["simulate", CONFIG],
+     "controller.outer.surface.a"),
+    ("surface c2 below 1", "[controller.inner.surface]\nc2 = 0.5", ["simulate", CONFIG],
+     "controller.inner.surface.c2"),
+    ("negative gain", "[controller.outer.law_params]\nkp1 = -2.0", ["simulate", CONFIG],
+     "controller.outer.law_params.kp1"),
+    ("negative beta", "[controller.inner.law_params]\nbeta = -1.0", ["simulate", CONFIG],
+     "controller.inner.law_params.beta"),
+    ("changed law without its parameters", '[controller.outer]\nlaw = "pi"', ["simulate", CONFIG],
+     "controller.outer.law_params.kp: missing"),
+    ("EERL delta0 not below 1", '[controller.inner]\nlaw = "eerl"\nlaw_params = {k = 1.0, delta0 = 1.5, '
+     'alpha = 1.0, p = 1.0, e_floor = 0.01}', ["simulate", CONFIG], "controller.inner.law_params.delta0"),
+    ("fixed-time exponent a1 not below 1", '[controller.outer]\ntransform = "raw"\nlaw = "ifpprl"\n'
+     'law_params = {k1 = 1.0, k2 = 1.0, k3 = 1.0, a1 = 1.2, a2 = 1.5}', ["simulate", CONFIG],
+     "controller.outer.law_params.a1"),
+    ("observer gain too large for dt", "[controller.outer]\nobserver_gain = 1500.0", ["simulate", CONFIG],
+     "controller.outer.observer_gain"),
+    ("command filter too fast for dt", "[controller]\nfilter_wn = 600.0", ["simulate", CONFIG],
+     "controller.filter_wn"),
+    ("tilt bound at pi/2", "[controller]\ntilt_max = 1.6", ["simulate", CONFIG], "controller.tilt_max"),
+    ("zero step", "[simulation]\ndt = 0.0", ["simulate", CONFIG], "simulation.dt"),
+    ("step longer than the run", "[simulation]\ndt = 0.05\nduration = 0.01", ["simulate", CONFIG],
+     "simulation.dt"),
+    ("duration not a whole number of steps", "[simulation]\nduration = 1.0005", ["simulate", CONFIG],
+     "simulation.duration"),
+    ("far too many steps", "[simulation]\ndt = 1e-7", ["simulate", CONFIG], "simulation.dt"),
+    ("no plant substep", "[simulation]\nsubsteps = 0", ["simulate", CONFIG], "simulation.substeps"),
+    ("fractional substeps", "[simulation]\nsubsteps = 1.5", ["simulate", CONFIG], "simulation.substeps"),
+    ("recording interval beyond the run", "[simulation]\nrecord_every = 50000", ["simulate", CONFIG],
+     "simulation.record_every"),
+    ("initial x outside its funnel", "[initial]\nposition = [1.0, 0.0, 0.0]", ["simulate", CONFIG],
+     "initial.position[0]"),
+    ("initial yaw outside its funnel", "[initial]\nattitude = [0.0, 0.0, 0.6]", ["simulate", CONFIG],
+     "initial.attitude[2]"),
+    ("initial roll beyond pi/2", "[initial]\nattitude = [1.6, 0.0, 0.0]", ["simulate", CONFIG],
+     "initial.attitude[0]"),
+    ("initial speed beyond sanity", "[initial]\nvelocity = [2000.0, 0.0, 0.0]", ["simulate", CONFIG],
+     "initial.velocity[0]"),
+    ("array too short", "[initial]\nposition = [0.0, 0.0]", ["simulate", CONFIG], "initial.position"),
+    ("unknown disturbance channel", '[disturbance]\nkind = "harmonic"\nchannels = ["w"]', ["simulate", CONFIG],
+     "disturbance.channels[0]"),
+    ("disturbance field its kind ignores", '[disturbance]\nkind = "seed"\na = 2.0', ["simulate", CONFIG],
+     "disturbance.a"),
+    ("unknown reference kind", '[reference]\nkind = "circel"', ["simulate", CONFIG], "reference.kind"),
+    ("unknown reference parameter", '[reference]\nkind = "circle"\nparams = {radus = 1.0}', ["simulate", CONFIG],
+     "reference.params.radus"),
+    ("file not TOML", "[plant\nmass = 2.0", ["simulate", CONFIG], f"{CONFIG}: not valid TOML"),
+    ("file not UTF-8", None, ["simulate", "latin1.toml"], "latin1.toml: not UTF-8 text"),
+    ("missing file", None, ["simulate", "missing.toml"], "missing.toml: no such file"),
+    ("folder instead of a file", None, ["simulate", "folder"], "folder: is a folder"),
+    ("unknown command", None, ["simulat"], "invalid choice: 'simulat'"),
+    ("missing argument", None, ["simulate"], "required: CONFIG.toml"),
+    ("unknown option", None, ["reproduce", "--jsn", "r.json"], "unrecognized arguments: --jsn"),
+    ("result exists, no --force", "", ["simulate", CONFIG, "--json", "taken.json"], "taken.json exists"),
+    ("result path is a folder", "", ["simulate", CONFIG, "--json", "folder", "--force"], "folder is a folder"),
+    ("result folder is a file", "", ["simulate", CONFIG, "--json", "taken.json/r.json"],
+     "taken.json is not a folder"),
+]
+
+
+def _setup(tmp_path, text):
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "taken.json").write_text("{}\n")
+    (tmp_path / "latin1.toml").write_bytes("[plant]\n# masse \u00e9\nmass = 2.0\n".encode("latin-1"))
+    if text is not None:
+        (tmp_path / CONFIG).write_text(text + "\n")
+
+
+def _cell(text: str) -> str:
+    return "`" + text.replace("\n", " ").replace("|", "\\|") + "`"
+
+
+def test_bad_inputs_table(tmp_path, monkeypatch, capsys):
+    """Each bad input exits 2 with one line naming the field; the table of them is docs/bad-inputs.md."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(run_module, "run_batch", _no_simulation)
+    rows = []
+    for i, (what, text, argv, expected) in enumerate(BAD_INPUTS):
+        case = tmp_path / f"case{i}"
+        case.mkdir()
+        monkeypatch.chdir(case)
+        _setup(case, text)
+        status, out, err = cli(capsys, *argv)
+        assert status == 2, (what, err)
+        assert err.count("\n") == 1 and err.startswith("quadtrack: "), (what, err)
+        assert expected in err, (what, err)
+        assert "Traceback" not in err and out == ""
+        shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
+        rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} "
+                    f"| {_cell(err.strip())} |")
+    assert len(rows) >= 25
+    text = _document(rows)
+    if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
+        output.write_text(DOC, text, force=True)
+    assert DOC.exists() and DOC.read_text(encoding="utf-8") == text, (
+        "docs/bad-inputs.md is out of date: regenerate it with "
+        "QUADTRACK_WRITE_DOCS=1 pytest tests/test_cli.py -k bad_inputs_table")
+
+
+def _no_simulation(*args, **kwargs):
+    raise AssertionError("a refused command must not simulate")
+
+
+def _document(rows) -> str:
+    ci = settings.get_profile("ci")
+    statuses = "\n".join(f"| `{n}` | {t} |" for n, t in zip(STATUS_NAMES, STATUS_TEXT))
+    return f"""# Bad inputs and the messages they get
+
+<!-- Generated by tests/test_cli.py::test_bad_inputs_table; do not edit by hand. Regenerate with
+     QUADTRACK_WRITE_DOCS=1 pytest tests/test_cli.py -k bad_inputs_table
+     (without the variable the test fails when this file is out of date). -->
+
+Every row below is run by the test suite: the command exits with status 2 and prints the one line
+shown on stderr, without a traceback, and no simulation starts. A message about the configuration has
+the form `<field>: <problem> (got <value>; allowed <range>)`, the field as a dotted path
+(`controller.outer.surface.a`, `initial.position[0]`); an unknown key gets the closest valid name.
+Numbers must be finite numbers: strings, booleans and TOML's `nan` and `inf` are refused.
+
+An internal error (a bug) exits with status 1 and a line asking for a report; `QUADTRACK_DEBUG=1`
+prints its traceback. Ctrl-C exits with status 130, says which results were completed and leaves no
+partial file: every result is written to a temporary name and renamed into place, and an existing
+result is only replaced with `--force` (checked before any simulation starts).
+
+{len(rows)} bad inputs:
+
+| # | bad input | configuration file | command | message |
+|---:|---|---|---|---|
+{chr(10).join(rows)}
+
+## Runs that go wrong
+
+A run that cannot go on is not an error of the command: it ends with a named status and the time it
+was raised (`status`, `status_time` in the JSON, "status at t s" in the table), and its metrics cover
+the valid part only (`valid_until`). No NaN or infinity reaches a table, a JSON file or a plot (such
+figures are `null` / "-"). The steps at which the thrust extraction was limited (u_z raised to
+`controller.uz_min`, or a tilt command clipped) are counted (`thrust_extraction_limited_steps`, first
+at `thrust_extraction_limited_from`) without ending the run. Each status is provoked by a test
+(`tests/test_cli.py::test_a_faulty_run_reports_its_cause_and_time`).
+
+| status | meaning |
+|---|---|
+{statuses}
+
+## Property tests and their budget
+
+`tests/test_properties.py` draws random admissible configurations (they must run without an
+exception and give finite or null figures), random inadmissible ones (refused, naming the field) and
+random bytes and random TOML as a configuration file (refused in one line with status 2, or run).
+The budget is the hypothesis profile `ci` of `tests/conftest.py`: max_examples = {ci.max_examples} per
+test, deadline = {ci.deadline}, derandomize = {ci.derandomize} (the same examples on every run, so CI is
+reproducible). Runs drawn by the property tests last 0.2 to 1 s.
+"""
+
+
+# --- exit statuses -----------------------------------------------------------------------------
+
+def test_an_internal_error_exits_1_and_says_how_to_report_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(run_module, "run_batch", broken)
+    status, _, err = cli(capsys, "simulate", CONFIG)
+    assert status == 1 and err.count("\n") == 1
+    assert err.startswith("quadtrack: internal error: ZeroDivisionError: float division by zero; please report it")
+    monkeypatch.setenv("QUADTRACK_DEBUG", "1")
+    status, _, err = cli(capsys, "simulate", CONFIG)
+    assert status == 1 and err.startswith("Traceback") and "in broken" in err
+
+
+# (command line, the existing result it would overwrite) of each command with an output option
+REFUSED_OUTPUTS = {
+    "reproduce": [(["reproduce", "--json", "taken.json"], "taken.json"),
+                  (["reproduce", "--out", "taken.d"], "taken.d/results.json")],
+    "simulate": [(["simulate", CONFIG, "--json", "taken.json"], "taken.json"),
+                 (["simulate", CONFIG, "--out", "taken.d"], "taken.d/results.json")],
+    "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--candidates", "2"], "taken.json")],
+    "montecarlo": [(["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.d"],
+                    "taken.d/summary.json")],
+    "plot": [],  # draws saved runs, simulates nothing
+}
+
+
+def _subcommands():
+    sub = next(a for a in parser()._actions if a.dest == "command")
+    return sub.choices
+
+
+def test_every_command_refuses_an_existing_result_before_simulating(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    _setup(tmp_path, "")
+    (tmp_path / "taken.d").mkdir()
+    for name in ("results.json", "summary.json"):
+        (tmp_path / "taken.d" / name).write_text("{}\n")
+    monkeypatch.setattr(run_module, "run_batch", _no_simulation)
+    for name, p in _subcommands().items():
+        if not any("--force" in a.option_strings for a in p._actions):
+            continue
+        assert name in REFUSED_OUTPUTS, f"add the command {name!r} to REFUSED_OUTPUTS of {__file__}"
+        for argv, target in REFUSED_OUTPUTS[name]:
+            status, _, err = cli(capsys, *argv)
+            assert status == 2 and err == f"quadtrack: {target} exists; pass --force to overwrite it\n", (argv, err)
+    assert (tmp_path / "taken.json").read_text() == "{}\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([CONFIG, "folder", "latin1.toml", "taken.d",
+                                                                 "taken.json"])
+
+
+# --- numerical faults --------------------------------------------------------------------------
+
+RAW_PI = {"transform": "raw", "law": "pi", "law_params": {"kp": 5.0, "ki": 1.0}}
+HOVER = {"reference": {"kind": "hover", "params": {"z": 0.0}},
+         "initial": {"position": [0.0, 0.0, 0.0], "attitude": [0.0, 0.0, 0.0]}}
+FAULTS = {
+    # a gain so large that the command overflows to infinity at the first step
+    "non_finite_state": ({"controller": {"outer": {"law_params": {"k": 1e308, "kp1": 10.0}}}}, 0.0, 0.0),
+    # no funnel to stop it: a roll rate of 500 rad/s tips the vehicle past pi/2 within 4 ms
+    "state_limit": ({"controller": {"outer": RAW_PI, "inner": RAW_PI}, "initial": {"rates": [500.0, 0.0, 0.0]}},
+                    0.004, 0.003),
+    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel
+    "funnel_exit": ({"disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}}, 0.075, 0.075),
+    # beta = 1000: exp(beta sqrt|s|) would overflow at the initial error already
+    "gain_overflow": ({"controller": {"outer": {"law_params": {"beta": 1000.0}}}}, 0.0, 0.0),
+}
+
+
+def _toml(data: dict, prefix="") -> str:
+    """A small TOML writer for the nested dicts of these tests."""
+    flat = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    lines = [f"[{prefix}]"] if prefix and flat else []
+    lines += [f"{k} = {json.dumps(v)}" for k, v in flat.items()]
+    for k, v in data.items():
+        if isinstance(v, dict):
+            lines.append(_toml(v, f"{prefix}.{k}" if prefix else k))
+    return "\n".join(lines)
+
+
+def _strict_json(path):
+    def refuse(name):
+        raise AssertionError(f"{name} in {path}")
+
+    return json.loads(Path(path).read_text(), parse_constant=refuse)
+
+
+@pytest.mark.parametrize("status", list(FAULTS))
+def test_a_faulty_run_reports_its_cause_and_time(status, tmp_path, monkeypatch, capsys):
+    data, t_status, t_valid = FAULTS[status]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("COLUMNS", "200")
+    (tmp_path / CONFIG).write_text(_toml({**data, "simulation": {"duration": 0.5}}) + "\n")
+    code, out, err = cli(capsys, "simulate", CONFIG, "--json", "run.json")
+    assert code == 0 and "quadtrack: " not in err  # (plain Python, NUMBA_DISABLE_JIT=1, warns of overflows)
+    m = _strict_json("run.json")["metrics"]
+    assert m["status"] == status and m["diverged"] and m["status_text"] == STATUS_TEXT[STATUS_NAMES.index(status)]
+    assert m["status_time"] == pytest.approx(t_status) and m["valid_until"] == pytest.approx(t_valid)
+    assert f"{status} at {t_status:.3f} s" in out
+    # the recorded series stop at the last recorded sample and hold finite numbers only
+    outcome = run_study({"s": {"c": Config.model_validate({**data, "simulation": {"duration": 0.5}})}}).runs["s"]["c"]
+    t = outcome.series["t"]
+    assert len(t) == round(t_status / 0.001)
+    assert all(abs(v).max() < float("inf") for v in outcome.series.values() if len(v))
+
+
+def test_a_limited_thrust_extraction_is_flagged_with_its_first_time(tmp_path, monkeypatch, capsys):
+    """15 sin(20 t) m/s^2 along z: at its peaks no positive thrust can follow the hover, so u_z is
+    raised to uz_min; the run goes on."""
+    monkeypatch.chdir(tmp_path)
+    data = {**HOVER, "disturbance": {"kind": "harmonic", "a": 15.0, "omega": 20.0, "channels": ["z"]},
+            "simulation": {"duration": 1.0}}
+    (tmp_path / CONFIG).write_text(_toml(data) + "\n")
+    assert cli(capsys, "simulate", CONFIG, "--json", "run.json")[0] == 0
+    m = _strict_json("run.json")["metrics"]
+    assert m["status"] == "ok" and m["valid_until"] == 1.0
+    assert 100 < m["thrust_extraction_limited_steps"] < 1000
+    # the disturbance first exceeds g - uz_min/m after about 0.05 s (15 sin(20 t) = 9.75 at t = 0.035)
+    assert 0.03 < m["thrust_extraction_limited_from"] < 0.1
+
+
+# --- interrupts --------------------------------------------------------------------------------
+
+def _leftovers(folder) -> list:
+    return sorted(str(p.relative_to(folder)) for p in Path(folder).rglob("*") if ".part" in p.name)
+
+
+def test_an_interrupt_while_writing_leaves_no_partial_file(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    real = Path.write_text
+
+    def half_then_interrupt(self, text, *args, **kwargs):
+        real(self, text[: len(text) // 2], *args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Path, "write_text", half_then_interrupt)
+    status, _, err = cli(capsys, "simulate", CONFIG, "--json", "run.json")
+    assert status == 130
+    assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
+    assert not (tmp_path / "run.json").exists() and _leftovers(tmp_path) == []
+
+
+def test_an_interrupt_says_what_was_kept(tmp_path, monkeypatch, capsys):
+    from quadtrack.reports import bundle
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bundle, "write", interrupted)
+    status, _, err = cli(capsys, "simulate", CONFIG, "--json", "run.json", "--out", "results")
+    assert status == 130
+    assert err == "quadtrack: interrupted; kept run.json; no partial file was left\n"
+    assert _strict_json("run.json")["metrics"]["status"] == "ok"
+    assert not (tmp_path / "results").exists() and _leftovers(tmp_path) == []
+
+
+def test_sigint_to_a_running_simulation(tmp_path):
+    """A real Ctrl-C: SIGINT to a subprocess simulating 30 minutes of flight."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 1800.0\n")
+    script = ("import sys; from quadtrack.cli import main; print('ready', file=sys.stderr, flush=True); "
+              "sys.exit(main(sys.argv[1:]))")
+    proc = subprocess.Popen([sys.executable, "-c", script, "simulate", CONFIG, "--json", "run.json"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stderr.readline() == "ready\n"
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]

@@ -1,0 +1,281 @@
+"""Comparison controllers, ablations and the shared tuning procedure (issue 3)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quadtrack import layout as L
+from quadtrack.cli import main
+from quadtrack.config import Config, build_spec
+from quadtrack.control import presets
+from quadtrack.control.design import Design
+from quadtrack.control.geometric import euler_errors, geometric_errors
+from quadtrack.control.reaching import REACHING_NAMES, reaching_law
+from quadtrack.reports.tables import seed_claim
+from quadtrack.scenarios import SCENARIOS, scenario_config
+from quadtrack.study import run_study
+from quadtrack.tuning import judge, tune
+
+BASES = tuple(presets.KINDS)
+ALL = tuple(presets.PRESETS)
+
+
+def _row(*params):
+    g = np.zeros(L.N_GAIN)
+    g[L.G_R0 : L.G_R0 + len(params)] = params
+    return g
+
+
+# --- each reaching law's s' on a frozen state, against numbers worked out by hand ------------------
+@pytest.mark.parametrize("law, s, e, params, z, s_dot, z_dot", [
+    # k=2, kp1=3, kp2=0.5, beta=1 at s=0.25: sqrt|s|=0.5, Lambda1 = 2 e^0.5 0.5 = e^0.5;
+    # s' = -3 e^0.5 + z = -4.946163812 + 0.1; z' = -0.5 * 4 * e^1 * (1 + 0.5) = -3 e
+    ("exp_super_twisting", 0.25, 9.0, (2.0, 3.0, 0.5, 1.0), 0.1, -4.846163812100385, -8.154845485377136),
+    # beta=0 (classic STA, k1 = kp1 k = 3, k2 = kp2 k^2 = 0.5) at s=-0.25: s' = 3*0.5 - 0.1, z' = +0.5
+    ("exp_super_twisting", -0.25, 9.0, (1.0, 3.0, 0.5, 0.0), -0.1, 1.4, 0.5),
+    # EERL k=2, delta0=0.5, alpha=2, p=1 at s=-0.5, e=0.2: N = 0.5 + (1 + 5 - 0.5) e^-1 = 2.523336...;
+    # s' = -2/N * sign(-0.5) = +0.792601...
+    ("eerl", -0.5, 0.2, (2.0, 0.5, 2.0, 1.0, 1e-6), 0.0, 2.0 / (0.5 + 5.5 * math.exp(-1.0)), 0.0),
+    # IFPRRL k1=2, k2=4, k3=1, a1=0.5, a2=2 at s=0.25: -(2*0.5 + 4*0.0625) - 0.25 = -1.5
+    ("ifpprl", 0.25, 9.0, (2.0, 4.0, 1.0, 0.5, 2.0), 0.0, -1.5, 0.0),
+    # PI kp=3, ki=2 at s=0.5, z=0.2: -1.5 - 0.4 = -1.9; z' = s
+    ("pi", 0.5, 9.0, (3.0, 2.0), 0.2, -1.9, 0.5),
+    # PD (error feedback) k=5 at e=0.2: -1.0
+    ("pd", 0.5, 0.2, (5.0,), 0.0, -1.0, 0.0),
+])
+def test_reaching_law_matches_its_formula(law, s, e, params, z, s_dot, z_dot):
+    got_s_dot, got_z_dot, ok = reaching_law(REACHING_NAMES.index(law), s, e, _row(*params), z)
+    assert ok
+    assert got_s_dot == pytest.approx(s_dot, rel=1e-12)
+    assert got_z_dot == pytest.approx(z_dot, rel=1e-12)
+
+
+def test_eerl_gain_fades_with_the_error():
+    """Near the surface EERL's gain tends to k|e|/(1 + |e|): halving a small e about halves s'."""
+    g = _row(2.0, 0.5, 2.0, 1.0, 1e-6)
+    code = REACHING_NAMES.index("eerl")
+    big, small = reaching_law(code, 1e-9, 2e-3, g, 0.0)[0], reaching_law(code, 1e-9, 1e-3, g, 0.0)[0]
+    assert big == pytest.approx(-2.0 * 2e-3 / 1.002, rel=1e-6)
+    assert small / big == pytest.approx(0.5 * 1.002 / 1.001, rel=1e-6)
+
+
+# --- geometric attitude errors ----------------------------------------------------------------------
+def test_geometric_errors_of_a_pure_yaw_offset():
+    """R = Rz(0.3), R_d = I: e_R = (0, 0, sin 0.3); with Omega_d = 0, e_Omega = Omega and a_d = 0."""
+    x = np.zeros(12)
+    x[5] = 0.3
+    x[9:12] = (0.1, -0.2, 0.4)
+    out = np.zeros((3, 3))
+    geometric_errors(x, np.zeros((3, 3)), np.zeros((3, 3, 3)), out)
+    np.testing.assert_allclose(out[:, 0], (0.0, 0.0, math.sin(0.3)), atol=1e-15)
+    np.testing.assert_allclose(out[:, 1], (0.1, -0.2, 0.4), atol=1e-15)
+    np.testing.assert_allclose(out[:, 2], 0.0, atol=1e-15)
+
+
+def test_geometric_errors_agree_with_euler_errors_to_first_order():
+    """Desired angles of order 1e-2, angle errors of order 1e-4: e_R equals the Euler-angle error up to
+    terms of order |error| |angle| (1e-6)."""
+    rng = np.random.default_rng(1)
+    x, att = np.zeros(12), np.zeros((3, 3))
+    att[:, 0] = 1e-2 * rng.normal(size=3)
+    x[3:6] = att[:, 0] + 1e-4 * rng.normal(size=3)
+    geo, eul = np.zeros((3, 3)), np.zeros((3, 3))
+    geometric_errors(x, att, np.zeros((3, 3, 3)), geo)
+    euler_errors(x, att, None, eul)
+    assert np.abs(eul[:, 0]).min() > 1e-5
+    np.testing.assert_allclose(geo[:, 0], eul[:, 0], atol=5e-6)
+
+
+def _rot(phi, theta, psi):
+    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                              math.cos(psi), math.sin(psi))
+    return (np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]]) @ np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
+            @ np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]]))
+
+
+def test_se3_matches_an_independent_implementation_of_lee_et_al():
+    """se3 without observer, normal scenario, 0.2 s: the kernel's U equals Lee's law written out with
+    numpy matrices (PD force, ZYX R_d from the filtered commands, f = F_des . R e3, the SO(3) moment)
+    on the seed plant stepped by RK4, to round-off."""
+    d = presets.design("se3-observer")
+    co, ko, ci, ki = d.outer.surface.c3, d.outer.law_params["k"], d.inner.surface.c3, d.inner.law_params["k"]
+    m, g, inertia, wn, dt, n = 2.0, 9.8, np.array([0.0021, 0.0021, 0.0036]), presets.COMMAND_FILTER_WN, 1e-3, 200
+
+    def deriv(x, u):
+        p, q, r = x[9:12]
+        acc = u[0] / m * _rot(*x[3:6])[:, 2] - (0.0, 0.0, g)
+        ang = (np.array([(inertia[1] - inertia[2]) * q * r, (inertia[2] - inertia[0]) * p * r,
+                         (inertia[0] - inertia[1]) * p * q]) + u[1:]) / inertia
+        return np.concatenate([x[6:12], acc, ang])
+
+    w5, w10 = math.pi / 5, math.pi / 10
+    x, filt, expected = np.array([0.2, -0.2, 0, 0, 0, 0.2, 0, 0, 0, 0, 0, 0.0]), np.zeros((2, 2)), []
+    for k in range(n + 1):
+        t = k * dt
+        pos = np.array([math.sin(w5 * t), math.cos(w10 * t) - 1, t + 0.5])
+        vel = np.array([w5 * math.cos(w5 * t), -w10 * math.sin(w10 * t), 1.0])
+        acc = np.array([-w5 * w5 * math.sin(w5 * t), -w10 * w10 * math.cos(w10 * t), 0.0])
+        ux, uy, uz = m * (acc - co * (x[6:9] - vel) - ko * (x[:3] - pos) + (0.0, 0.0, g))
+        theta_c = math.atan(ux / uz)
+        phi_c = math.atan(math.cos(theta_c) * -uy / uz)
+        f = uz / (math.cos(theta_c) * math.cos(phi_c)) * (_rot(phi_c, theta_c, 0.0)[:, 2] @ _rot(*x[3:6])[:, 2])
+        if k == 0:
+            filt[:, 0] = x[3:5]
+        fdd = wn * wn * (np.array([phi_c, theta_c]) - filt[:, 0]) - 2 * wn * filt[:, 1]
+        q = _rot(*x[3:6]).T @ _rot(filt[0, 0], filt[1, 0], 0.0)
+        om, om_d, om_dd = x[9:12], np.array([*filt[:, 1], 0.0]), np.array([*fdd, 0.0])
+        e_r = 0.5 * np.array([q[1, 2] - q[2, 1], q[2, 0] - q[0, 2], q[0, 1] - q[1, 0]])
+        moment = (-inertia * (ki * e_r + ci * (om - q @ om_d)) + np.cross(om, inertia * om)
+                  - inertia * (np.cross(om, q @ om_d) - q @ om_dd))
+        u = np.array([f, *moment])
+        expected.append(u)
+        filt[:, 1] += dt * fdd
+        filt[:, 0] += dt * filt[:, 1]
+        k1 = deriv(x, u)
+        k2 = deriv(x + 0.5 * dt * k1, u)
+        k3 = deriv(x + 0.5 * dt * k2, u)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + deriv(x + dt * k3, u))
+    cfg = scenario_config("normal", "se3-observer").model_dump()
+    cfg["simulation"]["duration"] = n * dt
+    series = run_study({"n": {"se3": Config(**cfg)}}).runs["n"]["se3"].series
+    got = np.stack([series[c] for c in ("U1", "U2", "U3", "U4")], axis=1)
+    np.testing.assert_allclose(got, np.array(expected), rtol=0, atol=1e-10)
+    assert np.abs(got[:, 1:]).max() > 0.1  # the attitude loop is working, not trivially zero
+
+
+def test_geometric_design_refuses_the_funnel_transform():
+    se3 = presets.design("se3")
+    with pytest.raises(ValueError, match="raw transform"):
+        Design("x", se3.outer, presets.design("ppstsmc").inner, attitude="geometric")
+    assert se3.codes()["attitude"] == 1 and presets.design("pid").codes()["attitude"] == 0
+
+
+# --- closed loop ------------------------------------------------------------------------------------
+def test_every_controller_holds_hover_without_disturbance():
+    """Exact model, no disturbance, start on a hover point: every error stays below 1e-7 for 3 s (round-off level)."""
+    start = {"position": (1.0, -1.0, 2.0), "attitude": (0.0, 0.0, 0.3)}
+    ref = {"kind": "hover", "params": {"x": 1.0, "y": -1.0, "z": 2.0, "psi": 0.3}}
+    configs = {"hover": {n: Config(controller={"name": n}, reference=ref, initial=start,
+                                   simulation={"duration": 3.0}) for n in ALL}}
+    study = run_study(configs, record=True)
+    for name, outcome in study.runs["hover"].items():
+        assert outcome.metrics["status"] == "ok", name
+        worst = max(np.abs(outcome.series["e_" + c]).max() for c in L.CHANNELS)
+        assert worst < 1e-7, (name, worst)
+        assert len(outcome.series["t"]) == 3001
+
+
+@pytest.fixture(scope="module")
+def seed_runs():
+    """Every controller in both seed scenarios (20 s), one batch."""
+    configs = {s: {n: scenario_config(s, n) for n in ALL} for s in SCENARIOS}
+    return {s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in run_study(configs, record=False).runs.items()}
+
+
+def test_every_controller_tracks_the_seed_trajectory(seed_runs):
+    for scenario, results in seed_runs.items():
+        for name, m in results.items():
+            assert m["status"] in ("ok", "funnel_exit"), (scenario, name, m["status"])  # never diverges
+            if name in BASES or name.endswith("-observer"):
+                assert m["status"] == "ok", (scenario, name)
+                assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.06, (scenario, name)
+            if name in BASES:  # the tuned controllers track to within about a centimetre on average
+                assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.02, (scenario, name)
+
+
+def test_tuned_defaults_respect_the_shared_budget(seed_runs):
+    """Every base controller's default gains meet the budget they were tuned under, in both scenarios."""
+    for name in BASES:
+        objective, reason = judge({s: seed_runs[s][name] for s in SCENARIOS})
+        assert math.isfinite(objective), (name, reason)
+
+
+def test_seed_claim_ratios(seed_runs):
+    claim = seed_claim(seed_runs["normal"])
+    for name in ("eerl", "ifpprl"):
+        r = claim[name]["ratios"]
+        assert r["x"] == pytest.approx(seed_runs["normal"][name]["mean_abs_error"]["x"]
+                                       / seed_runs["normal"]["ppstsmc"]["mean_abs_error"]["x"])
+        assert claim[name]["proposed_better_in_every_column"] == all(v > 1 for v in r.values())
+
+
+# --- ablations: exactly one ingredient, read from the assembled configuration -----------------------
+INGREDIENTS = {
+    "transform": None,  # structure codes outer_transform, inner_transform
+    "funnel parameters": slice(L.G_RHO0, L.G_DMINUS + 1),
+    "surface": slice(L.G_C1, L.G_A + 1),
+    "reaching law": slice(L.G_R0, L.G_R0 + L.N_REACH),
+    "observer": slice(L.G_LOBS, L.G_LOBS + 1),
+}
+
+
+def _differences(a: str, b: str) -> set:
+    sa, sb = build_spec(Config(controller={"name": a})), build_spec(Config(controller={"name": b}))
+    changed = {"transform"} if (sa.structure.outer_transform, sa.structure.inner_transform) != (
+        sb.structure.outer_transform, sb.structure.inner_transform) else set()
+    if sa.structure._replace(outer_transform=0, inner_transform=0) != sb.structure._replace(
+            outer_transform=0, inner_transform=0):
+        changed.add("other structure")
+    for what, cols in INGREDIENTS.items():
+        if cols is not None and not np.array_equal(sa.gains[:, cols], sb.gains[:, cols]):
+            changed.add(what)
+    for field in ("plant", "model", "ctrl", "ref", "dist", "x0"):
+        if not np.array_equal(getattr(sa, field), getattr(sb, field)):
+            changed.add(field)
+    return changed
+
+
+@pytest.mark.parametrize("ablation, ingredient", [
+    ("ppstsmc-funnel", "transform"), ("ppstsmc-surface", "surface"),
+    ("ppstsmc-expgain", "reaching law"), ("ppstsmc-observer", "observer"),
+    ("eerl-observer", "observer"), ("ifpprl-observer", "observer"), ("pid-observer", "observer"),
+    ("se3-observer", "observer"), ("sta-observer", "observer"),
+])
+def test_ablation_changes_exactly_one_ingredient(ablation, ingredient):
+    base = ablation.rsplit("-", 1)[0]
+    assert _differences(base, ablation) == {ingredient}
+
+
+def test_ablations_change_the_expected_slots():
+    full = build_spec(Config(controller={"name": "ppstsmc"})).gains
+    surface = build_spec(Config(controller={"name": "ppstsmc-surface"})).gains
+    expgain = build_spec(Config(controller={"name": "ppstsmc-expgain"})).gains
+    assert np.all(full[:, L.G_C1] > 0) and np.all(surface[:, [L.G_C1, L.G_C4]] == 0)
+    np.testing.assert_array_equal(surface[:, L.G_C3], full[:, L.G_C3])  # the slope is kept
+    assert np.all(full[:, L.G_R0 + 3] == 1.0) and np.all(expgain[:, L.G_R0 + 3] == 0.0)  # beta
+
+
+def test_baselines_share_the_funnel_used_for_monitoring():
+    ref = build_spec(Config(controller={"name": "ppstsmc"})).gains[:, INGREDIENTS["funnel parameters"]]
+    for name in BASES:
+        gains = build_spec(Config(controller={"name": name})).gains
+        np.testing.assert_array_equal(gains[:, INGREDIENTS["funnel parameters"]], ref)
+
+
+# --- tuning procedure: a smoke test only (the real run is documented in docs/tuning.md) -------------
+def test_tuning_is_seeded_and_respects_the_budget():
+    a = tune("pid", n=8, seed=0, batch=4)
+    b = tune("pid", n=8, seed=0, batch=4)
+    assert a.best.gains == b.best.gains and a.n_feasible == b.n_feasible <= 8
+    assert len(a.progress) == 2 and a.progress[1] <= a.progress[0]  # global phase, one local round
+    assert judge(a.best.metrics)[0] == a.best.objective
+    assert a.best.objective == pytest.approx(sum(
+        m["mean_abs_error"][c] for m in a.best.metrics.values() for c in ("x", "y", "z", "psi")))
+
+
+def test_judge_names_the_broken_constraint():
+    ok = {"status": "ok", "min_rotor_thrust": 1.0, "peak_rotor_thrust": 14.0, "peak_tilt": 0.3,
+          "mean_abs_error": {"x": 0.1, "y": 0.2, "z": 0.3, "psi": 0.4}}
+    assert judge({"normal": ok})[0] == pytest.approx(1.0)
+    assert "rotor thrust" in judge({"normal": {**ok, "peak_rotor_thrust": 15.5}})[1]
+    assert "rotor thrust" in judge({"normal": {**ok, "min_rotor_thrust": -0.1}})[1]
+    assert "tilt" in judge({"normal": ok, "disturbed": {**ok, "peak_tilt": 0.61}})[1]
+    assert judge({"normal": {**ok, "status": "funnel_exit"}}) == (math.inf, "normal: funnel_exit")
+
+
+def test_tune_command_rejects_bad_counts(capsys):
+    for bad in ("0", "1", "two"):
+        assert main(["tune", "se3", "--candidates", bad]) == 2
+        assert "--candidates: must be a whole number >= 2" in capsys.readouterr().err
+    assert main(["tune", "nope"]) == 2

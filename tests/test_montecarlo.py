@@ -1,0 +1,194 @@
+"""Monte-Carlo studies: the same seed gives the same table whatever the threads, the chunking or the
+backend (a Dask LocalCluster), an interrupted study resumed equals an uninterrupted one, and the
+summary and the command line say what they should."""
+
+import json
+
+import numba
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from quadtrack import montecarlo as mc
+from quadtrack.cli import main
+
+STUDY = {
+    "disturbance": {"kind": "seed"},
+    "simulation": {"duration": 2.0},
+    "uncertainty": {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2], "disturbance_phase": [-0.5, 0.5],
+                    "initial_position": [-0.05, 0.05], "initial_attitude": [-0.05, 0.05],
+                    "noise_position": 1e-4, "noise_rates": 1e-3},
+}
+RUNS, SEED = 12, 3
+
+
+def _plan(runs=RUNS, seed=SEED, controllers=("ppstsmc", "pid"), study=STUDY):
+    cfg = mc.StudyConfig.model_validate(study)
+    return mc.Plan({n: cfg.nominal(n) for n in controllers}, cfg.uncertainty, runs, seed)
+
+
+@pytest.fixture(scope="module")
+def reference_rows():
+    rows, _ = mc.run_study(_plan(), chunk_size=RUNS)
+    return rows
+
+
+def _same_rows(a, b):
+    assert len(a) == len(b)
+    for ra, rb in zip(a, b):
+        assert ra.keys() == rb.keys()
+        for k in ra:
+            assert ra[k] == rb[k] or (ra[k] != ra[k] and rb[k] != rb[k]), (k, ra[k], rb[k])
+
+
+def test_draws_depend_on_the_seed_and_run_index_only():
+    u = _plan().uncertainty
+    few, many = mc.draw(u, SEED, range(5)), mc.draw(u, SEED, range(2, 9))
+    for col in mc.DRAW_COLUMNS:
+        np.testing.assert_array_equal(few[col][2:], many[col][:3])
+    assert np.all((few["mass_scale"] >= 0.8) & (few["mass_scale"] <= 1.2))
+    assert np.all(np.abs(few["dz0"]) <= 0.05) and len(set(few["noise_seed"])) == 5
+    assert not np.array_equal(few["mass_scale"], mc.draw(u, SEED + 1, range(5))["mass_scale"])
+
+
+def test_every_controller_flies_the_same_draws(reference_rows):
+    by_run = {}
+    for r in reference_rows:
+        by_run.setdefault(r["run"], []).append(tuple(r[c] for c in mc.DRAW_COLUMNS))
+    assert sorted(by_run) == list(range(RUNS))
+    assert all(len(set(v)) == 1 and len(v) == 2 for v in by_run.values())
+
+
+def test_the_plant_varies_and_the_controller_model_does_not():
+    plan = _plan()
+    spec = plan.specs()["ppstsmc"]
+    draws = mc.draw(plan.uncertainty, SEED, range(3))
+    run = mc.perturbed(spec, draws, 1, plan.uncertainty.sigma())
+    assert run.plant[0] == pytest.approx(spec.plant[0] * draws["mass_scale"][1])
+    np.testing.assert_array_equal(run.model, spec.model)
+    assert run.seed == draws["noise_seed"][1] and run.noise[0] == 1e-4 and run.noise[9] == 1e-3
+    assert run.dist[0, 3] == pytest.approx(spec.dist[0, 3] + draws["disturbance_phase"][1])
+
+
+@pytest.mark.parametrize("chunk_size", [1, 5, 8])
+def test_same_table_across_chunk_sizes(reference_rows, chunk_size):
+    rows, _ = mc.run_study(_plan(), chunk_size=chunk_size)
+    _same_rows(rows, reference_rows)
+
+
+def test_same_table_with_one_thread(reference_rows):
+    numba.set_num_threads(1)
+    try:
+        rows, _ = mc.run_study(_plan(), chunk_size=5)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    _same_rows(rows, reference_rows)
+
+
+def test_same_table_through_a_dask_local_cluster(reference_rows):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=40) as cluster:
+        rows, _ = mc.run_study(_plan(), chunk_size=4, scheduler=cluster.scheduler_address)
+    _same_rows(rows, reference_rows)
+
+
+def test_an_interrupted_study_resumed_equals_an_uninterrupted_one(tmp_path, monkeypatch):
+    plan = _plan()
+    mc.run_study(plan, chunk_size=3, out=tmp_path / "whole")
+    real, calls = mc.simulate_chunk, []
+
+    def interrupted_after_two(*args):
+        calls.append(args[1]["noise_seed"][0])
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(mc, "simulate_chunk", interrupted_after_two)
+    with pytest.raises(KeyboardInterrupt):
+        mc.run_study(plan, chunk_size=3, out=tmp_path / "cut")
+    assert len(list((tmp_path / "cut" / "chunks").iterdir())) == 2
+    assert not (tmp_path / "cut" / "runs.csv").exists()
+    calls.clear()
+    mc.run_study(plan, out=tmp_path / "cut", resume=True)  # the chunk size comes from the study
+    assert len(calls) == RUNS // 3 - 2  # the two finished chunks are not simulated again
+    for name in ("runs.csv", "summary.md"):
+        assert (tmp_path / "cut" / name).read_text() == (tmp_path / "whole" / name).read_text()
+    assert pq.read_table(tmp_path / "cut" / "runs.parquet").equals(pq.read_table(tmp_path / "whole" / "runs.parquet"))
+    assert json.loads((tmp_path / "cut" / "summary.json").read_text()) == json.loads(
+        (tmp_path / "whole" / "summary.json").read_text())
+
+
+def test_a_folder_holding_another_study_is_refused(tmp_path):
+    mc.run_study(_plan(runs=2), out=tmp_path)
+    with pytest.raises(mc.OutputExists, match="--resume"):
+        mc.run_study(_plan(runs=2), out=tmp_path)
+    with pytest.raises(mc.OutputExists, match="runs differ"):
+        mc.run_study(_plan(runs=3), out=tmp_path, resume=True)
+    rows, _ = mc.run_study(_plan(runs=3), out=tmp_path, force=True)
+    assert len(rows) == 6
+
+
+def test_summary_statistics_and_success_rate():
+    rows, summary = mc.run_study(_plan(), chunk_size=6)
+    for name in ("ppstsmc", "pid"):
+        mine = [r for r in rows if r["controller"] == name]
+        s = summary["controllers"][name]
+        assert s["runs"] == RUNS
+        assert s["success_rate"] == sum(not r["diverged"] and r["funnel_exits"] == 0 for r in mine) / RUNS
+        values = np.array([r["mean_abs_error_x"] for r in mine if not r["diverged"]])
+        stats = s["metrics"]["mean_abs_error_x"]
+        assert stats["n"] == values.size
+        assert stats["mean"] == pytest.approx(values.mean())
+        assert stats["median"] == pytest.approx(np.median(values))
+        assert stats["p5"] <= stats["median"] <= stats["p95"]
+        assert stats["p95"] == pytest.approx(np.percentile(values, 95))
+    assert summary["controllers"]["ppstsmc"]["success_rate"] == 1.0
+
+
+def test_divergent_runs_count_as_failures():
+    study = {**STUDY, "uncertainty": {"disturbance_amplitude_scale": [1.0, 60.0]}}  # up to 60 m/s^2
+    rows, summary = mc.run_study(_plan(runs=8, controllers=("ppstsmc",), study=study))
+    diverged = [r for r in rows if r["diverged"]]
+    s = summary["controllers"]["ppstsmc"]
+    assert 0 < len(diverged) < 8 and s["diverged"] == len(diverged)
+    assert s["success_rate"] == 1 - len(diverged) / 8
+    assert all(r["status"] == "funnel_exit" and r["success"] is False for r in diverged)
+    assert s["metrics"]["mean_abs_error_x"]["n"] == 8 - len(diverged)  # statistics of the others only
+
+
+def _toml(tmp_path, text, name):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, monkeypatch):
+    path = _toml(tmp_path, '[disturbance]\nkind = "seed"\n[simulation]\nduration = 1.0\n'
+                           '[uncertainty]\nmass_scale = [0.9, 1.1]\n', "study")
+    out = tmp_path / "mc"
+    assert main(["montecarlo", path, "--runs", "4", "--seed", "1", "--controllers", "ppstsmc,pid",
+                 "--out", str(out), "--chunk-size", "3"]) == 0
+    shown = capsys.readouterr().out
+    assert "success" in shown and "Proposed" in shown and "pid" in shown
+    assert (out / "runs.csv").read_text().count("\n") == 1 + 8
+    assert pq.read_table(out / "runs.parquet").num_rows == 8
+    assert "| Figure | Controller |" in (out / "summary.md").read_text()
+    assert main(["montecarlo", path, "--runs", "4", "--seed", "1", "--out", str(out)]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert main(["montecarlo", path, "--runs", "4", "--seed", "1", "--resume"]) == 2
+    assert "--out" in capsys.readouterr().err
+    bad = _toml(tmp_path, '[uncertainty]\nmass_scale = [1.2, 0.8]\n', "bad")
+    assert main(["montecarlo", bad, "--runs", "4", "--seed", "1"]) == 2
+    assert "uncertainty.mass_scale" in capsys.readouterr().err
+    far = _toml(tmp_path, '[uncertainty]\ninitial_position = [-1.0, 1.0]\n', "far")
+    assert main(["montecarlo", far, "--runs", "4", "--seed", "1"]) == 2
+    assert "uncertainty.initial_position" in capsys.readouterr().err
+    none = _toml(tmp_path, '[uncertainty]\ndisturbance_phase = [0.0, 1.0]\n', "none")
+    assert main(["montecarlo", none, "--runs", "4", "--seed", "1"]) == 2
+    assert "no disturbance" in capsys.readouterr().err
+    assert main(["montecarlo", path, "--runs", "0", "--seed", "1"]) == 2
+    assert main(["montecarlo", path, "--runs", "2", "--seed", "1", "--controllers", "ppstsmc,nope"]) == 2
+    monkeypatch.setattr(mc, "SCHEDULER_TIMEOUT", "1s")
+    assert main(["montecarlo", path, "--runs", "2", "--seed", "1", "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    assert "Dask scheduler" in capsys.readouterr().err

@@ -1,0 +1,209 @@
+"""Results folders: ``reproduce --out`` writes every figure (PNG and SVG), the tables, results.json and a
+self-contained HTML report naming every scenario and controller; ``simulate --out`` does the same for
+one run; ``plot`` draws the same figures, byte for byte, from the saved runs; headless Chromium renders
+the report; the progress bar shows on a terminal only.
+
+One ``reproduce --out`` for the whole module: drawing the figures is the slow part (about a minute)."""
+
+import base64
+import json
+import re
+import shutil
+import subprocess
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pytest
+
+from quadtrack import saved
+from quadtrack.cli import main
+from quadtrack.cli.progress import Phases
+from quadtrack.cli.reproduce import CONTROLLERS
+from quadtrack.config import with_overrides
+from quadtrack.output import OutputExists, atomic_folder
+from quadtrack.reports import bundle, figures
+from quadtrack.scenarios import SCENARIOS, scenario_config
+from quadtrack.study import run_study
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+class Named:
+    def __init__(self, controller):
+        self.controller = controller
+
+
+def _expected_figures(scenario_controllers) -> list:
+    return [name for name, _, _ in figures.plan([Named(c) for c in scenario_controllers])]
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "results"
+    assert main(["reproduce", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def _check_figure_files(folder, scenario, names):
+    for name in names:
+        png = folder / "figures" / scenario / f"{name}.png"
+        svg = folder / "figures" / scenario / f"{name}.svg"
+        assert png.read_bytes()[:8] == PNG, png
+        assert ET.parse(svg).getroot().tag.endswith("svg"), svg
+        height, width = matplotlib.image.imread(png).shape[:2]
+        assert width >= 900 and height >= 600, (png, width, height)
+
+
+def test_reproduce_writes_every_figure_table_and_run(reproduced):
+    assert sorted(p.name for p in reproduced.iterdir()) == sorted(bundle.ENTRIES)
+    names = _expected_figures(CONTROLLERS)
+    # the overlaid set, the proposed controller's own funnel figure, one per base with variants
+    assert {"trajectory", "tracking", "errors", "attitude", "inputs", "observer", "sliding", "errors_ppstsmc",
+            "errors_ppstsmc-variants"} <= set(names)
+    for scenario in SCENARIOS:
+        _check_figure_files(reproduced, scenario, names)
+        assert sorted(p.name for p in (reproduced / "figures" / scenario).iterdir()) == sorted(
+            f"{n}.{k}" for n in names for k in ("png", "svg"))
+        for c in CONTROLLERS:
+            run = saved.load(reproduced / "runs" / scenario / f"{c}.npz")
+            assert (run.scenario, run.controller) == (scenario, c)
+            m = run.metadata["metrics"]  # a run that stopped early ends at its last valid sample
+            t_end = 20.0 if m["status"] == "ok" else m["valid_until"]
+            assert abs(run.series["t"][-1] - t_end) <= 1e-3 + 1e-9, (c, run.series["t"][-1], t_end)
+    results = json.loads((reproduced / "results.json").read_text(),
+                         parse_constant=lambda c: pytest.fail(f"{c} in results.json"))
+    assert {s: sorted(r) for s, r in results["scenarios"].items()} == {s: sorted(CONTROLLERS) for s in SCENARIOS}
+    tables = (reproduced / "tables.md").read_text()
+    assert tables.count("| Proposed |") == len(SCENARIOS) and "(0.0018)" in tables  # the seed's figure
+
+
+def test_the_html_report_is_self_contained_and_names_everything(reproduced):
+    html = (reproduced / "report.html").read_text()
+    for scenario in SCENARIOS:
+        assert f'<h2 id="scenario-{scenario}">Scenario: {scenario}</h2>' in html
+    for c in CONTROLLERS:
+        assert c in html, c
+    assert "quadtrack 0.1.0" in html and "mean_abs_error" in html and "record_every" in html
+    images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([A-Za-z0-9+/=]+)">', html)
+    names = _expected_figures(CONTROLLERS)
+    assert len(images) == len(SCENARIOS) * len(names)
+    embedded = {base64.b64decode(i) for i in images}
+    files = {p.read_bytes() for p in reproduced.glob("figures/*/*.png")}
+    assert embedded == files
+    assert not re.search(r'(src|href)="(?!data:|#|runs/)', html)  # nothing outside the page but the runs
+    md = (reproduced / "report.md").read_text()
+    for target in re.findall(r"\]\(([^)#]+)\)", md):
+        assert (reproduced / target).is_file(), target
+    assert all(c in md for c in CONTROLLERS) and all(f"## Scenario: {s}" in md for s in SCENARIOS)
+
+
+@pytest.mark.skipif(shutil.which("chromium") is None,
+                    reason="chromium is not installed (Debian: apt-get install -y chromium)")
+def test_chromium_renders_the_report(reproduced, tmp_path):
+    shot = tmp_path / "report.png"
+    subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                    f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", "--window-size=1400,4000",
+                    (reproduced / "report.html").as_uri()], check=True, capture_output=True, timeout=120)
+    image = matplotlib.image.imread(shot)[..., :3]
+    assert image.shape[:2] == (4000, 1400)
+    ink = (image < 0.9).any(axis=2).mean()
+    assert ink > 0.05, f"only {ink:.1%} of the screenshot is not white"
+    # the proposed controller's colour is drawn only in the figures: they were decoded and shown
+    vermillion = np.array([0xD5, 0x5E, 0x00]) / 255
+    assert (np.abs(image - vermillion).max(axis=2) < 0.08).sum() > 2000
+
+
+def test_simulate_out_and_plot_give_the_same_figures(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("hover.toml").write_text('[controller]\nname = "eerl"\n[simulation]\nduration = 2.0\n'
+                                  '[disturbance]\nkind = "seed"\n')
+    assert main(["simulate", "hover.toml", "--out", "one", "--export", "csv,mat", "--quiet"]) == 0
+    names = _expected_figures(["eerl"])
+    assert len(names) == 7
+    _check_figure_files(Path("one"), "hover", names)
+    assert sorted(p.name for p in Path("one/runs/hover").iterdir()) == ["eerl.csv", "eerl.mat", "eerl.npz"]
+    html = Path("one/report.html").read_text()
+    assert "Scenario: hover" in html and "eerl" in html and "seed&#x27;s published figure" not in html
+    assert main(["plot", "one/runs/hover/eerl.npz", "--out", "again", "--quiet"]) == 0
+    assert sorted(p.name for p in Path("again").iterdir()) == ["figures"]
+    for kind in ("png", "svg"):
+        for name in names:
+            a, b = Path(f"one/figures/hover/{name}.{kind}"), Path(f"again/figures/hover/{name}.{kind}")
+            assert a.read_bytes() == b.read_bytes(), (name, kind)
+    assert main(["plot", "one/runs/hover/eerl.npz", "--out", "again", "--quiet"]) == 2  # exists: refused
+    # drawn in this process instead of the commands' worker processes: the same bytes again
+    (png, svg) = bundle._draw(("one/runs/hover/eerl.npz",), "errors", Path("here") / "errors")
+    assert png.read_bytes() == Path("one/figures/hover/errors.png").read_bytes()
+    assert svg.read_bytes() == Path("one/figures/hover/errors.svg").read_bytes()
+
+
+def test_figures_from_memory_and_from_the_file_plot_the_same_arrays(tmp_path):
+    config = with_overrides(scenario_config("disturbed"), simulation={"duration": 0.5})
+    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    live = saved.from_outcome("disturbed", "ppstsmc", outcome)
+    saved.save(live, tmp_path / "r", ("npz",))
+    loaded = saved.load(tmp_path / "r.npz")
+    for name in ("tracking", "errors"):
+        a, b = (figures.FIGURES[name][0]([r]) for r in (live, loaded))
+        lines_a = [l.get_xydata() for ax in a.axes for l in ax.get_lines()]
+        lines_b = [l.get_xydata() for ax in b.axes for l in ax.get_lines()]
+        assert len(lines_a) == len(lines_b) >= 8
+        assert all(x.tobytes() == y.tobytes() for x, y in zip(lines_a, lines_b))
+
+
+def test_funnel_figure_encloses_the_error_it_shows(tmp_path):
+    """In the errors figure, every plotted error lies between the funnel bounds drawn in its panel."""
+    config = with_overrides(scenario_config("disturbed"), simulation={"duration": 1.0})
+    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    fig = figures.errors([saved.from_outcome("disturbed", "ppstsmc", outcome)])
+    for ax in fig.axes[0:18:3] + fig.axes[1:18:3]:  # whole run and zoomed panels
+        bound_lines = [l.get_ydata() for l in ax.get_lines() if l.get_color() == figures.BOUND]
+        (error,) = [l.get_ydata() for l in ax.get_lines() if l.get_color() == figures.colour("ppstsmc")]
+        lower, upper = bound_lines
+        assert np.all(lower < error) and np.all(error < upper)
+        lo, hi = ax.get_ylim()
+        assert lo <= lower.min() and upper.max() <= hi  # the funnel is inside the panel's view
+
+
+def test_styles_are_fixed_per_name():
+    assert figures.style("ppstsmc") == {"color": "#D55E00", "linestyle": "-"}
+    assert figures.style("eerl-observer") == {"color": figures.COLOURS["eerl"], "linestyle": figures.DASHED}
+    assert figures.style("ppstsmc-funnel")["color"] == figures.VARIANT_COLOURS["funnel"]
+    styles = [tuple(figures.style(c).values()) for c in CONTROLLERS]
+    assert len(set(styles)) == len(CONTROLLERS)  # every controller of reproduce is told apart
+    assert figures.style("my-own") == figures.style("my-own")  # any other name: stable
+
+
+def test_a_results_folder_keeps_foreign_files_and_replaces_its_own_with_force(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine\n")
+    for force, text in ((False, "first"), (True, "second")):
+        with atomic_folder(out, ("results.json", "figures"), force) as stage:
+            (stage / "figures").mkdir()
+            (stage / "figures" / "a.png").write_text(text)
+            (stage / "results.json").write_text(text)
+        assert (out / "results.json").read_text() == text and (out / "figures" / "a.png").read_text() == text
+    with pytest.raises(OutputExists, match="results.json exists"):
+        with atomic_folder(out, ("results.json",), False):
+            pytest.fail("the body must not run")
+    with pytest.raises(RuntimeError):
+        with atomic_folder(tmp_path / "new", ("results.json",), False) as stage:
+            (stage / "results.json").write_text("half")
+            raise RuntimeError
+    assert (out / "notes.txt").read_text() == "mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left
+
+
+def test_progress_shows_on_a_terminal_only(monkeypatch, capsys):
+    for env, quiet, shown in (("1", False, True), ("1", True, False), ("0", False, False)):
+        monkeypatch.setenv("TTY_COMPATIBLE", env)
+        with Phases(quiet) as phases:
+            phases.expect(2)
+            phases.step("simulating 30 runs")
+            phases.step("figure normal/errors")
+        out = capsys.readouterr().out
+        assert ("figure normal/errors" in out) == shown, (env, quiet, out)

@@ -1,0 +1,107 @@
+"""Saved runs: the .npz reloads bit for bit with its metadata, the CSV and MATLAB exports hold the same
+numbers, and what is not a saved run is refused with the file's name."""
+
+import json
+
+import numpy as np
+import pytest
+import scipy.io
+
+from quadtrack import __version__, saved
+from quadtrack.config import with_overrides
+from quadtrack.layout import CHANNELS, REC_COLUMNS
+from quadtrack.output import OutputExists
+from quadtrack.scenarios import scenario_config
+from quadtrack.study import run_study
+
+SHORT = {"dt": 0.001, "duration": 0.3, "substeps": 1, "record_every": 1}
+
+
+@pytest.fixture(scope="module")
+def run():
+    config = with_overrides(scenario_config("disturbed"), simulation=SHORT)
+    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    return saved.from_outcome("disturbed", "ppstsmc", outcome), outcome
+
+
+def test_npz_reloads_bit_for_bit(run, tmp_path):
+    rec, outcome = run
+    paths = saved.save(rec, tmp_path / "r")
+    assert [p.name for p in paths] == ["r.npz", "r.csv", "r.mat"] and all(p.stat().st_size > 0 for p in paths)
+    back = saved.load(tmp_path / "r.npz")
+    assert list(back.series) == list(REC_COLUMNS)
+    for c in REC_COLUMNS:
+        assert back.series[c].dtype == np.float64
+        assert back.series[c].tobytes() == outcome.series[c].tobytes(), c
+    assert len(back.series["t"]) == 301 and back.series["t"][-1] == pytest.approx(0.3)
+    assert back.metadata == rec.metadata
+    # plain numpy reads it without pickling
+    with np.load(tmp_path / "r.npz", allow_pickle=False) as f:
+        assert f["z"].tobytes() == outcome.series["z"].tobytes()
+        assert json.loads(str(f["metadata"]))["controller"] == "ppstsmc"
+
+
+def test_metadata_holds_what_a_figure_needs(run):
+    rec, outcome = run
+    m = rec.metadata
+    assert (m["format"], m["version"], m["scenario"], m["controller"]) == (saved.FORMAT, __version__,
+                                                                          "disturbed", "ppstsmc")
+    design = outcome.config.controller.design()
+    for c, f in zip(CHANNELS, design.outer.funnels + design.inner.funnels):
+        assert rec.funnel(c) == {"rho0": f.rho0, "rhoinf": f.rhoinf, "kappa": f.kappa,
+                                 "delta_plus": f.delta_plus, "delta_minus": f.delta_minus}
+    assert rec.transform("x") == design.outer.transform and rec.transform("psi") == design.inner.transform
+    assert m["config"]["simulation"] == SHORT and m["config"]["disturbance"]["kind"] == "seed"
+    assert m["metrics"] == outcome.metrics
+    # the recorded rho is the funnel of the metadata
+    f = rec.funnel("z")
+    rho = (f["rho0"] - f["rhoinf"]) * np.exp(-f["kappa"] * rec.series["t"]) + f["rhoinf"]
+    np.testing.assert_allclose(rec.series["rho_z"], rho, rtol=1e-12)
+
+
+def test_csv_and_mat_exports_hold_the_same_numbers(run, tmp_path):
+    rec, outcome = run
+    saved.save(rec, tmp_path / "r", ("csv", "mat"))
+    with open(tmp_path / "r.csv") as f:
+        assert f.readline().strip().split(",") == list(REC_COLUMNS)
+    data = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1)
+    assert data.shape == (301, len(REC_COLUMNS))
+    for j, c in enumerate(REC_COLUMNS):  # 17 significant digits read back exactly
+        assert data[:, j].tobytes() == outcome.series[c].tobytes(), c
+    mat = scipy.io.loadmat(tmp_path / "r.mat")
+    for c in REC_COLUMNS:
+        assert mat[c].shape == (301, 1) and mat[c][:, 0].tobytes() == outcome.series[c].tobytes(), c
+    assert [str(n[0]) for n in mat["columns"].ravel()] == list(REC_COLUMNS)
+    assert json.loads(str(mat["metadata"][0])) == rec.metadata
+
+
+def test_an_existing_run_is_not_overwritten_without_force(run, tmp_path):
+    rec, _ = run
+    saved.save(rec, tmp_path / "r", ("npz",))
+    before = (tmp_path / "r.npz").read_bytes()
+    with pytest.raises(OutputExists, match="r.npz exists"):
+        saved.save(rec, tmp_path / "r", ("npz",))
+    saved.save(rec, tmp_path / "r", ("npz",), force=True)
+    assert (tmp_path / "r.npz").read_bytes() == before  # the same run saves to the same bytes
+
+
+def test_what_is_not_a_saved_run_is_refused_with_its_name(run, tmp_path):
+    rec, _ = run
+    (tmp_path / "text.npz").write_text("hello\n")
+    np.savez(tmp_path / "plain.npz", x=np.zeros(3))
+    other = saved.RecordedRun(rec.series, {**rec.metadata, "format": "quadtrack-run/0"})
+    saved.save(other, tmp_path / "old", ("npz",))
+    for name, why in (("text.npz", "not a quadtrack saved run"), ("plain.npz", "not a quadtrack saved run"),
+                      ("old.npz", "saved in format 'quadtrack-run/0'")):
+        with pytest.raises(ValueError, match=why) as info:
+            saved.load(tmp_path / name)
+        assert name in str(info.value)
+    with pytest.raises(FileNotFoundError):
+        saved.load(tmp_path / "missing.npz")
+
+
+def test_an_unrecorded_outcome_cannot_be_saved():
+    config = with_overrides(scenario_config("normal"), simulation=SHORT)
+    outcome = run_study({"normal": {"ppstsmc": config}}, record=False).runs["normal"]["ppstsmc"]
+    with pytest.raises(ValueError, match="without recording"):
+        saved.from_outcome("normal", "ppstsmc", outcome)
