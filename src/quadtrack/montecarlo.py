@@ -30,7 +30,8 @@ from .config import Config, FieldError, Real, _Section, build_spec
 from .disturbances import PARAMETERS as DIST_PARAMETERS
 from .metrics import DEFINITIONS, run_metrics
 from .output import OutputExists, atomic_path, claim, write_json, write_text
-from .simulation.kernel import TILT_LIMIT
+from .reports.montecarlo import markdown_summary
+from .simulation.kernel import TILT_LIMIT, core_digest
 from .simulation.run import RunSpec, SimSettings, simulate_batch
 
 Range = tuple[Real, Real]
@@ -193,7 +194,7 @@ class Plan:
         """What identifies the study's results (the resumption of an interrupted study must match it)."""
         return {"format": FORMAT, "runs": self.runs, "seed": self.seed, "controllers": list(self.controllers),
                 "configs": {n: c.model_dump() for n, c in self.configs.items()},
-                "uncertainty": self.uncertainty.model_dump()}
+                "uncertainty": self.uncertainty.model_dump(), "kernel": core_digest()}
 
 
 FORMAT = "quadtrack-montecarlo/1"
@@ -322,14 +323,14 @@ class Folder:
     """A study's output folder: ``study.json`` (the manifest), ``chunks/`` (one Parquet file per
     finished chunk) and, once every chunk is done, the ``RESULT_FILES``."""
 
-    path: object
+    path: Path
 
     @property
-    def manifest_path(self):
-        return Path(self.path) / "study.json"
+    def manifest_path(self) -> Path:
+        return self.path / "study.json"
 
-    def chunk_path(self, c: int):
-        return Path(self.path) / "chunks" / f"chunk-{c:06d}.parquet"
+    def chunk_path(self, c: int) -> Path:
+        return self.path / "chunks" / f"chunk-{c:06d}.parquet"
 
     def open(self, manifest: dict, resume: bool, force: bool) -> int:
         """Claim the folder for ``manifest`` (its chunk size may be None on resumption: the stored one
@@ -345,8 +346,8 @@ class Folder:
             return old["chunk_size"]
         if old is not None and not force:
             raise OutputExists(f"{self.path} holds a study; pass --resume to continue it or --force to start over")
-        claim([Path(self.path) / name for name in RESULT_FILES], force or resume)
-        for stale in (Path(self.path) / "chunks").glob("chunk-*.parquet"):
+        claim([self.path / name for name in RESULT_FILES], force or resume)
+        for stale in (self.path / "chunks").glob("chunk-*.parquet"):
             stale.unlink()
         manifest = {**manifest, "chunk_size": manifest["chunk_size"] or DEFAULT_CHUNK_SIZE}
         write_json(self.manifest_path, manifest, force=True)
@@ -362,12 +363,12 @@ class Folder:
     def read_chunks(self, n_chunks: int) -> list:
         return [row for c in range(n_chunks) for row in pq.read_table(self.chunk_path(c)).to_pylist()]
 
-    def write_results(self, rows: list, summary: dict, markdown: str) -> None:
-        with atomic_path(Path(self.path) / "runs.parquet", force=True) as tmp:
+    def write_results(self, rows: list, summary: dict) -> None:
+        with atomic_path(self.path / "runs.parquet", force=True) as tmp:
             pq.write_table(_table(rows), tmp)
-        write_text(Path(self.path) / "runs.csv", _csv(rows), force=True)
-        write_json(Path(self.path) / "summary.json", summary, force=True)
-        write_text(Path(self.path) / "summary.md", markdown, force=True)
+        write_text(self.path / "runs.csv", _csv(rows), force=True)
+        write_json(self.path / "summary.json", summary, force=True)
+        write_text(self.path / "summary.md", markdown_summary(summary), force=True)
 
 
 def _arrow_type(value):
@@ -404,24 +405,25 @@ def _csv(rows: list) -> str:
 
 
 def run_study(plan: Plan, chunk_size: int | None = None, out=None, resume: bool = False, force: bool = False,
-              scheduler: str | None = None, on_chunk=None, markdown=None) -> tuple:
+              scheduler: str | None = None, on_chunk=None) -> tuple:
     """Simulate ``plan`` chunk by chunk and return ``(rows, summary)``.
 
     With ``out`` (a folder), each finished chunk is written at once (atomically) and ``resume``
     skips the chunks already there, so an interrupted study continues where it stopped and ends with
-    the same table; the results are written when every chunk is done, the summary's Markdown by
-    ``markdown(summary)``. With ``scheduler`` (an address), the chunks run on that Dask distributed
-    cluster, else in this process on numba's threads. ``on_chunk(n_runs)`` is called per finished chunk.
+    the same table; the results are written when every chunk is done. With ``scheduler`` (an address),
+    the chunks run on that Dask distributed cluster, else in this process on numba's threads.
+    ``on_chunk(n_runs)`` is called per finished chunk.
     """
-    folder = Folder(out) if out is not None else None
+    folder = Folder(Path(out)) if out is not None else None
     manifest = {**plan.manifest(), "chunk_size": chunk_size}
     if folder is not None:
         chunk_size = folder.open(manifest, resume, force)
     chunk_size = chunk_size or DEFAULT_CHUNK_SIZE
     chunks = plan_chunks(plan.runs, chunk_size)
     done = set(folder.done(len(chunks))) if folder is not None else set()
+    progress = on_chunk or (lambda n: None)
     for c in sorted(done):
-        on_chunk and on_chunk(len(chunks[c]))
+        progress(len(chunks[c]))
     kept = {}
 
     def finish(c, draws, metrics, status):
@@ -430,7 +432,7 @@ def run_study(plan: Plan, chunk_size: int | None = None, out=None, resume: bool 
             folder.write_chunk(c, rows)
         else:
             kept[c] = rows
-        on_chunk and on_chunk(len(chunks[c]))
+        progress(len(chunks[c]))
 
     todo = [c for c in range(len(chunks)) if c not in done]
     specs, sigma, settings = plan.specs(), plan.uncertainty.sigma(), plan.settings
@@ -444,7 +446,7 @@ def run_study(plan: Plan, chunk_size: int | None = None, out=None, resume: bool 
     rows = folder.read_chunks(len(chunks)) if folder is not None else [r for c in sorted(kept) for r in kept[c]]
     summary = summarize(rows, plan)
     if folder is not None:
-        folder.write_results(rows, summary, markdown(summary) if markdown else "")
+        folder.write_results(rows, summary)
     return rows, summary
 
 

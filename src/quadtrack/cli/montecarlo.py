@@ -10,7 +10,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from .. import config as cfg
 from ..control.presets import PRESETS
 from ..montecarlo import DEFAULT_CHUNK_SIZE, Plan, StudyConfig, run_study
-from ..reports.montecarlo import markdown_summary, print_summary
+from ..reports.montecarlo import print_summary
 from .errors import UserError
 
 
@@ -79,7 +79,7 @@ def run(args):
     try:
         with bar:
             _, summary = run_study(plan, args.chunk_size, args.out, args.resume, args.force, args.scheduler,
-                                   on_chunk=lambda n: bar.advance(task, n), markdown=markdown_summary)
+                                   on_chunk=lambda n: bar.advance(task, n))
     except KeyboardInterrupt:
         kept = f"; the finished chunks are kept in {args.out}, --resume continues" if args.out else ""
         print(f"quadtrack: interrupted{kept}", file=sys.stderr)

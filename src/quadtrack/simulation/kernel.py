@@ -113,7 +113,7 @@ def _track_error(m, c, e, t, k, rho, dplus, dminus, was_out):
     return out
 
 
-def _core_digest() -> str:
+def core_digest() -> str:
     """SHA-256 of the sources compiled into the kernel: every module of the package with compiled
     functions, and the layout. numba keys its cache by the cached function's own file, and the pieces
     are compiled into the kernel, so an edit to a piece must reach the key too: it does through the
@@ -158,7 +158,7 @@ def _batch_kernel(sources):
     return run_batch
 
 
-run_batch = _batch_kernel(_core_digest())
+run_batch = _batch_kernel(core_digest())
 
 
 @jit
