@@ -67,7 +67,9 @@ def test_divergent_runs_are_reported_and_the_others_unchanged(specs):
 
 def test_results_do_not_depend_on_the_thread_count(specs):
     runs = list(specs.values()) * 2
-    counts = sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)})
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one numba thread only: nothing to compare against")
+    counts = (1, 2)
     results = []
     for n in counts:
         numba.set_num_threads(n)

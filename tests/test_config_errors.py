@@ -23,13 +23,6 @@ def nested(path, value) -> dict:
     return value
 
 
-def merge(a: dict, b: dict) -> dict:
-    out = dict(a)
-    for k, v in b.items():
-        out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def inside(info) -> float:
     """A value inside the bounds of a field (a law parameter)."""
     b = _bounds(info)
@@ -62,8 +55,8 @@ class Leaf(BaseModel):
         if isinstance(self.path[-1], int):  # an element of a triple
             triple = [0.0, 0.0, 0.0]
             triple[self.path[-1]] = value
-            return merge(self.base, nested(self.path[:-1], triple))
-        return merge(self.base, nested(self.path, value))
+            return C._merge(self.base, nested(self.path[:-1], triple))
+        return C._merge(self.base, nested(self.path, value))
 
     @property
     def dotted(self) -> str:
@@ -235,7 +228,7 @@ def test_observer_gain_must_keep_its_euler_step_stable(loop):
     dt = 0.002
     ok = {"simulation": {"dt": dt}, "controller": {loop: {"observer_gain": 0.99 / dt}}}
     C.Config.model_validate(ok)
-    message = refused(merge(ok, {"controller": {loop: {"observer_gain": 1.0 / dt}}}))
+    message = refused(C._merge(ok, {"controller": {loop: {"observer_gain": 1.0 / dt}}}))
     assert message == (f"controller.{loop}.observer_gain: too large for the control period (got 500.0; "
                        f"allowed L dt < 1, so L < 500 at dt = 0.002)")
 
@@ -260,7 +253,7 @@ def test_the_initial_error_must_start_inside_its_funnel(channel, field, index):
 
     def with_error(e):
         start[index] = ref + e
-        return merge(base, {"initial": {field: list(start)}})
+        return C._merge(base, {"initial": {field: list(start)}})
 
     for e in (-0.49, 1.99):
         C.Config.model_validate(with_error(e))

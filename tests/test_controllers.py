@@ -278,4 +278,7 @@ def test_tune_command_rejects_bad_counts(capsys):
     for bad in ("0", "1", "two"):
         assert main(["tune", "se3", "--candidates", bad]) == 2
         assert "--candidates: must be a whole number >= 2" in capsys.readouterr().err
+    for bad in ("-1", "1.5"):  # numpy's generators refuse negative seeds: a user error, not an internal one
+        assert main(["tune", "se3", "--seed", bad]) == 2
+        assert "--seed: must be a whole number in [0, 2**63)" in capsys.readouterr().err
     assert main(["tune", "nope"]) == 2

@@ -136,6 +136,9 @@ def test_summary_statistics_and_success_rate():
         s = summary["controllers"][name]
         assert s["runs"] == RUNS
         assert s["success_rate"] == sum(not r["diverged"] and r["funnel_exits"] == 0 for r in mine) / RUNS
+        in_budget = [not r["diverged"] and 0 <= r["min_rotor_thrust"] <= r["peak_rotor_thrust"] <= 15
+                     and r["peak_tilt"] <= 0.6 for r in mine]
+        assert s["within_budget_rate"] == sum(in_budget) / RUNS
         values = np.array([r["mean_abs_error_x"] for r in mine if not r["diverged"]])
         stats = s["metrics"]["mean_abs_error_x"]
         assert stats["n"] == values.size
@@ -154,6 +157,7 @@ def test_divergent_runs_count_as_failures():
     assert 0 < len(diverged) < 8 and s["diverged"] == len(diverged)
     assert s["success_rate"] == 1 - len(diverged) / 8
     assert all(r["status"] == "funnel_exit" and r["success"] is False for r in diverged)
+    assert all(r["within_budget"] is False for r in diverged)
     assert s["metrics"]["mean_abs_error_x"]["n"] == 8 - len(diverged)  # statistics of the others only
 
 
@@ -170,7 +174,7 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
     assert main(["montecarlo", path, "--runs", "4", "--seed", "1", "--controllers", "ppstsmc,pid",
                  "--out", str(out), "--chunk-size", "3"]) == 0
     shown = capsys.readouterr().out
-    assert "success" in shown and "Proposed" in shown and "pid" in shown
+    assert "success" in shown and "Proposed" in shown and "PID" in shown
     assert (out / "runs.csv").read_text().count("\n") == 1 + 8
     assert pq.read_table(out / "runs.parquet").num_rows == 8
     assert "| Figure | Controller |" in (out / "summary.md").read_text()

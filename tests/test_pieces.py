@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from quadtrack.control import funnel, observer
-from quadtrack.control.surfaces import log_cosh, surface
+from quadtrack.control.surfaces import cosh_terms, surface
 from quadtrack.layout import G_A, G_C1, G_C2, G_C3, G_C4, G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF, N_GAIN
 from quadtrack.model.allocation import inputs_from_thrusts, mixer, thrusts_from_inputs
 from quadtrack.model.attitude import extract, virtual_inputs
@@ -51,8 +51,10 @@ def test_seed_mixer_and_hover_thrust():
 
 @given(alpha=st.floats(-0.999, 0.999), dp=st.floats(0.2, 3.0), dm=st.floats(0.2, 3.0))
 def test_error_transform_round_trip(alpha, dp, dm):
+    """The kernel's lambda, mapped back by the closed-form inverse S, gives alpha = e / rho again."""
     alpha = alpha * (dp if alpha < 0 else dm)  # inside (-delta+, delta-)
-    lam = funnel.transform(alpha, dp, dm)
+    rho = 0.7
+    lam = funnel.funnel_error_at(alpha * rho, 0.0, 0.0, (rho, 0.0, 0.0), _row(dp=dp, dm=dm))[0]
     assert funnel.inverse_transform(lam, dp, dm) == pytest.approx(alpha, abs=1e-9)
 
 
@@ -129,9 +131,13 @@ def test_linear_surface_is_the_special_case():
     assert s == pytest.approx(-0.1 + 3.0 * 0.4) and k == pytest.approx(3.0)
 
 
-def test_log_cosh_is_stable():
-    assert log_cosh(0.3) == pytest.approx(math.log(math.cosh(0.3)))
-    assert log_cosh(800.0) == pytest.approx(800.0 - math.log(2.0))
+def test_cosh_terms_are_stable():
+    """ln(c cosh x) and tanh x from m = e^(-2|x|) - 1, also where cosh x itself overflows."""
+    for x in (0.3, -1.7):
+        lc, th = cosh_terms(x, 1.2, math.expm1(-2.0 * abs(x)))
+        assert lc == pytest.approx(math.log(1.2 * math.cosh(x))) and th == pytest.approx(math.tanh(x))
+    lc, th = cosh_terms(-800.0, 1.0, math.expm1(-1600.0))
+    assert lc == pytest.approx(800.0 - math.log(2.0)) and th == -1.0
 
 
 @pytest.mark.parametrize("lobs", [5.0, 20.0])

@@ -11,6 +11,7 @@ import re
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
+from html import escape as html_escape
 from pathlib import Path
 
 import matplotlib.image
@@ -22,8 +23,11 @@ from quadtrack.cli import main
 from quadtrack.cli.progress import Phases
 from quadtrack.cli.reproduce import CONTROLLERS
 from quadtrack.config import with_overrides
+from quadtrack.control.presets import PRESETS
+from quadtrack.layout import CHANNELS, REC_COLUMNS
 from quadtrack.output import OutputExists, atomic_folder
-from quadtrack.reports import bundle, figures
+from quadtrack.reports import bundle, figures, labels, report
+from quadtrack.reports.tables import markdown_table
 from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.study import run_study
 
@@ -70,8 +74,11 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
             run = saved.load(reproduced / "runs" / scenario / f"{c}.npz")
             assert (run.scenario, run.controller) == (scenario, c)
             m = run.metadata["metrics"]  # a run that stopped early ends at its last valid sample
-            t_end = 20.0 if m["status"] == "ok" else m["valid_until"]
-            assert abs(run.series["t"][-1] - t_end) <= 1e-3 + 1e-9, (c, run.series["t"][-1], t_end)
+            assert run.metadata["recorded_until"] == run.series["t"][-1], c
+            if m["status"] == "ok":
+                assert run.series["t"][-1] == m["valid_until"] == 20.0, c
+            else:  # the sample of the failing step is in the metrics but not recorded (saved.from_outcome)
+                assert 0.0 <= m["valid_until"] - run.series["t"][-1] <= 1e-3 + 1e-9, (c, m["valid_until"])
     results = json.loads((reproduced / "results.json").read_text(),
                          parse_constant=lambda c: pytest.fail(f"{c} in results.json"))
     assert {s: sorted(r) for s, r in results["scenarios"].items()} == {s: sorted(CONTROLLERS) for s in SCENARIOS}
@@ -207,3 +214,85 @@ def test_progress_shows_on_a_terminal_only(monkeypatch, capsys):
             phases.step("figure normal/errors")
         out = capsys.readouterr().out
         assert ("figure normal/errors" in out) == shown, (env, quiet, out)
+
+
+# --- runs that stopped early, labels ----------------------------------------------------------------
+
+def _stopped_runs():
+    """A run that stops at its first step (beta = 1000: the gain would overflow at once; no sample
+    recorded), one that leaves its funnel at 75 ms, and a one-sample prefix of it, all 0.2 s long."""
+    base = with_overrides(scenario_config("disturbed"), simulation={"duration": 0.2})
+    controller = base.model_dump()["controller"]
+    at_once = with_overrides(base, controller={**controller, "outer": {"law_params": {"beta": 1000.0}}})
+    pushed = with_overrides(base, disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]})
+    study = run_study({"disturbed": {"ppstsmc": at_once, "eerl": pushed}}).runs["disturbed"]
+    empty, early = (saved.from_outcome("disturbed", c, study[c]) for c in ("ppstsmc", "eerl"))
+    one = saved.RecordedRun({k: v[:1] for k, v in early.series.items()}, {**early.metadata, "controller": "sta"})
+    return empty, early, one
+
+
+def test_figures_of_runs_with_no_or_one_sample_draw(tmp_path):
+    empty, early, one = _stopped_runs()
+    assert len(empty.series["t"]) == 0 and len(one.series["t"]) == 1 and empty.metadata["metrics"]["diverged"]
+    for group in ([empty], [empty, early, one]):  # every figure function; the plan's others repeat errors
+        for name, _, build in figures.plan(group)[:len(figures.FIGURES)]:
+            fig = build()
+            if len(group) > 1:  # laying out and drawing raises nothing (the next test saves [empty]'s)
+                fig.savefig(tmp_path / "f.png", dpi=20)
+            legend = [t.get_text() for t in fig.legends[0].get_texts()]
+            for run in build.args[0]:  # every run drawn is named, and how it stopped
+                assert any(t.startswith(figures.label(run.controller) + " (") for t in legend), (name, legend)
+    legend = [t.get_text() for t in figures.tracking([empty, early]).legends[0].get_texts()]
+    assert "Proposed (gain overflow at 0 s, nothing recorded)" in legend and figures.STOPPED in legend
+
+
+def test_simulate_out_of_a_run_that_stops_at_its_first_step(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("c.toml").write_text('[controller]\nname = "ppstsmc"\n[controller.outer.law_params]\nbeta = 1000.0\n'
+                              '[simulation]\nduration = 0.1\n')
+    assert main(["simulate", "c.toml", "--out", "one", "--quiet"]) == 0
+    run = saved.load(Path("one/runs").glob("*/ppstsmc.npz").__next__())
+    assert len(run.series["t"]) == 0 and run.metadata["metrics"]["status"] == "gain_overflow"
+    assert len(list(Path("one/figures").glob("*/*.png"))) == len(_expected_figures(["ppstsmc"]))
+    assert "gain_overflow" in Path("one/report.md").read_text()
+
+
+def _recorded(name):
+    """A two-sample run of controller ``name``, for figures that need no simulation."""
+    funnel = {"rho0": 1.0, "rhoinf": 0.1, "kappa": 1.0, "delta_plus": 1.0, "delta_minus": 1.0}
+    return saved.RecordedRun({c: np.array([0.0, 0.1]) for c in REC_COLUMNS},
+                             {"controller": name, "scenario": "s", "metrics": _ok(),
+                              "funnel": {c: funnel for c in CHANNELS}, "transform": {"outer": "raw", "inner": "raw"},
+                              "config": {"simulation": {"duration": 0.1}}})
+
+
+def _ok():
+    return {"status": "ok", "diverged": False, "status_text": "completed", "status_time": None}
+
+
+def test_every_preset_has_a_display_name_used_by_figures_and_report():
+    assert set(labels.LABELS) == set(PRESETS)
+    assert len(set(labels.LABELS.values())) == len(labels.LABELS)  # told apart
+    assert labels.label("ppstsmc-funnel") == "Proposed \u2212 funnel" and labels.label("se3") == "SE(3)"
+    assert labels.label("pid-observer") == "PID \u2212 observer" and labels.label("my-own") == "my-own"
+    fig = figures.tracking([_recorded("pid"), _recorded("ppstsmc-expgain")])
+    assert [t.get_text() for t in fig.legends[0].get_texts()][:2] == ["PID", "Proposed \u2212 expgain"]
+    assert figures.plan([_recorded("se3"), _recorded("se3-observer")])[-1][1].startswith(
+        "SE(3) against its variants without one ingredient (SE(3) \u2212 observer).")
+    blocks = report.contents("t", "c", {"s": {"results": {"sta": _ok(), "ppstsmc": _ok()}, "figures": [],
+                                             "runs": {}}}, {"simulation": {}, "configs": {}}, False)
+    text = report.markdown([b for b in blocks if not isinstance(b, report.Table)])
+    assert "Controllers: STA (sta), Proposed (ppstsmc)." in text
+    assert "Status: STA: completed; Proposed: completed." in text
+
+
+def test_the_reports_name_every_controller_and_build_no_table_of_their_own(reproduced):
+    """Every table of report.md is tables.markdown_table's (which escapes the pipes in the headers),
+    and both reports name every controller by its display name and its key."""
+    md = (reproduced / "report.md").read_text()
+    html = (reproduced / "report.html").read_text()
+    results = json.loads((reproduced / "results.json").read_text())["scenarios"]
+    found = re.findall(r"^\|.*\|$(?:\n^\|.*\|$)*", md, flags=re.M)
+    assert found == [markdown_table(s, results[s]) for s in SCENARIOS]
+    for c in CONTROLLERS:
+        assert labels.described(c) in md and html_escape(labels.described(c)) in html, c

@@ -105,3 +105,36 @@ def test_an_unrecorded_outcome_cannot_be_saved():
     outcome = run_study({"normal": {"ppstsmc": config}}, record=False).runs["normal"]["ppstsmc"]
     with pytest.raises(ValueError, match="without recording"):
         saved.from_outcome("normal", "ppstsmc", outcome)
+
+
+def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
+    """The metrics fold in the sample of the step that failed (valid_until) but the kernel records no
+    sample for it (its inputs were never computed): the series ends one step earlier, and the metadata
+    says so in ``recorded_until`` rather than leaving readers to take valid_until for the last sample."""
+    config = with_overrides(scenario_config("disturbed"), simulation={**SHORT, "duration": 0.2},
+                            disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]})
+    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    rec = saved.from_outcome("disturbed", "ppstsmc", outcome)
+    m = rec.metadata["metrics"]
+    assert m["status"] == "funnel_exit" and m["status_time"] == m["valid_until"] == pytest.approx(0.075)
+    t = rec.series["t"]
+    assert rec.metadata["recorded_until"] == t[-1] == pytest.approx(m["valid_until"] - SHORT["dt"])
+    assert rec.metadata["recorded_samples"] == len(t) == 75
+    saved.save(rec, tmp_path / "r", ("npz",))
+    assert saved.load(tmp_path / "r.npz").metadata["recorded_until"] == t[-1]
+
+
+def test_runs_with_no_sample_save_and_reload(run, tmp_path):
+    rec, _ = run
+    empty = saved.RecordedRun({c: v[:0] for c, v in rec.series.items()},
+                              {**rec.metadata, "recorded_until": None, "recorded_samples": 0})
+    saved.save(empty, tmp_path / "e")
+    back = saved.load(tmp_path / "e.npz")
+    assert all(len(v) == 0 for v in back.series.values()) and back.metadata == empty.metadata
+    assert scipy.io.loadmat(tmp_path / "e.mat")["t"].size == 0
+
+
+def test_a_recorded_run_states_its_samples(run):
+    rec, outcome = run
+    assert rec.metadata["recorded_until"] == outcome.series["t"][-1] == pytest.approx(0.3)
+    assert rec.metadata["recorded_samples"] == 301

@@ -27,10 +27,9 @@ from . import layout as L
 from .control.design import Design, Funnel, Loop, Surface
 from .control.funnel import TRANSFORM_NAMES
 from .control.presets import COMMAND_FILTER_WN, PRESETS, design
-from .control.reaching import PARAMETERS as LAW_PARAMETERS
 from .control.reaching import REACHING_NAMES
 from .references import PARAMETERS as REF_PARAMETERS
-from .references import REFERENCE_NAMES
+from .references import REFERENCE_NAMES, reference
 from .simulation.kernel import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT, Structure
 from .simulation.run import RunSpec, SimSettings
 
@@ -222,9 +221,7 @@ class LoopConfig(_Section):
 
     @model_validator(mode="after")
     def _law_params(self):
-        params = LAW_PARAMS.get(self.law)
-        if params is None:
-            raise FieldError(("law",), "has no parameter ranges in config.LAW_RANGES", self.law)
+        params = LAW_PARAMS[self.law]  # one per law: tests/test_config_errors.py checks LAW_RANGES
         with _located(("law_params",), params):
             params.model_validate(self.law_params)
         return self
@@ -459,10 +456,8 @@ def build_spec(config: Config) -> RunSpec:
 def check_initial_funnel(spec: RunSpec) -> None:
     """Refuse a start outside a funnel: -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi
     (phi and theta start on their command by construction of the command filter)."""
-    from .references import reference as ref_fn
-
     r = np.zeros((4, 3))
-    ref_fn(spec.structure.reference, 0.0, spec.ref, r)
+    reference(spec.structure.reference, 0.0, spec.ref, r)
     for c, row in zip((0, 1, 2, 5), (0, 1, 2, 3)):
         g = spec.gains[c]
         x0, x_d = spec.x0[c], r[row, 0]

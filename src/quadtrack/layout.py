@@ -18,7 +18,6 @@ N_CHANNEL = 6
 # --- physical parameters (the plant's truth and the controller's belief share this layout) ----
 P_MASS, P_GRAV, P_IX, P_IY, P_IZ, P_ARM, P_KYAW, P_FMIN, P_FMAX = range(9)
 N_PLANT = 9
-PLANT_NAMES = ("mass", "gravity", "ix", "iy", "iz", "arm", "yaw_coefficient", "rotor_min", "rotor_max")
 
 # --- per-channel controller gains: one row per channel ---------------------------------------
 G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS = 0, 1, 2, 3, 4  # funnel, section 3

@@ -26,6 +26,7 @@ from pydantic import Field, model_validator
 
 from . import __version__
 from . import layout as L
+from .control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach
 from .config import Config, FieldError, Real, _Section, build_spec
 from .disturbances import PARAMETERS as DIST_PARAMETERS
 from .metrics import DEFINITIONS, run_metrics
@@ -253,6 +254,7 @@ def run_row(metrics: dict) -> dict:
     worst = [v for v in metrics["funnel_worst"].values() if v is not None]
     row["funnel_worst_max"] = max(worst) if worst else None
     row["success"] = not metrics["diverged"] and metrics["funnel_exits"] == 0
+    row["within_budget"] = not metrics["diverged"] and not budget_breach(metrics)
     return row
 
 
@@ -271,7 +273,7 @@ def chunk_rows(plan: Plan, runs: range, draws: dict, metrics: np.ndarray, status
 
 
 PERCENTILES = (5, 95)
-SUMMARY_SKIP = {"run", "noise_seed", "success", "diverged", "status"}
+SUMMARY_SKIP = {"run", "noise_seed", "success", "within_budget", "diverged", "status"}
 """Columns that are not figures of merit (identifiers and flags)."""
 
 
@@ -298,6 +300,7 @@ def summarize(rows: list, plan: Plan) -> dict:
         for r in mine:
             statuses[r["status"]] = statuses.get(r["status"], 0) + 1
         out[name] = {"runs": len(mine), "success_rate": sum(r["success"] for r in mine) / len(mine),
+                     "within_budget_rate": sum(r["within_budget"] for r in mine) / len(mine),
                      "diverged": len(mine) - len(kept), "statuses": statuses, "metrics": stats}
     return {"controllers": out, "runs": plan.runs, "seed": plan.seed,
             "uncertainty": plan.uncertainty.model_dump(),
@@ -307,6 +310,8 @@ def summarize(rows: list, plan: Plan) -> dict:
 
 SUMMARY_DEFINITIONS = {
     "success_rate": "share of runs that neither diverged nor left a funnel",
+    "within_budget_rate": f"share of runs that did not diverge and kept every rotor thrust in {list(ROTOR_BUDGET)} N "
+                          f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
     "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge",
     "funnel_worst_max": "max over the channels of the worst |e| / funnel bound (< 1 inside)",
 }

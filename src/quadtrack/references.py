@@ -76,6 +76,8 @@ def reference(code, t, p, out):
         circle(t, p, out)
     else:
         figure_eight(t, p, out)
+
+
 PARAMETERS = (
     (),
     ("x", "y", "z", "psi"),

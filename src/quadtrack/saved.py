@@ -3,9 +3,11 @@
 The format (``docs/saved-runs.md``) is a NumPy ``.npz`` archive with one float64 array per recorded
 column (names of ``layout.REC_COLUMNS``) and ``metadata``, a JSON string: format tag, controller,
 scenario, the validated configuration, the funnel of every channel, the error transform of each loop,
-the run's metrics and the package version. ``np.load`` reads it without pickling. CSV (one header
-line of column names, every value with 17 significant digits so it reads back exactly) and MATLAB
-``.mat`` (one variable per column, ``columns`` and ``metadata``) are exports of the same data.
+the run's metrics, the number of recorded samples and the time of the last (``recorded_samples``,
+``recorded_until``: a run that stopped inside a step ends one step before its metrics' ``valid_until``)
+and the package version. ``np.load`` reads it without pickling. CSV (one header line of column names,
+every value with 17 significant digits so it reads back exactly) and MATLAB ``.mat`` (one variable per
+column, ``columns`` and ``metadata``) are exports of the same data.
 """
 
 import json
@@ -69,8 +71,18 @@ def from_outcome(scenario: str, controller: str, outcome) -> RecordedRun:
         "funnel": {c: asdict(f) for c, f in zip(CHANNELS, funnels)},
         "transform": {"outer": design.outer.transform, "inner": design.inner.transform},
         "metrics": outcome.metrics,
+        **_recorded(outcome.series["t"]),
     }
     return RecordedRun({c: outcome.series[c] for c in REC_COLUMNS}, metadata)
+
+
+def _recorded(t) -> dict:
+    """How many samples were recorded and the time of the last (None: none). The metrics' valid_until
+    is the last sample the metrics fold in, which is not always recorded: when a run stops inside a
+    step (a law gives up, or its inputs become non-finite), that step's sample is measured but has no
+    inputs, so the series ends one control period (or, with record_every > 1, up to record_every
+    periods) before valid_until."""
+    return {"recorded_samples": len(t), "recorded_until": float(t[-1]) if len(t) else None}
 
 
 def save(run: RecordedRun, stem, kinds=EXPORTS, force: bool = False) -> list:

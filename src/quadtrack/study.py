@@ -24,9 +24,13 @@ class Study:
     runs: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
 
+    def results(self) -> dict:
+        """The metrics, {scenario: {controller: metrics}}."""
+        return {s: {c: o.metrics for c, o in ctrls.items()} for s, ctrls in self.runs.items()}
+
     def to_json(self) -> dict:
         return {
-            "scenarios": {s: {c: o.metrics for c, o in ctrls.items()} for s, ctrls in self.runs.items()},
+            "scenarios": self.results(),
             "settings": self.settings,
             "definitions": DEFINITIONS,
             "version": __version__,

@@ -25,7 +25,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from .config import build_spec
-from .control.presets import KINDS, ROTOR_BUDGET, TILT_BUDGET, build
+from .control.presets import KINDS, ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
 from .metrics import TABLE_CHANNELS, run_metrics
 from .scenarios import SCENARIOS, scenario_config
 from .simulation.run import simulate_batch
@@ -136,10 +136,8 @@ def judge(metrics: dict) -> tuple:
     for scenario, m in metrics.items():
         if m["status"] != "ok":
             return math.inf, f"{scenario}: {m['status']}"
-        if not ROTOR_BUDGET[0] <= m["min_rotor_thrust"] <= m["peak_rotor_thrust"] <= ROTOR_BUDGET[1]:
-            return math.inf, f"{scenario}: rotor thrust outside {ROTOR_BUDGET} N"
-        if m["peak_tilt"] > TILT_BUDGET:
-            return math.inf, f"{scenario}: peak tilt above {TILT_BUDGET} rad"
+        if breach := budget_breach(m):
+            return math.inf, f"{scenario}: {breach}"
     total = sum(m["mean_abs_error"][c] for m in metrics.values() for c in TABLE_CHANNELS)
     return total, ""
 

@@ -4,34 +4,15 @@
 import argparse
 import sys
 
-from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from .. import config as cfg
 from ..control.presets import PRESETS
 from ..montecarlo import DEFAULT_CHUNK_SIZE, Plan, StudyConfig, run_study
 from ..reports.montecarlo import print_summary
+from .arguments import at_least, seed
 from .errors import UserError
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if not 0 <= value < 2**63:
-        raise argparse.ArgumentTypeError(f"must be a whole number in [0, 2**63), got {text!r}")
-    return value
+from .progress import console as make_console
 
 
 def _controllers(text: str) -> list:
@@ -49,8 +30,8 @@ def register(sub):
     p = sub.add_parser("montecarlo", help="Monte-Carlo robustness study of one or more controllers under the "
                                           "uncertainty of a TOML file's [uncertainty] section")
     p.add_argument("config", metavar="CONFIG.toml", help="run configuration plus an [uncertainty] section")
-    p.add_argument("--runs", type=_count, required=True, help="number of drawn runs (each flown by every controller)")
-    p.add_argument("--seed", type=_seed, required=True, help="seed of the draws; run i draws from (seed, i)")
+    p.add_argument("--runs", type=at_least(1), required=True, help="number of drawn runs (each flown by every controller)")
+    p.add_argument("--seed", type=seed, required=True, help="seed of the draws; run i draws from (seed, i)")
     p.add_argument("--controllers", type=_controllers, metavar="A,B",
                    help="comma-separated presets flown over the same draws (default: the file's controller)")
     p.add_argument("--out", metavar="DIR", help="write runs.csv, runs.parquet, summary.json, summary.md here, "
@@ -58,7 +39,7 @@ def register(sub):
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the chunks on this Dask distributed scheduler (e.g. tcp://host:8786)")
     p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
-    p.add_argument("--chunk-size", type=_count, metavar="K",
+    p.add_argument("--chunk-size", type=at_least(1), metavar="K",
                    help=f"runs per chunk (default {DEFAULT_CHUNK_SIZE}, or the resumed study's)")
     p.add_argument("--force", action="store_true", help="start over in an --out folder that holds a study")
     p.add_argument("--quiet", action="store_true", help="print neither the summary nor a progress bar")
@@ -71,7 +52,7 @@ def run(args):
     study = StudyConfig.model_validate(cfg.read(args.config))
     names = args.controllers or [study.controller.name]
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
-    console = Console()
+    console = make_console()
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                    TimeRemainingColumn(), console=console, transient=True,
                    disable=args.quiet or not console.is_terminal)

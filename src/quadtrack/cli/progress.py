@@ -8,12 +8,22 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 
+PIPED_WIDTH = 160
+"""Characters a line when stdout is not a terminal: rich would assume 80 and wrap the tables."""
+
+
+def console() -> Console:
+    """A console for tables and bars: the terminal's width, or ``PIPED_WIDTH`` into a file or pipe."""
+    c = Console()
+    return c if c.is_terminal else Console(width=PIPED_WIDTH)
+
+
 class Phases:
     """``with Phases(quiet) as p``: ``p.expect(n)`` adds n phases to the total, ``p.step(text)`` marks
     the previous phase done and names the next. ``p.console`` prints above the bar."""
 
     def __init__(self, quiet: bool):
-        self.console = Console()
+        self.console = console()
         self._bar = Progress(TextColumn("{task.description:<40}"), BarColumn(), MofNCompleteColumn(),
                              TimeElapsedColumn(), console=self.console, transient=True,
                              disable=quiet or not self.console.is_terminal)

@@ -2,7 +2,7 @@
 
 from ..output import claim, write_json
 from ..reports import bundle
-from ..reports.tables import print_study
+from ..reports.tables import print_study, study_claims
 from ..scenarios import SCENARIOS, scenario_config
 from ..study import run_study
 from . import results
@@ -33,12 +33,13 @@ def run(args):
         study = run_study(configs, record=stage is not None)
         if not args.quiet:
             print_study(study, phases.console)
+        data = {**study.to_json(), "seed_claim": study_claims(study.results())}
         if args.json:
-            write_json(args.json, study.to_json(), args.force)
+            write_json(args.json, data, args.force)
         if stage is not None:
             runs = bundle.recorded(study)
             phases.expect(bundle.steps(runs))
-            bundle.write(stage, runs, study.to_json(), "Reproduction of the seed's scenarios",
+            bundle.write(stage, runs, data, "Reproduction of the seed's scenarios",
                          f"quadtrack reproduce --out {args.out}", seed_tables=True, exports=args.export,
                          step=phases.step, workers=bundle.cpus())
     return 0

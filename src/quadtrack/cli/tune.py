@@ -1,35 +1,22 @@
 """``quadtrack tune CONTROLLER...``: tune gains by the shared budgeted search (quadtrack.tuning)."""
 
-import argparse
 import sys
 
 from ..metrics import TABLE_CHANNELS
 from ..output import claim, write_json
 from ..tuning import CANDIDATES, SPACES, dimension, tune
+from .arguments import at_least, seed
 from .errors import UserError
-
-
-def _at_least(minimum: int):
-    """An argparse type: a whole number >= minimum."""
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = minimum - 1
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, got {text!r}")
-        return value
-    return parse
 
 
 def register(sub):
     p = sub.add_parser("tune", help="tune controllers' gains by the shared budgeted search (docs/tuning.md)")
     p.add_argument("controllers", nargs="+", choices=tuple(SPACES), metavar="CONTROLLER",
                    help=f"one or more of {', '.join(SPACES)}")
-    p.add_argument("--candidates", type=_at_least(2), default=CANDIDATES,
+    p.add_argument("--candidates", type=at_least(2), default=CANDIDATES,
                    help=f"candidates per controller (default {CANDIDATES})")
-    p.add_argument("--seed", type=int, default=0, help="seed of the search (default 0)")
-    p.add_argument("--batch", type=_at_least(1), default=100, help="candidates per parallel batch (default 100)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the search (default 0)")
+    p.add_argument("--batch", type=at_least(1), default=100, help="candidates per parallel batch (default 100)")
     p.add_argument("--json", metavar="PATH", help="write every controller's result as JSON")
     p.add_argument("--force", action="store_true", help="overwrite an existing JSON file")
     p.set_defaults(run=run)

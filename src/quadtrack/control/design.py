@@ -6,7 +6,7 @@ kernel then uses them only to monitor funnel exits, so every controller is judge
 prescribed performance.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -100,8 +100,3 @@ class Design:
         (ot, ol), (it, il) = self.outer.codes(), self.inner.codes()
         return {"outer_transform": ot, "outer_law": ol, "inner_transform": it, "inner_law": il,
                 "attitude": ATTITUDE_NAMES.index(self.attitude)}
-
-    def with_loops(self, name, description="", **changes):
-        """A copy with both loops changed alike: ``changes`` are Loop fields (e.g. observer_gain=0)."""
-        return replace(self, name=name, description=description,
-                       outer=replace(self.outer, **changes), inner=replace(self.inner, **changes))

@@ -25,12 +25,6 @@ def performance(t, rho0, rhoinf, kappa):
 
 
 @jit
-def transform(alpha, dplus, dminus):
-    """lambda = S^-1(alpha) = 1/2 ln((delta+ + alpha) / (delta- - alpha)), for -delta+ < alpha < delta-."""
-    return 0.5 * math.log((dplus + alpha) / (dminus - alpha))
-
-
-@jit
 def inverse_transform(lam, dplus, dminus):
     """alpha = S(lambda) = (delta- e^lambda - delta+ e^-lambda) / (e^lambda + e^-lambda)."""
     ep, em = math.exp(lam), math.exp(-lam)

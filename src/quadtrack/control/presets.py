@@ -40,6 +40,16 @@ ROTOR_BUDGET = (0.0, 15.0)
 TILT_BUDGET = 0.6
 """Peak tilt budget (rad) shared by every tuned controller."""
 
+
+def budget_breach(m: dict) -> str:
+    """What of the shared budget a run's metrics ``m`` break ("" when none): rotor thrust outside
+    ``ROTOR_BUDGET`` or peak tilt above ``TILT_BUDGET``."""
+    if not ROTOR_BUDGET[0] <= m["min_rotor_thrust"] <= m["peak_rotor_thrust"] <= ROTOR_BUDGET[1]:
+        return f"rotor thrust outside {ROTOR_BUDGET} N"
+    if m["peak_tilt"] > TILT_BUDGET:
+        return f"peak tilt above {TILT_BUDGET} rad"
+    return ""
+
 # Funnels: rho0 well above the seed's initial errors (0.2 m, -0.2 m, -0.5 m, 0.2 rad), rhoinf 0.02.
 SEED_FUNNELS_OUTER = (Funnel(0.7, 0.02, 0.9), Funnel(0.7, 0.02, 0.9), Funnel(1.8, 0.02, 0.9))
 SEED_FUNNELS_INNER = (Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.02, 1.3))

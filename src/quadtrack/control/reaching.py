@@ -12,7 +12,7 @@ import math
 from ..jit import jit
 from ..layout import G_R0
 
-# sqrt|s| beyond which exp(2 beta sqrt|s|) would come close to overflowing a double (e^709).
+# beta sqrt|s| beyond which exp(2 beta sqrt|s|) would come close to overflowing a double (e^709).
 _EXP_ARG_MAX = 300.0
 
 
@@ -108,6 +108,8 @@ def reaching_law(code, s, e, g, z):
     if code == RL_PI:
         return proportional_integral(s, e, g, z)
     return error_feedback(s, e, g, z)
+
+
 PARAMETERS = (
     ("k", "kp1", "kp2", "beta"),
     ("k", "delta0", "alpha", "p", "e_floor"),

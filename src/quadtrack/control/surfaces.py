@@ -19,12 +19,6 @@ def cosh_terms(x, c, m):
 
 
 @jit
-def log_cosh(x):
-    """ln cosh x without overflow for large |x|."""
-    return cosh_terms(x, 1.0, math.expm1(-2.0 * abs(x)))[0]
-
-
-@jit
 def surface(lam, lam_dot, g):
     """Sliding variable and its lam'-coefficient: returns ``(s, K)`` with s' = lam'' + K lam'."""
     return surface_given(lam, lam_dot, g, math.expm1(-2.0 * abs(lam)))

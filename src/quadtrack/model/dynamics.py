@@ -39,17 +39,12 @@ def rotation_terms(phi, theta, psi):
 
 
 @jit
-def drift(x, p, out):
+def drift(x, body, out):
     """Drift terms f(x) of the six channels (controller-math section 1 table), written into ``out``.
 
-    ``p`` is a physical-parameter row (truth for the plant, belief for a controller).
+    ``body`` is the ``rigid_body`` of a physical-parameter row (truth for the plant, belief for a
+    controller).
     """
-    drift_given(x, rigid_body(p), out)
-
-
-@jit
-def drift_given(x, body, out):
-    """``drift`` with the parameter row's ``rigid_body`` already known."""
     grav, a_phi, a_theta, a_psi = body[1], body[5], body[6], body[7]
     out[0] = 0.0
     out[1] = 0.0

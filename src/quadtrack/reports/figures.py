@@ -5,6 +5,9 @@ controllers to compare), draws each run in its controller's line style (``style`
 and dash in every figure), and returns a ``matplotlib.figure.Figure``. A series that is the same in
 every run (the reference, the true disturbance, a shared funnel) is drawn once, in black or grey; one
 that differs (e.g. each controller's filtered attitude command) is dotted in each run's colour.
+Legend entries name the controllers (``labels.label``) and, for a run that stopped early, its status and
+time; a cross marks such a run's last recorded sample. A run with no recorded sample (one that stopped
+at its first step) is named in the legend and draws nothing.
 
 The funnel figure has three views per channel: the whole run, the late part zoomed to the funnel
 (whose final width rhoinf is small against the initial error), and |e| against its bound on a log
@@ -21,11 +24,12 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
 from ..layout import CHANNELS
 from ..output import atomic_path
-from .tables import DISPLAY_NAMES
+from .labels import label
 
 STYLE = {
     "font.family": "DejaVu Sans",
@@ -45,6 +49,7 @@ STYLE = {
     "axes.spines.right": False,
     "axes.formatter.useoffset": False,
     "axes.formatter.limits": (-3, 4),
+    "axes.formatter.use_mathtext": True,  # a scale factor reads "x10^-3", not "1e-3"
     "savefig.dpi": 150,
     "svg.fonttype": "none",  # text stays text: smaller files, searchable labels
     "svg.hashsalt": "quadtrack",  # deterministic element ids, so the same data gives the same SVG
@@ -68,6 +73,12 @@ DOTTED = (0, (1, 1.5))
 TARGET = {"color": "black", "linestyle": (0, (4, 2)), "linewidth": 1.0, "zorder": 3}
 """Style of a series shared by every run: reference, command, true disturbance."""
 BOUND = "#7A7A7A"
+VARIES = "#4D4D4D"
+"""Legend colour of a target series drawn dotted in each run's colour (the filtered attitude command)."""
+STOPPED = "last sample of a run that stopped early"
+"""Legend entry of the cross marking where a run that stopped early ends."""
+TRANSIENT = 2.0
+"""End (s) of the transient window of the tracking figure, at most a quarter of the run."""
 LOG_FLOOR = 1e-9
 """Lower end of the log |e| axis (m, rad): below a nanometre the error is numerical noise."""
 
@@ -98,8 +109,22 @@ def colour(controller: str) -> str:
     return style(controller)["color"]
 
 
-def label(controller: str) -> str:
-    return DISPLAY_NAMES.get(controller, controller)
+def _legend_label(run) -> str:
+    """The run's controller (``labels.label``) and, for a run that stopped early, how and when."""
+    m = run.metadata.get("metrics") or {}
+    text = label(run.controller)
+    if m.get("diverged"):
+        when = m.get("status_time")
+        text += f" ({m['status'].replace('_', ' ')}" + (f" at {when:g} s" if when is not None else "")
+        text += ", nothing recorded)" if len(run.series["t"]) == 0 else ")"
+    elif len(run.series["t"]) == 0:
+        text += " (nothing recorded)"
+    return text
+
+
+def _stopped(run) -> bool:
+    m = run.metadata.get("metrics") or {}
+    return bool(m.get("diverged")) and len(run.series["t"]) > 0
 
 
 @contextmanager
@@ -133,30 +158,53 @@ def _shared(runs, columns):
     return longest
 
 
-def _target(ax, runs, columns, name, t_from=None):
+def _target(ax, runs, columns, name, t_from=None, t_to=None):
     """Draw a target series (reference, command, true value): once in black if shared, else dotted
-    in each run's colour. ``columns`` are plotted against t, or against each other in 3-D."""
+    in each run's colour (one neutral dotted legend entry for them all). ``columns`` are plotted
+    against t, or against each other in 3-D."""
     shared = _shared(runs, columns)
-    for run in [shared] if shared is not None else runs:
-        line = TARGET if shared is not None else {**TARGET, "color": colour(run.controller),
-                                                  "linestyle": DOTTED}
-        ax.plot(*_data(run, columns, t_from), label=name, **line)
+    if shared is not None:
+        ax.plot(*_data(shared, columns, t_from, t_to), label=name, **TARGET)
+        return
+    for run in runs:
+        ax.plot(*_data(run, columns, t_from, t_to), **{**TARGET, "color": colour(run.controller),
+                                                       "linestyle": DOTTED})
+    empty = [[]] * max(len(columns), 2)  # no data: a legend entry only, which leaves the limits alone
+    ax.plot(*empty, label=f"{name} (dotted, each run's colour)", **{**TARGET, "color": VARIES, "linestyle": DOTTED})
 
 
-def _runs(ax, runs, columns, t_from=None, transform=None):
+def _runs(ax, runs, columns, t_from=None, transform=None, t_to=None):
     """Draw each run's ``columns`` (against t, or against each other in 3-D) in its style, the
-    proposed controller on top, then the runs in their order."""
+    proposed controller on top, then the runs in their order. The last sample of a run that stopped
+    early is marked with a cross; a run of one sample in the window is drawn as a dot."""
     for i, run in enumerate(runs):
-        data = _data(run, columns, t_from)
+        data = _data(run, columns, t_from, t_to)
         if transform is not None:
             data = (data[0], transform(run, data[1]))
         top = 2.95 if run.controller == PROPOSED else 2.9 - 0.9 * i / len(runs)
-        ax.plot(*data, label=label(run.controller), zorder=top, **style(run.controller))
+        line = style(run.controller)
+        if len(data[0]) == 1:
+            line = {**line, "marker": "o", "markersize": 3}
+        ax.plot(*data, label=_legend_label(run), zorder=top, **line)
+        t = run.series["t"]
+        if _stopped(run) and len(data[0]) and _inside(t[-1], t_from, t_to):
+            ax.plot(*(np.asarray(d)[-1:] for d in data), color=line["color"], marker="x", markersize=6,
+                    markeredgewidth=1.4, linestyle="none", zorder=top + 0.01, label=STOPPED)
 
 
-def _data(run, columns, t_from=None):
+def _inside(t, t_from, t_to):
+    """Whether time(s) ``t`` lie in the window [t_from, t_to] (None: open); elementwise for an array."""
+    inside = np.ones(np.shape(t), bool)
+    if t_from is not None:
+        inside &= np.asarray(t) >= t_from
+    if t_to is not None:
+        inside &= np.asarray(t) <= t_to
+    return inside
+
+
+def _data(run, columns, t_from=None, t_to=None):
     s = run.series
-    keep = slice(None) if t_from is None else s["t"] >= t_from
+    keep = slice(None) if t_from is None and t_to is None else _inside(s["t"], t_from, t_to)
     if len(columns) == 1:
         return s["t"][keep], s[columns[0]][keep]
     return tuple(s[c][keep] for c in columns)
@@ -164,14 +212,21 @@ def _data(run, columns, t_from=None):
 
 def _late_start(runs) -> float:
     """Start of the late window: when every funnel is within 1.5 rhoinf (half-second steps), at most
-    three quarters into the shortest run."""
+    three quarters into the shortest run (of those with samples)."""
     t = 0.0
     for run in runs:
         for c in CHANNELS:
             f = run.funnel(c)
             t = max(t, math.log(2.0 * (f["rho0"] - f["rhoinf"]) / f["rhoinf"]) / f["kappa"])
-    t_end = min(run.series["t"][-1] for run in runs)
+    ends = [run.series["t"][-1] for run in runs if len(run.series["t"])]
+    t_end = min(ends) if ends else 0.0
     return min(math.ceil(2.0 * t) / 2.0, 0.75 * t_end)
+
+
+def _transient_end(runs) -> float:
+    """End of the transient window: TRANSIENT, at most a quarter into the longest configured run."""
+    durations = [run.metadata["config"]["simulation"]["duration"] for run in runs]
+    return min(TRANSIENT, 0.25 * max(durations, default=0.0))
 
 
 def _grid(runs, title, nrows, ncols, size):
@@ -194,7 +249,7 @@ def _title(runs, title):
 
 def _finish(fig, runs, axes=None):
     """Time labels on the bottom row, one legend for the whole figure below the panels: the runs
-    in their order, then the shared series."""
+    in their order, then the shared series (the stop cross last, in black)."""
     if axes is not None:
         for ax in axes[-1]:
             ax.set_xlabel("t (s)")
@@ -202,11 +257,29 @@ def _finish(fig, runs, axes=None):
     for ax in fig.axes:
         for handle, text in zip(*ax.get_legend_handles_labels()):
             entries.setdefault(text, handle)
-    first = [label(r.controller) for r in runs]
-    names = sorted(entries, key=lambda k: first.index(k) if k in first else len(first))
-    fig.legend([entries[k] for k in names], names, loc="outside lower center", ncol=min(len(names), 7),
-               frameon=False)
+    if STOPPED in entries:
+        entries[STOPPED] = Line2D([], [], color="black", marker="x", markersize=6, markeredgewidth=1.4,
+                                  linestyle="none")
+    first = [_legend_label(r) for r in runs]
+    last = len(first) + 1
+    names = sorted(entries, key=lambda k: first.index(k) if k in first else last if k == STOPPED else len(first))
+    fig.legend([entries[k] for k in names], names, loc="outside lower center",
+               ncol=_legend_columns(names, fig.get_figwidth()), frameon=False)
     return fig
+
+
+def _legend_columns(names, width_in) -> int:
+    """Columns of the legend: as few rows as fit the figure's width (at most 7 columns), each row full
+    but the last. The width is estimated from the entries' lengths (matplotlib splits the entries into
+    columns as ``np.array_split`` does, each column as wide as its widest entry)."""
+    char = 0.6 * matplotlib.rcParams["legend.fontsize"] / 72  # inches, an average glyph of DejaVu Sans
+    ncol = 1
+    for rows in range(1, len(names) + 1):
+        ncol = min(math.ceil(len(names) / rows), 7)
+        columns = np.array_split(np.array(names, dtype=object), ncol)
+        if sum(0.55 + char * max(map(len, col)) for col in columns) <= 0.95 * width_in:
+            break
+    return ncol
 
 
 def _ylabel(symbol, unit):
@@ -222,7 +295,8 @@ def trajectory(runs) -> Figure:
     _runs(ax, runs, ("x", "y", "z"))
     for run in runs:
         s = run.series
-        ax.scatter([s["x"][0]], [s["y"][0]], [s["z"][0]], color=colour(run.controller), s=18, marker="o")
+        if len(s["t"]):
+            ax.scatter([s["x"][0]], [s["y"][0]], [s["z"][0]], color=colour(run.controller), s=18, marker="o")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
@@ -233,12 +307,17 @@ def trajectory(runs) -> Figure:
 
 @_styled
 def tracking(runs) -> Figure:
-    """x, y, z and psi against their references."""
-    fig, axes = _grid(runs, "position and yaw tracking", 2, 2, (9.0, 6.0))
-    for ax, c in zip(axes.flat, ("x", "y", "z", "psi")):
-        _target(ax, runs, (f"{c}_d",), "reference")
-        _runs(ax, runs, (c,))
-        ax.set_ylabel(_ylabel(SYMBOL[c], UNITS[c]))
+    """x, y, z and psi against their references: the whole run, and the transient (where the runs
+    differ: over the whole run they all lie on the reference)."""
+    t_early = _transient_end(runs)
+    fig, axes = _grid(runs, "position and yaw tracking", 4, 2, (10.0, 9.0))
+    for row, c in zip(axes, ("x", "y", "z", "psi")):
+        for ax, t_to in zip(row, (None, t_early)):
+            _target(ax, runs, (f"{c}_d",), "reference", t_to=t_to)
+            _runs(ax, runs, (c,), t_to=t_to)
+            ax.set_ylabel(_ylabel(SYMBOL[c], UNITS[c]))
+    axes[0, 0].set_title("whole run")
+    axes[0, 1].set_title(f"transient, t $\\leq$ {t_early:g} s")
     return _finish(fig, runs, axes)
 
 
@@ -247,7 +326,7 @@ def attitude(runs) -> Figure:
     """phi, theta against the filtered attitude commands, psi against its reference."""
     fig, axes = _grid(runs, "attitude against the commanded attitude", 3, 1, (8.0, 7.0))
     for ax, c in zip(axes[:, 0], ("phi", "theta", "psi")):
-        _target(ax, runs, (f"{c}_d",), "command")
+        _target(ax, runs, (f"{c}_d",), "reference" if c == "psi" else "filtered command")
         _runs(ax, runs, (c,))
         ax.set_ylabel(_ylabel(SYMBOL[c], UNITS[c]))
     return _finish(fig, runs, axes)
@@ -256,7 +335,8 @@ def attitude(runs) -> Figure:
 @_styled
 def errors(runs) -> Figure:
     """Each tracking error in its funnel (-delta+ rho, delta- rho): whole run, the late part zoomed to
-    the funnel, and |e| against the bound on a log scale."""
+    the funnel, and |e| against the bound on a log scale. The zoomed panel names the runs whose error
+    leaves its view (the other two panels show all of it)."""
     t_late = _late_start(runs)
     fig, axes = _grid(runs, "tracking errors in their prescribed-performance funnels", 6, 3, (13.0, 13.5))
     for row, c in zip(axes, CHANNELS):
@@ -265,8 +345,9 @@ def errors(runs) -> Figure:
             lo, hi = _funnel(ax, runs, c, t_from)
             _runs(ax, runs, (f"e_{c}",), t_from)
             ax.set_ylabel(_ylabel(f"e_{{{SYMBOL[c]}}}", unit))
-            if t_from is not None:
+            if t_from is not None and hi > lo:
                 ax.set_ylim(1.2 * lo, 1.2 * hi)
+                _note_off_scale(ax, runs, f"e_{c}", t_from, 1.2 * lo, 1.2 * hi)
         ax = row[2]
         _funnel(ax, runs, c, None, magnitude=True)
         _runs(ax, runs, (f"e_{c}",), transform=lambda run, e: np.abs(e))
@@ -278,6 +359,16 @@ def errors(runs) -> Figure:
     axes[0, 1].set_title(f"t $\\geq$ {t_late:g} s, zoomed to the funnel")
     axes[0, 2].set_title("|e| against its bound, log scale (floor $10^{-9}$)")
     return _finish(fig, runs, axes)
+
+
+def _note_off_scale(ax, runs, column, t_from, lo, hi):
+    """Name, in the panel's corner, the runs whose ``column`` leaves the view [lo, hi] after t_from."""
+    out = [label(r.controller) for r in runs
+           if len(e := _data(r, (column,), t_from)[1]) and (e.min() < lo or e.max() > hi)]
+    if out:
+        ax.text(0.99, 0.97, "beyond this view: " + ", ".join(out), transform=ax.transAxes, ha="right", va="top",
+                fontsize=7, zorder=4, bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none",
+                                            "alpha": 0.8})
 
 
 def _funnel(ax, runs, channel, t_from, magnitude=False):
@@ -292,7 +383,8 @@ def _funnel(ax, runs, channel, t_from, magnitude=False):
         f = run.funnel(channel)
         t, rho = _data(run, (f"rho_{channel}",), t_from)
         lower, upper = -f["delta_plus"] * rho, f["delta_minus"] * rho
-        lo, hi = min(lo, lower.min()), max(hi, upper.max())
+        if len(t):
+            lo, hi = min(lo, lower.min()), max(hi, upper.max())
         line = {"color": BOUND if shared is not None else colour(run.controller), "linewidth": 0.9}
         if shared is None:
             line["linestyle"] = DOTTED
@@ -301,7 +393,7 @@ def _funnel(ax, runs, channel, t_from, magnitude=False):
             if f["delta_plus"] != f["delta_minus"]:
                 ax.plot(t, -lower, **{**line, "linestyle": (0, (1, 2))})
             continue
-        if shared is not None:  # rho is smooth: ~500 vertices draw the band (a polygon is not simplified)
+        if shared is not None and len(t):  # rho is smooth: ~500 vertices draw the band (a polygon is not simplified)
             k = slice(None, None, max(1, len(t) // 500))
             ax.fill_between(np.append(t[k], t[-1]), np.append(lower[k], lower[-1]),
                             np.append(upper[k], upper[-1]), color=BOUND, alpha=0.12, linewidth=0)
@@ -341,38 +433,48 @@ def observer(runs) -> Figure:
         row[0].set_ylabel(_ylabel(f"d_{{{SYMBOL[c]}}},\\ \\hat{{d}}_{{{SYMBOL[c]}}}", unit))
         _runs(row[1], runs, (f"d_{c}",), transform=lambda run, d, c=c: d - run.series[f"d_hat_{c}"])
         row[1].set_ylabel(_ylabel(f"d_{{{SYMBOL[c]}}} - \\hat{{d}}_{{{SYMBOL[c]}}}", unit))
-    axes[0, 0].set_title("estimate (solid) and true disturbance")
-    axes[0, 1].set_title("estimation error")
+    axes[0, 0].set_title("estimate $\\hat{d}$ (each run) and true disturbance $d$")
+    axes[0, 1].set_title("estimation error $d - \\hat{d}$")
     return _finish(fig, runs, axes)
 
 
 @_styled
 def sliding(runs) -> Figure:
     """The sliding variables s, whole run and late part. s is in 1/s for a funnel-transformed error
-    (lambda has no unit) and in m/s or rad/s for the raw error."""
+    (lambda has no unit) and in m/s or rad/s for the raw error: when both are among the runs, the
+    runs on the raw error and those on the funnel-transformed one get columns of their own."""
     t_late = _late_start(runs)
-    fig, axes = _grid(runs, "sliding variables", 6, 2, (11.0, 12.0))
+    kinds = sorted({r.transform(c) for r in runs for c in CHANNELS}, key=lambda k: (k != "raw", k))
+    kinds = kinds if len(kinds) > 1 else [None]
+    fig, axes = _grid(runs, "sliding variables", 6, 2 * len(kinds), (11.0 if len(kinds) == 1 else 16.0, 12.0))
     for row, c in zip(axes, CHANNELS):
-        units = {r.transform(c): "1/s" if r.transform(c) == "funnel" else RATE[UNITS[c]] for r in runs}
-        unit = "; ".join(f"{u} {t}" for t, u in sorted(units.items())) if len(units) > 1 else [*units.values()][0]
-        for ax, t_from in zip(row, (None, t_late)):
-            _runs(ax, runs, (f"s_{c}",), t_from)
-            ax.set_ylabel(_ylabel(f"s_{{{SYMBOL[c]}}}", unit))
-    axes[0, 0].set_title("whole run")
-    axes[0, 1].set_title(f"t $\\geq$ {t_late:g} s")
+        for j, kind in enumerate(kinds):
+            group = [r for r in runs if kind is None or r.transform(c) == kind]
+            units = sorted({"1/s" if r.transform(c) == "funnel" else RATE[UNITS[c]] for r in group})
+            for ax, t_from in zip(row[2 * j: 2 * j + 2], (None, t_late)):
+                _runs(ax, group, (f"s_{c}",), t_from)
+                ax.set_ylabel(_ylabel(f"s_{{{SYMBOL[c]}}}", "; ".join(units) or "-"))
+                if not group:
+                    ax.text(0.5, 0.5, f"no run on the {kind} error", transform=ax.transAxes, ha="center",
+                            va="center", color=VARIES)
+    for j, kind in enumerate(kinds):
+        what = "" if kind is None else f"{'funnel-transformed' if kind == 'funnel' else kind} error, "
+        axes[0, 2 * j].set_title(f"{what}whole run")
+        axes[0, 2 * j + 1].set_title(f"{what}t $\\geq$ {t_late:g} s")
     return _finish(fig, runs, axes)
 
 
 FIGURES = {
     "trajectory": (trajectory, "3-D trajectory against the reference."),
-    "tracking": (tracking, "x, y, z and yaw against the reference."),
+    "tracking": (tracking, "x, y, z and yaw against the reference: whole run and transient."),
     "errors": (errors, "Tracking errors in the prescribed-performance funnel (-delta+ rho, delta- rho): "
                        "whole run, late part zoomed to the funnel, |e| against the bound (log scale)."),
     "attitude": (attitude, "Roll and pitch against the filtered attitude command, yaw against its reference."),
     "inputs": (inputs, "Control inputs U1..U4 and the rotor thrusts F1..F4 the rotors produced."),
     "observer": (observer, "Disturbance observer: estimate against the true disturbance, and the "
                            "estimation error."),
-    "sliding": (sliding, "Sliding variables, whole run and late part."),
+    "sliding": (sliding, "Sliding variables, whole run and late part (loops on the raw error, in m/s or "
+                         "rad/s, and on the funnel-transformed error, in 1/s, in columns of their own)."),
 }
 """Figure name -> (function, caption)."""
 
@@ -398,7 +500,7 @@ def plan(runs):
             items.append((f"errors_{r.controller}", f"{label(r.controller)}. {caption}", partial(fn, [r])))
     for r in main:
         if variants[r.controller]:
-            which = ", ".join(v.controller for v in variants[r.controller])
+            which = ", ".join(label(v.controller) for v in variants[r.controller])
             items.append((f"errors_{r.controller}-variants",
                           f"{label(r.controller)} against its variants without one ingredient ({which}). "
                           f"{caption}", partial(fn, [r, *variants[r.controller]])))

@@ -3,13 +3,13 @@
 from rich.console import Console
 from rich.table import Table
 
-from .tables import DISPLAY_NAMES
+from .labels import label
 
 FIGURES = (
     ("mean_abs_error_x", "avg |e_x| m", 4), ("mean_abs_error_y", "avg |e_y| m", 4),
     ("mean_abs_error_z", "avg |e_z| m", 4), ("mean_abs_error_psi", "avg |e_psi| rad", 4),
     ("rise_time_max", "max rise s", 2), ("funnel_worst_max", "worst |e|/funnel", 3),
-    ("peak_rotor_thrust", "peak F N", 2), ("peak_tilt", "peak tilt rad", 3), ("chattering_U1", "TV U1 N/s", 1),
+    ("peak_rotor_thrust", "peak F N", 2), ("min_rotor_thrust", "min F N", 2), ("peak_tilt", "peak tilt rad", 3), ("chattering_U1", "TV U1 N/s", 1),
 )
 """Summary figures shown in the tables: column, label, decimals (summary.json has every column)."""
 STATISTICS = ("mean", "median", "p5", "p95")
@@ -19,30 +19,27 @@ def _fmt(v, digits):
     return "-" if v is None else f"{v:.{digits}f}"
 
 
-def _label(name):
-    return DISPLAY_NAMES.get(name, name)
-
-
 def outcome_rows(summary: dict) -> list:
-    """(controller, runs, success rate, diverged, statuses) per controller."""
+    """(controller, runs, success rate, within-budget rate, diverged, statuses) per controller."""
     rows = []
     for name, c in summary["controllers"].items():
         statuses = ", ".join(f"{k} {v}" for k, v in sorted(c["statuses"].items()))
-        rows.append((_label(name), str(c["runs"]), f"{100 * c['success_rate']:.1f} %", str(c["diverged"]), statuses))
+        rows.append((label(name), str(c["runs"]), f"{100 * c['success_rate']:.1f} %",
+                     f"{100 * c['within_budget_rate']:.1f} %", str(c["diverged"]), statuses))
     return rows
 
 
-OUTCOME_HEADERS = ("Controller", "runs", "success", "diverged", "statuses")
+OUTCOME_HEADERS = ("Controller", "runs", "success", "in budget", "diverged", "statuses")
 
 
 def figure_rows(summary: dict) -> list:
     """Per figure and controller (the controllers of a figure next to each other): the figure's label,
     the controller, then mean, median, p5, p95."""
     rows = []
-    for col, label, digits in FIGURES:
+    for col, figure, digits in FIGURES:
         for name, c in summary["controllers"].items():
             stats = c["metrics"].get(col, {})
-            rows.append((label, _label(name), *(_fmt(stats.get(s), digits) for s in STATISTICS)))
+            rows.append((figure, label(name), *(_fmt(stats.get(s), digits) for s in STATISTICS)))
     return rows
 
 
@@ -67,8 +64,9 @@ def print_summary(summary: dict, console: Console | None = None) -> None:
     for row in figure_rows(summary):
         t.add_row(*row)
     console.print(t)
-    console.print("success: " + summary["definitions"]["success_rate"] + "; "
-                  + summary["definitions"]["statistics"] + " (p5, p95: 5th and 95th percentile)")
+    d = summary["definitions"]
+    console.print(f"success: {d['success_rate']}; in budget: {d['within_budget_rate']}; "
+                  f"{d['statistics']} (p5, p95: 5th and 95th percentile)")
 
 
 def markdown_summary(summary: dict) -> str:
@@ -79,8 +77,9 @@ def markdown_summary(summary: dict) -> str:
     lines += ["", "| " + " | ".join(FIGURE_HEADERS) + " |", "|---|---|" + "---:|" * len(STATISTICS)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in figure_rows(summary)]
     d = summary["definitions"]
-    lines += ["", f"Success: {d['success_rate']}. Figures: {d['statistics']} (p5, p95: 5th and 95th "
-              f"percentile). Uncertainty: {_uncertainty_text(summary['uncertainty'])}.", ""]
+    lines += ["", f"Success: {d['success_rate']}. In budget: {d['within_budget_rate']}. Figures: "
+              f"{d['statistics']} (p5, p95: 5th and 95th percentile). "
+              f"Uncertainty: {_uncertainty_text(summary['uncertainty'])}.", ""]
     return "\n".join(lines)
 
 

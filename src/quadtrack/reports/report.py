@@ -13,7 +13,8 @@ from pathlib import Path
 
 from .. import __version__
 from ..metrics import DEFINITIONS
-from .tables import DISPLAY_NAMES, EXTRA_HEADERS, HEADERS, markdown_table, table_rows
+from .labels import described, label
+from .tables import EXTRA_HEADERS, HEADERS, markdown_table, table_rows
 
 
 @dataclass(frozen=True)
@@ -66,12 +67,11 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
               Items({s: f"#scenario-{s}" for s in scenarios} | {"Definitions": "#definitions",
                                                                  "Settings": "#settings"}, links=True)]
     for scenario, part in scenarios.items():
-        names = ", ".join(DISPLAY_NAMES.get(c, c) + (f" ({c})" if c in DISPLAY_NAMES else "")
-                          for c in part["results"])
+        names = ", ".join(described(c) for c in part["results"])
         blocks += [Heading(2, f"Scenario: {scenario}", f"scenario-{scenario}"),
                    Text(f"Controllers: {names}."),
                    Table(scenario if seed_tables else "", part["results"]),
-                   Text("Status: " + "; ".join(f"{DISPLAY_NAMES.get(c, c)}: {m['status_text']}"
+                   Text("Status: " + "; ".join(f"{label(c)}: {m['status_text']}"
                                                + (f" at t = {m['status_time']:.3f} s" if m["diverged"] else "")
                                                for c, m in part["results"].items()) + ".")]
         if seed_tables:

@@ -5,9 +5,8 @@ from rich.table import Table
 
 from ..metrics import DEFINITIONS, TABLE_CHANNELS
 from ..scenarios import SEED_TABLES
+from .labels import label
 
-DISPLAY_NAMES = {"ppstsmc": "Proposed", "eerl": "EERL", "ifpprl": "IFPRRL"}
-"""Row labels of the seed's methods; other controllers show their key."""
 SEED_METHODS = ("eerl", "ifpprl", "ppstsmc")
 """The seed's rows, first in every table; the other controllers follow in the study's order."""
 
@@ -41,7 +40,7 @@ def table_rows(scenario: str, results: dict):
             _fmt(m["chattering"]["U1"], 1), str(m["funnel_exits"]),
             m["status"] if not m["diverged"] else f"{m['status']} at {_fmt(m['status_time'], 3)} s",
         ]
-        rows.append((DISPLAY_NAMES.get(name, name), cells))
+        rows.append((label(name), cells))
     return rows
 
 
@@ -57,7 +56,7 @@ def _print_tables(title: str, scenario: str, results: dict, console: Console) ->
         t = Table(title=part)
         t.add_column("Method", no_wrap=True)
         for h in headers:
-            t.add_column(h, justify="right")
+            t.add_column(h, justify="right", overflow="fold")  # a narrow terminal wraps a figure, never cuts it
         for label, cells in rows:
             t.add_row(label, *cells[cut])
         console.print(t)
@@ -87,33 +86,42 @@ def _print_claims(claims: dict, console: Console) -> None:
     """Per scenario, the ratios baseline / proposed, then whether the seed's claim holds overall."""
     for scenario, claim in claims.items():
         t = Table(title=f"{scenario}: baseline / proposed (> 1: proposed better)")
-        t.add_column("Baseline")
+        t.add_column("Baseline", no_wrap=True)
         for h in HEADERS:
-            t.add_column(h, justify="right")
-        t.add_column("proposed better in all", justify="right")
+            t.add_column(h, justify="right", overflow="fold")
+        t.add_column("proposed better in all", justify="right", overflow="fold")
         for name, c in claim.items():
-            t.add_row(DISPLAY_NAMES[name], *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
+            t.add_row(label(name), *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
                       "yes" if c["proposed_better_in_every_column"] else "no")
         console.print(t)
+    if verdict := claim_verdict(claims):
+        console.print(verdict)
+
+
+def claim_verdict(claims: dict) -> str:
+    """One sentence: whether the seed's claim holds on ``claims`` ({scenario: seed_claim(...)}), and
+    against which baselines it fails; "" without claims."""
     verdicts = [c["proposed_better_in_every_column"] for claim in claims.values() for c in claim.values()]
-    if verdicts:
-        failed = [f"{DISPLAY_NAMES[n]} ({s})" for s, claim in claims.items() for n, c in claim.items()
-                  if not c["proposed_better_in_every_column"]]
-        console.print("Seed's claim (proposed better than EERL and IFPRRL in every average error and rise "
-                      "time, in both scenarios): " + ("HOLDS" if all(verdicts) else
-                                                     "DOES NOT HOLD; not better in all columns against "
-                                                     + ", ".join(failed)))
+    if not verdicts:
+        return ""
+    failed = [f"{label(n)} ({s})" for s, claim in claims.items() for n, c in claim.items()
+              if not c["proposed_better_in_every_column"]]
+    return ("Seed's claim (proposed better than EERL and IFPRRL in every average error and rise time, in "
+            "both scenarios): " + ("HOLDS" if all(verdicts) else
+                                   "DOES NOT HOLD; not better in all columns against " + ", ".join(failed)))
+
+
+def study_claims(results: dict) -> dict:
+    """``seed_claim`` of each seed scenario in ``results`` ({scenario: {controller: metrics}})."""
+    return {s: seed_claim(r) for s, r in results.items() if s in SEED_TABLES and seed_claim(r)}
 
 
 def print_study(study, console: Console | None = None) -> None:
     console = console or Console()
-    claims = {}
-    for scenario, ctrls in study.runs.items():
-        results = {c: o.metrics for c, o in ctrls.items()}
-        _print_tables(f"{scenario}: ours (seed's figure in brackets)", scenario, results, console)
-        if scenario in SEED_TABLES and seed_claim(results):
-            claims[scenario] = seed_claim(results)
-    _print_claims(claims, console)
+    results = study.results()
+    for scenario, r in results.items():
+        _print_tables(f"{scenario}: ours (seed's figure in brackets)", scenario, r, console)
+    _print_claims(study_claims(results), console)
     console.print("Definitions: " + "; ".join(f"{k}: {v}" for k, v in DEFINITIONS.items()))
 
 
@@ -121,10 +129,24 @@ def print_run(name: str, metrics: dict, console: Console | None = None) -> None:
     _print_tables(f"{name}: {metrics['status_text']}", "", {name: metrics}, console or Console())
 
 
+def _md(cells) -> str:
+    return "| " + " | ".join(c.replace("|", r"\|") for c in cells) + " |"  # "|e_x|" would split a cell
+
+
+def markdown_claims(claims: dict) -> str:
+    """Per scenario, the ratios baseline / proposed in Markdown, then the verdict."""
+    lines = [_md(("Scenario", "Baseline") + HEADERS + ("proposed better in all",)),
+             "|---|---|" + "---:|" * (len(HEADERS) + 1)]
+    for scenario, claim in claims.items():
+        for name, c in claim.items():
+            lines.append(_md((scenario, label(name), *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
+                              "yes" if c["proposed_better_in_every_column"] else "no")))
+    return "\n".join(lines + ["", claim_verdict(claims)])
+
+
 def markdown_table(scenario: str, results: dict) -> str:
     """The scenario's table in Markdown, ours with the seed's figure in brackets."""
-    lines = ["| Method | " + " | ".join(HEADERS + EXTRA_HEADERS) + " |",
-             "|---|" + "---:|" * (len(HEADERS) + len(EXTRA_HEADERS))]
+    lines = [_md(("Method",) + HEADERS + EXTRA_HEADERS), "|---|" + "---:|" * (len(HEADERS) + len(EXTRA_HEADERS))]
     for label, cells in table_rows(scenario, results):
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines.append(_md([label, *cells]))
     return "\n".join(lines)

@@ -43,9 +43,9 @@ def rk4(x, u, t, h, body, dist_code, dist, src, d, w, trig):
     """Advance ``x`` in place by one RK4 step of length h from time t.
 
     ``body`` is the plant's ``dynamics.rigid_body``; ``dist_code``, ``dist``, ``src`` the disturbance (its
-    kind, parameters and ``disturbances.sources``); ``trig`` is ``dynamics.attitude_trig`` of x; the
-    stage states' come from it by the addition
-    theorem (``_rotate``) instead of three more sines and cosines per stage, equal to round-off.
+    kind, parameters and ``disturbances.sources``); ``trig`` is ``dynamics.attitude_trig`` of x. The
+    stages' trig come from it by the addition theorem (``_rotate``) instead of three more sines and
+    cosines per stage, equal to round-off.
     ``d`` holds the channel disturbances at t on entry and at t + h on return, so consecutive steps
     evaluate each stage time once (the end of one step is the start of the next). ``w`` is a tuple of
     six scratch arrays of length 12 (four stage slopes, one stage state, the disturbances at t + h/2);

@@ -37,7 +37,7 @@ from ..layout import (
 )
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
 from ..model.attitude import extract
-from ..model.dynamics import attitude_trig, drift_given, input_gain, rigid_body, thrust_direction
+from ..model.dynamics import attitude_trig, drift, input_gain, rigid_body, thrust_direction
 from ..references import reference
 from .integrator import rk4
 from .noise import measure
@@ -239,7 +239,7 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
         if noisy:
             measure(x, sigma, seed, k, xm)
         reference(ref_code, t, refp, r)
-        drift_given(xm, belief, fm)
+        drift(xm, belief, fm)
         _funnels(t, gains, fun)
         # --- outer loop: x, y, z -> virtual inputs (controller-math sections 3-6) ---
         ok = True
