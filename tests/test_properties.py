@@ -138,9 +138,13 @@ def test_admissible_configurations_run_and_give_finite_results(data):
     m = outcome.metrics
     json.dumps(study.to_json(), allow_nan=False)
     assert _finite_or_null(study.to_json())
-    assert m["status"] in STATUS_NAMES
     if m["status"] == "ok":
+        assert not m["diverged"] and m["status_time"] is None
         assert m["valid_until"] == cfg.simulation.duration or math.isclose(m["valid_until"], cfg.simulation.duration)
+    else:  # a stopped run says when, and its metrics end there
+        assert m["status"] in STATUS_NAMES and m["diverged"]
+        assert 0.0 <= m["status_time"] <= cfg.simulation.duration + 1e-9
+        assert m["valid_until"] <= m["status_time"] + 1e-9
     for column, values in outcome.series.items():
         assert np.all(np.isfinite(values)), column
 
