@@ -164,3 +164,21 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     assert xdot[L.DPHI] == pytest.approx((u[1] + (iy - iz) * x[10] * x[11]) / ix + 0.1, rel=1e-13)
     for n in (1, 2, 10, 200, 1000):
         assert sorted((i * _spread(n)) % n for i in range(n)) == list(range(n))
+
+
+def test_max_rise_is_unknown_when_a_channel_never_rises():
+    from quadtrack.layout import CHANNELS, M_E0, M_N_SAMPLES, M_T10, M_T90, M_T_END, N_METRIC
+    from quadtrack.simulation.kernel import _init_metrics
+
+    m = np.zeros(N_METRIC)
+    _init_metrics(m)
+    m[M_N_SAMPLES], m[M_T_END] = 1000.0, 1.0
+    for name, t10, t90 in (("x", 0.1, 0.5), ("y", 0.1, 0.3), ("z", 0.2, 0.9)):
+        c = CHANNELS.index(name)
+        m[M_E0 + c], m[M_T10 + c], m[M_T90 + c] = 0.2, t10, t90
+    m[M_E0 + CHANNELS.index("psi")] = 0.2  # off its reference, never within 10 %
+    rise = run_metrics(m, 0, 0.001)["rise_time"]
+    assert rise["min"] == pytest.approx(0.2) and rise["max"] is None and rise["never"] == ["psi"]
+    m[M_E0 + CHANNELS.index("psi")] = 0.0  # starting on the reference is not a failure to rise
+    rise = run_metrics(m, 0, 0.001)["rise_time"]
+    assert rise["max"] == pytest.approx(0.7) and rise["never"] == []

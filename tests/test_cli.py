@@ -18,10 +18,11 @@ import pytest
 from hypothesis import settings
 
 import quadtrack.simulation.run as run_module
-from quadtrack import output
+from quadtrack import __version__, output
 from quadtrack.cli import main, parser
 from quadtrack.config import Config
 from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
+from quadtrack.metrics import DEFINITIONS
 from quadtrack.study import run_study
 
 DOC = Path(__file__).parents[1] / "docs" / "bad-inputs.md"
@@ -58,6 +59,8 @@ BAD_INPUTS = [
     ("misspelled law parameter", "[controller.inner.law_params]\nkp3 = 1.0", ["simulate", CONFIG],
      "controller.inner.law_params.kp3: unknown key"),
     ("unknown controller", '[controller]\nname = "ppstmc"', ["simulate", CONFIG], "controller.name"),
+    ("controller name in capitals", '[controller]\nname = "PID"', ["simulate", CONFIG],
+     "controller.name: unknown controller; did you mean 'pid'?"),
     ("unknown reaching law", '[controller.outer]\nlaw = "super_twisting"', ["simulate", CONFIG],
      "controller.outer.law"),
     ("section given as a number", "plant = 3", ["simulate", CONFIG], "plant: not a table"),
@@ -125,9 +128,14 @@ BAD_INPUTS = [
     ("file not UTF-8", None, ["simulate", "latin1.toml"], "latin1.toml: not UTF-8 text"),
     ("missing file", None, ["simulate", "missing.toml"], "missing.toml: no such file"),
     ("folder instead of a file", None, ["simulate", "folder"], "folder: is a folder"),
+    ("missing saved run", None, ["plot", "missing.npz", "--out", "figures"], "missing.npz: no such file"),
+    ("folder instead of a saved run", None, ["plot", "folder", "--out", "figures"], "folder: is a folder"),
     ("unknown command", None, ["simulat"], "invalid choice: 'simulat'"),
     ("missing argument", None, ["simulate"], "required: CONFIG.toml"),
     ("unknown option", None, ["reproduce", "--jsn", "r.json"], "unrecognized arguments: --jsn"),
+    ("misspelled controller option", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--controllers",
+                                          "ifprrl"], "unknown controller 'ifprrl'; did you mean 'ifpprl'?"),
+    ("export without a results folder", "", ["simulate", CONFIG, "--export", "csv"], "--export csv needs --out"),
     ("result exists, no --force", "", ["simulate", CONFIG, "--json", "taken.json"], "taken.json exists"),
     ("result path is a folder", "", ["simulate", CONFIG, "--json", "folder", "--force"], "folder is a folder"),
     ("result folder is a file", "", ["simulate", CONFIG, "--json", "taken.json/r.json"],
@@ -284,6 +292,45 @@ def test_every_command_refuses_an_existing_result_before_simulating(tmp_path, mo
                                                                  "taken.json"])
 
 
+# the command line (without --out) of each command with --export
+EXPORTING = {"reproduce": ["reproduce"], "simulate": ["simulate", CONFIG]}
+
+
+def test_every_command_refuses_export_without_out(tmp_path, monkeypatch, capsys):
+    """The exports are written into the --out folder: without one the command would write nothing."""
+    monkeypatch.chdir(tmp_path)
+    _setup(tmp_path, "")
+    monkeypatch.setattr(run_module, "run_batch", _no_simulation)
+    for name, p in _subcommands().items():
+        if not any("--export" in a.option_strings for a in p._actions):
+            continue
+        assert name in EXPORTING, f"add the command {name!r} to EXPORTING of {__file__}"
+        status, out, err = cli(capsys, *EXPORTING[name], "--export", "csv,mat")
+        assert status == 2 and out == "" and err == (
+            "quadtrack: --export csv,mat needs --out DIR: the exports are written beside the saved runs, "
+            "in DIR/runs/\n"), (name, err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([CONFIG, "folder", "latin1.toml", "taken.json"])
+
+
+def test_simulate_json_has_the_version_and_definitions_as_reproduce_json(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    assert cli(capsys, "simulate", CONFIG, "--json", "run.json", "--quiet")[0] == 0
+    data = _strict_json("run.json")
+    assert data["version"] == __version__ and data["definitions"] == DEFINITIONS
+    assert data["metrics"]["status"] == "ok" and data["settings"]["simulation"]["duration"] == 0.1
+
+
+def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, capsys):
+    """rotor_max = 5 N without rotor_min: the floor is 0 N (it was none: the rotors pushed at -2e5 N
+    and the state left its sanity limits at 0.3 s)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n")
+    assert cli(capsys, "simulate", CONFIG, "--json", "run.json", "--quiet")[0] == 0
+    m = _strict_json("run.json")["metrics"]
+    assert m["status"] == "ok" and m["min_rotor_thrust"] == 0.0 and m["peak_rotor_thrust"] == 5.0
+
+
 # --- numerical faults --------------------------------------------------------------------------
 
 RAW_PI = {"transform": "raw", "law": "pi", "law_params": {"kp": 5.0, "ki": 1.0}}
@@ -394,14 +441,15 @@ def test_an_interrupt_says_what_was_kept(tmp_path, monkeypatch, capsys):
 
 
 def test_sigint_to_a_running_simulation(tmp_path):
-    """A real Ctrl-C: SIGINT to a subprocess simulating 30 minutes of flight."""
-    (tmp_path / CONFIG).write_text("[simulation]\nduration = 1800.0\n")
+    """A real Ctrl-C: SIGINT to a subprocess simulating an hour of flight (about 2 s of computing),
+    sent once its start-up is over (a signal inside numba's compiler would be swallowed there)."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
     script = ("import sys; from quadtrack.cli import main; print('ready', file=sys.stderr, flush=True); "
               "sys.exit(main(sys.argv[1:]))")
     proc = subprocess.Popen([sys.executable, "-c", script, "simulate", CONFIG, "--json", "run.json"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stderr.readline() == "ready\n"
-    time.sleep(0.5)
+    time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err

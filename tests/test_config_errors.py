@@ -6,12 +6,15 @@ a field added later is covered without a new test."""
 import math
 from typing import get_args, get_origin
 
+import numpy as np
 import pytest
 from pydantic import BaseModel, ValidationError
 
 from quadtrack import config as C
+from quadtrack import layout as L
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import PARAMETERS, REACHING_NAMES
+from quadtrack.references import DEFAULTS, REFERENCE_NAMES, reference
 
 LOOP_CHANNELS = {"outer": ("x", "y", "z"), "inner": ("phi", "theta", "psi")}
 
@@ -184,6 +187,8 @@ def test_unknown_keys_are_refused_with_the_closest_name_at_every_level(path, mod
 def test_unknown_choices_suggest_the_closest():
     assert refused({"controller": {"name": "ppstsmcc"}}).startswith(
         "controller.name: unknown controller; did you mean 'ppstsmc'? (got 'ppstsmcc'; allowed ")
+    assert refused({"controller": {"name": "PID"}}).startswith(  # case is ignored when matching
+        "controller.name: unknown controller; did you mean 'pid'? (got 'PID'; allowed ")
     assert refused({"controller": {"outer": {"law": "super_twisting"}}}).startswith(
         "controller.outer.law: unknown choice; did you mean 'exp_super_twisting'?")
     assert refused({"reference": {"kind": "circel"}}).startswith(
@@ -341,5 +346,36 @@ def test_defaults_and_the_example_file_are_admissible():
     from pathlib import Path
 
     C.Config()
-    example = Path(__file__).parents[1] / "examples" / "seed_disturbed.toml"
-    assert C.load(example).model.mass == 2.2
+    examples = Path(__file__).parents[1] / "examples"
+    assert C.load(examples / "model_mismatch.toml").model.mass == 2.2
+
+
+# --- what a configuration leaves out ---------------------------------------------------------------
+
+def test_rotor_max_alone_sets_a_zero_floor():
+    """Rotors cannot push: a ceiling without a floor gets the floor 0, in the plant and in the model."""
+    plant_only = C.Config(plant={"rotor_max": 15.0})
+    spec = C.build_spec(plant_only)
+    assert spec.plant[L.P_FMIN] == 0.0 and spec.model[L.P_FMIN] == 0.0
+    assert plant_only.model_dump()["plant"]["rotor_min"] == 0.0  # a saved configuration shows it
+    spec = C.build_spec(C.Config(model={"rotor_max": 15.0}))
+    assert spec.plant[L.P_FMIN] == -math.inf and spec.model[L.P_FMIN] == 0.0
+    assert C.Config(plant={"rotor_min": -1.0, "rotor_max": 15.0}).plant.rotor_min == -1.0
+    assert C.build_spec(C.Config()).plant[L.P_FMIN] == -math.inf  # no limit unless one is given
+
+
+@pytest.mark.parametrize("kind", ["circle", "figure_eight"])
+def test_a_moving_reference_without_parameters_moves(kind):
+    """The defaults draw a path, not a point, and the default start is inside its funnels (accepted)."""
+    config = C.Config(reference={"kind": kind})
+    spec = C.build_spec(config)
+    out, path = np.zeros((4, 3)), []
+    for t in np.linspace(0.0, 4 * math.pi / config.reference.params["omega"], 200):  # two laps
+        reference(spec.structure.reference, t, spec.ref, out)
+        path.append(out[:3, 0].copy())
+    extent = np.ptp(np.array(path), axis=0)
+    assert extent[0] > 0.9 and extent[1] > 0.9 and extent[2] == 0.0
+    assert config.model_dump()["reference"]["params"] == DEFAULTS[REFERENCE_NAMES.index(kind)]
+    # a parameter given replaces its default only
+    given = C.Config(reference={"kind": kind, "params": {"omega": 0.25}}).reference.params
+    assert given == {**DEFAULTS[REFERENCE_NAMES.index(kind)], "omega": 0.25}

@@ -255,10 +255,13 @@ def test_baselines_share_the_funnel_used_for_monitoring():
 
 # --- tuning procedure: a smoke test only (the real run is documented in docs/tuning.md) -------------
 def test_tuning_is_seeded_and_respects_the_budget():
-    a = tune("pid", n=8, seed=0, batch=4)
+    lines = []
+    a = tune("pid", n=8, seed=0, batch=4, report=lines.append)
     b = tune("pid", n=8, seed=0, batch=4)
     assert a.best.gains == b.best.gains and a.n_feasible == b.n_feasible <= 8
     assert len(a.progress) == 2 and a.progress[1] <= a.progress[0]  # global phase, one local round
+    assert lines == [f"pid: global phase 4 candidates, best {a.progress[0]:.4g}",  # 4 digits, not 17
+                     f"pid: 8/8 candidates, spread 0.2, best {a.progress[1]:.4g}"]
     assert judge(a.best.metrics)[0] == a.best.objective
     assert a.best.objective == pytest.approx(sum(
         m["mean_abs_error"][c] for m in a.best.metrics.values() for c in ("x", "y", "z", "psi")))

@@ -123,8 +123,10 @@ def test_a_folder_holding_another_study_is_refused(tmp_path):
     mc.run_study(_plan(runs=2), out=tmp_path)
     with pytest.raises(mc.OutputExists, match="--resume"):
         mc.run_study(_plan(runs=2), out=tmp_path)
-    with pytest.raises(mc.OutputExists, match="runs differ"):
+    with pytest.raises(mc.OutputExists, match=r"a different study \(it differs in runs\); resume"):
         mc.run_study(_plan(runs=3), out=tmp_path, resume=True)
+    with pytest.raises(mc.OutputExists, match=r"\(it differs in runs and seed\)"):
+        mc.run_study(_plan(runs=3, seed=SEED + 1), out=tmp_path, resume=True)
     rows, _ = mc.run_study(_plan(runs=3), out=tmp_path, force=True)
     assert len(rows) == 6
 

@@ -42,3 +42,10 @@ def test_reproduce_flies_every_preset():
     from quadtrack.control.presets import PRESETS
 
     assert sorted(CONTROLLERS) == sorted(PRESETS), "a new preset must get a row in quadtrack reproduce"
+
+
+def test_the_spelled_out_example_is_the_seed_scenario():
+    from quadtrack import config
+
+    example = config.load(README.parent / "examples" / "seed_disturbed.toml")
+    assert example.model_dump() == scenario_config("disturbed", "ppstsmc").model_dump()

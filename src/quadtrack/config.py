@@ -28,9 +28,10 @@ from .control.design import Design, Funnel, Loop, Surface
 from .control.funnel import TRANSFORM_NAMES
 from .control.presets import COMMAND_FILTER_WN, PRESETS, design
 from .control.reaching import REACHING_NAMES
+from .references import DEFAULTS as REF_DEFAULTS
 from .references import PARAMETERS as REF_PARAMETERS
-from .references import REFERENCE_NAMES, reference
-from .simulation.kernel import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT, Structure
+from .references import REFERENCE_NAMES
+from .simulation.kernel import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT, Structure, reference_at
 from .simulation.run import RunSpec, SimSettings
 
 Real = Annotated[float, Field(strict=True)]
@@ -91,12 +92,18 @@ def _num(v) -> str:
     return f"{v:.6g}"
 
 
+def closest(name, choices) -> str | None:
+    """The one of ``choices`` closest to ``name``, or None; case is ignored, so ``PID`` finds ``pid``."""
+    by_lower = {str(c).lower(): str(c) for c in choices}
+    close = difflib.get_close_matches(str(name).lower(), list(by_lower), n=1)
+    return by_lower[close[0]] if close else None
+
+
 def _unknown(path, choices, what="key", given=_NO_VALUE) -> FieldError:
     """Refuse an unknown name (``given``, else the last element of ``path``), suggesting the closest
     of ``choices``."""
-    name = str(path[-1]) if given is _NO_VALUE else str(given)
-    close = difflib.get_close_matches(name, [str(c) for c in choices], n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
+    close = closest(path[-1] if given is _NO_VALUE else given, choices)
+    hint = f"; did you mean {close!r}?" if close else ""
     return FieldError(path, f"unknown {what}{hint}", given, ", ".join(map(str, choices)) or "none")
 
 
@@ -114,17 +121,28 @@ class _Section(BaseModel):
 
 
 class PlantConfig(_Section):
-    """Physical parameters (seed values). Rotor limits: none unless given."""
+    """Physical parameters (seed values). Rotor limits: none unless given; rotor_max alone also sets
+    rotor_min = 0."""
 
-    mass: Real = Field(2.0, gt=0)
-    gravity: Real = Field(9.8, gt=0)
-    ix: Real = Field(0.0021, gt=0)
-    iy: Real = Field(0.0021, gt=0)
-    iz: Real = Field(0.0036, gt=0)
-    arm: Real = Field(0.2, gt=0)
-    yaw_coefficient: Optional[Real] = Field(None, gt=0, description="defaults to arm, as in the seed")
-    rotor_min: Optional[Real] = None
-    rotor_max: Optional[Real] = Field(None, gt=0)
+    mass: Real = Field(2.0, gt=0, description="kg")
+    gravity: Real = Field(9.8, gt=0, description="m/s^2")
+    ix: Real = Field(0.0021, gt=0, description="moment of inertia about the body x axis (kg m^2)")
+    iy: Real = Field(0.0021, gt=0, description="about the body y axis (kg m^2)")
+    iz: Real = Field(0.0036, gt=0, description="about the body z axis (kg m^2)")
+    arm: Real = Field(0.2, gt=0, description="L, rotor to centre of mass (m)")
+    yaw_coefficient: Optional[Real] = Field(None, gt=0, description="coefficient of the allocation's yaw row "
+                                            "U4 = k (F4 + F2 - F1 - F3) (m); defaults to arm, as in the seed")
+    rotor_min: Optional[Real] = Field(None, description="rotor thrust floor (N); 0 when only rotor_max is given "
+                                      "(rotors cannot push), else unbounded unless given")
+    rotor_max: Optional[Real] = Field(None, gt=0, description="rotor thrust ceiling (N); unbounded unless given")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _rotor_floor(cls, data):
+        # filled in before validation, so that the saved configuration shows the floor that was flown
+        if isinstance(data, dict) and data.get("rotor_max") is not None and data.get("rotor_min") is None:
+            data = {**data, "rotor_min": 0.0}
+        return data
 
     @model_validator(mode="after")
     def _limits(self):
@@ -144,7 +162,8 @@ class PlantConfig(_Section):
 
 
 class ModelConfig(_Section):
-    """The controller's belief about the plant; a field left out takes the plant's value."""
+    """The controller's belief about the plant; a field left out takes the plant's value (and the
+    resolved limits follow the plant's rule: rotor_max alone sets rotor_min = 0)."""
 
     mass: Optional[Real] = Field(None, gt=0)
     gravity: Optional[Real] = Field(None, gt=0)
@@ -153,7 +172,8 @@ class ModelConfig(_Section):
     iz: Optional[Real] = Field(None, gt=0)
     arm: Optional[Real] = Field(None, gt=0)
     yaw_coefficient: Optional[Real] = Field(None, gt=0)
-    rotor_min: Optional[Real] = None
+    rotor_min: Optional[Real] = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max "
+                                      "is given")
     rotor_max: Optional[Real] = Field(None, gt=0)
 
     def resolve(self, plant: PlantConfig) -> PlantConfig:
@@ -231,7 +251,7 @@ class ControllerConfig(_Section):
     """A preset by name; ``outer`` and ``inner`` override any of its loop fields (merged key by key;
     changing a loop's ``law`` drops the preset's ``law_params``, so the new law's must be given)."""
 
-    name: str = "ppstsmc"
+    name: str = Field("ppstsmc", description="a preset (below)")
     filter_wn: Real = Field(COMMAND_FILTER_WN, gt=0, description="attitude command-filter bandwidth (rad/s)")
     uz_min: Real = Field(0.1, gt=0, description="floor on u_z at the thrust extraction (N)")
     tilt_max: Real = Field(1.2, gt=0, lt=math.pi / 2, description="bound on commanded roll and pitch (rad)")
@@ -293,10 +313,23 @@ def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
 
 
 class ReferenceConfig(_Section):
-    """Reference trajectory by kind with its parameters (see quadtrack.references)."""
+    """Reference trajectory by kind with its parameters (see quadtrack.references); a parameter left
+    out takes its default in references.DEFAULTS (a circle of radius 0.5 m, a figure-eight of 1 m by
+    0.5 m, both about the origin at 0.5 rad/s; positions and yaw 0)."""
 
     kind: Literal[REFERENCE_NAMES] = "seed"  # type: ignore[valid-type]
     params: dict[str, Real] = Field(default_factory=dict)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _defaults(cls, data):
+        # filled in before validation, so that the saved configuration shows the parameters flown
+        if not isinstance(data, dict) or not isinstance(data.get("params", {}), dict):
+            return data
+        kind = data.get("kind", cls.model_fields["kind"].default)
+        if kind not in REFERENCE_NAMES:
+            return data
+        return {**data, "params": {**REF_DEFAULTS[REFERENCE_NAMES.index(kind)], **data.get("params", {})}}
 
     @model_validator(mode="after")
     def _params(self):
@@ -310,7 +343,7 @@ class ReferenceConfig(_Section):
         names = REF_PARAMETERS[REFERENCE_NAMES.index(self.kind)]
         r = np.zeros(L.N_REF)
         for i, name in enumerate(names):
-            r[i] = self.params.get(name, 0.0)
+            r[i] = self.params[name]
         return r
 
 
@@ -320,14 +353,15 @@ class DisturbanceConfig(_Section):
     ``"none"`` is zero; ``"harmonic"`` takes the fields as given."""
 
     kind: Literal["none", "seed", "harmonic"] = "none"
-    channels: list[Literal[L.CHANNELS]] = Field(default_factory=lambda: list(L.CHANNELS))  # type: ignore[valid-type]
-    a: Real = 0.0
+    channels: list[Literal[L.CHANNELS]] = Field(default_factory=lambda: list(L.CHANNELS),  # type: ignore[valid-type]
+                                                description="the channels it acts on")
+    a: Real = Field(0.0, description="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi (as b and offset)")
     b: Real = 0.0
-    omega: Real = Field(0.0, ge=0)
-    phase: Real = 0.0
-    decay: Real = Field(0.0, ge=0)
+    omega: Real = Field(0.0, ge=0, description="rad/s")
+    phase: Real = Field(0.0, description="rad")
+    decay: Real = Field(0.0, ge=0, description="1/s")
     offset: Real = 0.0
-    t_on: Real = Field(0.0, ge=0)
+    t_on: Real = Field(0.0, ge=0, description="s")
 
     @model_validator(mode="after")
     def _used(self):
@@ -357,10 +391,10 @@ class InitialConfig(_Section):
     """Initial state: position (m), attitude phi, theta, psi (rad), velocity (m/s), Euler rates (rad/s),
     each inside the kernel's physical sanity limits."""
 
-    position: Triple = (0.2, -0.2, 0.0)
-    attitude: Triple = (0.0, 0.0, 0.2)
-    velocity: Triple = (0.0, 0.0, 0.0)
-    rates: Triple = (0.0, 0.0, 0.0)
+    position: Triple = Field((0.2, -0.2, 0.0), description="x, y, z (m)")
+    attitude: Triple = Field((0.0, 0.0, 0.2), description="phi, theta, psi (rad)")
+    velocity: Triple = Field((0.0, 0.0, 0.0), description="m/s")
+    rates: Triple = Field((0.0, 0.0, 0.0), description="phi', theta', psi' (rad/s)")
 
     @model_validator(mode="after")
     def _sane(self):
@@ -381,10 +415,10 @@ class SimulationConfig(_Section):
     """Control period dt (s; the plant takes ``substeps`` RK4 steps per period), duration (s), a whole
     number of periods, and one recorded sample every ``record_every`` control steps."""
 
-    dt: Real = Field(1e-3, gt=0, le=0.1)
-    duration: Real = Field(20.0, gt=0, le=3600.0)
-    substeps: Count = Field(1, ge=1, le=100)
-    record_every: Count = Field(1, ge=1)
+    dt: Real = Field(1e-3, gt=0, le=0.1, description="control period (s)")
+    duration: Real = Field(20.0, gt=0, le=3600.0, description="s, a whole number of periods")
+    substeps: Count = Field(1, ge=1, le=100, description="RK4 plant steps per control period")
+    record_every: Count = Field(1, ge=1, description="control steps per recorded sample")
 
     @model_validator(mode="after")
     def _steps(self):
@@ -457,7 +491,7 @@ def check_initial_funnel(spec: RunSpec) -> None:
     """Refuse a start outside a funnel: -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi
     (phi and theta start on their command by construction of the command filter)."""
     r = np.zeros((4, 3))
-    reference(spec.structure.reference, 0.0, spec.ref, r)
+    reference_at(spec.structure.reference, 0.0, spec.ref, r)
     for c, row in zip((0, 1, 2, 5), (0, 1, 2, 3)):
         g = spec.gains[c]
         x0, x_d = spec.x0[c], r[row, 0]
@@ -615,12 +649,8 @@ def read(path) -> dict:
         if len(raw) > MAX_FILE_BYTES:
             raise ConfigFileError(f"{path}: too large for a configuration file (more than {MAX_FILE_BYTES} bytes)")
         data = tomllib.loads(raw.decode("utf-8"))
-    except FileNotFoundError:
-        raise ConfigFileError(f"{path}: no such file") from None
-    except PermissionError:
-        raise ConfigFileError(f"{path}: not readable (permission denied)") from None
     except OSError as exc:
-        raise ConfigFileError(f"{path}: cannot be read ({exc.strerror})") from None
+        raise ConfigFileError(unreadable(path, exc)) from None
     except UnicodeDecodeError as exc:
         raise ConfigFileError(f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
@@ -628,6 +658,17 @@ def read(path) -> dict:
     except RecursionError:
         raise ConfigFileError(f"{path}: not valid TOML: nested too deeply") from None
     return data
+
+
+def unreadable(path, exc: OSError) -> str:
+    """Why the input file ``path`` cannot be read, in the same words for every command's inputs."""
+    if isinstance(exc, FileNotFoundError):
+        return f"{path}: no such file"
+    if isinstance(exc, IsADirectoryError):
+        return f"{path}: is a folder, not a file"
+    if isinstance(exc, PermissionError):
+        return f"{path}: not readable (permission denied)"
+    return f"{path}: cannot be read ({exc.strerror or exc})"
 
 
 def with_overrides(config: Config, **sections) -> Config:

@@ -24,3 +24,7 @@ jit = njit(cache=False, fastmath=False, error_model="numpy", forceinline=True)
 
 parallel_jit = njit(cache=True, fastmath=False, error_model="numpy", parallel=True)
 """Decorator for the batch kernel: cached, with ``prange`` loops run on numba's threads."""
+
+cached_jit = njit(cache=True, fastmath=False, error_model="numpy")
+"""Decorator for the few entry points Python calls outside a run (the reference at t = 0 for the
+configuration check): cached like the kernel, so a command does not compile them in every process."""

@@ -6,7 +6,8 @@ The seed names its table columns but defines none of them; the definitions used 
   e = x1 - x1d, with phi and theta measured against the filtered attitude command.
 - rise_time: 10 %-90 % removal of the initial error, t(|e| <= 0.1 |e(0)|) - t(|e| <= 0.9 |e(0)|),
   each the first such time. Undefined (null) for a channel that starts on its reference or never
-  gets there. "min" and "max" are taken over x, y, z and psi, as in the seed's table.
+  gets there. "min" and "max" are taken over x, y, z and psi, as in the seed's table; "max" is null
+  when one of them never rises (listed in "never").
 - settling_time: the time after which |e| stays within 5 % of |e(0)| until the end of the run.
 - funnel_exits: number of times an error left its prescribed-performance funnel (every controller
   is monitored with the same funnel); funnel_worst: max over the run of |e| / bound (< 1 inside).
@@ -33,7 +34,8 @@ TABLE_CHANNELS = ("x", "y", "z", "psi")
 
 DEFINITIONS = {
     "mean_abs_error": "time average of |e| over the run (m, rad)",
-    "rise_time": "10 %-90 % removal of the initial error: t(|e| <= 0.1|e0|) - t(|e| <= 0.9|e0|) (s)",
+    "rise_time": "10 %-90 % removal of the initial error: t(|e| <= 0.1|e0|) - t(|e| <= 0.9|e0|) (s); "
+                 "max rise is '-' (null) when a channel never rises",
     "settling_time": "time after which |e| stays within 5 % of |e0| (s)",
     "funnel_exits": "times an error left the prescribed-performance funnel",
     "peak_rotor_thrust": "largest rotor thrust over the run (N)",
@@ -60,9 +62,13 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         settled = has_error and status == 0 and m[M_TSETTLE + c] < m[M_T_END]
         settle[name] = _finite(m[M_TSETTLE + c] + dt) if settled else None
     table_rises = [rise[c] for c in TABLE_CHANNELS if rise[c] is not None]
+    # a channel that starts off its reference and never gets there has no finite rise time: the
+    # slowest rise is then unknown (null), not the largest of the others
+    never = [c for c in TABLE_CHANNELS if m[M_E0 + CHANNELS.index(c)] > 0.0 and rise[c] is None]
     rise_time = {c: rise[c] for c in TABLE_CHANNELS}
     rise_time["min"] = min(table_rises) if table_rises else None
-    rise_time["max"] = max(table_rises) if table_rises else None
+    rise_time["max"] = max(table_rises) if table_rises and not never else None
+    rise_time["never"] = never
     return {
         "status": STATUS_NAMES[status],
         "diverged": status != 0,

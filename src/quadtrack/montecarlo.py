@@ -238,13 +238,14 @@ def simulate_chunk(specs: dict, draws: dict, sigma: np.ndarray, settings: SimSet
 
 
 def flatten(d: dict, prefix: str = "") -> dict:
-    """Nested metrics as one level, ``{"a": {"x": 1}}`` -> ``{"a_x": 1}``."""
+    """Nested metrics as one level, ``{"a": {"x": 1}}`` -> ``{"a_x": 1}``; a list of names (such as
+    the channels that never rose) as one comma-separated string, a table cell."""
     out = {}
     for k, v in d.items():
         if isinstance(v, dict):
             out.update(flatten(v, f"{prefix}{k}_"))
         else:
-            out[f"{prefix}{k}"] = v
+            out[f"{prefix}{k}"] = ",".join(v) if isinstance(v, list) else v
     return out
 
 
@@ -313,7 +314,9 @@ SUMMARY_DEFINITIONS = {
     "within_budget_rate": f"share of runs that did not diverge and kept every rotor thrust in {list(ROTOR_BUDGET)} N "
                           f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
     "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge",
-    "funnel_worst_max": "max over the channels of the worst |e| / funnel bound (< 1 inside)",
+    "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); in the seed "
+                        "scenarios it is set at t = 0 (psi starts at 0.4 of its funnel) unless a run later "
+                        "comes closer to leaving",
 }
 
 # --- execution: chunk by chunk, in-process or on a Dask cluster, with the chunks kept on disk ---------
@@ -346,7 +349,8 @@ class Folder:
             wanted = json.loads(json.dumps({**manifest, "chunk_size": manifest["chunk_size"] or old.get("chunk_size")}))
             if wanted != old:
                 diff = sorted(k for k in set(wanted) | set(old) if wanted.get(k) != old.get(k))
-                raise OutputExists(f"{self.path} holds a different study (its {', '.join(diff)} differ); resume "
+                what = " and ".join(filter(None, (", ".join(diff[:-1]), diff[-1])))  # "a, b and c"
+                raise OutputExists(f"{self.path} holds a different study (it differs in {what}); resume "
                                    f"with the same file and options, or pass --force to start over")
             return old["chunk_size"]
         if old is not None and not force:

@@ -78,10 +78,15 @@ def reference(code, t, p, out):
         figure_eight(t, p, out)
 
 
-PARAMETERS = (
-    (),
-    ("x", "y", "z", "psi"),
-    ("radius", "omega", "cx", "cy", "z0", "vz", "psi"),
-    ("ax", "by", "omega", "cx", "cy", "z0", "psi"),
+DEFAULTS = (
+    {},
+    {"x": 0.0, "y": 0.0, "z": 0.0, "psi": 0.0},
+    {"radius": 0.5, "omega": 0.5, "cx": 0.0, "cy": 0.0, "z0": 0.0, "vz": 0.0, "psi": 0.0},
+    {"ax": 1.0, "by": 0.5, "omega": 0.5, "cx": 0.0, "cy": 0.0, "z0": 0.0, "psi": 0.0},
 )
+"""Parameters of each reference in slot order (m, rad, rad/s), with the value a parameter left out
+takes. The circle and the figure-eight lie about the origin and go round at 0.5 rad/s (one lap in
+12.6 s); they are small enough that the default start, (0.2, -0.2, 0) m, is inside the default funnels
+(|e_x|, |e_y| < 0.7 m at t = 0)."""
+PARAMETERS = tuple(tuple(d) for d in DEFAULTS)
 """Parameter names of each reference, in slot order."""

@@ -70,6 +70,7 @@ def from_outcome(scenario: str, controller: str, outcome) -> RecordedRun:
         "config": outcome.config.model_dump(mode="json"),
         "funnel": {c: asdict(f) for c, f in zip(CHANNELS, funnels)},
         "transform": {"outer": design.outer.transform, "inner": design.inner.transform},
+        "design": json.loads(json.dumps(asdict(design))),  # its tuples as the lists they reload as
         "metrics": outcome.metrics,
         **_recorded(outcome.series["t"]),
     }

@@ -1,6 +1,6 @@
 """Run a set of configurations as one batch and collect JSON-ready results."""
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 from . import __version__
 from .config import Config, build_spec
@@ -49,8 +49,11 @@ def run_study(configs: dict, record: bool = True) -> Study:
     settings = cfgs[0].simulation.settings()
     result = simulate_batch([build_spec(c) for c in cfgs], settings,
                             record=range(len(cfgs)) if record else ())
+    # "configs" hold what was asked (a preset and its overrides), "designs" the controller as flown,
+    # every gain resolved: a result stays unambiguous when the presets are retuned.
     study = Study(settings={"simulation": cfgs[0].simulation.model_dump(),
-                            "configs": {f"{s}/{c}": configs[s][c].model_dump() for s, c in keys}})
+                            "configs": {f"{s}/{c}": configs[s][c].model_dump() for s, c in keys},
+                            "designs": {f"{s}/{c}": asdict(configs[s][c].controller.design()) for s, c in keys}})
     for i, (s, c) in enumerate(keys):
         outcome = Outcome(cfgs[i], run_metrics(result.metrics[i], int(result.status[i]), settings.dt),
                           result.series(i) if record else None)

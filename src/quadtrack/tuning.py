@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.stats import qmc
 
 from .config import build_spec
 from .control.presets import KINDS, ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
@@ -166,6 +165,11 @@ class Evaluator:
         return out
 
 
+def _best(objective) -> str:
+    """A progress line's best objective: 4 significant digits, or none before a feasible candidate."""
+    return "none inside the budget yet" if objective is None else f"{objective:.4g}"
+
+
 def tune(name: str, n: int = CANDIDATES, seed: int = 0, batch: int = 100, report=None) -> TuneResult:
     """Tune controller ``name`` with ``n`` candidates (module docstring); ``report(text)`` gets progress."""
     if name not in SPACES:
@@ -176,6 +180,8 @@ def tune(name: str, n: int = CANDIDATES, seed: int = 0, batch: int = 100, report
     dim = dimension(name)
     evaluate = Evaluator(name)
     n_global = n // 2
+    from scipy.stats import qmc  # here, not at the top: scipy.stats costs every command 0.5 s to import
+
     points = qmc.LatinHypercube(d=dim, seed=rng).random(n_global)
     best, best_u, n_feasible = None, None, 0
 
@@ -190,7 +196,7 @@ def tune(name: str, n: int = CANDIDATES, seed: int = 0, batch: int = 100, report
         fly(points[start : start + batch])
     progress = [best.objective if best else None]
     if report:
-        report(f"{name}: global phase {n_global} candidates, best {progress[-1]}")
+        report(f"{name}: global phase {n_global} candidates, best {_best(progress[-1])}")
     sigma, done = SIGMA0, n_global
     while done < n:
         size = min(batch, n - done)
@@ -203,7 +209,7 @@ def tune(name: str, n: int = CANDIDATES, seed: int = 0, batch: int = 100, report
         done += size
         progress.append(best.objective if best else None)
         if report:
-            report(f"{name}: {done}/{n} candidates, spread {sigma:.3g}, best {progress[-1]}")
+            report(f"{name}: {done}/{n} candidates, spread {sigma:.3g}, best {_best(progress[-1])}")
         if best_u is not None and progress[-1] == before:
             sigma *= SHRINK
     if best is None:

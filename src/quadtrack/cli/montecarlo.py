@@ -19,8 +19,10 @@ def _controllers(text: str) -> list:
     names = [n.strip() for n in text.split(",") if n.strip()]
     unknown = [n for n in names if n not in PRESETS]
     if unknown or not names:
-        raise argparse.ArgumentTypeError(f"unknown controller {unknown[0] if unknown else text!r}; "
-                                         f"choose among {', '.join(PRESETS)}")
+        name = unknown[0] if unknown else text
+        close = cfg.closest(name, PRESETS)
+        hint = f"did you mean {close!r}? " if close else ""
+        raise argparse.ArgumentTypeError(f"unknown controller {name!r}; {hint}choose among {', '.join(PRESETS)}")
     if len(set(names)) != len(names):
         raise argparse.ArgumentTypeError(f"a controller is listed twice in {text!r}")
     return names

@@ -5,6 +5,7 @@ figures land in ``DIR/figures/<scenario>/``, the same paths as in a results fold
 """
 
 from .. import saved
+from ..config import unreadable
 from ..reports import bundle
 from .errors import UserError
 from .progress import Phases
@@ -26,6 +27,8 @@ def run(args):
             run = saved.load(path)
         except ValueError as exc:
             raise UserError(str(exc)) from None
+        except OSError as exc:  # missing, a folder, unreadable: worded as for a configuration file
+            raise UserError(unreadable(path, exc)) from None
         group = groups.setdefault(run.scenario, [])
         if any(r.controller == run.controller for r in group):
             raise UserError(f"{path}: a second run of scenario {run.scenario!r} by {run.controller!r}; "

@@ -25,6 +25,7 @@ def register(sub):
 
 
 def run(args):
+    results.check(args)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     configs = {s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:

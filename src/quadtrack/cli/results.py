@@ -3,6 +3,7 @@
 import argparse
 
 from ..saved import EXPORTS
+from .errors import UserError
 
 
 def add_options(p, what: str) -> None:
@@ -13,6 +14,13 @@ def add_options(p, what: str) -> None:
                    help=f"also save each run as {' and/or '.join(EXPORTS[1:])} (comma-separated), beside the .npz")
     p.add_argument("--force", action="store_true", help="overwrite existing result files")
     p.add_argument("--quiet", action="store_true", help="print neither the tables nor a progress bar")
+
+
+def check(args) -> None:
+    """Refuse options that would do nothing: the exports are written into the --out folder only."""
+    if args.export and not args.out:
+        raise UserError(f"--export {','.join(args.export)} needs --out DIR: the exports are written beside "
+                        f"the saved runs, in DIR/runs/")
 
 
 def export_kinds(text: str) -> tuple:

@@ -20,6 +20,7 @@ def register(sub):
 
 
 def run(args):
+    results.check(args)
     config = cfg.load(args.config)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     name, scenario = config.controller.name, Path(args.config).stem
@@ -31,7 +32,9 @@ def run(args):
         if not args.quiet:
             print_run(name, outcome.metrics, phases.console)
         if args.json:
-            write_json(args.json, {"metrics": outcome.metrics, "settings": study.settings}, args.force)
+            # the one run's metrics, with the settings, definitions and version that reproduce --json has
+            about = {k: v for k, v in study.to_json().items() if k != "scenarios"}
+            write_json(args.json, {"metrics": outcome.metrics, **about}, args.force)
         if stage is not None:
             runs = bundle.recorded(study)
             phases.expect(bundle.steps(runs))

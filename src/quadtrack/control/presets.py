@@ -5,7 +5,7 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
 - ``ppstsmc``: the seed's method: funnel, terminal surface, exponential-gain super-twisting, observer.
 - ``eerl``: enhanced exponential reaching law (Mozayan et al., IEEE TIE 63(10), 2016) on s = e' + c e.
 - ``ifpprl``: improved fixed-time power reaching law, ASSUMED FORM (no source defines the name; see
-  reaching.fixed_time_power and ../shared/notes/baselines.md) on s = e' + c e.
+  reaching.fixed_time_power and docs/baselines.md) on s = e' + c e.
 - ``sta``: Levant's classic super-twisting algorithm on s = e' + c e (the exponential-gain law with
   beta = 0 and k = 1, so k1 = kp1, k2 = kp2).
 - ``pid``: the cascaded PID of flight stacks with feed-forward: s = e' + c e and the ``pi`` law, which

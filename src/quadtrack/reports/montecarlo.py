@@ -64,9 +64,16 @@ def print_summary(summary: dict, console: Console | None = None) -> None:
     for row in figure_rows(summary):
         t.add_row(*row)
     console.print(t)
+    console.print(_notes(summary))
+
+
+def _notes(summary: dict) -> str:
+    """The definitions under the tables, as one paragraph."""
     d = summary["definitions"]
-    console.print(f"success: {d['success_rate']}; in budget: {d['within_budget_rate']}; "
-                  f"{d['statistics']} (p5, p95: 5th and 95th percentile)")
+    return (f"Success: {d['success_rate']}; a run of a controller on the raw error that leaves the funnel "
+            f"goes on to the end with status ok and is not a success. In budget: {d['within_budget_rate']}. "
+            f"Figures: {d['statistics']} (p5, p95: 5th and 95th percentile). Worst |e|/funnel: "
+            f"{d['funnel_worst_max']}. Uncertainty: {_uncertainty_text(summary['uncertainty'])}.")
 
 
 def markdown_summary(summary: dict) -> str:
@@ -76,10 +83,7 @@ def markdown_summary(summary: dict) -> str:
     lines += ["| " + " | ".join(r) + " |" for r in outcome_rows(summary)]
     lines += ["", "| " + " | ".join(FIGURE_HEADERS) + " |", "|---|---|" + "---:|" * len(STATISTICS)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in figure_rows(summary)]
-    d = summary["definitions"]
-    lines += ["", f"Success: {d['success_rate']}. In budget: {d['within_budget_rate']}. Figures: "
-              f"{d['statistics']} (p5, p95: 5th and 95th percentile). "
-              f"Uncertainty: {_uncertainty_text(summary['uncertainty'])}.", ""]
+    lines += ["", _notes(summary).replace("|", "\\|"), ""]
     return "\n".join(lines)
 
 

@@ -48,10 +48,12 @@ EXTRA_HEADERS = ("peak F N", "min F N", "peak tilt rad", "TV U1 N/s", "funnel ex
 
 
 def _print_tables(title: str, scenario: str, results: dict, console: Console) -> None:
-    """Two tables: the seed's columns (ours, the seed's in brackets), then budget and chattering."""
+    """Two tables: the seed's columns (ours, with the seed's in brackets for a seed scenario), then
+    budget, chattering and status, under ``title`` and "``title``: budget, chattering, status"."""
     rows = table_rows(scenario, results)
     n = len(HEADERS)
-    for part, headers, cut in ((title, HEADERS, slice(0, n)),
+    seed = " (seed's figure in brackets)" if scenario in SEED_TABLES else ""
+    for part, headers, cut in ((title + seed, HEADERS, slice(0, n)),
                                (f"{title}: budget, chattering, status", EXTRA_HEADERS, slice(n, None))):
         t = Table(title=part)
         t.add_column("Method", no_wrap=True)
@@ -120,13 +122,15 @@ def print_study(study, console: Console | None = None) -> None:
     console = console or Console()
     results = study.results()
     for scenario, r in results.items():
-        _print_tables(f"{scenario}: ours (seed's figure in brackets)", scenario, r, console)
+        _print_tables(scenario, scenario, r, console)
     _print_claims(study_claims(results), console)
     console.print("Definitions: " + "; ".join(f"{k}: {v}" for k, v in DEFINITIONS.items()))
 
 
 def print_run(name: str, metrics: dict, console: Console | None = None) -> None:
-    _print_tables(f"{name}: {metrics['status_text']}", "", {name: metrics}, console or Console())
+    console = console or Console()
+    _print_tables(label(name), "", {name: metrics}, console)
+    console.print(f"Status: {metrics['status_text']}")
 
 
 def _md(cells) -> str:

@@ -26,7 +26,7 @@ from ..control.channel import control
 from ..control.geometric import attitude_errors, collective_thrust
 from ..control.funnel import TR_FUNNEL, bound_ratio, performance_from_decay
 from ..disturbances import disturbance, sources
-from ..jit import jit, parallel_jit
+from ..jit import cached_jit, jit, parallel_jit
 from ..layout import (
     C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF,
     M_E0, M_FUNNEL_EXITS, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS,
@@ -158,7 +158,22 @@ def _batch_kernel(sources):
     return run_batch
 
 
-run_batch = _batch_kernel(core_digest())
+_DIGEST = core_digest()
+run_batch = _batch_kernel(_DIGEST)
+
+
+def _reference_kernel(sources):
+    @cached_jit
+    def reference_at(code, t, p, out):
+        """``references.reference`` compiled once and cached, for Python callers (the configuration's
+        initial-funnel check): the pieces themselves are compiled anew in every process."""
+        compiled_from = sources  # noqa: F841 - the sources' digest in the cache key, as for run_batch
+        reference(code, t, p, out)
+
+    return reference_at
+
+
+reference_at = _reference_kernel(_DIGEST)
 
 
 @jit
