@@ -159,3 +159,11 @@ def test_reproduce_json_has_the_documented_shape(tmp_path):
     ratio = data["seed_claim"]["disturbed"]["eerl"]["ratios"]["x"]
     errors = {c: data["scenarios"]["disturbed"][c]["mean_abs_error"]["x"] for c in ("eerl", "ppstsmc")}
     assert ratio == pytest.approx(errors["eerl"] / errors["ppstsmc"], rel=1e-12)
+
+
+def test_a_study_refuses_runs_with_different_simulation_settings():
+    from quadtrack.config import Config
+
+    configs = {"a": {"short": Config(simulation={"duration": 0.1}), "long": Config(simulation={"duration": 0.2})}}
+    with pytest.raises(ValueError, match=r"share the \[simulation\] settings"):
+        run_study(configs, record=False)

@@ -487,6 +487,15 @@ def build_spec(config: Config) -> RunSpec:
     )
 
 
+def shared_settings(configs) -> SimSettings:
+    """The simulation settings every configuration of ``configs`` shares (one compiled batch runs them
+    all with one step and duration); ValueError when they differ."""
+    configs = list(configs)
+    if len({tuple(c.simulation.model_dump().items()) for c in configs}) != 1:
+        raise ValueError("all runs of a study must share the [simulation] settings")
+    return configs[0].simulation.settings()
+
+
 def check_initial_funnel(spec: RunSpec) -> None:
     """Refuse a start outside a funnel: -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi
     (phi and theta start on their command by construction of the command filter)."""

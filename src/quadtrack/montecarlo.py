@@ -27,7 +27,7 @@ from pydantic import Field, model_validator
 from . import __version__
 from . import layout as L
 from .control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach
-from .config import Config, FieldError, Real, _Section, build_spec
+from .config import Config, FieldError, Real, _Section, build_spec, shared_settings
 from .disturbances import PARAMETERS as DIST_PARAMETERS
 from .metrics import DEFINITIONS, run_metrics
 from .output import OutputExists, atomic_path, claim, write_json, write_text
@@ -174,9 +174,7 @@ class Plan:
             raise FieldError(("runs",), "a study needs at least one run", self.runs, "runs >= 1")
         if not 0 <= self.seed < 2**63:
             raise FieldError(("seed",), "out of range", self.seed, "0 <= seed < 2**63")
-        sims = {tuple(c.simulation.model_dump().items()) for c in self.configs.values()}
-        if len(sims) != 1:
-            raise ValueError("every controller of a study must share the [simulation] settings")
+        shared_settings(self.configs.values())
         for config in self.configs.values():
             _check_offsets(config, self.uncertainty)
 
@@ -186,7 +184,7 @@ class Plan:
 
     @property
     def settings(self) -> SimSettings:
-        return next(iter(self.configs.values())).simulation.settings()
+        return shared_settings(self.configs.values())
 
     def specs(self) -> dict:
         return {name: build_spec(c) for name, c in self.configs.items()}

@@ -3,7 +3,7 @@
 from dataclasses import asdict, dataclass, field
 
 from . import __version__
-from .config import Config, build_spec
+from .config import Config, build_spec, shared_settings
 from .metrics import DEFINITIONS, run_metrics
 from .simulation.run import simulate_batch
 
@@ -43,10 +43,7 @@ def run_study(configs: dict, record: bool = True) -> Study:
     All configurations must share the simulation settings (checked)."""
     keys = [(s, c) for s, ctrls in configs.items() for c in ctrls]
     cfgs = [configs[s][c] for s, c in keys]
-    sims = {tuple(cfg.simulation.model_dump().items()) for cfg in cfgs}
-    if len(sims) != 1:
-        raise ValueError("all runs of a study must share the [simulation] settings")
-    settings = cfgs[0].simulation.settings()
+    settings = shared_settings(cfgs)
     result = simulate_batch([build_spec(c) for c in cfgs], settings,
                             record=range(len(cfgs)) if record else ())
     # "configs" hold what was asked (a preset and its overrides), "designs" the controller as flown,
