@@ -19,10 +19,25 @@ finite = st.floats(-50.0, 50.0, allow_nan=False)
 @given(ux=finite, uy=finite, uz=st.floats(0.5, 100.0), psi=st.floats(-math.pi, math.pi))
 def test_thrust_extraction_inverts_exactly(ux, uy, uz, psi):
     phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, 1.5)
-    assert not limited or max(abs(phi_d), abs(theta_d)) == pytest.approx(1.5)
+    assert limited == (math.atan(math.hypot(ux, uy) / uz) > 1.5)
     if not limited:
         back = virtual_inputs(u1, phi_d, theta_d, psi)
         assert back == pytest.approx((ux, uy, uz), rel=1e-12, abs=1e-11)
+
+
+@given(ux=finite, uy=finite, uz=st.floats(0.5, 100.0), psi=st.floats(-math.pi, math.pi))
+def test_a_too_steep_command_keeps_its_direction_at_the_tilt_bound(ux, uy, uz, psi):
+    tilt_max = 0.6
+    phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, tilt_max)
+    bx, by, bz = virtual_inputs(u1, phi_d, theta_d, psi)
+    tilt = math.acos(math.cos(phi_d) * math.cos(theta_d))
+    assert bz == pytest.approx(uz, rel=1e-12)  # the vertical part is kept
+    if limited:
+        assert tilt == pytest.approx(tilt_max, rel=1e-12)
+        assert bx * uy - by * ux == pytest.approx(0.0, abs=1e-9 * (1 + ux * ux + uy * uy))  # same direction
+        assert bx * ux + by * uy > 0
+    else:
+        assert tilt <= tilt_max + 1e-12
 
 
 def test_thrust_extraction_clamps_downward_thrust():

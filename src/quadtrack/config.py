@@ -254,7 +254,9 @@ class ControllerConfig(_Section):
     name: str = Field("ppstsmc", description="a preset (below)")
     filter_wn: Real = Field(COMMAND_FILTER_WN, gt=0, description="attitude command-filter bandwidth (rad/s)")
     uz_min: Real = Field(0.1, gt=0, description="floor on u_z at the thrust extraction (N)")
-    tilt_max: Real = Field(1.2, gt=0, lt=math.pi / 2, description="bound on commanded roll and pitch (rad)")
+    tilt_max: Real = Field(1.2, gt=0, lt=math.pi / 2,
+                           description="bound on the commanded tilt acos(cos phi_d cos theta_d) (rad); "
+                                       "a steeper command keeps its direction")
     outer: dict = Field(default_factory=dict)
     inner: dict = Field(default_factory=dict)
 

@@ -30,7 +30,7 @@ N_GAIN = G_LOBS + 1
 # --- loop-level controller settings ----------------------------------------------------------
 C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
 C_UZ_MIN = 1  # floor on the vertical virtual input u_z before the thrust extraction (N)
-C_TILT_MAX = 2  # bound on the commanded tilt angles phi_d, theta_d (rad)
+C_TILT_MAX = 2  # bound on the commanded tilt acos(cos phi_d cos theta_d) (rad)
 N_CTRL = 3
 
 # --- reference parameters (meaning per kind: references.py) -----------------------------------

@@ -16,7 +16,8 @@ The seed names its table columns but defines none of them; the definitions used 
 - chattering: total variation of each U_i divided by the run's length, sum |U_i(k+1) - U_i(k)| / T
   (N/s for U1, N m/s for U2..U4).
 - thrust_extraction_limited_steps / _from: control steps at which the thrust extraction was limited
-  (u_z below uz_min raised to it, or a tilt command clipped to tilt_max), and the first such time.
+  (u_z below uz_min raised to it, or a command tilted beyond tilt_max brought back to it), and the
+  first such time.
 """
 
 import math

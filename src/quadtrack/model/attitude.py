@@ -11,13 +11,21 @@ def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
     """Desired roll, pitch and total thrust U1 from the outer loop's virtual inputs.
 
     theta_d = atan((ux cpsi_d + uy spsi_d) / uz), phi_d = atan(cos theta_d (ux spsi_d - uy cpsi_d) / uz),
-    U1 = uz / (cos theta_d cos phi_d). The inverse is exact when u_z > 0; a command with u_z below
-    ``uz_min`` is raised to it, and a tilt beyond ``tilt_max`` is clipped (both reported through the
-    returned flag). Returns ``(phi_d, theta_d, U1, limited)``.
+    U1 = uz / (cos theta_d cos phi_d). The inverse is exact when u_z > 0 and the tilt of the
+    commanded thrust, atan(|(ux, uy)| / uz) = acos(cos phi_d cos theta_d), is at most ``tilt_max``.
+    A command with u_z below ``uz_min`` is raised to it; a steeper command has its horizontal part
+    scaled down to the tilt bound, which keeps its direction (the lateral acceleration the position
+    loop asked for points the same way) and its vertical part. Both are reported through the returned
+    flag. Returns ``(phi_d, theta_d, U1, limited)``.
     """
     limited = False
     if not uz >= uz_min:  # also catches NaN
         uz = uz_min
+        limited = True
+    horizontal = math.hypot(ux, uy)
+    reach = uz * math.tan(tilt_max)  # the largest horizontal part within the tilt bound
+    if horizontal > reach:
+        ux, uy = ux * (reach / horizontal), uy * (reach / horizontal)
         limited = True
     cpsi, spsi = math.cos(psi_d), math.sin(psi_d)
     tan_theta = (ux * cpsi + uy * spsi) / uz
@@ -26,14 +34,6 @@ def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
     tan_phi = cos_theta * (ux * spsi - uy * cpsi) / uz
     phi_d = math.atan(tan_phi)
     cos_phi = 1.0 / math.sqrt(1.0 + tan_phi * tan_phi)
-    if abs(theta_d) > tilt_max:
-        theta_d = math.copysign(tilt_max, theta_d)
-        cos_theta = math.cos(tilt_max)
-        limited = True
-    if abs(phi_d) > tilt_max:
-        phi_d = math.copysign(tilt_max, phi_d)
-        cos_phi = math.cos(tilt_max)
-        limited = True
     return phi_d, theta_d, uz / (cos_theta * cos_phi), limited
 
 
