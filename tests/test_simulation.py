@@ -167,3 +167,18 @@ def test_a_study_refuses_runs_with_different_simulation_settings():
     configs = {"a": {"short": Config(simulation={"duration": 0.1}), "long": Config(simulation={"duration": 0.2})}}
     with pytest.raises(ValueError, match=r"share the \[simulation\] settings"):
         run_study(configs, record=False)
+
+
+def test_late_funnel_use_starts_once_the_funnel_has_closed():
+    from quadtrack.config import Config
+
+    full = run_study({"d": {"p": scenario_config("disturbed")}}, record=True).runs["d"]["p"]
+    late, worst = full.metrics["funnel_worst_late"], full.metrics["funnel_worst"]
+    series = full.series
+    closed = series["rho_x"] <= 1.5 * 0.02  # x's funnel: rhoinf = 0.02 m, delta+ = delta- = 1
+    assert late["x"] == pytest.approx(np.max(np.abs(series["e_x"][closed]) / series["rho_x"][closed]), rel=1e-12)
+    assert late["x"] < worst["x"]
+    # x's funnel closes at t = ln(0.68 / 0.01) / 0.9 = 4.69 s: a 2 s run never gets there
+    short = run_study({"d": {"p": Config(**{**scenario_config("disturbed").model_dump(),
+                                            "simulation": {"duration": 2.0}})}}, record=False).runs["d"]["p"]
+    assert short.metrics["funnel_worst_late"]["x"] is None and short.metrics["funnel_worst"]["x"] > 0

@@ -80,7 +80,8 @@ M_T90 = M_T10 + N_CHANNEL
 M_TSETTLE = M_T90 + N_CHANNEL
 M_FUNNEL_EXITS = M_TSETTLE + N_CHANNEL
 M_FUNNEL_WORST = M_FUNNEL_EXITS + N_CHANNEL
-M_TV_U = M_FUNNEL_WORST + N_CHANNEL  # total variation of U1..U4
+M_FUNNEL_LATE = M_FUNNEL_WORST + N_CHANNEL  # the same once the funnel has closed (rho <= FUNNEL_CLOSED rhoinf)
+M_TV_U = M_FUNNEL_LATE + N_CHANNEL  # total variation of U1..U4
 M_PEAK_F = M_TV_U + 4
 M_MIN_F = M_PEAK_F + 1
 M_PEAK_TILT = M_MIN_F + 1

@@ -10,7 +10,8 @@ The seed names its table columns but defines none of them; the definitions used 
   when one of them never rises (listed in "never").
 - settling_time: the time after which |e| stays within 5 % of |e(0)| until the end of the run.
 - funnel_exits: number of times an error left its prescribed-performance funnel (every controller
-  is monitored with the same funnel); funnel_worst: max over the run of |e| / bound (< 1 inside).
+  is monitored with the same funnel); funnel_worst: max over the run of |e| / bound (< 1 inside);
+  funnel_worst_late: the same once the funnel has closed, rho(t) <= 1.5 rhoinf (null before).
 - peak_rotor_thrust / min_rotor_thrust: extremes over the run and the four rotors (N), as produced.
 - peak_tilt: max over the run of acos(cos phi cos theta) (rad).
 - chattering: total variation of each U_i divided by the run's length, sum |U_i(k+1) - U_i(k)| / T
@@ -25,7 +26,7 @@ import math
 import numpy as np
 
 from .layout import (
-    CHANNELS, M_E0, M_FUNNEL_EXITS, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT,
+    CHANNELS, M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT,
     M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_LIMITED, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
     STATUS_NAMES, STATUS_TEXT,
 )
@@ -39,6 +40,8 @@ DEFINITIONS = {
                  "max rise is '-' (null) when a channel never rises",
     "settling_time": "time after which |e| stays within 5 % of |e0| (s)",
     "funnel_exits": "times an error left the prescribed-performance funnel",
+    "funnel_worst_late": "largest |e| / funnel bound once the funnel has closed (rho <= 1.5 rhoinf), over "
+                         "the channels: the share of the prescribed steady-state band used",
     "peak_rotor_thrust": "largest rotor thrust over the run (N)",
     "peak_tilt": "largest acos(cos phi cos theta) (rad)",
     "chattering": "total variation of U_i per second, sum |dU_i| / T",
@@ -50,6 +53,13 @@ def _finite(v):
     """A JSON-safe float: None for NaN or infinity (no non-finite number leaves this module)."""
     v = float(v)
     return v if math.isfinite(v) else None
+
+
+def worst_channel(metrics: dict, key: str):
+    """The largest of a per-channel figure (``funnel_worst``, ``funnel_worst_late``) over the channels
+    that have one; None when none has."""
+    values = [v for v in metrics[key].values() if v is not None]
+    return max(values) if values else None
 
 
 def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
@@ -84,6 +94,7 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         "funnel_exits": int(m[M_FUNNEL_EXITS : M_FUNNEL_EXITS + 6].sum()),
         "funnel_exits_per_channel": {c: int(m[M_FUNNEL_EXITS + i]) for i, c in enumerate(CHANNELS)},
         "funnel_worst": {c: _finite(m[M_FUNNEL_WORST + i]) for i, c in enumerate(CHANNELS)},
+        "funnel_worst_late": {c: _finite(m[M_FUNNEL_LATE + i]) for i, c in enumerate(CHANNELS)},
         "peak_rotor_thrust": _finite(m[M_PEAK_F]),
         "min_rotor_thrust": _finite(m[M_MIN_F]),
         "peak_tilt": _finite(m[M_PEAK_TILT]),

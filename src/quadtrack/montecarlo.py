@@ -29,10 +29,10 @@ from . import layout as L
 from .control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach
 from .config import Config, FieldError, Real, _Section, build_spec, shared_settings
 from .disturbances import PARAMETERS as DIST_PARAMETERS
-from .metrics import DEFINITIONS, run_metrics
+from .metrics import DEFINITIONS, run_metrics, worst_channel
 from .output import OutputExists, atomic_path, claim, write_json, write_text
 from .reports.montecarlo import markdown_summary
-from .simulation.kernel import TILT_LIMIT, core_digest
+from .simulation.kernel import FUNNEL_CLOSED, TILT_LIMIT, core_digest
 from .simulation.run import RunSpec, SimSettings, simulate_batch
 
 Range = tuple[Real, Real]
@@ -250,8 +250,8 @@ def flatten(d: dict, prefix: str = "") -> dict:
 def run_row(metrics: dict) -> dict:
     """The table columns of one run's metrics: flattened, the worst funnel use and the success flag."""
     row = flatten({k: v for k, v in metrics.items() if k != "status_text"})
-    worst = [v for v in metrics["funnel_worst"].values() if v is not None]
-    row["funnel_worst_max"] = max(worst) if worst else None
+    for key in ("funnel_worst", "funnel_worst_late"):
+        row[f"{key}_max"] = worst_channel(metrics, key)
     row["success"] = not metrics["diverged"] and metrics["funnel_exits"] == 0
     row["within_budget"] = not metrics["diverged"] and not budget_breach(metrics)
     return row
@@ -315,6 +315,8 @@ SUMMARY_DEFINITIONS = {
     "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); in the seed "
                         "scenarios it is set at t = 0 (psi starts at 0.4 of its funnel) unless a run later "
                         "comes closer to leaving",
+    "funnel_worst_late_max": f"the same once each funnel has closed (rho <= {FUNNEL_CLOSED:g} rhoinf): how much "
+                             "of the prescribed steady-state band the error uses",
 }
 
 # --- execution: chunk by chunk, in-process or on a Dask cluster, with the chunks kept on disk ---------

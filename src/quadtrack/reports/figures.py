@@ -28,6 +28,7 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
 from ..layout import CHANNELS
+from ..simulation.kernel import FUNNEL_CLOSED
 from ..output import atomic_path
 from .labels import label
 
@@ -211,13 +212,13 @@ def _data(run, columns, t_from=None, t_to=None):
 
 
 def _late_start(runs) -> float:
-    """Start of the late window: when every funnel is within 1.5 rhoinf (half-second steps), at most
-    three quarters into the shortest run (of those with samples)."""
+    """Start of the late window: when every funnel has closed, rho <= FUNNEL_CLOSED rhoinf (rounded up to
+    half-second steps), at most three quarters into the shortest run (of those with samples)."""
     t = 0.0
     for run in runs:
         for c in CHANNELS:
             f = run.funnel(c)
-            t = max(t, math.log(2.0 * (f["rho0"] - f["rhoinf"]) / f["rhoinf"]) / f["kappa"])
+            t = max(t, math.log((f["rho0"] - f["rhoinf"]) / ((FUNNEL_CLOSED - 1.0) * f["rhoinf"])) / f["kappa"])
     ends = [run.series["t"][-1] for run in runs if len(run.series["t"])]
     t_end = min(ends) if ends else 0.0
     return min(math.ceil(2.0 * t) / 2.0, 0.75 * t_end)

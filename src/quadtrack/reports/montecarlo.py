@@ -8,7 +8,7 @@ from .labels import label
 FIGURES = (
     ("mean_abs_error_x", "avg |e_x| m", 4), ("mean_abs_error_y", "avg |e_y| m", 4),
     ("mean_abs_error_z", "avg |e_z| m", 4), ("mean_abs_error_psi", "avg |e_psi| rad", 4),
-    ("rise_time_max", "max rise s", 2), ("funnel_worst_max", "worst |e|/funnel", 3),
+    ("rise_time_max", "max rise s", 2), ("funnel_worst_late_max", "late |e|/funnel", 3),
     ("peak_rotor_thrust", "peak F N", 2), ("min_rotor_thrust", "min F N", 2), ("peak_tilt", "peak tilt rad", 3), ("chattering_U1", "TV U1 N/s", 1),
 )
 """Summary figures shown in the tables: column, label, decimals (summary.json has every column)."""
@@ -72,8 +72,8 @@ def _notes(summary: dict) -> str:
     d = summary["definitions"]
     return (f"Success: {d['success_rate']}; a run of a controller on the raw error that leaves the funnel "
             f"goes on to the end with status ok and is not a success. In budget: {d['within_budget_rate']}. "
-            f"Figures: {d['statistics']} (p5, p95: 5th and 95th percentile). Worst |e|/funnel: "
-            f"{d['funnel_worst_max']}. Uncertainty: {_uncertainty_text(summary['uncertainty'])}.")
+            f"Figures: {d['statistics']} (p5, p95: 5th and 95th percentile). Late |e|/funnel: "
+            f"{d['funnel_worst_late_max']}. Uncertainty: {_uncertainty_text(summary['uncertainty'])}.")
 
 
 def markdown_summary(summary: dict) -> str:

@@ -3,7 +3,7 @@
 from rich.console import Console
 from rich.table import Table
 
-from ..metrics import DEFINITIONS, TABLE_CHANNELS
+from ..metrics import DEFINITIONS, TABLE_CHANNELS, worst_channel
 from ..scenarios import SEED_TABLES
 from .labels import label
 
@@ -37,14 +37,14 @@ def table_rows(scenario: str, results: dict):
             cells.append(_fmt(v, digits) + (f" ({_fmt(seed[col], digits)})" if seed else ""))
         cells += [
             _fmt(m["peak_rotor_thrust"], 2), _fmt(m["min_rotor_thrust"], 2), _fmt(m["peak_tilt"], 3),
-            _fmt(m["chattering"]["U1"], 1), str(m["funnel_exits"]),
+            _fmt(m["chattering"]["U1"], 1), _fmt(worst_channel(m, "funnel_worst_late"), 3), str(m["funnel_exits"]),
             m["status"] if not m["diverged"] else f"{m['status']} at {_fmt(m['status_time'], 3)} s",
         ]
         rows.append((label(name), cells))
     return rows
 
 
-EXTRA_HEADERS = ("peak F N", "min F N", "peak tilt rad", "TV U1 N/s", "funnel exits", "status")
+EXTRA_HEADERS = ("peak F N", "min F N", "peak tilt rad", "TV U1 N/s", "late |e|/funnel", "funnel exits", "status")
 
 
 def _print_tables(title: str, scenario: str, results: dict, console: Console) -> None:

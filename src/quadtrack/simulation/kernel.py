@@ -29,7 +29,7 @@ from ..disturbances import disturbance, sources
 from ..jit import cached_jit, jit, parallel_jit
 from ..layout import (
     C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF,
-    M_E0, M_FUNNEL_EXITS, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS,
+    M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS,
     M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_LIMITED, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
     N_NOISE, N_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW, R_D, R_DHAT, R_E, R_F, R_REF, R_RHO, R_S,
     R_STATE, R_T, R_U, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW,
@@ -50,6 +50,8 @@ RATE_LIMIT = 1.0e3  # rad/s
 
 # Error fractions behind the rise and settling times (metrics.py states the definitions).
 RISE_START, RISE_END, SETTLE_BAND = 0.9, 0.1, 0.05
+FUNNEL_CLOSED = 1.5
+"""A funnel has closed once rho(t) <= FUNNEL_CLOSED rhoinf: the late part of the run, after the transient."""
 
 
 class Structure(NamedTuple):
@@ -81,6 +83,7 @@ def _state_status(x):
 def _init_metrics(m):
     m[:] = 0.0
     m[M_T10 : M_T10 + 6] = np.nan
+    m[M_FUNNEL_LATE : M_FUNNEL_LATE + 6] = np.nan
     m[M_T90 : M_T90 + 6] = np.nan
     m[M_MIN_F] = np.inf
     m[M_PEAK_F] = -np.inf
@@ -90,7 +93,7 @@ def _init_metrics(m):
 
 
 @jit
-def _track_error(m, c, e, t, k, rho, dplus, dminus, was_out):
+def _track_error(m, c, e, t, k, rho, rhoinf, dplus, dminus, was_out):
     """Fold one error sample of channel c into the running metrics; returns whether it is outside."""
     ae = abs(e)
     if k == 0:
@@ -107,6 +110,8 @@ def _track_error(m, c, e, t, k, rho, dplus, dminus, was_out):
     ratio = bound_ratio(e, rho, dplus, dminus)
     if ratio > m[M_FUNNEL_WORST + c]:
         m[M_FUNNEL_WORST + c] = ratio
+    if rho <= FUNNEL_CLOSED * rhoinf and not ratio <= m[M_FUNNEL_LATE + c]:  # NaN until the funnel closes
+        m[M_FUNNEL_LATE + c] = ratio
     out = ratio >= 1.0
     if out and not was_out:
         m[M_FUNNEL_EXITS + c] += 1.0
@@ -295,7 +300,7 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
         # --- metrics on this sample (errors, funnel use) ---
         for c in range(6):
             g = gains[c]
-            out[c] = _track_error(m, c, err[c], t, k, fun[c, 0], g[G_DPLUS], g[G_DMINUS], out[c])
+            out[c] = _track_error(m, c, err[c], t, k, fun[c, 0], g[G_RHOINF], g[G_DPLUS], g[G_DMINUS], out[c])
         m[M_N_SAMPLES] += 1.0
         m[M_T_END] = t
         trig = attitude_trig(xm[3], xm[4], xm[5])
