@@ -218,8 +218,9 @@ A run that cannot go on is not an error of the command: it ends with a named sta
 was raised (`status`, `status_time` in the JSON, "status at t s" in the table), and its metrics cover
 the valid part only (`valid_until`). No NaN or infinity reaches a table, a JSON file or a plot (such
 figures are `null` / "-"). The steps at which the thrust extraction was limited (u_z raised to
-`controller.uz_min`, or a tilt command clipped) are counted (`thrust_extraction_limited_steps`, first
-at `thrust_extraction_limited_from`) without ending the run. Each status is provoked by a test
+`controller.uz_min`, or a command tilted beyond `controller.tilt_max` brought back to it with its
+direction kept) are counted (`thrust_extraction_limited_steps`, first at
+`thrust_extraction_limited_from`) without ending the run. Each status is provoked by a test
 (`tests/test_cli.py::test_a_faulty_run_reports_its_cause_and_time`).
 
 | status | meaning |

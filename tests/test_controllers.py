@@ -285,3 +285,16 @@ def test_tune_command_rejects_bad_counts(capsys):
         assert main(["tune", "se3", "--seed", bad]) == 2
         assert "--seed: must be a whole number in [0, 2**63)" in capsys.readouterr().err
     assert main(["tune", "nope"]) == 2
+
+
+def test_a_baseline_that_never_rises_loses_that_column_of_the_seed_claim():
+    from quadtrack.reports.tables import seed_claim
+
+    def metrics(err, rise_min, rise_max, never=()):
+        return {"mean_abs_error": {c: err for c in ("x", "y", "z", "psi")}, "diverged": False,
+                "rise_time": {"min": rise_min, "max": rise_max, "never": list(never)}}
+
+    claim = seed_claim({"ppstsmc": metrics(0.001, 0.05, 0.5), "eerl": metrics(0.002, 0.1, None, ["psi"]),
+                        "ifpprl": metrics(0.002, 0.1, 0.4)})
+    assert claim["eerl"]["ratios"]["max"] is None and claim["eerl"]["proposed_better_in_every_column"]
+    assert not claim["ifpprl"]["proposed_better_in_every_column"]  # its max rise 0.4 s beats 0.5 s

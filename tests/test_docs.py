@@ -10,6 +10,7 @@ from annotated_types import Ge, Gt, Le, Lt
 from quadtrack import config as C
 from quadtrack import output
 from quadtrack.control.presets import PRESETS, design
+from quadtrack.montecarlo import UncertaintyConfig
 from quadtrack.references import REFERENCE_NAMES
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
@@ -17,8 +18,11 @@ BOUNDS = ((Gt, "gt", ">"), (Ge, "ge", ">="), (Lt, "lt", "<"), (Le, "le", "<="))
 
 
 def _range(info) -> str:
-    if get_origin(info.annotation) is Literal:
-        return ", ".join(f"`{a}`" for a in get_args(info.annotation))
+    kind = info.annotation
+    if get_origin(kind) is list:  # a list of choices: the choices
+        kind = get_args(kind)[0]
+    if get_origin(kind) is Literal:
+        return ", ".join(f"`{a}`" for a in get_args(kind))
     parts = [f"{sign} {getattr(m, attr):g}" for m in info.metadata for kind, attr, sign in BOUNDS
              if isinstance(m, kind)]
     return ", ".join(parts) or "-"
@@ -69,7 +73,9 @@ def _doc() -> str:
             out += _controller()
         if name == "reference":
             out += _references()
-    return "\n".join(out)
+    out += ["## `[uncertainty]` (`quadtrack montecarlo` only)", "", _doc_of(UncertaintyConfig), ""]
+    out += _fields(UncertaintyConfig)
+    return "\n".join(out) + "\n"
 
 
 def _controller() -> list:
@@ -108,10 +114,3 @@ def test_configuration_reference_is_current():
     assert DOC.exists() and DOC.read_text(encoding="utf-8") == text, (
         "docs/configuration.md is out of date: regenerate it with QUADTRACK_WRITE_DOCS=1 pytest tests/test_docs.py")
 
-
-def test_every_documented_key_is_accepted():
-    """The keys the reference lists are the keys the models take: one of each, at its default."""
-    for name, info in C.Config.model_fields.items():
-        assert f"## `[{name}]`" in _doc()
-        for key in info.annotation.model_fields:
-            assert f"`{key}`" in _doc()

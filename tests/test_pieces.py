@@ -183,3 +183,9 @@ def test_observer_tracks_a_sinusoid_with_the_predicted_lag():
         x2 += dt * d
         t += dt
     assert worst == pytest.approx(amp * w / math.hypot(lobs, w), rel=1e-2)
+
+
+def test_an_infinite_lateral_command_is_brought_to_the_tilt_bound():
+    phi_d, theta_d, u1, limited = extract(math.inf, 0.0, 10.0, 0.0, 0.1, 0.6)
+    assert limited and math.isfinite(u1)
+    assert math.acos(math.cos(phi_d) * math.cos(theta_d)) == pytest.approx(0.6) and theta_d > 0 and phi_d == 0.0

@@ -5,10 +5,10 @@ import re
 from pathlib import Path
 
 from quadtrack import output
-from quadtrack.cli.reproduce import CONTROLLERS
+from quadtrack.cli.reproduce import CONTROLLERS, reproduced
 from quadtrack.metrics import DEFINITIONS
 from quadtrack.reports.tables import markdown_claims, markdown_table, study_claims
-from quadtrack.scenarios import SCENARIOS, scenario_config
+from quadtrack.scenarios import scenario_config
 from quadtrack.study import run_study
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -16,7 +16,7 @@ BLOCK = re.compile(r"(<!-- results:start[^>]*-->\n)(.*?)(<!-- results:end -->)",
 
 
 def _results_block() -> str:
-    study = run_study({s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}, record=False)
+    study = run_study(reproduced(), record=False)
     results = study.results()
     parts = [f"**{s}** (ours, the seed's figure in brackets):\n\n{markdown_table(s, r)}" for s, r in results.items()]
     parts.append("**The seed's claim**, ratio baseline / proposed per column (> 1: the proposed controller "

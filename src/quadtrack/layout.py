@@ -72,7 +72,11 @@ N_REC = R_RHO + N_CHANNEL
 
 # --- per-run metrics computed on the fly in the kernel ----------------------------------------
 # Per channel c (0..5): sum |e|, |e(0)|, first time |e| <= 0.9|e0|, first time |e| <= 0.1|e0|,
-# last time |e| > 0.05|e0|, funnel exits, worst |e|/bound. Then run-wide figures.
+# last time |e| > 0.05|e0|, funnel exits, worst |e|/bound, the same once the funnel has closed.
+# Then run-wide figures.
+FUNNEL_CLOSED = 1.5
+"""A funnel has closed once rho(t) <= FUNNEL_CLOSED rhoinf: the late part of a run, after the transient."""
+
 M_SUM_ABS_E = 0
 M_E0 = M_SUM_ABS_E + N_CHANNEL
 M_T10 = M_E0 + N_CHANNEL
@@ -85,8 +89,8 @@ M_TV_U = M_FUNNEL_LATE + N_CHANNEL  # total variation of U1..U4
 M_PEAK_F = M_TV_U + 4
 M_MIN_F = M_PEAK_F + 1
 M_PEAK_TILT = M_MIN_F + 1
-M_UZ_CLAMPS = M_PEAK_TILT + 1
-M_SAT_STEPS = M_UZ_CLAMPS + 1  # control steps with a rotor at a thrust limit
+M_LIMITED_STEPS = M_PEAK_TILT + 1  # control steps with a limited thrust extraction (u_z floor, tilt bound)
+M_SAT_STEPS = M_LIMITED_STEPS + 1  # control steps with a rotor at a thrust limit
 M_N_SAMPLES = M_SAT_STEPS + 1
 M_T_END = M_N_SAMPLES + 1  # time of the last valid sample
 M_T_STATUS = M_T_END + 1  # time the status was raised (NaN when the run ended normally)

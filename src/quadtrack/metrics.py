@@ -26,9 +26,9 @@ import math
 import numpy as np
 
 from .layout import (
-    CHANNELS, M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT,
-    M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_LIMITED, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
-    STATUS_NAMES, STATUS_TEXT,
+    CHANNELS, FUNNEL_CLOSED, M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_LIMITED_STEPS, M_MIN_F,
+    M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_TSETTLE, M_TV_U, M_T_END,
+    M_T_LIMITED, M_T_STATUS, STATUS_NAMES, STATUS_TEXT,
 )
 
 TABLE_CHANNELS = ("x", "y", "z", "psi")
@@ -40,8 +40,8 @@ DEFINITIONS = {
                  "max rise is '-' (null) when a channel never rises",
     "settling_time": "time after which |e| stays within 5 % of |e0| (s)",
     "funnel_exits": "times an error left the prescribed-performance funnel",
-    "funnel_worst_late": "largest |e| / funnel bound once the funnel has closed (rho <= 1.5 rhoinf), over "
-                         "the channels: the share of the prescribed steady-state band used",
+    "funnel_worst_late": f"largest |e| / funnel bound once the funnel has closed (rho <= {FUNNEL_CLOSED:g} "
+                         "rhoinf), over the channels: the share of the prescribed steady-state band used",
     "peak_rotor_thrust": "largest rotor thrust over the run (N)",
     "peak_tilt": "largest acos(cos phi cos theta) (rad)",
     "chattering": "total variation of U_i per second, sum |dU_i| / T",
@@ -99,7 +99,7 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         "min_rotor_thrust": _finite(m[M_MIN_F]),
         "peak_tilt": _finite(m[M_PEAK_TILT]),
         "chattering": {f"U{i + 1}": _finite(m[M_TV_U + i] / duration) for i in range(4)},
-        "thrust_extraction_limited_steps": int(m[M_UZ_CLAMPS]),
+        "thrust_extraction_limited_steps": int(m[M_LIMITED_STEPS]),
         "thrust_extraction_limited_from": _finite(m[M_T_LIMITED]),
         "rotor_saturated_steps": int(m[M_SAT_STEPS]),
     }

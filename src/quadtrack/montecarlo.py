@@ -32,7 +32,8 @@ from .disturbances import PARAMETERS as DIST_PARAMETERS
 from .metrics import DEFINITIONS, run_metrics, worst_channel
 from .output import OutputExists, atomic_path, claim, write_json, write_text
 from .reports.montecarlo import markdown_summary
-from .simulation.kernel import FUNNEL_CLOSED, TILT_LIMIT, core_digest
+from .layout import FUNNEL_CLOSED
+from .simulation.kernel import TILT_LIMIT, core_digest
 from .simulation.run import RunSpec, SimSettings, simulate_batch
 
 Range = tuple[Real, Real]
@@ -311,12 +312,13 @@ SUMMARY_DEFINITIONS = {
     "success_rate": "share of runs that neither diverged nor left a funnel",
     "within_budget_rate": f"share of runs that did not diverge and kept every rotor thrust in {list(ROTOR_BUDGET)} N "
                           f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
-    "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge",
-    "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); in the seed "
-                        "scenarios it is set at t = 0 (psi starts at 0.4 of its funnel) unless a run later "
-                        "comes closer to leaving",
-    "funnel_worst_late_max": f"the same once each funnel has closed (rho <= {FUNNEL_CLOSED:g} rhoinf): how much "
-                             "of the prescribed steady-state band the error uses",
+    "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge and have the "
+                  "figure (max rise: the runs in which every channel rose; summary.json gives each count n)",
+    "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); often set "
+                        "at t = 0 by the initial error",
+    "funnel_worst_late_max": f"max over the channels of |e| / funnel bound once each funnel has closed "
+                             f"(rho <= {FUNNEL_CLOSED:g} rhoinf): how much of the prescribed steady-state band "
+                             "the error uses",
 }
 
 # --- execution: chunk by chunk, in-process or on a Dask cluster, with the chunks kept on disk ---------

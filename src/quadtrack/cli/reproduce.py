@@ -24,10 +24,15 @@ def register(sub):
     p.set_defaults(run=run)
 
 
+def reproduced() -> dict:
+    """What ``reproduce`` flies: {scenario: {controller: Config}} for the seed's scenarios."""
+    return {s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
+
+
 def run(args):
     results.check(args)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
-    configs = {s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
+    configs = reproduced()
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
         phases.step(f"simulating {sum(map(len, configs.values()))} runs")

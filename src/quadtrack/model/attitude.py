@@ -25,6 +25,10 @@ def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
     horizontal = math.hypot(ux, uy)
     reach = uz * math.tan(tilt_max)  # the largest horizontal part within the tilt bound
     if horizontal > reach:
+        if math.isinf(horizontal):  # the direction of the infinite components, or inf * 0 gives NaN
+            ux = math.copysign(1.0, ux) if math.isinf(ux) else 0.0
+            uy = math.copysign(1.0, uy) if math.isinf(uy) else 0.0
+            horizontal = math.hypot(ux, uy)
         ux, uy = ux * (reach / horizontal), uy * (reach / horizontal)
         limited = True
     cpsi, spsi = math.cos(psi_d), math.sin(psi_d)

@@ -27,8 +27,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
-from ..layout import CHANNELS
-from ..simulation.kernel import FUNNEL_CLOSED
+from ..layout import CHANNELS, FUNNEL_CLOSED
 from ..output import atomic_path
 from .labels import label
 

@@ -9,7 +9,8 @@ FIGURES = (
     ("mean_abs_error_x", "avg |e_x| m", 4), ("mean_abs_error_y", "avg |e_y| m", 4),
     ("mean_abs_error_z", "avg |e_z| m", 4), ("mean_abs_error_psi", "avg |e_psi| rad", 4),
     ("rise_time_max", "max rise s", 2), ("funnel_worst_late_max", "late |e|/funnel", 3),
-    ("peak_rotor_thrust", "peak F N", 2), ("min_rotor_thrust", "min F N", 2), ("peak_tilt", "peak tilt rad", 3), ("chattering_U1", "TV U1 N/s", 1),
+    ("peak_rotor_thrust", "peak F N", 2), ("min_rotor_thrust", "min F N", 2), ("peak_tilt", "peak tilt rad", 3),
+    ("chattering_U1", "TV U1 N/s", 1),
 )
 """Summary figures shown in the tables: column, label, decimals (summary.json has every column)."""
 STATISTICS = ("mean", "median", "p5", "p95")

@@ -68,7 +68,9 @@ def seed_claim(results: dict) -> dict:
     """The seed's claim on one scenario's results {controller: metrics}: for EERL and IFPRRL, the ratio
     baseline / proposed of each seed column (> 1: the proposed controller is better; None when a figure
     is missing or the proposed one is 0) and whether the proposed controller is better in every column
-    (every average error and both rise times) with a run that ended normally. Empty without ppstsmc."""
+    (every average error and both rise times) with a run that ended normally. A column the baseline
+    has no figure for while the proposed controller has one (a channel of the baseline that never
+    rises) counts for the proposed controller. Empty without ppstsmc."""
     proposed = results.get("ppstsmc")
     if proposed is None:
         return {}
@@ -77,9 +79,10 @@ def seed_claim(results: dict) -> dict:
     for name in ("eerl", "ifpprl"):
         if name not in results:
             continue
-        ratios = {col: (b / p if b is not None and p else None)
-                  for col, b, p in zip(COLUMNS, _seed_columns(results[name]), ours)}
-        holds = not proposed["diverged"] and all(r is not None and r > 1.0 for r in ratios.values())
+        pairs = list(zip(COLUMNS, _seed_columns(results[name]), ours))
+        ratios = {col: (b / p if b is not None and p else None) for col, b, p in pairs}
+        better = [p is not None and (b is None or (p > 0 and b / p > 1.0)) for _, b, p in pairs]
+        holds = not proposed["diverged"] and all(better)
         out[name] = {"ratios": ratios, "proposed_better_in_every_column": holds}
     return out
 

@@ -28,12 +28,12 @@ from ..control.funnel import TR_FUNNEL, bound_ratio, performance_from_decay
 from ..disturbances import disturbance, sources
 from ..jit import cached_jit, jit, parallel_jit
 from ..layout import (
-    C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF,
-    M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS,
-    M_SUM_ABS_E, M_T10, M_T90, M_T_END, M_T_LIMITED, M_T_STATUS, M_TSETTLE, M_TV_U, M_UZ_CLAMPS,
-    N_NOISE, N_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW, R_D, R_DHAT, R_E, R_F, R_REF, R_RHO, R_S,
-    R_STATE, R_T, R_U, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW,
-    ST_NONFINITE, ST_OK, ST_STATE_LIMIT,
+    C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, FUNNEL_CLOSED, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF,
+    M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_LIMITED_STEPS, M_MIN_F, M_N_SAMPLES, M_PEAK_F,
+    M_PEAK_TILT, M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_TSETTLE, M_TV_U, M_T_END, M_T_LIMITED, M_T_STATUS,
+    N_NOISE, N_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW, R_D, R_DHAT, R_E, R_F, R_REF, R_RHO, R_S, R_STATE, R_T,
+    R_U, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW, ST_NONFINITE, ST_OK, ST_STATE_LIMIT, S_DT, S_NSTEP, S_NSUB,
+    S_REC_EVERY,
 )
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
 from ..model.attitude import extract
@@ -50,8 +50,6 @@ RATE_LIMIT = 1.0e3  # rad/s
 
 # Error fractions behind the rise and settling times (metrics.py states the definitions).
 RISE_START, RISE_END, SETTLE_BAND = 0.9, 0.1, 0.05
-FUNNEL_CLOSED = 1.5
-"""A funnel has closed once rho(t) <= FUNNEL_CLOSED rhoinf: the late part of the run, after the transient."""
 
 
 class Structure(NamedTuple):
@@ -110,8 +108,8 @@ def _track_error(m, c, e, t, k, rho, rhoinf, dplus, dminus, was_out):
     ratio = bound_ratio(e, rho, dplus, dminus)
     if ratio > m[M_FUNNEL_WORST + c]:
         m[M_FUNNEL_WORST + c] = ratio
-    if rho <= FUNNEL_CLOSED * rhoinf and not ratio <= m[M_FUNNEL_LATE + c]:  # NaN until the funnel closes
-        m[M_FUNNEL_LATE + c] = ratio
+    if rho <= FUNNEL_CLOSED * rhoinf and (math.isnan(m[M_FUNNEL_LATE + c]) or ratio > m[M_FUNNEL_LATE + c]):
+        m[M_FUNNEL_LATE + c] = ratio  # the slot is NaN until the funnel closes
     out = ratio >= 1.0
     if out and not was_out:
         m[M_FUNNEL_EXITS + c] += 1.0
@@ -127,7 +125,7 @@ def core_digest() -> str:
     digest = hashlib.sha256()
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
-        if path.name in ("jit.py", "layout.py") or b"@jit" in text or b"@parallel_jit" in text:
+        if path.name in ("jit.py", "layout.py") or any(d in text for d in (b"@jit", b"@parallel_jit", b"@cached_jit")):
             digest.update(path.relative_to(package).as_posix().encode() + b"\0" + text)
     return digest.hexdigest()
 
@@ -276,7 +274,7 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
             v[0], v[1], v[2], r[3, 0], ctrl[C_UZ_MIN], ctrl[C_TILT_MAX]
         )
         if limited:
-            m[M_UZ_CLAMPS] += 1.0
+            m[M_LIMITED_STEPS] += 1.0
             if math.isnan(m[M_T_LIMITED]):
                 m[M_T_LIMITED] = t
         u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, r[3, 0], xm)
