@@ -32,7 +32,6 @@ from .disturbances import PARAMETERS as DIST_PARAMETERS
 from .metrics import DEFINITIONS, run_metrics, worst_channel
 from .output import OutputExists, atomic_path, claim, write_json, write_text
 from .reports.montecarlo import markdown_summary
-from .layout import FUNNEL_CLOSED
 from .simulation.kernel import TILT_LIMIT, core_digest
 from .simulation.run import RunSpec, SimSettings, simulate_batch
 
@@ -317,7 +316,7 @@ SUMMARY_DEFINITIONS = {
     "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); often set "
                         "at t = 0 by the initial error",
     "funnel_worst_late_max": f"max over the channels of |e| / funnel bound once each funnel has closed "
-                             f"(rho <= {FUNNEL_CLOSED:g} rhoinf): how much of the prescribed steady-state band "
+                             f"(rho <= {L.FUNNEL_CLOSED:g} rhoinf): how much of the prescribed steady-state band "
                              "the error uses",
 }
 

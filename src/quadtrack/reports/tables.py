@@ -118,7 +118,8 @@ def claim_verdict(claims: dict) -> str:
 
 def study_claims(results: dict) -> dict:
     """``seed_claim`` of each seed scenario in ``results`` ({scenario: {controller: metrics}})."""
-    return {s: seed_claim(r) for s, r in results.items() if s in SEED_TABLES and seed_claim(r)}
+    claims = {s: seed_claim(r) for s, r in results.items() if s in SEED_TABLES}
+    return {s: c for s, c in claims.items() if c}
 
 
 def print_study(study, console: Console | None = None) -> None:
