@@ -127,7 +127,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     from quadtrack.disturbances import channel_disturbance, disturbance, sources
     from quadtrack.model.dynamics import derivative
     from quadtrack.references import seed
-    from quadtrack.simulation.integrator import _rotate
+    from quadtrack.model.integrator import _rotate
     from quadtrack.simulation.kernel import _spread
 
     g = build_spec(scenario_config("normal")).gains[0].copy()
@@ -168,7 +168,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
 
 def test_max_rise_is_unknown_when_a_channel_never_rises():
     from quadtrack.layout import CHANNELS, M_E0, M_N_SAMPLES, M_T10, M_T90, M_T_END, N_METRIC
-    from quadtrack.simulation.kernel import _init_metrics
+    from quadtrack.simulation.monitor import init_metrics as _init_metrics
 
     m = np.zeros(N_METRIC)
     _init_metrics(m)

@@ -11,6 +11,7 @@ from quadtrack.config import Config, build_spec
 from quadtrack.control import presets
 from quadtrack.control.design import Design
 from quadtrack.control.geometric import euler_errors, geometric_errors
+from quadtrack.units import measurement
 from quadtrack.control.reaching import REACHING_NAMES, reaching_law
 from quadtrack.reports.tables import seed_claim
 from quadtrack.scenarios import SCENARIOS, scenario_config
@@ -63,11 +64,9 @@ def test_eerl_gain_fades_with_the_error():
 # --- geometric attitude errors ----------------------------------------------------------------------
 def test_geometric_errors_of_a_pure_yaw_offset():
     """R = Rz(0.3), R_d = I: e_R = (0, 0, sin 0.3); with Omega_d = 0, e_Omega = Omega and a_d = 0."""
-    x = np.zeros(12)
-    x[5] = 0.3
-    x[9:12] = (0.1, -0.2, 0.4)
+    x = measurement(attitude=(0.0, 0.0, 0.3), rates=(0.1, -0.2, 0.4))
     out = np.zeros((3, 3))
-    geometric_errors(x, np.zeros((3, 3)), np.zeros((3, 3, 3)), out)
+    geometric_errors(x, np.zeros((3, 3)), np.zeros(18), out)
     np.testing.assert_allclose(out[:, 0], (0.0, 0.0, math.sin(0.3)), atol=1e-15)
     np.testing.assert_allclose(out[:, 1], (0.1, -0.2, 0.4), atol=1e-15)
     np.testing.assert_allclose(out[:, 2], 0.0, atol=1e-15)
@@ -77,11 +76,11 @@ def test_geometric_errors_agree_with_euler_errors_to_first_order():
     """Desired angles of order 1e-2, angle errors of order 1e-4: e_R equals the Euler-angle error up to
     terms of order |error| |angle| (1e-6)."""
     rng = np.random.default_rng(1)
-    x, att = np.zeros(12), np.zeros((3, 3))
+    att = np.zeros((3, 3))
     att[:, 0] = 1e-2 * rng.normal(size=3)
-    x[3:6] = att[:, 0] + 1e-4 * rng.normal(size=3)
+    x = measurement(attitude=att[:, 0] + 1e-4 * rng.normal(size=3))
     geo, eul = np.zeros((3, 3)), np.zeros((3, 3))
-    geometric_errors(x, att, np.zeros((3, 3, 3)), geo)
+    geometric_errors(x, att, np.zeros(18), geo)
     euler_errors(x, att, None, eul)
     assert np.abs(eul[:, 0]).min() > 1e-5
     np.testing.assert_allclose(geo[:, 0], eul[:, 0], atol=5e-6)

@@ -1,3 +1,27 @@
-"""quadtrack: robust quadrotor trajectory-tracking control, reproducible and compiled."""
+"""quadtrack: robust quadrotor trajectory-tracking control, reproducible and compiled.
+
+The Python API (``docs/python-api.md``): ``load_config``, ``simulate``, ``simulate_many`` and ``Run``
+(``quadtrack.api``); ``Controller``, ``Plant``, ``Reference`` and ``measurement`` for stepping the
+units one control period at a time (``quadtrack.units``). They load on first use, so ``import
+quadtrack`` stays cheap.
+"""
+
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
+
+_WHERE = {"load_config": "api", "simulate": "api", "simulate_many": "api", "Run": "api",
+          "Controller": "units", "Plant": "units", "Reference": "units", "measurement": "units"}
+__all__ = ["__version__", *_WHERE]
+
+if TYPE_CHECKING:
+    from .api import Run, load_config, simulate, simulate_many
+    from .units import Controller, Plant, Reference, measurement
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module 'quadtrack' has no attribute {name!r}")

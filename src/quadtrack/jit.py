@@ -17,6 +17,9 @@ so the composition is by code: one compiled, cached kernel serves every configur
 may mix controllers.
 """
 
+import hashlib
+from pathlib import Path
+
 from numba import njit
 
 jit = njit(cache=False, fastmath=False, error_model="numpy", forceinline=True)
@@ -28,3 +31,17 @@ parallel_jit = njit(cache=True, fastmath=False, error_model="numpy", parallel=Tr
 cached_jit = njit(cache=True, fastmath=False, error_model="numpy")
 """Decorator for the few entry points Python calls outside a run (the reference at t = 0 for the
 configuration check): cached like the kernel, so a command does not compile them in every process."""
+
+
+def core_digest() -> str:
+    """SHA-256 of the sources compiled into the kernel: every module of the package with compiled
+    functions, and the layout. numba keys its cache by the cached function's own file, and the pieces
+    are compiled into the kernel, so an edit to a piece must reach the key too: it does through the
+    kernel's closure (numba hashes a cached function's closure into its key)."""
+    package = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        text = path.read_bytes()
+        if path.name in ("jit.py", "layout.py") or any(d in text for d in (b"@jit", b"@parallel_jit", b"@cached_jit")):
+            digest.update(path.relative_to(package).as_posix().encode() + b"\0" + text)
+    return digest.hexdigest()

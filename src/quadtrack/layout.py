@@ -11,6 +11,18 @@ VX, VY, VZ, DPHI, DTHETA, DPSI = 6, 7, 8, 9, 10, 11
 N_STATE = 12
 STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "dphi", "dtheta", "dpsi")
 
+# --- seed plant's state: the 12 states above, then the sines and cosines of its attitude ------
+PS_TRIG = N_STATE  # (cos phi, sin phi, cos theta, sin theta, cos psi, sin psi) of the state's attitude
+N_PLANT_STATE = PS_TRIG + 6
+
+# --- measurement: what a plant hands out and every controller reads (never plant slots) ----------
+# The first 12 slots are the observables in the seed state's order, so noise acts on them alike.
+MS_POS, MS_EULER, MS_VEL, MS_EULER_RATE = 0, 3, 6, 9  # position, ZYX Euler angles, velocity, Euler rates
+MS_OMEGA = 12  # body rates (the seed plant identifies them with the Euler-angle rates)
+MS_R = 15  # rotation matrix body -> world, row-major: R[i, k] at MS_R + 3 i + k
+N_OBSERVABLE = 12
+N_MEAS = MS_R + 9
+
 # --- channels: outer loop x, y, z; inner loop phi, theta, psi -------------------------------
 CHANNELS = ("x", "y", "z", "phi", "theta", "psi")
 N_CHANNEL = 6
@@ -32,6 +44,31 @@ C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
 C_UZ_MIN = 1  # floor on the vertical virtual input u_z before the thrust extraction (N)
 C_TILT_MAX = 2  # bound on the commanded tilt acos(cos phi_d cos theta_d) (rad)
 N_CTRL = 3
+
+# --- the cascade controller's settings as its step reads them (control/cascade.setup) ----------
+K_CTRL = 0  # the N_CTRL loop settings above
+K_MODEL = K_CTRL + N_CTRL  # the belief's N_PLANT physical parameters
+K_BODY = K_MODEL + N_PLANT  # the belief's dynamics.rigid_body constants (8)
+K_GIN = K_BODY + 8  # input gains 1/m, 1/I of the six channels
+K_DT = K_GIN + 6  # control period (s): the controller's states are stepped by Euler over it
+N_KCFG = K_DT + 1
+
+# --- the cascade controller's state: everything it carries from one step to the next -------------
+CS_ZLAW = 0  # reaching-law states of the six channels (super-twisting integral, PI integrator)
+CS_ZOBS = CS_ZLAW + N_CHANNEL  # disturbance-observer states z of the six channels
+CS_FILTER = CS_ZOBS + N_CHANNEL  # command filter: phi_d, phi_d', theta_d, theta_d'
+CS_T0 = CS_FILTER + 4  # time of the reset: the funnels run on t - t0
+N_CSTATE = CS_T0 + 1
+
+# --- a controller's diagnostics of one step (for the monitor, the metrics and the recorder) -------
+DG_S = 0  # sliding variables s of the six channels
+DG_DHAT = DG_S + N_CHANNEL  # disturbance estimates d_hat
+DG_RHO = DG_DHAT + N_CHANNEL  # funnel bounds rho(t) of the six channels
+DG_E = DG_RHO + N_CHANNEL  # the errors the controller acted on (from the measurement)
+DG_ATT = DG_E + N_CHANNEL  # the inner loop's references phi_d, theta_d, psi_d at this step
+DG_U = DG_ATT + 3  # commanded U1..U4
+DG_LIMITED = DG_U + 4  # 1 when the thrust extraction was limited (u_z floor, tilt bound), else 0
+N_DIAG = DG_LIMITED + 1
 
 # --- reference parameters (meaning per kind: references.py) -----------------------------------
 N_REF = 8

@@ -38,7 +38,9 @@ b1_d = (cos psi_d, sin psi_d, 0) onto the plane normal to b3_d; the two differ a
 import math
 
 from ..jit import jit
-from ..model.dynamics import rotation_terms
+from ..layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_R
+from ..model.dynamics import attitude_trig, rotation_terms
+from ..model.seed_plant import rotation_from_trig
 
 ATT_EULER, ATT_GEOMETRIC = 0, 1
 ATTITUDE_NAMES = ("euler", "geometric")
@@ -46,43 +48,34 @@ ATTITUDE_NAMES = ("euler", "geometric")
 
 
 @jit
-def rotation(phi, theta, psi, out):
-    """R = Rz(psi) Ry(theta) Rx(phi) into ``out`` (3 x 3); its third column is ``rotation_terms``."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    out[0, 0], out[0, 1], out[0, 2] = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
-    out[1, 0], out[1, 1], out[1, 2] = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
-    out[2, 0], out[2, 1], out[2, 2] = -st, ct * sf, ct * cf
-
-
-@jit
 def euler_errors(x, att, work, out):
-    """Per-channel Euler-angle errors; ``att`` rows phi, theta, psi: desired (value, rate, acceleration)."""
+    """Per-channel Euler-angle errors of the measurement ``x`` (layout MS_*); ``att`` rows phi, theta, psi:
+    desired (value, rate, acceleration)."""
     for j in range(3):
-        out[j, 0] = x[3 + j] - att[j, 0]
-        out[j, 1] = x[9 + j] - att[j, 1]
+        out[j, 0] = x[MS_EULER + j] - att[j, 0]
+        out[j, 1] = x[MS_EULER_RATE + j] - att[j, 1]
         out[j, 2] = att[j, 2]
 
 
 @jit
 def geometric_errors(x, att, work, out):
-    """e_R, e_Omega and a_d of Lee et al. (module docstring); ``work`` (3, 3, 3) holds R, R_d, R^T R_d."""
-    r, rd, q = work[0], work[1], work[2]
-    rotation(x[3], x[4], x[5], r)
-    rotation(att[0, 0], att[1, 0], att[2, 0], rd)
+    """e_R, e_Omega and a_d of Lee et al. (module docstring) from the measurement ``x`` (its R and body
+    rates); ``work`` (18,) holds R_d (row-major) and Q = R^T R_d."""
+    rotation_from_trig(attitude_trig(att[0, 0], att[1, 0], att[2, 0]), work, 0)
     for i in range(3):
         for k in range(3):
-            q[i, k] = r[0, i] * rd[0, k] + r[1, i] * rd[1, k] + r[2, i] * rd[2, k]
+            work[9 + 3 * i + k] = (x[MS_R + i] * work[k] + x[MS_R + 3 + i] * work[3 + k]
+                                   + x[MS_R + 6 + i] * work[6 + k])
     # w = Q Omega_d into column 1 and Q Omega_d' into column 2, then finish both in place
     for i in range(3):
-        out[i, 1] = q[i, 0] * att[0, 1] + q[i, 1] * att[1, 1] + q[i, 2] * att[2, 1]
-        out[i, 2] = q[i, 0] * att[0, 2] + q[i, 1] * att[1, 2] + q[i, 2] * att[2, 2]
+        q0, q1, q2 = work[9 + 3 * i], work[10 + 3 * i], work[11 + 3 * i]
+        out[i, 1] = q0 * att[0, 1] + q1 * att[1, 1] + q2 * att[2, 1]
+        out[i, 2] = q0 * att[0, 2] + q1 * att[1, 2] + q2 * att[2, 2]
     w0, w1, w2 = out[0, 1], out[1, 1], out[2, 1]
-    o0, o1, o2 = x[9], x[10], x[11]
-    out[0, 0] = 0.5 * (q[1, 2] - q[2, 1])  # 1/2 vee(Q^T - Q)
-    out[1, 0] = 0.5 * (q[2, 0] - q[0, 2])
-    out[2, 0] = 0.5 * (q[0, 1] - q[1, 0])
+    o0, o1, o2 = x[MS_OMEGA], x[MS_OMEGA + 1], x[MS_OMEGA + 2]
+    out[0, 0] = 0.5 * (work[14] - work[16])  # 1/2 vee(Q^T - Q): Q[1, 2] - Q[2, 1]
+    out[1, 0] = 0.5 * (work[15] - work[11])  # Q[2, 0] - Q[0, 2]
+    out[2, 0] = 0.5 * (work[10] - work[12])  # Q[0, 1] - Q[1, 0]
     out[0, 1], out[1, 1], out[2, 1] = o0 - w0, o1 - w1, o2 - w2
     out[0, 2] -= o1 * w2 - o2 * w1
     out[1, 2] -= o2 * w0 - o0 * w2
@@ -105,5 +98,4 @@ def collective_thrust(code, u1, phi_c, theta_c, psi_c, x):
     if code != ATT_GEOMETRIC:
         return u1
     bx, by, bz = rotation_terms(phi_c, theta_c, psi_c)
-    rx, ry, rz = rotation_terms(x[3], x[4], x[5])
-    return u1 * (bx * rx + by * ry + bz * rz)
+    return u1 * (bx * x[MS_R + 2] + by * x[MS_R + 5] + bz * x[MS_R + 8])

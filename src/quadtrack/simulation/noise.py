@@ -12,6 +12,9 @@ import math
 import numpy as np
 
 from ..jit import jit
+from ..layout import N_OBSERVABLE
+from ..model.dynamics import attitude_trig
+from ..model.seed_plant import observe
 
 _M0, _M1 = np.uint64(0xD2511F53), np.uint64(0xCD9E8D57)  # Philox multipliers
 _W0, _W1 = np.uint64(0x9E3779B9), np.uint64(0xBB67AE85)  # Weyl key increments
@@ -53,3 +56,11 @@ def measure(x, sigma, seed, k, out):
         out[i] = x[i] + sigma[i] * n0
         if i + 1 < x.shape[0]:
             out[i + 1] = x[i + 1] + sigma[i + 1] * n1
+
+
+@jit
+def measure_noisy(meas, sigma, seed, k, obs, out):
+    """The measurement the controller sees at step k: the observables of the true ``meas`` plus noise
+    (``noise.measure``; ``obs`` (12,) scratch), the rest derived from them as the plant does."""
+    measure(meas[:N_OBSERVABLE], sigma, seed, k, obs)
+    observe(obs, attitude_trig(obs[3], obs[4], obs[5]), out)

@@ -4,7 +4,7 @@ import math
 
 from ..jit import jit
 from ..disturbances import disturbance
-from ..model.dynamics import derivative_at
+from .dynamics import derivative_at
 
 SMALL_ANGLE = 0.03
 """rad: below it the series of sin and cos below are exact to double round-off (next terms < 1e-19)."""

@@ -1,0 +1,125 @@
+"""The Python API: configurations in, runs out.
+
+>>> import quadtrack
+>>> run = quadtrack.simulate(quadtrack.load_config({"disturbance": {"kind": "seed"}}))
+>>> run.status, round(run.metrics["mean_abs_error"]["z"], 4)
+('ok', 0.0098)
+
+``simulate`` flies the configured controller in the compiled kernel, or any controller object of the
+``reset``/``step`` contract (``simulation/stepped.py``) from Python on the same plant, monitor and
+metrics; ``simulate_many`` runs a list of configurations as one parallel batch.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from .config import Config, build_spec, shared_settings
+from .metrics import run_metrics
+from .simulation.run import BatchResult, simulate_batch
+from .simulation.stepped import fly
+from .units import as_config
+
+
+def load_config(source) -> Config:
+    """A validated configuration from a TOML file's path, a dict of sections, a controller preset's
+    name (``"ppstsmc"``, ``"pid"``, ...) or a ``Config``; every field left out takes the seed's value.
+
+    Raises pydantic's ``ValidationError`` (``quadtrack.config.explain`` gives its one line) or
+    ``ConfigFileError`` for a file that cannot be read."""
+    return as_config(source)
+
+
+@dataclass
+class Run:
+    """One simulated run: its configuration, metrics (``quadtrack.metrics.DEFINITIONS``) and, when
+    recorded, its time series (column name -> array, ``layout.REC_COLUMNS``)."""
+
+    config: Config
+    metrics: dict
+    series: dict | None = None
+
+    @property
+    def status(self) -> str:
+        """``"ok"``, or why the run stopped (``layout.STATUS_NAMES``)."""
+        return self.metrics["status"]
+
+    @property
+    def controller(self) -> str:
+        return self.config.controller.name
+
+    def to_pandas(self):
+        """The time series as a pandas DataFrame indexed by t (s)."""
+        import pandas as pd
+
+        series = self._recorded()
+        return pd.DataFrame({k: v for k, v in series.items() if k != "t"}, index=pd.Index(series["t"], name="t"))
+
+    def save(self, stem, kinds=("npz",), force: bool = False) -> list:
+        """Save as a saved run (``docs/saved-runs.md``): ``stem.npz`` and the exports listed in ``kinds``
+        (``"csv"``, ``"mat"``); returns the paths."""
+        from . import saved
+        from .study import Outcome
+
+        self._recorded()
+        recorded = saved.from_outcome(Path(stem).name, self.controller, Outcome(self.config, self.metrics, self.series))
+        return saved.save(recorded, stem, kinds, force)
+
+    def plot(self, folder, force: bool = False) -> list:
+        """Draw the run's figures (those of ``quadtrack plot``) as PNG and SVG into ``folder``; returns
+        the paths."""
+        import matplotlib.pyplot as plt
+
+        from . import saved
+        from .reports import figures
+        from .study import Outcome
+
+        self._recorded()
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        recorded = saved.from_outcome("run", self.controller, Outcome(self.config, self.metrics, self.series))
+        paths = []
+        for name, _caption, build in figures.plan([recorded]):
+            fig = build()
+            paths += figures.save(fig, folder / name, force)
+            plt.close(fig)
+        return paths
+
+    def _recorded(self) -> dict:
+        if self.series is None:
+            raise ValueError("this run was simulated with record=False: it has metrics but no time series")
+        return self.series
+
+
+def _run(config: Config, result: BatchResult, i: int) -> Run:
+    series = result.series(i) if i in result.recorded else None
+    return Run(config, run_metrics(result.metrics[i], int(result.status[i]), result.settings.dt), series)
+
+
+def simulate(config, controller=None, record: bool = True) -> Run:
+    """Simulate one configured run (anything ``load_config`` takes).
+
+    ``controller``: None flies the configured controller in the compiled kernel; an object with
+    ``reset(measurement, t)`` and ``step(t, measurement, reference) -> rotor thrusts`` is flown from
+    Python in its place (``docs/python-api.md``), judged by the same monitor. ``record``: keep the time
+    series."""
+    config = as_config(config)
+    spec, settings = build_spec(config), config.simulation.settings()
+    if controller is None:
+        result = simulate_batch([spec], settings, record=(0,) if record else ())
+    else:
+        result = fly(spec, settings, controller, record)
+    return _run(config, result, 0)
+
+
+def simulate_many(configs, controller=None, record: bool = False) -> list:
+    """Simulate several configurations (sharing their ``[simulation]`` settings) and return their runs
+    in order. Without ``controller`` they run as one parallel compiled batch; ``controller`` is a
+    function config -> controller object, called once per run, whose controllers fly from Python."""
+    configs = [as_config(c) for c in configs]
+    if not configs:
+        raise ValueError("simulate_many needs at least one configuration")
+    if controller is not None:
+        return [simulate(c, controller(c), record) for c in configs]
+    result = simulate_batch([build_spec(c) for c in configs], shared_settings(configs),
+                            record=range(len(configs)) if record else ())
+    return [_run(c, result, i) for i, c in enumerate(configs)]

@@ -1,0 +1,154 @@
+"""The controller, the plant and the reference of a configuration as objects stepped from Python.
+
+They call the compiled units of the kernel (``simulation/entry.py``), so a Python loop of
+``Plant.step`` and ``Controller.step`` is the kernel's run, bit for bit; the same ``Controller`` can be
+handed measurements from another simulator or a vehicle. Arrays follow ``quadtrack.layout``: a
+measurement is (N_MEAS,) (``measurement`` builds one), a reference (4, 3), rotor thrusts (4,).
+"""
+
+import math
+
+import numpy as np
+
+from .config import Config, build_spec, load
+from .control.presets import PRESETS
+from .layout import (
+    MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_CSTATE, N_DIAG, N_KCFG, N_MEAS, N_PLANT_STATE, N_STATE, ST_OK,
+    STATUS_NAMES,
+)
+from .simulation import entry
+from .simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
+
+
+def as_config(config) -> Config:
+    """A ``Config`` from a ``Config``, a dict of sections, a TOML path or a controller preset's name."""
+    if isinstance(config, Config):
+        return config
+    if isinstance(config, dict):
+        return Config.model_validate(config)
+    if isinstance(config, str) and config in PRESETS:
+        return Config.model_validate({"controller": {"name": config}})
+    return load(config)
+
+
+def measurement(position=(0.0, 0.0, 0.0), attitude=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
+                rates=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """The measurement (layout MS_*) of a vehicle at ``position`` (m) with ZYX Euler angles ``attitude``
+    (phi, theta, psi; rad), ``velocity`` (m/s) and Euler-angle ``rates`` (rad/s): the rotation matrix
+    and body rates derived as the seed plant does."""
+    x = np.zeros(N_STATE)
+    x[MS_POS : MS_POS + 3], x[MS_EULER : MS_EULER + 3] = position, attitude
+    x[MS_VEL : MS_VEL + 3], x[MS_EULER_RATE : MS_EULER_RATE + 3] = velocity, rates
+    out = np.zeros(N_MEAS)
+    entry.plant_reset(0, x, np.zeros(N_PLANT_STATE), out)
+    return out
+
+
+def _vector(a, shape, what):
+    a = np.asarray(a, dtype=np.float64)
+    if a.shape != shape:
+        raise ValueError(f"{what} must have shape {shape}, got {a.shape}")
+    return a
+
+
+class Controller:
+    """The controller of a configuration (or a preset's name), stepped one control period at a time.
+
+    ``reset(measurement, t=0.0)`` starts it; ``step(t, measurement, reference)`` returns the rotor
+    thrust commands (4,) for that instant and advances ``state`` (layout CS_*) by the configuration's
+    control period ``dt``. After each step ``diagnostics`` (layout DG_*) holds s, d_hat, the funnel and
+    the attitude references, and ``status`` is ST_OK or why the law gave up (the thrusts are then NaN).
+    """
+
+    def __init__(self, config="ppstsmc"):
+        self.config = as_config(config)
+        spec = build_spec(self.config)
+        self.dt = self.config.simulation.dt
+        self.codes = np.array(spec.structure, dtype=np.int64)
+        self.gains = spec.gains
+        self.settings = np.zeros(N_KCFG)
+        entry.controller_setup(spec.ctrl, spec.model, self.dt, self.settings)
+        self.state = np.zeros(N_CSTATE)
+        self.diagnostics = np.full(N_DIAG, math.nan)
+        self.status = ST_OK
+        self._f = np.zeros(4)
+
+    @property
+    def status_name(self) -> str:
+        """The name of ``status`` (``layout.STATUS_NAMES``)."""
+        return STATUS_NAMES[self.status]
+
+    def reset(self, measurement, t: float = 0.0) -> None:
+        """Start at time t for a vehicle measured ``measurement``: integrals at 0, command filter on the
+        measured roll and pitch, observers at rest (d_hat = 0)."""
+        entry.controller_reset(self.gains, self.state, _vector(measurement, (N_MEAS,), "measurement"), float(t))
+        self.status = ST_OK
+
+    def step(self, t: float, measurement, reference) -> np.ndarray:
+        """Rotor thrust commands (N) at time t for ``measurement`` (N_MEAS,) and ``reference`` (4, 3)."""
+        self.status = int(entry.controller_step(
+            self.codes, self.gains, self.settings, self.state, float(t),
+            _vector(measurement, (N_MEAS,), "measurement"), _vector(reference, (4, 3), "reference"),
+            self._f, self.diagnostics))
+        return self._f.copy() if self.status == ST_OK else np.full(4, math.nan)
+
+
+class Plant:
+    """The plant of a configuration (its vehicle, rotor limits and disturbance), one control period at
+    a time on its own clock t = k dt: ``reset()`` and ``step(thrusts)`` return the true measurement
+    (layout MS_*)."""
+
+    def __init__(self, config=None):
+        self.config = as_config(Config() if config is None else config)
+        spec = build_spec(self.config)
+        self._spec = spec
+        self.dt = self.config.simulation.dt
+        self.substeps = self.config.simulation.substeps
+        self.state = np.zeros(N_PLANT_STATE)
+        self.measurement = np.zeros(N_MEAS)
+        self.disturbance = np.zeros(6)  # the channel disturbances now (carried from step to step)
+        self.thrusts = np.zeros(4)  # what the rotors gave at the last step
+        self.inputs = np.zeros(4)  # the U1..U4 they produced
+        self.k = 0  # control steps since the reset
+        self.reset()
+
+    @property
+    def t(self) -> float:
+        """The plant's time, k dt (a product, as in the kernel, not a sum that drifts)."""
+        return self.k * self.dt
+
+    def reset(self) -> np.ndarray:
+        """Back to the configured initial state at t = 0; returns its measurement."""
+        s = self._spec
+        entry.disturbance_at(s.structure[CODE_DISTURBANCE], 0.0, s.dist, self.disturbance)
+        entry.plant_reset(s.structure[CODE_PLANT], s.x0, self.state, self.measurement)
+        self.k = 0
+        return self.measurement.copy()
+
+    def step(self, thrusts) -> np.ndarray:
+        """Apply the rotor thrust commands ``thrusts`` (4,) at the plant's time t for one control period;
+        returns the measurement at t + dt. The rotors clip the commands to the plant's limits
+        (``thrusts`` and ``inputs`` say what they gave)."""
+        s = self._spec
+        t = self.t
+        code = s.structure[CODE_PLANT]
+        entry.plant_actuate(code, s.plant, _vector(thrusts, (4,), "thrusts"), self.thrusts, self.inputs)
+        entry.plant_advance(code, self.state, self.inputs, t, self.dt, self.substeps, s.plant,
+                            s.structure[CODE_DISTURBANCE], s.dist, self.disturbance, self.measurement)
+        self.k += 1
+        return self.measurement.copy()
+
+
+class Reference:
+    """The reference trajectory of a configuration: ``reference(t)`` is (4, 3), rows x, y, z, psi and
+    columns value, rate, acceleration."""
+
+    def __init__(self, config=None):
+        self.config = as_config(Config() if config is None else config)
+        spec = build_spec(self.config)
+        self._code, self._params = spec.structure[CODE_REFERENCE], spec.ref
+
+    def __call__(self, t: float) -> np.ndarray:
+        out = np.zeros((4, 3))
+        entry.reference_at(self._code, float(t), self._params, out)
+        return out
