@@ -64,9 +64,9 @@ class Run:
         recorded = saved.from_outcome(Path(stem).name, self.controller, Outcome(self.config, self.metrics, self.series))
         return saved.save(recorded, stem, kinds, force)
 
-    def plot(self, folder, force: bool = False) -> list:
-        """Draw the run's figures (those of ``quadtrack plot``) as PNG and SVG into ``folder``; returns
-        the paths."""
+    def plot(self, folder, names=None, force: bool = False) -> list:
+        """Draw the run's figures (those of ``quadtrack plot``; ``names`` a selection of them, such as
+        ``("tracking", "errors")``) as PNG and SVG into ``folder``; returns the paths."""
         import matplotlib.pyplot as plt
 
         from . import saved
@@ -79,6 +79,8 @@ class Run:
         recorded = saved.from_outcome("run", self.controller, Outcome(self.config, self.metrics, self.series))
         paths = []
         for name, _caption, build in figures.plan([recorded]):
+            if names is not None and name not in names:
+                continue
             fig = build()
             paths += figures.save(fig, folder / name, force)
             plt.close(fig)
