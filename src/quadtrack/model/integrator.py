@@ -12,7 +12,7 @@ SMALL_ANGLE = 0.03
 
 @jit
 def _stage(x, k, a, out):
-    for i in range(x.shape[0]):
+    for i in range(k.shape[0]):
         out[i] = x[i] + a * k[i]
 
 
@@ -62,5 +62,5 @@ def rk4(x, u, t, h, body, dist_code, dist, src, d, w, trig):
     _stage(x, k3, h, xs)
     disturbance(dist_code, t + h, dist, src, d)
     derivative_at(xs, _stage_trig(trig, k3, h), u, d, body, k4)
-    for i in range(x.shape[0]):
+    for i in range(k1.shape[0]):
         x[i] += (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])

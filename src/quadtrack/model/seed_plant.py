@@ -86,12 +86,11 @@ def advance(ps, u, t, dt, nsub, body, dist_code, dist, src, d, work):
     """One control period from t: ``nsub`` RK4 steps with ``u`` held; ``d`` carries the disturbances
     from step to step (integrator.rk4)."""
     h = dt / nsub
-    x = ps[:N_STATE]
     trig = trig_of(ps)
     for i in range(nsub):
         if i > 0:
-            trig = attitude_trig(x[3], x[4], x[5])
-        rk4(x, u, t + i * h, h, body, dist_code, dist, src, d, work, trig)
+            trig = attitude_trig(ps[3], ps[4], ps[5])
+        rk4(ps, u, t + i * h, h, body, dist_code, dist, src, d, work, trig)
     _cache_trig(ps)
 
 

@@ -100,9 +100,8 @@ def sample(m, k, t, meas, r, diag, gains, out):
     funnel ``diag`` reports (``out`` (6,) bool: which channel is outside, updated), the thrust
     extraction's limit and the tilt."""
     for c in range(6):
-        g = gains[c]
-        out[c] = track_error(m, c, true_error(meas, r, diag, c), t, k, diag[DG_RHO + c], g[G_RHOINF],
-                             g[G_DPLUS], g[G_DMINUS], out[c])
+        out[c] = track_error(m, c, true_error(meas, r, diag, c), t, k, diag[DG_RHO + c], gains[c, G_RHOINF],
+                             gains[c, G_DPLUS], gains[c, G_DMINUS], out[c])
     if diag[DG_LIMITED] != 0.0:
         m[M_LIMITED_STEPS] += 1.0
         if math.isnan(m[M_T_LIMITED]):
