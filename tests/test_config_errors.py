@@ -209,7 +209,8 @@ def test_cross_field_rules_name_the_field_and_the_range():
     assert refused({"simulation": {"duration": 1.0005}}) == (
         "simulation.duration: not a whole number of control periods (got 1.0005; allowed a multiple of "
         "dt = 0.001, e.g. 1)")
-    assert refused({"simulation": {"dt": 1e-7, "duration": 20.0}}).startswith("simulation.dt: too many plant steps")
+    assert refused({"simulation": {"dt": 1e-6, "duration": 200.0}}) == (
+        "simulation.dt: too many plant steps (got 1e-06; allowed duration / dt x substeps <= 1e+08, so dt >= 2e-06)")
     assert refused({"simulation": {"record_every": 20001}}).startswith(
         "simulation.record_every: longer than the run (got 20001; allowed 1 <= record_every <= duration / dt = 20000)")
     assert refused({"disturbance": {"kind": "seed", "a": 2.0}}) == (
@@ -218,6 +219,16 @@ def test_cross_field_rules_name_the_field_and_the_range():
         "initial.position: wrong number of elements (got [0.0, 0.0]; allowed 3 numbers)")
     assert refused({"initial": {"attitude": [1.6, 0.0, 0.0]}}) == (
         "initial.attitude[0]: beyond the physical sanity limit (got 1.6; allowed |attitude[0]| < 1.5708)")
+
+
+@pytest.mark.parametrize("dt", [5e-324, 1e-320, 1e-300, 1e-7, 0.0, -1e-3])
+def test_subnormal_and_absurd_steps_are_refused_by_their_range(dt):
+    """A step below DT_MIN is refused before the step count duration / dt is formed (it overflowed)."""
+    assert C.DT_MIN == 1e-6
+    assert refused({"simulation": {"dt": dt}}) == (
+        f"simulation.dt: out of range (got {dt!r}; allowed 1e-06 <= dt <= 0.1)")
+    assert refused({"simulation": {"dt": dt, "duration": 1e-300}}).startswith("simulation.dt: out of range")
+    C.Config.model_validate({"simulation": {"dt": C.DT_MIN, "duration": 1.0}})  # the bound itself is admissible
 
 
 def test_a_changed_law_needs_its_own_parameters():

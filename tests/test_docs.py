@@ -11,7 +11,8 @@ from quadtrack import config as C
 from quadtrack import output
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.montecarlo import UncertaintyConfig
-from quadtrack.references import REFERENCE_NAMES
+from quadtrack.references import REFERENCE_NAMES, REFERENCES
+from quadtrack.registry import TABLES
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
 BOUNDS = ((Gt, "gt", ">"), (Ge, "ge", ">="), (Lt, "lt", "<"), (Le, "le", "<="))
@@ -75,7 +76,41 @@ def _doc() -> str:
             out += _references()
     out += ["## `[uncertainty]` (`quadtrack montecarlo` only)", "", _doc_of(UncertaintyConfig), ""]
     out += _fields(UncertaintyConfig)
-    return "\n".join(out) + "\n"
+    out += [""] + _pieces()
+    return "\n".join(out).rstrip("\n") + "\n"
+
+
+# Where the configuration chooses a piece of each kind.
+CHOSEN_BY = {
+    "error transform": "`transform` of `[controller.outer]` and `[controller.inner]`",
+    "reaching law": "`law` of `[controller.outer]` and `[controller.inner]`, its parameters in `law_params`",
+    "reference": "`kind` of `[reference]`, its parameters in `params`",
+    "disturbance": "`kind = \"harmonic\"` of `[disturbance]` (`\"seed\"` and `\"none\"` are rows of it), its "
+                   "parameters as keys of `[disturbance]`",
+    "attitude error": "the preset (`attitude` of its design)",
+}
+
+
+def parameter_text(p) -> str:
+    """A parameter of a piece as the registry table shows it: name, range, default."""
+    bounds = ", ".join(f"{sign} {getattr(p, attr):g}" for _, attr, sign in BOUNDS if getattr(p, attr) is not None)
+    default = f", default {p.default:g}" if p.default is not None else ""
+    unit = f" ({p.unit})" if p.unit else ""
+    return f"`{p.name}` {bounds or 'any'}{default}{unit}"
+
+
+def _pieces() -> list:
+    out = ["## Plug-in pieces", "",
+           "Every piece the kernel can fly, by kind, from its registry record (`quadtrack.registry`): its code",
+           "(the kernel's `Structure`), its name in the configuration, and its parameters in slot order.", ""]
+    for kind, table in TABLES.items():
+        out += [f"### {kind}", "", f"Chosen by {CHOSEN_BY[kind]}.", "", "| code | name | what it is | parameters |",
+                "|---:|---|---|---|"]
+        for piece in table.pieces:
+            params = "; ".join(parameter_text(p) for p in piece.parameters) or "-"
+            out.append(f"| {piece.code} | `{piece.name}` | {_cell(piece.doc)} | {_cell(params)} |")
+        out.append("")
+    return out
 
 
 def _controller() -> list:
@@ -102,7 +137,7 @@ def _references() -> list:
            "|---|---|---|"]
     for kind in REFERENCE_NAMES:
         values = C.ReferenceConfig(kind=kind).array()
-        names = C.REF_PARAMETERS[REFERENCE_NAMES.index(kind)]
+        names = REFERENCES.by_name(kind).names
         out += [f"| `{kind}` | `{n}` | {values[i]:g} |" for i, n in enumerate(names)] or [f"| `{kind}` | - | - |"]
     return out + [""]
 

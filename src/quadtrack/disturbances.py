@@ -1,8 +1,8 @@
 """External disturbances d_x .. d_psi, added to the channel accelerations as in the seed.
 
 Every kind gives one channel's value, ``kind(t, row) -> d``: ``row`` is that channel's row of the
-disturbance parameters (``PARAMETERS``). A new kind is one more function and one more branch of
-``channel_disturbance``; the simulator does not change.
+disturbance parameters (``PARAMETERS``). A new kind is one more function, one more branch of
+``channel_disturbance`` and one more record in ``DISTURBANCES``; the simulator does not change.
 """
 
 import math
@@ -11,6 +11,7 @@ import numpy as np
 
 from .jit import jit
 from .layout import N_CHANNEL, N_DIST
+from .piece import Parameter, Piece, Table
 
 
 @jit
@@ -26,14 +27,33 @@ def harmonic(t, row):
     return a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0
 
 
-DISTURBANCE_NAMES = ("harmonic",)
-"""Names of the disturbance kinds, indexed by their code."""
+DIST_HARMONIC = 0
 
 
 @jit
 def channel_disturbance(code, t, row):
-    """One channel's disturbance of kind ``code`` at time t."""
-    return harmonic(t, row)
+    """One channel's disturbance of kind ``code`` at time t; NaN for an unknown code (the run ends as
+    non-finite)."""
+    if code == DIST_HARMONIC:
+        return harmonic(t, row)
+    return math.nan
+
+
+DISTURBANCE = "disturbance"
+DISTURBANCES = Table(DISTURBANCE, (
+    Piece(DISTURBANCE, "harmonic", DIST_HARMONIC, harmonic,
+          "a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset from t_on",
+          (Parameter("a", default=0.0, free=True,
+                     unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi (as b and offset)"),
+           Parameter("b", default=0.0, free=True), Parameter("omega", ge=0, default=0.0, unit="rad/s"),
+           Parameter("phase", default=0.0, free=True, unit="rad"), Parameter("decay", ge=0, default=0.0, unit="1/s"),
+           Parameter("offset", default=0.0, free=True), Parameter("t_on", ge=0, default=0.0, unit="s"))),
+), channel_disturbance)
+"""The registry records of the disturbance kinds; parameters are the columns of a channel's row, all zero
+(no disturbance) when left out."""
+
+DISTURBANCE_NAMES = DISTURBANCES.names
+"""Names of the disturbance kinds, indexed by their code."""
 
 
 @jit
@@ -60,5 +80,5 @@ def disturbance(code, t, p, src, out):
         out[i] = out[src[i]] if src[i] < i else channel_disturbance(code, t, p[i])
 
 
-PARAMETERS = (("a", "b", "omega", "phase", "decay", "offset", "t_on"),)
+PARAMETERS = tuple(kind.names for kind in DISTURBANCES.pieces)
 """Parameter names of each kind, in column order."""

@@ -1,13 +1,14 @@
 """Reference trajectories with analytic derivatives.
 
-Every reference has the signature ``ref(t, p, out)`` and a code in ``reference``: it writes into ``out`` (4 x 3) the rows x, y, z,
-psi and the columns value, first and second time derivative. ``p`` holds the kind's parameters in the
-order of ``PARAMETERS``; unused slots are ignored.
+Every reference has the signature ``ref(t, p, out)`` and a code in ``reference``: it writes into ``out``
+(4 x 3) the rows x, y, z, psi and the columns value, first and second time derivative. ``p`` holds the
+kind's parameters in the order of its registry record (``REFERENCES``); unused slots are ignored.
 """
 
 import math
 
 from .jit import jit
+from .piece import Parameter, Piece, Table
 
 _W5, _W10 = math.pi / 5.0, math.pi / 10.0
 
@@ -61,32 +62,50 @@ def figure_eight(t, p, out):
     out[3, 0], out[3, 1], out[3, 2] = psi, 0.0, 0.0
 
 
-REFERENCE_NAMES = ("seed", "hover", "circle", "figure_eight")
-"""Names of the references, indexed by their code."""
+REF_SEED, REF_HOVER, REF_CIRCLE, REF_FIGURE_EIGHT = 0, 1, 2, 3
 
 
 @jit
 def reference(code, t, p, out):
-    """The reference with code ``code`` at time t."""
-    if code == 0:
+    """The reference with code ``code`` at time t; NaN for an unknown code (the run ends as non-finite)."""
+    if code == REF_SEED:
         seed(t, p, out)
-    elif code == 1:
+    elif code == REF_HOVER:
         hover(t, p, out)
-    elif code == 2:
+    elif code == REF_CIRCLE:
         circle(t, p, out)
-    else:
+    elif code == REF_FIGURE_EIGHT:
         figure_eight(t, p, out)
+    else:
+        out[:, :] = math.nan
 
 
-DEFAULTS = (
-    {},
-    {"x": 0.0, "y": 0.0, "z": 0.0, "psi": 0.0},
-    {"radius": 0.5, "omega": 0.5, "cx": 0.0, "cy": 0.0, "z0": 0.0, "vz": 0.0, "psi": 0.0},
-    {"ax": 1.0, "by": 0.5, "omega": 0.5, "cx": 0.0, "cy": 0.0, "z0": 0.0, "psi": 0.0},
-)
-"""Parameters of each reference in slot order (m, rad, rad/s), with the value a parameter left out
-takes. The circle and the figure-eight lie about the origin and go round at 0.5 rad/s (one lap in
-12.6 s); they are small enough that the default start, (0.2, -0.2, 0) m, is inside the default funnels
-(|e_x|, |e_y| < 0.7 m at t = 0)."""
-PARAMETERS = tuple(tuple(d) for d in DEFAULTS)
+def _free(name: str, default: float, unit: str) -> Parameter:
+    # a point, a radius or a rate of either sign is a trajectory: every reference parameter is free
+    return Parameter(name, default=default, free=True, unit=unit)
+
+
+_CENTRE = (_free("cx", 0.0, "m"), _free("cy", 0.0, "m"), _free("z0", 0.0, "m"))
+REFERENCE = "reference"
+REFERENCES = Table(REFERENCE, (
+    Piece(REFERENCE, "seed", REF_SEED, seed, "the seed's [sin(pi t/5), cos(pi t/10) - 1, t + 0.5], yaw 0"),
+    Piece(REFERENCE, "hover", REF_HOVER, hover, "a constant point (x, y, z) with constant yaw psi",
+          (_free("x", 0.0, "m"), _free("y", 0.0, "m"), _free("z", 0.0, "m"), _free("psi", 0.0, "rad"))),
+    Piece(REFERENCE, "circle", REF_CIRCLE, circle, "a circle about (cx, cy), climbing at vz, constant yaw",
+          (_free("radius", 0.5, "m"), _free("omega", 0.5, "rad/s"), *_CENTRE, _free("vz", 0.0, "m/s"),
+           _free("psi", 0.0, "rad"))),
+    Piece(REFERENCE, "figure_eight", REF_FIGURE_EIGHT, figure_eight,
+          "a lemniscate x = cx + ax sin(w t), y = cy + by sin(2 w t), constant yaw",
+          (_free("ax", 1.0, "m"), _free("by", 0.5, "m"), _free("omega", 0.5, "rad/s"), *_CENTRE,
+           _free("psi", 0.0, "rad"))),
+), reference)
+"""The registry records of the references, with the value a parameter left out takes. The circle and the
+figure-eight lie about the origin and go round at 0.5 rad/s (one lap in 12.6 s); they are small enough that
+the default start, (0.2, -0.2, 0) m, is inside the default funnels (|e_x|, |e_y| < 0.7 m at t = 0)."""
+
+REFERENCE_NAMES = REFERENCES.names
+"""Names of the references, indexed by their code."""
+DEFAULTS = tuple(r.defaults for r in REFERENCES.pieces)
+"""Parameters of each reference in slot order, with the value a parameter left out takes."""
+PARAMETERS = tuple(r.names for r in REFERENCES.pieces)
 """Parameter names of each reference, in slot order."""

@@ -9,6 +9,7 @@ import math
 
 from ..jit import jit
 from ..layout import G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF
+from ..piece import Piece, Table
 
 
 @jit
@@ -82,14 +83,26 @@ def raw_error(e, ed, xdd, funnel, g):
 
 
 TR_RAW, TR_FUNNEL = 0, 1
-TRANSFORM_NAMES = ("raw", "funnel")
-"""Names of the error transforms, indexed by their code."""
 
 
 @jit
 def error_transform(code, e, ed, xdd, funnel, g):
     """The error transform with code ``code``: (e, e', x1d'', (rho, rho', rho''), gains)
-    -> (lam, lam', r, F, ok, e^(-2|lam|) - 1)."""
+    -> (lam, lam', r, F, ok, e^(-2|lam|) - 1); NaN for an unknown code (the run ends as non-finite)."""
+    if code == TR_RAW:
+        return raw_error(e, ed, xdd, funnel, g)
     if code == TR_FUNNEL:
         return funnel_error_at(e, ed, xdd, funnel, g)
-    return raw_error(e, ed, xdd, funnel, g)
+    return math.nan, math.nan, math.nan, math.nan, True, math.nan
+
+
+TRANSFORM = "error transform"
+TRANSFORMS = Table(TRANSFORM, (
+    Piece(TRANSFORM, "raw", TR_RAW, raw_error, "no funnel: lambda = e, the conventional controllers'"),
+    Piece(TRANSFORM, "funnel", TR_FUNNEL, funnel_error_at,
+          "prescribed performance: lambda maps the channel's funnel onto the real line"),
+), error_transform)
+"""The registry records of the error transforms; their parameters are the channel's funnel (``Funnel``)."""
+
+TRANSFORM_NAMES = TRANSFORMS.names
+"""Names of the error transforms, indexed by their code."""

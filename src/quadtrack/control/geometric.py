@@ -39,10 +39,9 @@ import math
 
 from ..jit import jit
 from ..model.dynamics import rotation_terms
+from ..piece import Piece, Table
 
 ATT_EULER, ATT_GEOMETRIC = 0, 1
-ATTITUDE_NAMES = ("euler", "geometric")
-"""Names of the inner-loop attitude errors, indexed by their code."""
 
 
 @jit
@@ -91,19 +90,36 @@ def geometric_errors(x, att, work, out):
 
 @jit
 def attitude_errors(code, x, att, work, out):
-    """The attitude errors of kind ``code`` into ``out`` (rows phi, theta, psi; columns e, e', a_d)."""
-    if code == ATT_GEOMETRIC:
+    """The attitude errors of kind ``code`` into ``out`` (rows phi, theta, psi; columns e, e', a_d); NaN for
+    an unknown code (the run ends as non-finite)."""
+    if code == ATT_EULER:
+        euler_errors(x, att, work, out)
+    elif code == ATT_GEOMETRIC:
         geometric_errors(x, att, work, out)
     else:
-        euler_errors(x, att, work, out)
+        out[:, :] = math.nan
 
 
 @jit
 def collective_thrust(code, u1, phi_c, theta_c, psi_c, x):
     """Total thrust: the cascade's U1 = |F_des| (Euler), or Lee's f = F_des . R e3 (geometric), with
-    F_des = U1 b3_c along the commanded attitude and R e3 the current thrust axis."""
-    if code != ATT_GEOMETRIC:
+    F_des = U1 b3_c along the commanded attitude and R e3 the current thrust axis; NaN for an unknown code."""
+    if code == ATT_EULER:
         return u1
-    bx, by, bz = rotation_terms(phi_c, theta_c, psi_c)
-    rx, ry, rz = rotation_terms(x[3], x[4], x[5])
-    return u1 * (bx * rx + by * ry + bz * rz)
+    if code == ATT_GEOMETRIC:
+        bx, by, bz = rotation_terms(phi_c, theta_c, psi_c)
+        rx, ry, rz = rotation_terms(x[3], x[4], x[5])
+        return u1 * (bx * rx + by * ry + bz * rz)
+    return math.nan
+
+
+ATTITUDE = "attitude error"
+ATTITUDES = Table(ATTITUDE, (
+    Piece(ATTITUDE, "euler", ATT_EULER, euler_errors, "per-channel Euler-angle errors, the seed's"),
+    Piece(ATTITUDE, "geometric", ATT_GEOMETRIC, geometric_errors,
+          "the SO(3) attitude errors of Lee, Leok and McClamroch (2010)"),
+), attitude_errors)
+"""The registry records of the inner-loop attitude errors."""
+
+ATTITUDE_NAMES = ATTITUDES.names
+"""Names of the inner-loop attitude errors, indexed by their code."""

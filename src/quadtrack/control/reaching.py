@@ -4,13 +4,14 @@ Every law has the signature ``law(s, e, g, z) -> (s_dot, z_dot, ok)``: sliding v
 tracking error e, the channel's gain row g (the law reads slots G_R0 .. G_R0+5), and the law's
 internal state z (the super-twisting integral, or an integrator). It returns the target s', the rate
 of its state and False when the law cannot be evaluated (an exponential gain about to overflow).
-The slot meanings of each law are listed in ``PARAMETERS``.
+The slot meanings and admissible ranges of each law are in its registry record (``LAWS``).
 """
 
 import math
 
 from ..jit import jit
 from ..layout import G_R0
+from ..piece import Parameter, Piece, Table
 
 # beta sqrt|s| beyond which exp(2 beta sqrt|s|) would come close to overflowing a double (e^709).
 _EXP_ARG_MAX = 300.0
@@ -92,13 +93,12 @@ def error_feedback(s, e, g, z):
 
 
 RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI, RL_PD = 0, 1, 2, 3, 4
-REACHING_NAMES = ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")
-"""Names of the reaching laws, indexed by their code."""
 
 
 @jit
 def reaching_law(code, s, e, g, z):
-    """The reaching law with code ``code``."""
+    """The reaching law with code ``code``; NaN for an unknown code, so that such a run ends as a
+    non-finite state instead of flying another law (a compiled kernel cannot raise)."""
     if code == RL_EXP_STA:
         return exponential_super_twisting(s, e, g, z)
     if code == RL_EERL:
@@ -107,14 +107,32 @@ def reaching_law(code, s, e, g, z):
         return fixed_time_power(s, e, g, z)
     if code == RL_PI:
         return proportional_integral(s, e, g, z)
-    return error_feedback(s, e, g, z)
+    if code == RL_PD:
+        return error_feedback(s, e, g, z)
+    return math.nan, math.nan, True
 
 
-PARAMETERS = (
-    ("k", "kp1", "kp2", "beta"),
-    ("k", "delta0", "alpha", "p", "e_floor"),
-    ("k1", "k2", "k3", "a1", "a2"),
-    ("kp", "ki"),
-    ("k",),
-)
+# Ranges: gains positive (beta = 0, k3 = 0 and ki = 0 switch a term off); EERL's 0 < delta0 < 1
+# (Mozayan et al.); the fixed-time law's exponents 0 < a1 < 1 < a2.
+LAW = "reaching law"
+LAWS = Table(LAW, (
+    Piece(LAW, "exp_super_twisting", RL_EXP_STA, exponential_super_twisting,
+          "super-twisting with exponential gain, the seed's (beta = 0: constant gain)",
+          (Parameter("k", gt=0), Parameter("kp1", gt=0), Parameter("kp2", gt=0), Parameter("beta", ge=0))),
+    Piece(LAW, "eerl", RL_EERL, enhanced_exponential, "enhanced exponential reaching law (Mozayan et al. 2016)",
+          (Parameter("k", gt=0), Parameter("delta0", gt=0, lt=1), Parameter("alpha", gt=0), Parameter("p", gt=0),
+           Parameter("e_floor", gt=0))),
+    Piece(LAW, "ifpprl", RL_IFPRRL, fixed_time_power, "double-power fixed-time law plus a linear term (assumed form)",
+          (Parameter("k1", gt=0), Parameter("k2", gt=0), Parameter("k3", ge=0), Parameter("a1", gt=0, lt=1),
+           Parameter("a2", gt=1))),
+    Piece(LAW, "pi", RL_PI, proportional_integral, "linear law with integral action (a PID with the raw error)",
+          (Parameter("kp", gt=0), Parameter("ki", ge=0))),
+    Piece(LAW, "pd", RL_PD, error_feedback, "error feedback s' = -k e (a PD with the raw error)",
+          (Parameter("k", gt=0),)),
+), reaching_law)
+"""The registry records of the reaching laws; parameters are the gain slots from G_R0."""
+
+REACHING_NAMES = LAWS.names
+"""Names of the reaching laws, indexed by their code."""
+PARAMETERS = tuple(law.names for law in LAWS.pieces)
 """Slot names of each law's parameters, in slot order from G_R0."""

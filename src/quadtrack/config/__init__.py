@@ -1,0 +1,30 @@
+"""Validated configuration of one run, read from TOML; every field defaults to the seed.
+
+Sections: ``[plant]`` (the truth), ``[model]`` (the controller's belief; a key left out takes the
+plant's value, so model mismatch is one line), ``[controller]`` (a preset by name, with any gain
+overridden), ``[reference]``, ``[disturbance]``, ``[initial]`` and ``[simulation]``.
+``build_spec(config)`` turns it into the kernel's ``RunSpec``.
+
+Every field is checked against its admissible range, and numbers must be finite numbers (not strings,
+booleans, NaN or infinities; TOML has ``nan`` and ``inf`` literals). A refused configuration raises
+pydantic's ``ValidationError``; ``explain`` turns it into one line naming the field (dotted path), the
+value and the range: ``<field>: <problem> (got <value>; allowed <range>)``. An unknown key is refused
+with the closest valid name suggested, at every level, the controller overrides included.
+
+The modules, one concern each: ``section`` (the base of every table), ``errors`` (the refusal and its
+words), ``explain`` (pydantic's errors as one line), ``schema`` (the tables), ``build`` (the kernel's
+view and the checks that need it) and ``files`` (reading a TOML file). Their names are re-exported here.
+"""
+
+from .build import (
+    FILTER_STEP_LIMIT, OBSERVER_STEP_LIMIT, build_spec, check_initial_funnel, check_rates, shared_settings,
+)
+from .errors import FieldError, _dotted, closest
+from .explain import _is_model, _strip, explain, field_error
+from .files import MAX_FILE_BYTES, ConfigFileError, load, read, unreadable
+from .schema import (
+    DT_MIN, LAW_PARAMS, LAW_RANGES, MAX_PLANT_STEPS, REF_PARAMS, Config, ControllerConfig, DisturbanceConfig,
+    FunnelConfig, InitialConfig, LoopConfig, ModelConfig, PlantConfig, ReferenceConfig, SimulationConfig,
+    SurfaceConfig, _merge, parameter_field, parameters_model, with_overrides,
+)
+from .section import Count, Real, _Section

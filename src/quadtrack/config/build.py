@@ -1,0 +1,83 @@
+"""The kernel's view of a configuration (``build_spec``), and the checks that need it: the initial error
+inside its funnel (which evaluates the compiled reference) and the control period against the Euler
+steps of the controller's states."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .. import layout as L
+from ..disturbances import DISTURBANCES
+from ..references import REFERENCES
+from ..registry import check_structure
+from ..simulation.kernel import Structure, reference_at
+from ..simulation.run import RunSpec, SimSettings
+from .errors import FieldError, _num
+
+if TYPE_CHECKING:
+    from .schema import Config, ControllerConfig
+
+OBSERVER_STEP_LIMIT = 1.0
+"""The observer z' = -L z + ... is stepped by Euler: L dt < 1 keeps its discrete pole 1 - L dt positive."""
+FILTER_STEP_LIMIT = 0.5
+"""The command filter is stepped by semi-implicit Euler: its discrete poles have product 1 - 2 wn dt,
+so wn dt < 0.5 keeps both positive (no ringing at the control rate, like the continuous filter)."""
+
+
+def check_rates(controller: ControllerConfig, dt: float) -> None:
+    """Refuse controller states that the control period dt cannot step stably by Euler: the observer
+    needs L dt < 1, the command filter wn dt < 0.5 (``OBSERVER_STEP_LIMIT``, ``FILTER_STEP_LIMIT``)."""
+    d = controller.design()
+    for where, loop in (("outer", d.outer), ("inner", d.inner)):
+        if not loop.observer_gain * dt < OBSERVER_STEP_LIMIT:
+            raise FieldError(("controller", where, "observer_gain"), "too large for the control period",
+                             loop.observer_gain, f"L dt < {_num(OBSERVER_STEP_LIMIT)}, so L < "
+                             f"{_num(OBSERVER_STEP_LIMIT / dt)} at dt = {_num(dt)}")
+    if not controller.filter_wn * dt < FILTER_STEP_LIMIT:
+        raise FieldError(("controller", "filter_wn"), "too large for the control period", controller.filter_wn,
+                         f"wn dt < {_num(FILTER_STEP_LIMIT)}, so filter_wn < {_num(FILTER_STEP_LIMIT / dt)} "
+                         f"at dt = {_num(dt)}")
+
+
+def build_spec(config: Config) -> RunSpec:
+    """The kernel's view of a configuration; ValueError if a piece code of its structure is unknown."""
+    d = config.controller.design()
+    # every disturbance kind of the configuration ("none", "seed", "harmonic") is a row of the harmonic piece
+    structure = Structure(**d.codes(), reference=REFERENCES.by_name(config.reference.kind).code,
+                          disturbance=DISTURBANCES.by_name("harmonic").code)
+    check_structure(structure)
+    return RunSpec(
+        structure=structure, plant=config.plant.array(), model=config.model.resolve(config.plant).array(),
+        gains=d.gain_rows(), ctrl=config.controller.array(), ref=config.reference.array(),
+        dist=config.disturbance.array(), x0=config.initial.array(),
+    )
+
+
+def shared_settings(configs) -> SimSettings:
+    """The simulation settings every configuration of ``configs`` shares (one compiled batch runs them
+    all with one step and duration); ValueError when they differ."""
+    configs = list(configs)
+    if len({tuple(c.simulation.model_dump().items()) for c in configs}) != 1:
+        raise ValueError("all runs of a study must share the [simulation] settings")
+    return configs[0].simulation.settings()
+
+
+def check_initial_funnel(spec: RunSpec) -> None:
+    """Refuse a start outside a funnel: -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi
+    (phi and theta start on their command by construction of the command filter)."""
+    r = np.zeros((4, 3))
+    reference_at(spec.structure.reference, 0.0, spec.ref, r)
+    for c, row in zip((0, 1, 2, 5), (0, 1, 2, 3)):
+        g = spec.gains[c]
+        x0, x_d = spec.x0[c], r[row, 0]
+        lo, hi = -g[L.G_DPLUS] * g[L.G_RHO0], g[L.G_DMINUS] * g[L.G_RHO0]
+        if not lo < x0 - x_d < hi:
+            name = L.CHANNELS[c]
+            field = ("initial", "position", c) if c < 3 else ("initial", "attitude", 2)
+            loop = "outer" if c < 3 else "inner"
+            raise FieldError(field, f"initial error on {name} outside its funnel at t = 0", float(x0),
+                             f"{_num(x_d + lo)} < {name}(0) < {_num(x_d + hi)}, i.e. -delta_plus rho0 < "
+                             f"{name}(0) - {name}_d(0) < delta_minus rho0 of controller.{loop}.funnel.{name}")
+

@@ -1,0 +1,55 @@
+"""Reading a configuration file: at most ``MAX_FILE_BYTES`` of UTF-8 TOML, refused in one line
+(``ConfigFileError``) when it cannot be read as such."""
+
+import tomllib
+from pathlib import Path
+
+from .schema import Config
+
+MAX_FILE_BYTES = 1 << 20
+"""Largest configuration file read (1 MiB); anything bigger is not a configuration."""
+
+
+class ConfigFileError(Exception):
+    """A configuration file that cannot be read as TOML (missing, a folder, unreadable, not UTF-8, ...)."""
+
+
+def load(path) -> Config:
+    """Read and validate a TOML configuration file (ConfigFileError if it cannot be read as TOML)."""
+    return Config.model_validate(read(path))
+
+
+def read(path) -> dict:
+    """The tables of a TOML configuration file, not yet validated (ConfigFileError if it cannot be
+    read as TOML); commands whose files carry more sections than ``Config`` take theirs out first."""
+    path = Path(path)
+    try:
+        if path.is_dir():
+            raise ConfigFileError(f"{path}: is a folder, not a configuration file")
+        if path.exists() and not path.is_file():
+            raise ConfigFileError(f"{path}: not a regular file")
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            raise ConfigFileError(f"{path}: too large for a configuration file (more than {MAX_FILE_BYTES} bytes)")
+        data = tomllib.loads(raw.decode("utf-8"))
+    except OSError as exc:
+        raise ConfigFileError(unreadable(path, exc)) from None
+    except UnicodeDecodeError as exc:
+        raise ConfigFileError(f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigFileError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigFileError(f"{path}: not valid TOML: nested too deeply") from None
+    return data
+
+
+def unreadable(path, exc: OSError) -> str:
+    """Why the input file ``path`` cannot be read, in the same words for every command's inputs."""
+    if isinstance(exc, FileNotFoundError):
+        return f"{path}: no such file"
+    if isinstance(exc, IsADirectoryError):
+        return f"{path}: is a folder, not a file"
+    if isinstance(exc, PermissionError):
+        return f"{path}: not readable (permission denied)"
+    return f"{path}: cannot be read ({exc.strerror or exc})"

@@ -1,0 +1,397 @@
+"""The schema of a configuration: one pydantic model per table, every field with its admissible range.
+
+The choices, ranges and defaults of the plug-in pieces (error transforms, reaching laws, references,
+disturbances) come from their registry records (``quadtrack.registry``); ``Config`` checks on validation
+that the kernel can run it (``build.check_rates``, ``build.check_initial_funnel``).
+"""
+
+import math
+from dataclasses import asdict, replace
+from typing import Literal, Optional
+
+import numpy as np
+from pydantic import Field, create_model, field_validator, model_validator
+from pydantic_core import PydanticUndefined
+
+from .. import layout as L
+from ..control.design import Design, Funnel, Loop, Surface
+from ..control.funnel import TRANSFORMS
+from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
+from ..control.reaching import LAWS
+from ..disturbances import DISTURBANCES
+from ..piece import Parameter, Piece
+from ..references import REFERENCES
+from ..simulation.kernel import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
+from ..simulation.run import SimSettings
+from .build import build_spec, check_initial_funnel, check_rates
+from .errors import FieldError, _num, _unknown
+from .explain import _located
+from .section import Count, Real, _Section
+
+MAX_PLANT_STEPS = 10**8
+"""Most plant steps (duration / dt x substeps) a run may take, about two minutes of compute."""
+DT_MIN = 1e-6
+"""Shortest control period (s). A 1 MHz control rate is beyond any flight controller; the bound also keeps
+the step count duration / dt <= 3.6e9 exact (a subnormal dt such as 5e-324 made it overflow), and at
+MAX_PLANT_STEPS it still admits runs of 100 s."""
+
+
+class PlantConfig(_Section):
+    """Physical parameters (seed values). Rotor limits: none unless given; rotor_max alone also sets
+    rotor_min = 0."""
+
+    mass: Real = Field(2.0, gt=0, description="kg")
+    gravity: Real = Field(9.8, gt=0, description="m/s^2")
+    ix: Real = Field(0.0021, gt=0, description="moment of inertia about the body x axis (kg m^2)")
+    iy: Real = Field(0.0021, gt=0, description="about the body y axis (kg m^2)")
+    iz: Real = Field(0.0036, gt=0, description="about the body z axis (kg m^2)")
+    arm: Real = Field(0.2, gt=0, description="L, rotor to centre of mass (m)")
+    yaw_coefficient: Optional[Real] = Field(None, gt=0, description="coefficient of the allocation's yaw row "
+                                            "U4 = k (F4 + F2 - F1 - F3) (m); defaults to arm, as in the seed")
+    rotor_min: Optional[Real] = Field(None, description="rotor thrust floor (N); 0 when only rotor_max is given "
+                                      "(rotors cannot push), else unbounded unless given")
+    rotor_max: Optional[Real] = Field(None, gt=0, description="rotor thrust ceiling (N); unbounded unless given")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _rotor_floor(cls, data):
+        # filled in before validation, so that the saved configuration shows the floor that was flown
+        if isinstance(data, dict) and data.get("rotor_max") is not None and data.get("rotor_min") is None:
+            data = {**data, "rotor_min": 0.0}
+        return data
+
+    @model_validator(mode="after")
+    def _limits(self):
+        if self.rotor_min is not None and self.rotor_max is not None and self.rotor_min >= self.rotor_max:
+            raise FieldError(("rotor_min",), "must be below rotor_max", self.rotor_min,
+                             f"rotor_min < rotor_max = {_num(self.rotor_max)}")
+        return self
+
+    def array(self) -> np.ndarray:
+        p = np.zeros(L.N_PLANT)
+        p[L.P_MASS], p[L.P_GRAV], p[L.P_IX], p[L.P_IY], p[L.P_IZ] = self.mass, self.gravity, self.ix, self.iy, self.iz
+        p[L.P_ARM] = self.arm
+        p[L.P_KYAW] = self.arm if self.yaw_coefficient is None else self.yaw_coefficient
+        p[L.P_FMIN] = -math.inf if self.rotor_min is None else self.rotor_min
+        p[L.P_FMAX] = math.inf if self.rotor_max is None else self.rotor_max
+        return p
+
+
+class ModelConfig(_Section):
+    """The controller's belief about the plant; a field left out takes the plant's value (and the
+    resolved limits follow the plant's rule: rotor_max alone sets rotor_min = 0)."""
+
+    mass: Optional[Real] = Field(None, gt=0)
+    gravity: Optional[Real] = Field(None, gt=0)
+    ix: Optional[Real] = Field(None, gt=0)
+    iy: Optional[Real] = Field(None, gt=0)
+    iz: Optional[Real] = Field(None, gt=0)
+    arm: Optional[Real] = Field(None, gt=0)
+    yaw_coefficient: Optional[Real] = Field(None, gt=0)
+    rotor_min: Optional[Real] = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max "
+                                      "is given")
+    rotor_max: Optional[Real] = Field(None, gt=0)
+
+    def resolve(self, plant: PlantConfig) -> PlantConfig:
+        values = plant.model_dump()
+        values.update({k: v for k, v in self.model_dump().items() if v is not None})
+        return PlantConfig(**values)
+
+
+class FunnelConfig(_Section):
+    """rho(t) = (rho0 - rhoinf) exp(-kappa t) + rhoinf; the error must stay in (-delta_plus rho, delta_minus rho)."""
+
+    rho0: Real = Field(gt=0)
+    rhoinf: Real = Field(gt=0)
+    kappa: Real = Field(gt=0)
+    delta_plus: Real = Field(1.0, gt=0)
+    delta_minus: Real = Field(1.0, gt=0)
+
+    @model_validator(mode="after")
+    def _order(self):
+        if not self.rho0 > self.rhoinf:
+            raise FieldError(("rho0",), "must be greater than rhoinf", self.rho0,
+                             f"rho0 > rhoinf = {_num(self.rhoinf)}")
+        return self
+
+
+class SurfaceConfig(_Section):
+    """s = lam' + [1 + c1 ln(c2 cosh lam)] [c3 lam + c4 sig^a(lam)] (controller-math section 4)."""
+
+    c1: Real = Field(ge=0)
+    c2: Real = Field(ge=1, description="c2 >= 1 keeps the gain 1 + c1 ln(c2 cosh lam) >= 1")
+    c3: Real = Field(gt=0)
+    c4: Real = Field(ge=0)
+    a: Real = Field(gt=1, lt=2, description="1 < a < 2 keeps |lam|^(a-1) bounded at 0")
+
+
+def parameter_field(p: Parameter):
+    """The pydantic field of a piece's parameter: its bounds, its default (none: it must be given), its unit."""
+    return Field(PydanticUndefined if p.default is None else p.default, description=p.unit or None, **p.bounds)
+
+
+def parameters_model(piece: Piece) -> type[_Section]:
+    """The model validating the parameters of ``piece``: one field per parameter, no other key."""
+    fields = {p.name: (Real, parameter_field(p)) for p in piece.parameters}
+    return create_model(f"{piece.name}_params", __base__=_Section, **fields)
+
+
+LAW_RANGES = {law.name: {p.name: Field(**p.bounds) for p in law.parameters} for law in LAWS.pieces}
+"""Admissible range of every reaching-law parameter, from the laws' registry records (``reaching.LAWS``)."""
+LAW_PARAMS = {law.name: parameters_model(law) for law in LAWS.pieces}
+"""One model per reaching law, validating its ``law_params``."""
+REF_PARAMS = {ref.name: parameters_model(ref) for ref in REFERENCES.pieces}
+"""One model per reference, validating its ``params``."""
+
+
+class LoopConfig(_Section):
+    """One loop: error transform, reaching law and its parameters, surface, funnels, observer gain."""
+
+    transform: Literal[TRANSFORMS.names]  # type: ignore[valid-type]
+    law: Literal[LAWS.names]  # type: ignore[valid-type]
+    law_params: dict  # checked against the law's model in LAW_PARAMS
+    surface: SurfaceConfig
+    funnel: dict[str, FunnelConfig]
+    observer_gain: Real = Field(ge=0, description="L of the observer; 0 switches it off")
+
+    @model_validator(mode="after")
+    def _law_params(self):
+        params = LAW_PARAMS[self.law]  # one per law: tests/test_config_errors.py checks LAW_RANGES
+        with _located(("law_params",), params):
+            params.model_validate(self.law_params)
+        return self
+
+
+class ControllerConfig(_Section):
+    """A preset by name; ``outer`` and ``inner`` override any of its loop fields (merged key by key;
+    changing a loop's ``law`` drops the preset's ``law_params``, so the new law's must be given)."""
+
+    name: str = Field("ppstsmc", description="a preset (below)")
+    filter_wn: Real = Field(COMMAND_FILTER_WN, gt=0, description="attitude command-filter bandwidth (rad/s)")
+    uz_min: Real = Field(0.1, gt=0, description="floor on u_z at the thrust extraction (N)")
+    tilt_max: Real = Field(1.2, gt=0, lt=math.pi / 2,
+                           description="bound on the commanded tilt acos(cos phi_d cos theta_d) (rad); "
+                                       "a steeper command keeps its direction")
+    outer: dict = Field(default_factory=dict)
+    inner: dict = Field(default_factory=dict)
+
+    @field_validator("name")
+    @classmethod
+    def _known(cls, v):
+        if v not in PRESETS:
+            raise _unknown((), list(PRESETS), "controller", v)
+        return v
+
+    @model_validator(mode="after")
+    def _loops(self):
+        self.design()
+        return self
+
+    def design(self) -> Design:
+        base = design(self.name)
+        outer = _loop(base.outer, self.outer, ("x", "y", "z"), "outer")
+        inner = _loop(base.inner, self.inner, ("phi", "theta", "psi"), "inner")
+        try:
+            return replace(base, outer=outer, inner=inner)
+        except ValueError as exc:  # the loops do not fit the preset's structure
+            raise FieldError((), str(exc)) from None
+
+    def array(self) -> np.ndarray:
+        c = np.zeros(L.N_CTRL)
+        c[L.C_FILTER_WN], c[L.C_UZ_MIN], c[L.C_TILT_MAX] = self.filter_wn, self.uz_min, self.tilt_max
+        return c
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
+    """The preset loop with the user's overrides merged in and validated."""
+    funnels = override.get("funnel")
+    for key in funnels if isinstance(funnels, dict) else ():
+        if key not in channels:
+            raise _unknown((where, "funnel", key), channels, "channel of this loop")
+    d = asdict(base)
+    d["funnel"] = dict(zip(channels, d.pop("funnels")))
+    if override.get("law", base.law) != base.law:
+        d["law_params"] = {}
+    with _located((where,), LoopConfig):
+        merged = LoopConfig.model_validate(_merge(d, override))
+    return Loop(
+        transform=merged.transform, law=merged.law, law_params=dict(merged.law_params),
+        surface=Surface(**merged.surface.model_dump()),
+        funnels=tuple(Funnel(**merged.funnel[c].model_dump()) for c in channels),
+        observer_gain=merged.observer_gain,
+    )
+
+
+class ReferenceConfig(_Section):
+    """Reference trajectory by kind with its parameters (see quadtrack.references); a parameter left
+    out takes its default in references.DEFAULTS (a circle of radius 0.5 m, a figure-eight of 1 m by
+    0.5 m, both about the origin at 0.5 rad/s; positions and yaw 0)."""
+
+    kind: Literal[REFERENCES.names] = "seed"  # type: ignore[valid-type]
+    params: dict[str, Real] = Field(default_factory=dict)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _defaults(cls, data):
+        # filled in before validation, so that the saved configuration shows the parameters flown
+        if not isinstance(data, dict) or not isinstance(data.get("params", {}), dict):
+            return data
+        kind = data.get("kind", cls.model_fields["kind"].default)
+        if kind not in REFERENCES.names:
+            return data
+        return {**data, "params": {**REFERENCES.by_name(kind).defaults, **data.get("params", {})}}
+
+    @model_validator(mode="after")
+    def _params(self):
+        names = REFERENCES.by_name(self.kind).names
+        for key in self.params:
+            if key not in names:
+                raise _unknown(("params", key), names, f"parameter of reference {self.kind!r}")
+        with _located(("params",), REF_PARAMS[self.kind]):
+            REF_PARAMS[self.kind].model_validate(self.params)
+        return self
+
+    def array(self) -> np.ndarray:
+        names = REFERENCES.by_name(self.kind).names
+        r = np.zeros(L.N_REF)
+        for i, name in enumerate(names):
+            r[i] = self.params[name]
+        return r
+
+
+HARMONIC = DISTURBANCES.by_name("harmonic")
+"""The disturbance piece every ``[disturbance]`` kind is a row of."""
+SEED_DISTURBANCE = {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}
+"""The seed's d_i = sin t + 0.5 cos t exp(-0.001 t) as harmonic parameters (the others at their default)."""
+
+
+class _DisturbanceKind(_Section):
+    """The fields of ``DisturbanceConfig`` that are not parameters of the harmonic piece."""
+
+    kind: Literal["none", "seed", HARMONIC.name] = "none"  # type: ignore[valid-type]
+    channels: list[Literal[L.CHANNELS]] = Field(default_factory=lambda: list(L.CHANNELS),  # type: ignore[valid-type]
+                                                description="the channels it acts on")
+
+    @model_validator(mode="after")
+    def _used(self):
+        if self.kind != HARMONIC.name:
+            for p in HARMONIC.parameters:
+                if getattr(self, p.name) != p.default:
+                    raise FieldError((p.name,), f"is not used by kind = {self.kind!r}", getattr(self, p.name),
+                                     f"only with kind = {HARMONIC.name!r}")
+        return self
+
+    def array(self) -> np.ndarray:
+        d = np.zeros((6, L.N_DIST))
+        if self.kind == "none":
+            return d
+        if self.kind == "seed":
+            row = [SEED_DISTURBANCE.get(p.name, p.default) for p in HARMONIC.parameters]
+        else:
+            row = [getattr(self, p.name) for p in HARMONIC.parameters]
+        for c in self.channels:
+            d[L.CHANNELS.index(c)] = row
+        return d
+
+
+DisturbanceConfig = create_model(
+    "DisturbanceConfig", __base__=_DisturbanceKind, **{p.name: (Real, parameter_field(p)) for p in HARMONIC.parameters},
+    __doc__=(
+        "Additive channel disturbances: d_i = [a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset], "
+        "from t_on, on the listed channels. ``kind = \"seed\"`` is the seed's sin t + 0.5 cos t exp(-0.001 t); "
+        "``\"none\"`` is zero; ``\"harmonic\"`` takes the fields as given."),
+)
+"""The ``[disturbance]`` table: its kind and channels, and the harmonic piece's parameters as fields."""
+
+
+Triple = tuple[Real, Real, Real]
+
+
+class InitialConfig(_Section):
+    """Initial state: position (m), attitude phi, theta, psi (rad), velocity (m/s), Euler rates (rad/s),
+    each inside the kernel's physical sanity limits."""
+
+    position: Triple = Field((0.2, -0.2, 0.0), description="x, y, z (m)")
+    attitude: Triple = Field((0.0, 0.0, 0.2), description="phi, theta, psi (rad)")
+    velocity: Triple = Field((0.0, 0.0, 0.0), description="m/s")
+    rates: Triple = Field((0.0, 0.0, 0.0), description="phi', theta', psi' (rad/s)")
+
+    @model_validator(mode="after")
+    def _sane(self):
+        limits = {"position": (POSITION_LIMIT,) * 3, "attitude": (TILT_LIMIT, TILT_LIMIT, math.inf),
+                  "velocity": (VELOCITY_LIMIT,) * 3, "rates": (RATE_LIMIT,) * 3}
+        for name, bounds in limits.items():
+            for i, (v, bound) in enumerate(zip(getattr(self, name), bounds)):
+                if not abs(v) < bound:
+                    raise FieldError((name, i), "beyond the physical sanity limit", v,
+                                     f"|{name}[{i}]| < {_num(bound)}")
+        return self
+
+    def array(self) -> np.ndarray:
+        return np.array([*self.position, *self.attitude, *self.velocity, *self.rates], dtype=float)
+
+
+class SimulationConfig(_Section):
+    """Control period dt (s; the plant takes ``substeps`` RK4 steps per period), duration (s), a whole
+    number of periods, and one recorded sample every ``record_every`` control steps."""
+
+    dt: Real = Field(1e-3, ge=DT_MIN, le=0.1, description="control period (s); at least 1e-6 s (1 MHz, beyond any "
+                     "flight controller), which also keeps duration / dt a countable number of steps")
+    duration: Real = Field(20.0, gt=0, le=3600.0, description="s, a whole number of periods")
+    substeps: Count = Field(1, ge=1, le=100, description="RK4 plant steps per control period")
+    record_every: Count = Field(1, ge=1, description="control steps per recorded sample")
+
+    @model_validator(mode="after")
+    def _steps(self):
+        if self.dt > self.duration:
+            raise FieldError(("dt",), "longer than the run", self.dt, f"dt <= duration = {_num(self.duration)}")
+        n = self.duration / self.dt
+        if abs(n - round(n)) > 1e-6:
+            raise FieldError(("duration",), "not a whole number of control periods", self.duration,
+                             f"a multiple of dt = {_num(self.dt)}, e.g. {_num(round(n) * self.dt)}")
+        if round(n) * self.substeps > MAX_PLANT_STEPS:
+            raise FieldError(("dt",), "too many plant steps", self.dt,
+                             f"duration / dt x substeps <= {MAX_PLANT_STEPS:.0e}, "
+                             f"so dt >= {_num(self.duration * self.substeps / MAX_PLANT_STEPS)}")
+        if self.record_every > round(n):
+            raise FieldError(("record_every",), "longer than the run", self.record_every,
+                             f"1 <= record_every <= duration / dt = {round(n)}")
+        return self
+
+    def settings(self) -> SimSettings:
+        return SimSettings(dt=self.dt, duration=self.duration, n_sub=self.substeps, record_every=self.record_every)
+
+
+class Config(_Section):
+    """One configured run."""
+
+    plant: PlantConfig = Field(default_factory=PlantConfig)
+    model: ModelConfig = Field(default_factory=ModelConfig)
+    controller: ControllerConfig = Field(default_factory=ControllerConfig)
+    reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
+    disturbance: DisturbanceConfig = Field(default_factory=DisturbanceConfig)
+    initial: InitialConfig = Field(default_factory=InitialConfig)
+    simulation: SimulationConfig = Field(default_factory=SimulationConfig)
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        with _located(("model",), PlantConfig):
+            self.model.resolve(self.plant)
+        check_rates(self.controller, self.simulation.dt)
+        check_initial_funnel(build_spec(self))
+        return self
+
+
+def with_overrides(config: Config, **sections) -> Config:
+    """A copy with whole sections replaced by dicts (validated again)."""
+    data = config.model_dump()
+    data.update(sections)
+    return Config(**data)
+
