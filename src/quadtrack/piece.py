@@ -7,8 +7,8 @@ configuration's choices, parameter ranges and defaults, and docs/configuration.m
 records. ``quadtrack.registry`` gathers the tables of every kind.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 
 @dataclass(frozen=True)
