@@ -14,8 +14,10 @@ from quadtrack import config as C
 from quadtrack import layout as L
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import PARAMETERS, REACHING_NAMES
+from quadtrack.disturbances import DISTURBANCES
 from quadtrack.references import DEFAULTS, REFERENCE_NAMES, reference
 
+HARMONIC = DISTURBANCES.by_name("harmonic")
 LOOP_CHANNELS = {"outer": ("x", "y", "z"), "inner": ("phi", "theta", "psi")}
 
 
@@ -135,10 +137,10 @@ def test_every_reaching_law_has_parameter_ranges_named_as_the_law():
             assert _bounds(info), f"{law}.{p} has no range"
 
 
-# Numbers deliberately free: phases, offsets and amplitudes of a disturbance (any sign), the psi of the
-# initial attitude (any angle; its funnel bounds it), positions and rates bounded only by sanity limits.
-FREE = {"disturbance.a", "disturbance.b", "disturbance.phase", "disturbance.offset", "plant.rotor_min",
-        "model.rotor_min"}
+# Numbers deliberately free: the rotor floors, the disturbance parameters its registry record declares free
+# (phases, offsets and amplitudes, any sign), the psi of the initial attitude (any angle; its funnel bounds
+# it), positions and rates bounded only by sanity limits.
+FREE = {"plant.rotor_min", "model.rotor_min"} | {f"disturbance.{p.name}" for p in HARMONIC.parameters if p.free}
 
 
 def test_every_number_has_a_range_or_is_declared_free():
