@@ -1,7 +1,7 @@
 """Contract tests that walk the registry: every record of every kind of piece (error transforms, reaching
 laws, references, disturbances, attitude errors) is held to the same properties, so a piece added later
 is covered without a new test. Each kind only says how its functions are called on a frozen input
-(``CALLS``) and where the configuration chooses it (``CHOICES``)."""
+(``CALLS``) and how a configuration chooses it (``_choose``)."""
 
 import dataclasses
 import math
