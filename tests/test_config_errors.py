@@ -14,8 +14,10 @@ from quadtrack import config as C
 from quadtrack import layout as L
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import PARAMETERS, REACHING_NAMES
+from quadtrack.disturbances import DISTURBANCES
 from quadtrack.references import DEFAULTS, REFERENCE_NAMES, reference
 
+HARMONIC = DISTURBANCES.by_name("harmonic")
 LOOP_CHANNELS = {"outer": ("x", "y", "z"), "inner": ("phi", "theta", "psi")}
 
 
@@ -135,10 +137,10 @@ def test_every_reaching_law_has_parameter_ranges_named_as_the_law():
             assert _bounds(info), f"{law}.{p} has no range"
 
 
-# Numbers deliberately free: phases, offsets and amplitudes of a disturbance (any sign), the psi of the
-# initial attitude (any angle; its funnel bounds it), positions and rates bounded only by sanity limits.
-FREE = {"disturbance.a", "disturbance.b", "disturbance.phase", "disturbance.offset", "plant.rotor_min",
-        "model.rotor_min"}
+# Numbers deliberately free: the rotor floors, the disturbance parameters its registry record declares free
+# (phases, offsets and amplitudes, any sign), the psi of the initial attitude (any angle; its funnel bounds
+# it), positions and rates bounded only by sanity limits.
+FREE = {"plant.rotor_min", "model.rotor_min"} | {f"disturbance.{p.name}" for p in HARMONIC.parameters if p.free}
 
 
 def test_every_number_has_a_range_or_is_declared_free():
@@ -209,7 +211,8 @@ def test_cross_field_rules_name_the_field_and_the_range():
     assert refused({"simulation": {"duration": 1.0005}}) == (
         "simulation.duration: not a whole number of control periods (got 1.0005; allowed a multiple of "
         "dt = 0.001, e.g. 1)")
-    assert refused({"simulation": {"dt": 1e-7, "duration": 20.0}}).startswith("simulation.dt: too many plant steps")
+    assert refused({"simulation": {"dt": 1e-6, "duration": 200.0}}) == (
+        "simulation.dt: too many plant steps (got 1e-06; allowed duration / dt x substeps <= 1e+08, so dt >= 2e-06)")
     assert refused({"simulation": {"record_every": 20001}}).startswith(
         "simulation.record_every: longer than the run (got 20001; allowed 1 <= record_every <= duration / dt = 20000)")
     assert refused({"disturbance": {"kind": "seed", "a": 2.0}}) == (
@@ -218,6 +221,16 @@ def test_cross_field_rules_name_the_field_and_the_range():
         "initial.position: wrong number of elements (got [0.0, 0.0]; allowed 3 numbers)")
     assert refused({"initial": {"attitude": [1.6, 0.0, 0.0]}}) == (
         "initial.attitude[0]: beyond the physical sanity limit (got 1.6; allowed |attitude[0]| < 1.5708)")
+
+
+@pytest.mark.parametrize("dt", [5e-324, 1e-320, 1e-300, 1e-7, 0.0, -1e-3])
+def test_subnormal_and_absurd_steps_are_refused_by_their_range(dt):
+    """A step below DT_MIN is refused before the step count duration / dt is formed (it overflowed)."""
+    assert C.DT_MIN == 1e-6
+    assert refused({"simulation": {"dt": dt}}) == (
+        f"simulation.dt: out of range (got {dt!r}; allowed 1e-06 <= dt <= 0.1)")
+    assert refused({"simulation": {"dt": dt, "duration": 1e-300}}).startswith("simulation.dt: out of range")
+    C.Config.model_validate({"simulation": {"dt": C.DT_MIN, "duration": 1.0}})  # the bound itself is admissible
 
 
 def test_a_changed_law_needs_its_own_parameters():

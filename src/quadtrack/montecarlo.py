@@ -32,7 +32,8 @@ from .disturbances import PARAMETERS as DIST_PARAMETERS
 from .metrics import DEFINITIONS, run_metrics, worst_channel
 from .output import OutputExists, atomic_path, claim, write_json, write_text
 from .reports.montecarlo import markdown_summary
-from .simulation.kernel import TILT_LIMIT, core_digest
+from .jit import core_digest
+from .simulation.monitor import TILT_LIMIT
 from .simulation.run import RunSpec, SimSettings, simulate_batch
 
 Range = tuple[Real, Real]

@@ -26,7 +26,7 @@ from ..layout import (
     C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, CS_FILTER, CS_T0, CS_ZLAW, CS_ZOBS, DG_ATT, DG_DHAT, DG_E, DG_LIMITED,
     DG_RHO, DG_S, DG_U, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, K_BODY, K_CTRL, K_DT, K_GIN,
     K_MODEL, MS_EULER, MS_R, MS_VEL, N_CTRL, N_PLANT, P_ARM, P_FMAX, P_FMIN, P_KYAW, ST_FUNNEL_EXIT,
-    ST_GAIN_OVERFLOW, ST_OK,
+    ST_GAIN_OVERFLOW, ST_NONFINITE, ST_OK,
 )
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
 from ..model.attitude import extract
@@ -90,8 +90,11 @@ def funnels(t, gains, out):
 
 @jit
 def _failure(codes, e_seen, fun, gains):
-    """Why a control law gave up: an error it saw left the funnel of a funnel-transformed loop, or
-    else a gain was about to overflow."""
+    """Why a control law gave up: an error it saw was not a number (a non-finite measurement or
+    reference), or left the funnel of a funnel-transformed loop, or else a gain was about to overflow."""
+    for c in range(6):
+        if not math.isfinite(e_seen[c]):
+            return ST_NONFINITE
     for c in range(6):
         if codes[CODE_OUTER_TRANSFORM if c < 3 else CODE_INNER_TRANSFORM] == TR_FUNNEL:
             if bound_ratio(e_seen[c], fun[c, 0], gains[c, G_DPLUS], gains[c, G_DMINUS]) >= 1.0:

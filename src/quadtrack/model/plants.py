@@ -2,18 +2,17 @@
 
 Every plant keeps its state in an array of length ``layout.N_PLANT_STATE`` (its own slots) and hands
 out the measurement (layout MS_*). A new plant is one module with ``reset``, ``actuate``, ``advance`` and
-``measure_state``, one name in ``PLANT_NAMES`` and one branch in each function here
-(docs/architecture.md). An unknown code gives NaN, so a run with it ends as non-finite.
+``measure_state``, one record in ``PLANTS`` and one branch in each function here (docs/architecture.md).
+An unknown code gives NaN, so a run with it ends as non-finite.
 """
 
 import math
 
 from ..jit import jit
+from ..piece import Piece, Table
 from . import seed_plant
 
 PL_SEED = 0
-PLANT_NAMES = ("seed",)
-"""Names of the plants, indexed by their code."""
 
 
 @jit
@@ -43,6 +42,7 @@ def advance(code, ps, u, t, dt, nsub, body, dist_code, dist, src, d, work):
         seed_plant.advance(ps, u, t, dt, nsub, body, dist_code, dist, src, d, work)
     else:
         ps[:] = math.nan
+        d[:] = math.nan
 
 
 @jit
@@ -52,3 +52,14 @@ def measure(code, ps, out):
         seed_plant.measure_state(ps, out)
     else:
         out[:] = math.nan
+
+
+PLANT = "plant"
+PLANTS = Table(PLANT, (
+    Piece(PLANT, "seed", PL_SEED, seed_plant.advance,
+          "the seed's Newton-Euler model: Euler-angle kinematics, instant rotors clipped to their limits"),
+), advance)
+"""The registry records of the plants (the record's function is the plant's ``advance``)."""
+
+PLANT_NAMES = PLANTS.names
+"""Names of the plants, indexed by their code."""

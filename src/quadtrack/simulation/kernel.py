@@ -39,8 +39,6 @@ from ..model.dynamics import rigid_body
 from ..model.seed_plant import workspace
 from ..references import reference
 from . import monitor
-from .monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT  # noqa: F401 - re-exported
-from .entry import reference_at  # noqa: F401 - re-exported
 from .noise import measure_noisy
 from .recorder import record
 

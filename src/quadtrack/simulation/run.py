@@ -12,6 +12,7 @@ from ..layout import (
     M_N_SAMPLES, M_T_END, M_T_STATUS, N_CTRL, N_DIST, N_GAIN, N_METRIC, N_NOISE, N_PLANT, N_REC, N_REF, N_SIM,
     N_STATE, REC_COLUMNS, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_OK, STATUS_NAMES,
 )
+from ..registry import check_structure
 from .kernel import Structure, run_batch
 
 
@@ -55,6 +56,7 @@ class RunSpec:
     seed: int = 0  # seed of the measurement noise, 0 <= seed < 2**63
 
     def __post_init__(self):
+        check_structure(self.structure)
         if not 0 <= self.seed < 2**63:
             raise ValueError(f"RunSpec.seed must be in [0, 2**63), got {self.seed}")
         shapes = {"plant": (N_PLANT,), "model": (N_PLANT,), "gains": (6, N_GAIN), "ctrl": (N_CTRL,),
