@@ -31,13 +31,9 @@ DIST_HARMONIC = 0
 
 
 @jit
-def channel_disturbance(code, t, row):
-    """One channel's disturbance of kind ``code`` at time t; NaN for an unknown code (the run ends as
-    non-finite)."""
-    if code == DIST_HARMONIC:
-        return harmonic(t, row)
+def _unknown(t, row):
+    """A disturbance no record has: NaN (the run ends as non-finite)."""
     return math.nan
-
 
 DISTURBANCE = "disturbance"
 DISTURBANCES = Table(DISTURBANCE, (
@@ -48,9 +44,13 @@ DISTURBANCES = Table(DISTURBANCE, (
            Parameter("b", default=0.0, free=True), Parameter("omega", ge=0, default=0.0, unit="rad/s"),
            Parameter("phase", default=0.0, free=True, unit="rad"), Parameter("decay", ge=0, default=0.0, unit="1/s"),
            Parameter("offset", default=0.0, free=True), Parameter("t_on", ge=0, default=0.0, unit="s"))),
-), channel_disturbance)
+), _unknown)
 """The registry records of the disturbance kinds; parameters are the columns of a channel's row, all zero
 (no disturbance) when left out."""
+
+channel_disturbance = DISTURBANCES.dispatch
+"""``channel_disturbance(code, t, row)``: one channel's disturbance of kind ``code`` at time t (NaN for an
+unknown code)."""
 
 DISTURBANCE_NAMES = DISTURBANCES.names
 """Names of the disturbance kinds, indexed by their code."""

@@ -7,8 +7,12 @@ configuration's choices, parameter ranges and defaults, and docs/configuration.m
 records. ``quadtrack.registry`` gathers the tables of every kind.
 """
 
+import inspect
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import ModuleType
+
+from .jit import jit
 
 
 @dataclass(frozen=True)
@@ -39,7 +43,8 @@ class Parameter:
 @dataclass(frozen=True)
 class Piece:
     """One plug-in piece: its kind, its name and code (unique in its kind, codes 0 .. n-1), the compiled
-    function, a one-line doc and its parameters in slot order."""
+    function (the one the kind's ``Table.dispatch`` runs), a one-line doc, its parameters in slot order,
+    and for a kind made of several functions (a plant) the module that holds all of them."""
 
     kind: str
     name: str
@@ -47,6 +52,7 @@ class Piece:
     function: Callable
     doc: str
     parameters: tuple[Parameter, ...] = ()
+    module: ModuleType | None = None  # a kind of several functions (a plant): the module that holds them
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -61,12 +67,18 @@ class Piece:
 
 @dataclass(frozen=True)
 class Table:
-    """Every piece of one kind, listed in code order, and ``dispatch``: the compiled function that runs
-    the piece of a given code (its first argument) and gives NaN for an unknown code."""
+    """Every piece of one kind, listed in code order, and ``unknown``: the compiled function, with the
+    pieces' signature, that gives NaN outputs for a code no piece has. ``dispatch(code, *args)`` is derived
+    from them: the compiled function that runs the piece of a given code, so that adding a piece is its
+    function and its record, nothing else."""
 
     kind: str
     pieces: tuple[Piece, ...]
-    dispatch: Callable
+    unknown: Callable
+    dispatch: Callable = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "dispatch", dispatcher({p.code: p.function for p in self.pieces}, self.unknown))
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -87,3 +99,18 @@ class Table:
                 return piece
         known = ", ".join(f"{p.code} {p.name}" for p in self.pieces)
         raise ValueError(f"unknown {self.kind} code {code}; known: {known}")
+
+
+def dispatcher(functions: dict, unknown: Callable) -> Callable:
+    """The compiled ``dispatch(code, a, b, ...)`` over ``functions`` (code -> compiled function, all with
+    the signature of ``unknown``): ``if code == 0: return functions[0](a, b, ...)`` for every code, else
+    ``unknown(a, b, ...)``, written out as Python source and compiled like a hand-written one (numba needs
+    the branches spelled out: a tuple of compiled functions as values would keep the kernel out of its
+    cache)."""
+    args = ", ".join(inspect.signature(getattr(unknown, "py_func", unknown)).parameters)
+    scope = {"unknown": unknown, **{f"piece_{code}": fn for code, fn in functions.items()}}
+    lines = [f"def dispatch(code, {args}):"]
+    lines += [f"    if code == {code}:\n        return piece_{code}({args})" for code in functions]
+    lines.append(f"    return unknown({args})")
+    exec("\n".join(lines), scope)  # noqa: S102 - source built above from the records' codes only
+    return jit(scope["dispatch"])

@@ -66,19 +66,9 @@ REF_SEED, REF_HOVER, REF_CIRCLE, REF_FIGURE_EIGHT = 0, 1, 2, 3
 
 
 @jit
-def reference(code, t, p, out):
-    """The reference with code ``code`` at time t; NaN for an unknown code (the run ends as non-finite)."""
-    if code == REF_SEED:
-        seed(t, p, out)
-    elif code == REF_HOVER:
-        hover(t, p, out)
-    elif code == REF_CIRCLE:
-        circle(t, p, out)
-    elif code == REF_FIGURE_EIGHT:
-        figure_eight(t, p, out)
-    else:
-        out[:, :] = math.nan
-
+def _unknown(t, p, out):
+    """A reference no record has: NaN (the run ends as non-finite)."""
+    out[:, :] = math.nan
 
 def _free(name: str, default: float, unit: str) -> Parameter:
     # a point, a radius or a rate of either sign is a trajectory: every reference parameter is free
@@ -98,10 +88,13 @@ REFERENCES = Table(REFERENCE, (
           "a lemniscate x = cx + ax sin(w t), y = cy + by sin(2 w t), constant yaw",
           (_free("ax", 1.0, "m"), _free("by", 0.5, "m"), _free("omega", 0.5, "rad/s"), *_CENTRE,
            _free("psi", 0.0, "rad"))),
-), reference)
+), _unknown)
 """The registry records of the references, with the value a parameter left out takes. The circle and the
 figure-eight lie about the origin and go round at 0.5 rad/s (one lap in 12.6 s); they are small enough that
 the default start, (0.2, -0.2, 0) m, is inside the default funnels (|e_x|, |e_y| < 0.7 m at t = 0)."""
+
+reference = REFERENCES.dispatch
+"""``reference(code, t, p, out)``: the reference with code ``code`` at time t (NaN for an unknown code)."""
 
 REFERENCE_NAMES = REFERENCES.names
 """Names of the references, indexed by their code."""

@@ -86,23 +86,21 @@ TR_RAW, TR_FUNNEL = 0, 1
 
 
 @jit
-def error_transform(code, e, ed, xdd, funnel, g):
-    """The error transform with code ``code``: (e, e', x1d'', (rho, rho', rho''), gains)
-    -> (lam, lam', r, F, ok, e^(-2|lam|) - 1); NaN for an unknown code (the run ends as non-finite)."""
-    if code == TR_RAW:
-        return raw_error(e, ed, xdd, funnel, g)
-    if code == TR_FUNNEL:
-        return funnel_error_at(e, ed, xdd, funnel, g)
+def _unknown(e, ed, xdd, funnel, g):
+    """A transform no record has: NaN (the run ends as non-finite)."""
     return math.nan, math.nan, math.nan, math.nan, True, math.nan
-
 
 TRANSFORM = "error transform"
 TRANSFORMS = Table(TRANSFORM, (
     Piece(TRANSFORM, "raw", TR_RAW, raw_error, "no funnel: lambda = e, the conventional controllers'"),
     Piece(TRANSFORM, "funnel", TR_FUNNEL, funnel_error_at,
           "prescribed performance: lambda maps the channel's funnel onto the real line"),
-), error_transform)
+), _unknown)
 """The registry records of the error transforms; their parameters are the channel's funnel (``Funnel``)."""
+
+error_transform = TRANSFORMS.dispatch
+"""``error_transform(code, e, ed, xdd, funnel, g)``: (e, e', x1d'', (rho, rho', rho''), gains) -> (lam, lam',
+r, F, ok, e^(-2|lam|) - 1) of the transform with code ``code`` (NaN for an unknown code)."""
 
 TRANSFORM_NAMES = TRANSFORMS.names
 """Names of the error transforms, indexed by their code."""

@@ -82,16 +82,9 @@ def geometric_errors(x, att, work, out):
 
 
 @jit
-def attitude_errors(code, x, att, work, out):
-    """The attitude errors of kind ``code`` into ``out`` (rows phi, theta, psi; columns e, e', a_d); NaN for
-    an unknown code (the run ends as non-finite)."""
-    if code == ATT_EULER:
-        euler_errors(x, att, work, out)
-    elif code == ATT_GEOMETRIC:
-        geometric_errors(x, att, work, out)
-    else:
-        out[:, :] = math.nan
-
+def _unknown(x, att, work, out):
+    """Attitude errors no record has: NaN (the run ends as non-finite)."""
+    out[:, :] = math.nan
 
 @jit
 def collective_thrust(code, u1, phi_c, theta_c, psi_c, x):
@@ -110,8 +103,12 @@ ATTITUDES = Table(ATTITUDE, (
     Piece(ATTITUDE, "euler", ATT_EULER, euler_errors, "per-channel Euler-angle errors, the seed's"),
     Piece(ATTITUDE, "geometric", ATT_GEOMETRIC, geometric_errors,
           "the SO(3) attitude errors of Lee, Leok and McClamroch (2010)"),
-), attitude_errors)
+), _unknown)
 """The registry records of the inner-loop attitude errors."""
+
+attitude_errors = ATTITUDES.dispatch
+"""``attitude_errors(code, x, att, work, out)``: the attitude errors of kind ``code`` into ``out`` (rows phi,
+theta, psi; columns e, e', a_d; NaN for an unknown code)."""
 
 ATTITUDE_NAMES = ATTITUDES.names
 """Names of the inner-loop attitude errors, indexed by their code."""

@@ -96,21 +96,10 @@ RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI, RL_PD = 0, 1, 2, 3, 4
 
 
 @jit
-def reaching_law(code, s, e, g, z):
-    """The reaching law with code ``code``; NaN for an unknown code, so that such a run ends as a
-    non-finite state instead of flying another law (a compiled kernel cannot raise)."""
-    if code == RL_EXP_STA:
-        return exponential_super_twisting(s, e, g, z)
-    if code == RL_EERL:
-        return enhanced_exponential(s, e, g, z)
-    if code == RL_IFPRRL:
-        return fixed_time_power(s, e, g, z)
-    if code == RL_PI:
-        return proportional_integral(s, e, g, z)
-    if code == RL_PD:
-        return error_feedback(s, e, g, z)
+def _unknown(s, e, g, z):
+    """A law no record has: NaN, so that such a run ends as a non-finite state instead of flying another
+    law (a compiled kernel cannot raise)."""
     return math.nan, math.nan, True
-
 
 # Ranges: gains positive (beta = 0, k3 = 0 and ki = 0 switch a term off); EERL's 0 < delta0 < 1
 # (Mozayan et al.); the fixed-time law's exponents 0 < a1 < 1 < a2.
@@ -129,8 +118,11 @@ LAWS = Table(LAW, (
           (Parameter("kp", gt=0), Parameter("ki", ge=0))),
     Piece(LAW, "pd", RL_PD, error_feedback, "error feedback s' = -k e (a PD with the raw error)",
           (Parameter("k", gt=0),)),
-), reaching_law)
+), _unknown)
 """The registry records of the reaching laws; parameters are the gain slots from G_R0."""
+
+reaching_law = LAWS.dispatch
+"""``reaching_law(code, s, e, g, z)``: the reaching law with code ``code`` (NaN for an unknown code)."""
 
 REACHING_NAMES = LAWS.names
 """Names of the reaching laws, indexed by their code."""
