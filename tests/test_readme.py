@@ -49,3 +49,14 @@ def test_the_spelled_out_example_is_the_seed_scenario():
 
     example = config.load(README.parent / "examples" / "seed_disturbed.toml")
     assert example.model_dump() == scenario_config("disturbed", "ppstsmc").model_dump()
+
+
+def test_the_readmes_python_block_runs_and_prints_what_it_says(capsys):
+    text = README.read_text(encoding="utf-8")
+    code = re.search(r"## From Python\n\n```python\n(.*?)```", text, re.S).group(1)
+    scope = {}
+    exec(code, scope)
+    printed = capsys.readouterr().out.split()
+    claimed = re.search(r"# (ok \d\.\d+)\.\.\.", code).group(1).split()
+    assert printed[0] == claimed[0] and printed[1].startswith(claimed[1])
+    assert scope["plant"].t == 1.0 and scope["controller"].status_name == "ok"
