@@ -1,18 +1,18 @@
-"""One 20 s seed run at 1 kHz, compiled against the same run as plain Python (NUMBA_DISABLE_JIT=1, in a
-subprocess of this invocation).
+"""One 20 s seed run at 1 kHz, compiled, on this tree and on a baseline revision in the same invocation,
+and this tree's run as plain Python (NUMBA_DISABLE_JIT=1).
 
-    python benchmarks/single_run.py [--repeat 21] [--plain-repeat 1]
+    python benchmarks/single_run.py [--repeat 21] [--rounds 3] [--plain-repeat 1] [--baseline REV]
 
-Targets: at most 30 ms a run (median; issue 2) and 15 ms (issue 5), at least 50x the plain-Python run.
-The compiled figure is one thread (numba.set_num_threads(1)): a single run uses one core anyway.
+Targets: at most 15 ms a run (median), at least 50x the plain-Python run, and a change to the core at
+least 0.95 x the baseline's speed. The compiled figure is one thread (numba.set_num_threads(1)) and
+thread CPU time (time.thread_time), which other processes on the machine disturb less than wall time.
 """
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -25,48 +25,53 @@ def seed_run():
     return build_spec(config), config.simulation.settings()
 
 
-def time_runs(repeat: int) -> list:
-    """Wall-clock seconds of ``repeat`` runs after one warm-up run (which loads or compiles the kernel)."""
+def time_runs(repeat: int, clock=time.thread_time) -> list:
+    """Seconds of ``repeat`` runs after one warm-up run (which loads or compiles the kernel)."""
+    import numba
+
     from quadtrack.simulation.run import simulate
 
+    numba.set_num_threads(1)
     spec, settings = seed_run()
     simulate(spec, settings, record=False)
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         simulate(spec, settings, record=False)
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return times
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--repeat", type=int, default=21, help="compiled runs timed (default 21)")
+    p.add_argument("--repeat", type=int, default=21, help="compiled runs timed per round (default 21)")
+    p.add_argument("--rounds", type=int, default=3, help="alternate rounds of the two trees (default 3)")
     p.add_argument("--plain-repeat", type=int, default=1, help="plain-Python runs timed (default 1)")
-    p.add_argument("--plain-child", type=int, help=argparse.SUPPRESS)
+    p.add_argument("--baseline", default="HEAD", help="revision to compare with (default HEAD)")
+    p.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--warmup-only", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args()
-    if args.plain_child:  # the subprocess: plain Python, report the times as JSON
-        print(json.dumps(time_runs(args.plain_child)))
+    if args.child:
+        times = time_runs(1 if args.warmup_only else (args.plain_repeat if args.plain else args.repeat))
+        print(json.dumps({"median": float(np.median(times))}))
         return
-    import numba
+    from baseline import REPO, child, compare, report
 
-    numba.set_num_threads(1)
-    compiled = np.array(time_runs(args.repeat))
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    out = subprocess.run([sys.executable, __file__, "--plain-child", str(args.plain_repeat)], env=env,
-                         check=True, capture_output=True, text=True).stdout
-    plain = np.array(json.loads(out.strip().splitlines()[-1]))
-    med, med_plain = np.median(compiled), np.median(plain)
+    pairs = compare(__file__, ["--repeat", str(args.repeat)], args.baseline, args.rounds)
+    plain = child(__file__, ["--plain", "--plain-repeat", str(args.plain_repeat)], REPO / "src",
+                  env={"NUMBA_DISABLE_JIT": "1"})["median"]
     steps = seed_run()[1].n_steps
-    print(f"one 20 s seed run (disturbed scenario, ppstsmc) at 1 kHz: {steps} control steps")
-    print(f"compiled     median {1e3 * med:7.2f} ms  (min {1e3 * compiled.min():.2f}, max "
-          f"{1e3 * compiled.max():.2f}, {len(compiled)} runs, 1 thread)  {steps / med / 1e6:.2f} M steps/s")
-    print(f"plain Python median {med_plain:7.2f} s   ({len(plain)} run{'s' if len(plain) > 1 else ''})")
-    print(f"speed-up     {med_plain / med:7.0f} x   (target >= 50 x)")
-    print(f"targets: median <= 30 ms (issue 2): {'met' if med <= 0.030 else 'NOT met'}; "
-          f"<= 15 ms (issue 5): {'met' if med <= 0.015 else 'NOT met'}; "
-          f">= 50 x: {'met' if med_plain / med >= 50 else 'NOT met'}")
+    print(f"one 20 s seed run (disturbed scenario, ppstsmc) at 1 kHz: {steps} control steps, 1 thread, "
+          f"median of {args.repeat} per round, baseline {args.baseline}")
+    ratio = report(pairs, "median", "compiled run", "ms", 1e3, higher_is_better=False)
+    here = float(np.median([a["median"] for a, _ in pairs]))
+    print(f"this tree: {steps / here / 1e6:.2f} M steps/s; plain Python {plain:.2f} s, so {plain / here:.0f} x")
+    print(f"targets: median <= 15 ms: {'met' if here <= 0.015 else 'NOT met'}; >= 50 x plain Python: "
+          f"{'met' if plain / here >= 50 else 'NOT met'}; speed >= 0.95 x the baseline (time ratio <= 1.053): "
+          f"{'met' if ratio <= 1 / 0.95 else 'NOT met'}")
 
 
 if __name__ == "__main__":
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
     main()

@@ -37,7 +37,7 @@ def main(out: Path):
     measurement = plant.reset()
     controller.reset(measurement, t=0.0)
     z = [measurement[2]]
-    for k in range(round(config.simulation.duration / config.simulation.dt)):
+    for _ in range(round(config.simulation.duration / config.simulation.dt)):
         thrusts = controller.step(plant.t, measurement, reference(plant.t))
         measurement = plant.step(thrusts)
         z.append(measurement[2])

@@ -12,14 +12,15 @@ __version__ = "0.1.0"
 
 _WHERE = {"load_config": "api", "simulate": "api", "simulate_many": "api", "Run": "api",
           "Controller": "units", "Plant": "units", "Reference": "units", "measurement": "units"}
-__all__ = ["__version__", *_WHERE]
+__all__ = ["Controller", "Plant", "Reference", "Run", "__version__", "load_config", "measurement", "simulate",
+           "simulate_many"]
 
 if TYPE_CHECKING:
     from .api import Run, load_config, simulate, simulate_many
     from .units import Controller, Plant, Reference, measurement
 
 
-def __getattr__(name):
+def __getattr__(name: str):
     if name in _WHERE:
         import importlib
 
