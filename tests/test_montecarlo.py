@@ -27,10 +27,15 @@ def _plan(runs=RUNS, seed=SEED, controllers=("ppstsmc", "pid"), study=STUDY):
     return mc.Plan({n: cfg.nominal(n) for n in controllers}, cfg.uncertainty, runs, seed)
 
 
+def _rows(plan, out, **options):
+    """The table of ``plan`` run into the folder ``out``, and its summary."""
+    summary = mc.run_study(plan, out=out, **options)
+    return mc.read_rows(out), summary
+
+
 @pytest.fixture(scope="module")
-def reference_rows():
-    rows, _ = mc.run_study(_plan(), chunk_size=RUNS)
-    return rows
+def reference_rows(tmp_path_factory):
+    return _rows(_plan(), tmp_path_factory.mktemp("reference"), chunk_size=RUNS)[0]
 
 
 def _same_rows(a, b):
@@ -71,32 +76,32 @@ def test_the_plant_varies_and_the_controller_model_does_not():
 
 
 @pytest.mark.parametrize("chunk_size", [1, 5, 8])
-def test_same_table_across_chunk_sizes(reference_rows, chunk_size):
-    rows, _ = mc.run_study(_plan(), chunk_size=chunk_size)
+def test_same_table_across_chunk_sizes(reference_rows, chunk_size, tmp_path):
+    rows, _ = _rows(_plan(), tmp_path, chunk_size=chunk_size)
     _same_rows(rows, reference_rows)
 
 
-def test_same_table_with_one_thread(reference_rows):
+def test_same_table_with_one_thread(reference_rows, tmp_path):
     numba.set_num_threads(1)
     try:
-        rows, _ = mc.run_study(_plan(), chunk_size=5)
+        rows, _ = _rows(_plan(), tmp_path, chunk_size=5)
     finally:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     _same_rows(rows, reference_rows)
 
 
-def test_same_table_through_a_dask_local_cluster(reference_rows):
+def test_same_table_through_a_dask_local_cluster(reference_rows, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   silence_logs=40) as cluster:
-        rows, _ = mc.run_study(_plan(), chunk_size=4, scheduler=cluster.scheduler_address)
+        rows, _ = _rows(_plan(), tmp_path, chunk_size=4, scheduler=cluster.scheduler_address)
     _same_rows(rows, reference_rows)
 
 
 def test_an_interrupted_study_resumed_equals_an_uninterrupted_one(tmp_path, monkeypatch):
     plan = _plan()
     mc.run_study(plan, chunk_size=3, out=tmp_path / "whole")
-    real, calls = mc.simulate_chunk, []
+    real, calls = mc.execution.simulate_chunk, []
 
     def interrupted_after_two(*args):
         calls.append(args[1]["noise_seed"][0])
@@ -104,7 +109,7 @@ def test_an_interrupted_study_resumed_equals_an_uninterrupted_one(tmp_path, monk
             raise KeyboardInterrupt
         return real(*args)
 
-    monkeypatch.setattr(mc, "simulate_chunk", interrupted_after_two)
+    monkeypatch.setattr(mc.execution, "simulate_chunk", interrupted_after_two)
     with pytest.raises(KeyboardInterrupt):
         mc.run_study(plan, chunk_size=3, out=tmp_path / "cut")
     assert len(list((tmp_path / "cut" / "chunks").iterdir())) == 2
@@ -112,7 +117,7 @@ def test_an_interrupted_study_resumed_equals_an_uninterrupted_one(tmp_path, monk
     calls.clear()
     mc.run_study(plan, out=tmp_path / "cut", resume=True)  # the chunk size comes from the study
     assert len(calls) == RUNS // 3 - 2  # the two finished chunks are not simulated again
-    for name in ("runs.csv", "summary.md"):
+    for name in ("runs.csv", "summary.json"):
         assert (tmp_path / "cut" / name).read_text() == (tmp_path / "whole" / name).read_text()
     assert pq.read_table(tmp_path / "cut" / "runs.parquet").equals(pq.read_table(tmp_path / "whole" / "runs.parquet"))
     assert json.loads((tmp_path / "cut" / "summary.json").read_text()) == json.loads(
@@ -127,12 +132,12 @@ def test_a_folder_holding_another_study_is_refused(tmp_path):
         mc.run_study(_plan(runs=3), out=tmp_path, resume=True)
     with pytest.raises(mc.OutputExists, match=r"\(it differs in runs and seed\)"):
         mc.run_study(_plan(runs=3, seed=SEED + 1), out=tmp_path, resume=True)
-    rows, _ = mc.run_study(_plan(runs=3), out=tmp_path, force=True)
+    rows, _ = _rows(_plan(runs=3), tmp_path, force=True)
     assert len(rows) == 6
 
 
-def test_summary_statistics_and_success_rate():
-    rows, summary = mc.run_study(_plan(), chunk_size=6)
+def test_summary_statistics_and_success_rate(tmp_path):
+    rows, summary = _rows(_plan(), tmp_path, chunk_size=6)
     for name in ("ppstsmc", "pid"):
         mine = [r for r in rows if r["controller"] == name]
         s = summary["controllers"][name]
@@ -151,9 +156,9 @@ def test_summary_statistics_and_success_rate():
     assert summary["controllers"]["ppstsmc"]["success_rate"] == 1.0
 
 
-def test_divergent_runs_count_as_failures():
+def test_divergent_runs_count_as_failures(tmp_path):
     study = {**STUDY, "uncertainty": {"disturbance_amplitude_scale": [1.0, 60.0]}}  # up to 60 m/s^2
-    rows, summary = mc.run_study(_plan(runs=8, controllers=("ppstsmc",), study=study))
+    rows, summary = _rows(_plan(runs=8, controllers=("ppstsmc",), study=study), tmp_path)
     diverged = [r for r in rows if r["diverged"]]
     s = summary["controllers"]["ppstsmc"]
     assert 0 < len(diverged) < 8 and s["diverged"] == len(diverged)
@@ -195,6 +200,6 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
     assert "no disturbance" in capsys.readouterr().err
     assert main(["montecarlo", path, "--runs", "0", "--seed", "1"]) == 2
     assert main(["montecarlo", path, "--runs", "2", "--seed", "1", "--controllers", "ppstsmc,nope"]) == 2
-    monkeypatch.setattr(mc, "SCHEDULER_TIMEOUT", "1s")
+    monkeypatch.setattr(mc.execution, "SCHEDULER_TIMEOUT", "1s")
     assert main(["montecarlo", path, "--runs", "2", "--seed", "1", "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert "Dask scheduler" in capsys.readouterr().err

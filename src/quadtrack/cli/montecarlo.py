@@ -3,13 +3,15 @@
 
 import argparse
 import sys
+from pathlib import Path
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from .. import config as cfg
 from ..control.presets import PRESETS
-from ..montecarlo import DEFAULT_CHUNK_SIZE, Plan, StudyConfig, run_study
-from ..reports.montecarlo import print_summary
+from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, run_study
+from ..output import write_text
+from ..reports.montecarlo import markdown_summary, print_summary
 from .arguments import at_least, seed
 from .errors import UserError
 from .progress import console as make_console
@@ -51,6 +53,8 @@ def register(sub):
 def run(args):
     if args.resume and not args.out:
         raise UserError("--resume needs the --out folder of the study to continue")
+    if args.scheduler:
+        _need_dask()
     study = StudyConfig.model_validate(cfg.read(args.config))
     names = args.controllers or [study.controller.name]
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
@@ -61,8 +65,12 @@ def run(args):
     task = bar.add_task(f"{args.runs} runs x {len(names)} controllers", total=args.runs)
     try:
         with bar:
-            _, summary = run_study(plan, args.chunk_size, args.out, args.resume, args.force, args.scheduler,
-                                   on_chunk=lambda n: bar.advance(task, n))
+            summary = run_study(plan, args.chunk_size, args.out, args.resume, args.force, args.scheduler,
+                                on_chunk=lambda n: bar.advance(task, n))
+        if args.out:
+            write_text(Path(args.out) / "summary.md", markdown_summary(summary), force=True)
+    except StudyFolderError as exc:
+        raise UserError(str(exc)) from None
     except KeyboardInterrupt:
         kept = f"; the finished chunks are kept in {args.out}, --resume continues" if args.out else ""
         print(f"quadtrack: interrupted{kept}", file=sys.stderr)
@@ -70,3 +78,11 @@ def run(args):
     if not args.quiet:
         print_summary(summary, console)
     return 0
+
+
+def _need_dask() -> None:
+    """Refuse --scheduler before any work when dask.distributed cannot be imported."""
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        raise UserError(DASK_MISSING) from None

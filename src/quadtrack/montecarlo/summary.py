@@ -1,0 +1,71 @@
+"""Statistics of a study's table per controller: success and budget rates, divergences, statuses, and
+the mean, median and percentiles of every figure. The table is read a column at a time, so the
+memory is a few columns of the table whatever the number of runs."""
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from .. import __version__
+from .. import layout as L
+from ..control.presets import ROTOR_BUDGET, TILT_BUDGET
+from ..metrics import DEFINITIONS
+
+PERCENTILES = (5, 95)
+SUMMARY_SKIP = {"run", "noise_seed", "success", "within_budget", "diverged", "status"}
+"""Columns that are not figures of merit (identifiers and flags)."""
+
+
+def summarize(schema: pa.Schema, column, plan) -> dict:
+    """Per controller of ``plan``: the success rate (neither divergence nor funnel exit), the divergence
+    count, and for every numeric column its mean, median and 5th / 95th percentile (numpy's linear
+    interpolation) over the runs that did not diverge and have a value.
+
+    ``schema`` is the table's, ``column(name)`` reads one of its columns (a pyarrow array)."""
+    numeric = [f.name for f in schema if f.name not in SUMMARY_SKIP
+               and (pa.types.is_integer(f.type) or pa.types.is_floating(f.type))]
+    controller, diverged = column("controller"), column("diverged").to_numpy(zero_copy_only=False)
+    out = {}
+    for name in plan.controllers:
+        mine = pc.equal(controller, name).to_numpy(zero_copy_only=False)
+        kept = mine & ~diverged
+        stats = {}
+        for col in numeric:
+            values = column(col).filter(pa.array(kept)).drop_null().to_numpy(zero_copy_only=False).astype(float)
+            values = values[np.isfinite(values)]
+            if values.size == 0:
+                stats[col] = {"mean": None, "median": None, "p5": None, "p95": None, "n": 0}
+                continue
+            lo, hi = np.percentile(values, PERCENTILES)
+            stats[col] = {"mean": float(values.mean()), "median": float(np.median(values)),
+                          "p5": float(lo), "p95": float(hi), "n": int(values.size)}
+        n = int(mine.sum())
+        statuses, first, counts = np.unique(column("status").filter(pa.array(mine)).to_numpy(zero_copy_only=False),
+                                            return_index=True, return_counts=True)
+        order = np.argsort(first)  # in the order of their first run, as the table lists them
+        out[name] = {"runs": n, "success_rate": _count(column("success"), mine) / n,
+                     "within_budget_rate": _count(column("within_budget"), mine) / n,
+                     "diverged": n - int(kept.sum()),
+                     "statuses": {str(statuses[k]): int(counts[k]) for k in order}, "metrics": stats}
+    return {"controllers": out, "runs": plan.runs, "seed": plan.seed,
+            "uncertainty": plan.uncertainty.model_dump(),
+            "simulation": next(iter(plan.configs.values())).simulation.model_dump(),
+            "definitions": {**DEFINITIONS, **SUMMARY_DEFINITIONS}, "version": __version__}
+
+
+def _count(flags, mask) -> int:
+    return int(flags.to_numpy(zero_copy_only=False)[mask].sum())
+
+
+SUMMARY_DEFINITIONS = {
+    "success_rate": "share of runs that neither diverged nor left a funnel",
+    "within_budget_rate": f"share of runs that did not diverge and kept every rotor thrust in {list(ROTOR_BUDGET)} N "
+                          f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
+    "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge and have the "
+                  "figure (max rise: the runs in which every channel rose; summary.json gives each count n)",
+    "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); often set "
+                        "at t = 0 by the initial error",
+    "funnel_worst_late_max": f"max over the channels of |e| / funnel bound once each funnel has closed "
+                             f"(rho <= {L.FUNNEL_CLOSED:g} rhoinf): how much of the prescribed steady-state band "
+                             "the error uses",
+}

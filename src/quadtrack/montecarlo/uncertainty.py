@@ -1,0 +1,85 @@
+"""The uncertainty schema of a study file: ``[uncertainty]`` (what varies from run to run and how) and
+``StudyConfig``, a run configuration with that section."""
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..config import Config, FieldError, Real, _Section
+from ..simulation.kernel import TILT_LIMIT
+
+Range = tuple[Real, Real]
+"""A closed interval [low, high] of a uniform draw; low = high fixes the value."""
+
+NOMINAL, NO_OFFSET = (1.0, 1.0), (0.0, 0.0)
+
+
+class UncertaintyConfig(_Section):
+    """What varies between the runs of a study, each drawn uniformly and independently per run.
+
+    mass_scale: the plant's mass is multiplied by a draw from this range; inertia_scale: each of
+    ix, iy, iz by its own draw. disturbance_amplitude_scale multiplies the disturbance's a, b and
+    offset, disturbance_frequency_scale its omega, and disturbance_phase (rad) is added to its phase,
+    one draw per run for every disturbed channel. initial_position (m) and initial_attitude (rad) are
+    offsets added to each coordinate of the initial position and of (phi, theta, psi), one draw per
+    coordinate. noise_* are the standard deviations of white Gaussian noise on the state the controller
+    measures (position m, attitude rad, velocity m/s, Euler rates rad/s), drawn anew at every control step.
+    """
+
+    mass_scale: Range = NOMINAL
+    inertia_scale: Range = NOMINAL
+    disturbance_amplitude_scale: Range = NOMINAL
+    disturbance_frequency_scale: Range = NOMINAL
+    disturbance_phase: Range = NO_OFFSET
+    initial_position: Range = NO_OFFSET
+    initial_attitude: Range = NO_OFFSET
+    noise_position: Real = Field(0.0, ge=0)
+    noise_attitude: Real = Field(0.0, ge=0)
+    noise_velocity: Real = Field(0.0, ge=0)
+    noise_rates: Real = Field(0.0, ge=0)
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        for name in RANGES:
+            lo, hi = getattr(self, name)
+            if not lo <= hi:
+                raise FieldError((name,), "low end above high end", [lo, hi], "[low, high] with low <= high")
+            if name in SCALES and not lo > 0:
+                raise FieldError((name,), "a scale must be positive", [lo, hi], "0 < low <= high")
+        lo, hi = self.initial_attitude
+        if not max(-lo, hi) < TILT_LIMIT:
+            raise FieldError(("initial_attitude",), "tilts the vehicle over", [lo, hi],
+                             f"|offset| < {TILT_LIMIT:.6g} rad")
+        return self
+
+    def sigma(self) -> np.ndarray:
+        """Noise standard deviations in the state layout (``layout.N_NOISE`` slots)."""
+        return np.repeat([self.noise_position, self.noise_attitude, self.noise_velocity, self.noise_rates], 3)
+
+
+RANGES = ("mass_scale", "inertia_scale", "disturbance_amplitude_scale", "disturbance_frequency_scale",
+          "disturbance_phase", "initial_position", "initial_attitude")
+SCALES = ("mass_scale", "inertia_scale", "disturbance_amplitude_scale", "disturbance_frequency_scale")
+
+
+class StudyConfig(Config):
+    """A study file: a run configuration and its ``[uncertainty]``."""
+
+    uncertainty: UncertaintyConfig = Field(default_factory=UncertaintyConfig)
+
+    @model_validator(mode="after")
+    def _uncertainty_applies(self):
+        u = self.uncertainty
+        if self.disturbance.kind == "none":
+            for name in ("disturbance_amplitude_scale", "disturbance_frequency_scale", "disturbance_phase"):
+                if getattr(u, name) != UncertaintyConfig.model_fields[name].default:
+                    raise FieldError(("uncertainty", name), "there is no disturbance to vary", getattr(u, name),
+                                     "only with [disturbance] kind = 'seed' or 'harmonic'")
+        return self
+
+    def nominal(self, controller: str | None = None) -> Config:
+        """The run configuration without the uncertainty, flown by ``controller`` (default: the file's
+        controller, with its gain overrides; another preset flies with its own gains)."""
+        data = self.model_dump(exclude={"uncertainty"})
+        if controller is not None and controller != self.controller.name:
+            data["controller"] = {**data["controller"], "name": controller, "outer": {}, "inner": {}}
+        return Config(**data)
