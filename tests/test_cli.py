@@ -13,12 +13,16 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from hypothesis import settings
+from test_untrusted import FOREIGN, made, run_case  # noqa: F401 - made is the fixture of the FOREIGN cases
 
 import quadtrack.simulation.run as run_module
 from quadtrack import __version__, output
+from quadtrack import study as study_module
+from quadtrack.montecarlo import storage
 from quadtrack.cli import main, parser
 from quadtrack.config import Config
 from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
@@ -140,7 +144,43 @@ BAD_INPUTS = [
     ("result path is a folder", "", ["simulate", CONFIG, "--json", "folder", "--force"], "folder is a folder"),
     ("result folder is a file", "", ["simulate", CONFIG, "--json", "taken.json/r.json"],
      "taken.json is not a folder"),
+    ("--json and --out the same path", "", ["simulate", CONFIG, "--json", "res", "--out", "res"],
+     "--json res and --out res overlap"),
+    ("--json where the results folder writes", "", ["simulate", CONFIG, "--json", "res/results.json", "--out", "res"],
+     "--json res/results.json and --out res overlap"),
+    ("--out inside the --json file", "", ["reproduce", "--json", "res", "--out", "res/all"],
+     "--json res and --out res/all overlap"),
+    ("configuration path with a trailing slash", "", ["simulate", f"{CONFIG}/"], f"{CONFIG}/: ends in '/'"),
+    ("study path with a trailing slash", "", ["montecarlo", f"{CONFIG}/", "--runs", "2", "--seed", "0"],
+     f"{CONFIG}/: ends in '/'"),
+    ("saved run path with a trailing slash", None, ["plot", "run.npz/", "--out", "figures"], "run.npz/: ends in '/'"),
+    ("recorded series beyond the memory", "[simulation]\nduration = 3600.0\ndt = 3.6e-5",
+     ["simulate", CONFIG, "--out", "res"], "simulation.record_every: recording 100,000,001 samples"),
+    ("--runs beyond what a study can hold", "", ["montecarlo", CONFIG, "--runs", "1000000000000", "--seed", "0"],
+     "runs: too many runs for one study of 1 controller(s)"),
+    ("--runs x controllers beyond what a study can hold", "",
+     ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--controllers",
+      "ppstsmc,eerl,ifpprl,sta,pid,se3,ppstsmc-funnel,ppstsmc-surface,ppstsmc-expgain,ppstsmc-observer,eerl-observer"],
+     "runs: too many runs for one study of 11 controller(s)"),
+    ("--runs beyond the free disk", "", ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--out", "mc"],
+     "mc: the study's table needs about 3.8 GiB and only 1.0 GiB are free there"),
+    ("study folder is a file", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.json"],
+     "taken.json exists and is not a folder"),
+    ("--resume without --out", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--resume"],
+     "--resume needs the --out folder"),
+    ("--scheduler without dask installed", "",
+     ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--scheduler", "tcp://127.0.0.1:8786"],
+     "pip install 'quadtrack[distributed]'"),
 ]
+
+SETUPS = {
+    "recorded series beyond the memory": lambda m: m.setattr(study_module, "_available_memory", lambda: 16 * 2**30),
+    "--runs beyond the free disk": lambda m: m.setattr(storage.shutil, "disk_usage",
+                                                       lambda path: SimpleNamespace(free=2**30)),
+    "--scheduler without dask installed": lambda m: m.setitem(sys.modules, "dask.distributed", None),
+}
+"""The state of the machine some bad inputs meet (memory, disk, installed packages), fixed so that their
+messages are the same on every machine."""
 
 
 def _setup(tmp_path, text):
@@ -155,26 +195,43 @@ def _cell(text: str) -> str:
     return "`" + text.replace("\n", " ").replace("|", "\\|") + "`"
 
 
-def test_bad_inputs_table(tmp_path, monkeypatch, capsys):
-    """Each bad input exits 2 with one line naming the field; the table of them is docs/bad-inputs.md."""
-    monkeypatch.chdir(tmp_path)
+def _refused(capsys, what, argv, expected) -> str:
+    """Run ``argv`` and check that it is refused in one line holding ``expected``; returns the line."""
+    status, out, err = cli(capsys, *argv)
+    assert status == 2, (what, err)
+    assert err.count("\n") == 1 and err.startswith("quadtrack: "), (what, err)
+    assert expected in err, (what, err)
+    assert "Traceback" not in err and out == ""
+    return err.strip()
+
+
+def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):
+    """Each bad input exits 2 with one line naming the field or file, before any simulation; the tables
+    of them are docs/bad-inputs.md."""
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
+    monkeypatch.setattr("quadtrack.reports.bundle.draw", _no_simulation)
     rows = []
     for i, (what, text, argv, expected) in enumerate(BAD_INPUTS):
         case = tmp_path / f"case{i}"
         case.mkdir()
         monkeypatch.chdir(case)
         _setup(case, text)
-        status, out, err = cli(capsys, *argv)
-        assert status == 2, (what, err)
-        assert err.count("\n") == 1 and err.startswith("quadtrack: "), (what, err)
-        assert expected in err, (what, err)
-        assert "Traceback" not in err and out == ""
+        with monkeypatch.context() as m:
+            SETUPS.get(what, lambda m: None)(m)
+            err = _refused(capsys, what, argv, expected)
         shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
         rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} "
-                    f"| {_cell(err.strip())} |")
-    assert len(rows) >= 25
-    text = _document(rows)
+                    f"| {_cell(err)} |")
+    foreign = []
+    for i, (what, how, make, argv, expected) in enumerate(FOREIGN):
+        case = tmp_path / f"foreign{i}"
+        case.mkdir()
+        monkeypatch.chdir(case)
+        monkeypatch.setattr(output, "_written", [])
+        err = run_case(case, made, make, argv, lambda *a: _refused(capsys, what, a, expected))
+        foreign.append(f"| {i + 1} | {what} | {how} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
+    assert len(rows) >= 25 and len(rows) + len(foreign) >= 90
+    text = _document(rows, foreign)
     if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
         output.write_text(DOC, text, force=True)
     assert DOC.exists() and DOC.read_text(encoding="utf-8") == text, (
@@ -186,7 +243,7 @@ def _no_simulation(*args, **kwargs):
     raise AssertionError("a refused command must not simulate")
 
 
-def _document(rows) -> str:
+def _document(rows, foreign) -> str:
     ci = settings.get_profile("ci")
     statuses = "\n".join(f"| `{n}` | {t} |" for n, t in zip(STATUS_NAMES, STATUS_TEXT))
     return f"""# Bad inputs and the messages they get
@@ -211,6 +268,27 @@ result is only replaced with `--force` (checked before any simulation starts).
 | # | bad input | configuration file | command | message |
 |---:|---|---|---|---|
 {chr(10).join(rows)}
+
+## Files from elsewhere
+
+A saved run (`.npz`) and a study folder (`montecarlo --out`) may come from another machine, another
+version or another person, so they are read as untrusted input. A saved run is validated whole before
+anything is drawn: its metadata (`quadtrack.saved.Metadata`, a pydantic model), the shape, dtype and
+length of every column, and its scenario and controller names, which become folder and file names and
+must be plain file names. A study is resumed only from chunks that prove they belong: each carries the
+study's identity (a digest of `study.json`), its run range and a digest of its rows, and must hold one
+row per run and controller; a chunk that does not is refused by name before any simulation (remove it
+to compute its runs again). One process at a time writes a study: it holds a lock (`fcntl.flock` on
+`.lock` in the folder), and a second one, with `--resume`, `--force` or neither, is refused.
+`tests/test_untrusted.py` also damages saved runs and study folders at random (truncated, bytes
+flipped, chunks swapped, files replaced by folders or removed) and finds either such a refusal or the
+correct result.
+
+{len(foreign)} files from elsewhere, each refused with status 2 in one line:
+
+| # | file from elsewhere | how it was made | command | message |
+|---:|---|---|---|---|
+{chr(10).join(foreign)}
 
 ## Runs that go wrong
 

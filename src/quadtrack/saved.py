@@ -8,15 +8,24 @@ the run's metrics, the number of recorded samples and the time of the last (``re
 and the package version. ``np.load`` reads it without pickling. CSV (one header line of column names,
 every value with 17 significant digits so it reads back exactly) and MATLAB ``.mat`` (one variable per
 column, ``columns`` and ``metadata``) are exports of the same data.
+
+A saved run is untrusted input: ``load`` validates all of it (``Metadata``, then the shape, dtype and
+length of every column) before anything reads it, and its scenario and controller names, which
+become folder and file names, must be plain file names.
 """
 
 import json
+import re
 import zipfile
+import zlib
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Annotated, Literal
 
 import numpy as np
 import scipy.io
+from numpy.lib import format as npy
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from . import __version__
 from .layout import CHANNELS, REC_COLUMNS
@@ -119,21 +128,165 @@ def _write_mat(run, f):
     scipy.io.savemat(f, variables, do_compression=True, oned_as="column")
 
 
-def load(path) -> RecordedRun:
-    """Read a saved run (``.npz``); the arrays are bit for bit those that were saved.
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+PLAIN_NAME = re.compile(r"[^./\\\x00-\x1f][^/\\\x00-\x1f]{0,127}")
+"""A name that may become a file or folder name: no separator or control character, not hidden, not
+``.`` or ``..``, at most 128 characters."""
 
-    Raises ValueError naming the file when it is not a saved run of this format."""
+
+class _Table(BaseModel):
+    model_config = ConfigDict(strict=True, extra="allow")
+
+
+class _Funnel(_Table):
+    model_config = ConfigDict(strict=True, extra="forbid")
+    rho0: Finite
+    rhoinf: Finite
+    kappa: Finite
+    delta_plus: Finite
+    delta_minus: Finite
+
+
+class _Simulation(_Table):
+    duration: Finite = Field(gt=0)
+
+
+class _Plant(_Table):
+    rotor_min: Finite | None
+    rotor_max: Finite | None
+
+
+class _Config(_Table):
+    simulation: _Simulation
+    plant: _Plant
+
+
+class _Transforms(_Table):
+    model_config = ConfigDict(strict=True, extra="forbid")
+    outer: Literal["funnel", "raw"]
+    inner: Literal["funnel", "raw"]
+
+
+class _Metrics(_Table):
+    diverged: bool
+    status: str
+    status_time: Finite | None = None
+
+
+class Metadata(_Table):
+    """What of a saved run's metadata is read again (the figures, ``plot``): checked whole by ``load``."""
+
+    format: Literal[FORMAT]
+    version: str
+    controller: str
+    scenario: str
+    columns: list[str]
+    config: _Config
+    funnel: dict[Literal[CHANNELS], _Funnel]
+    transform: _Transforms
+    design: dict
+    metrics: _Metrics
+    recorded_samples: int = Field(ge=0)
+    recorded_until: Finite | None
+
+    @field_validator("controller", "scenario")
+    @classmethod
+    def _plain(cls, name: str) -> str:
+        if PLAIN_NAME.fullmatch(name) is None:
+            raise ValueError(f"{name!r} would choose where files go; it must be a plain file name (no '/', '\\' "
+                             f"or control character, not starting with '.', at most 128 characters)")
+        return name
+
+    @field_validator("columns")
+    @classmethod
+    def _recorded(cls, columns: list) -> list:
+        if columns != list(REC_COLUMNS):
+            raise ValueError(f"not the recorded columns of {FORMAT} (layout.REC_COLUMNS)")
+        return columns
+
+    @field_validator("funnel")
+    @classmethod
+    def _every_channel(cls, funnel: dict) -> dict:
+        if sorted(funnel) != sorted(CHANNELS):
+            raise ValueError(f"needs the funnel of each of {', '.join(CHANNELS)}")
+        return funnel
+
+
+def load(path) -> RecordedRun:
+    """Read a saved run (``.npz``), validated whole; the arrays are bit for bit those that were saved.
+
+    Raises ValueError naming the file when it is not a saved run of this format, in one line that
+    says what is wrong."""
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as archive:
-            metadata = json.loads(str(archive["metadata"]))
-            series = {c: archive[c] for c in metadata["columns"]}
+            text = archive["metadata"]
+            if text.shape != () or text.dtype.kind != "U":
+                raise ValueError("metadata is not a string")
+            metadata = json.loads(str(text))
+            found = metadata.get("format") if isinstance(metadata, dict) else None
+            if found != FORMAT:
+                raise _OtherFormat(found)
+            checked = _validated(metadata)
+            series = {c: _column(archive, c, checked.recorded_samples) for c in checked.columns}
     except (FileNotFoundError, IsADirectoryError, PermissionError):
         raise  # the CLI says these in its own words
-    except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile):
+    except _OtherFormat as exc:
+        raise ValueError(f"{path}: saved in format {exc.args[0]!r}; this version reads {FORMAT}") from None
+    except _Refused as exc:
+        raise ValueError(f"{path}: not a valid saved run: {exc}") from None
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile, zlib.error):
         raise ValueError(f"{path}: not a quadtrack saved run (the .npz that reproduce or simulate --out "
                          f"write)") from None
-    found = metadata.get("format") if isinstance(metadata, dict) else None
-    if found != FORMAT:
-        raise ValueError(f"{path}: saved in format {found!r}; this version reads {FORMAT}")
     return RecordedRun(series, metadata)
+
+
+class _OtherFormat(Exception):
+    """A saved run of another format (its tag)."""
+
+
+class _Refused(Exception):
+    """A saved run of this format with a part that is not as the format says."""
+
+
+def _validated(metadata: dict) -> Metadata:
+    try:
+        return Metadata.model_validate(metadata)
+    except ValidationError as exc:
+        error = exc.errors()[0]
+        where = ".".join(str(part) for part in error["loc"])
+        problem = PROBLEMS.get(error["type"]) or _lower_first(error["msg"].removeprefix("Value error, "))
+        got = error.get("input")
+        shown = f" (got {got!r})" if isinstance(got, (str, int, float)) and error["type"] != "value_error" else ""
+        raise _Refused(f"metadata {where}: {problem}{shown}") from None
+
+
+def _lower_first(text: str) -> str:
+    return text[:1].lower() + text[1:]
+
+
+PROBLEMS = {"missing": "missing", "model_type": "not a table", "dict_type": "not a table",
+            "model_attributes_type": "not a table", "list_type": "not a list", "string_type": "not a string",
+            "float_type": "not a number", "int_type": "not a whole number", "bool_type": "not true or false",
+            "finite_number": "not a finite number", "extra_forbidden": "unknown key"}
+"""pydantic's error types in the words of a saved run's metadata (its messages name internal classes)."""
+
+
+def _column(archive, name: str, samples: int) -> np.ndarray:
+    """Column ``name``, once the header of its ``.npy`` says it holds ``samples`` float64 values (read
+    before the values are decompressed, so a column cannot make the reader allocate what it claims)."""
+    if name not in archive.files:
+        raise _Refused(f"column {name} is missing")
+    with archive.zip.open(f"{name}.npy") as f:
+        read_header = NPY_HEADERS.get(npy.read_magic(f))
+        if read_header is None:
+            raise _Refused(f"column {name} is not a NumPy array of a known version")
+        shape, _, dtype = read_header(f)
+    if dtype != np.float64 or shape != (samples,):
+        raise _Refused(f"column {name} is {dtype} of shape {shape}, not float64 of shape ({samples},) "
+                       f"(recorded_samples)")
+    return archive[name]
+
+
+NPY_HEADERS = {(1, 0): npy.read_array_header_1_0, (2, 0): npy.read_array_header_2_0}
+"""Header readers of the .npy versions numpy writes."""

@@ -1,11 +1,17 @@
 """Run a set of configurations as one batch and collect JSON-ready results."""
 
+import os
 from dataclasses import asdict, dataclass, field
 
 from . import __version__
-from .config import Config, build_spec, shared_settings
+from .config import Config, FieldError, build_spec, shared_settings
+from .layout import N_REC
 from .metrics import DEFINITIONS, run_metrics
-from .simulation.run import simulate_batch
+from .simulation.run import SimSettings, simulate_batch
+
+RECORD_COPIES = 2
+"""Copies of the recorded series a recording command holds at its peak: the kernel's record array and
+the per-run series cut from it."""
 
 
 @dataclass
@@ -44,6 +50,8 @@ def run_study(configs: dict, record: bool = True) -> Study:
     keys = [(s, c) for s, ctrls in configs.items() for c in ctrls]
     cfgs = [configs[s][c] for s, c in keys]
     settings = shared_settings(cfgs)
+    if record:
+        check_record_memory(settings, len(cfgs))
     result = simulate_batch([build_spec(c) for c in cfgs], settings,
                             record=range(len(cfgs)) if record else ())
     # "configs" hold what was asked (a preset and its overrides), "designs" the controller as flown,
@@ -56,3 +64,26 @@ def run_study(configs: dict, record: bool = True) -> Study:
                           result.series(i) if record else None)
         study.runs.setdefault(s, {})[c] = outcome
     return study
+
+
+def check_record_memory(settings: SimSettings, runs: int, available: int | None = None) -> None:
+    """Refuse to record ``runs`` runs whose series would not fit in the memory ``available`` (default:
+    what the system has available now), before anything is allocated (raises FieldError)."""
+    samples = settings.n_steps // settings.record_every + 1
+    need = RECORD_COPIES * runs * samples * N_REC * 8
+    available = _available_memory() if available is None else available
+    if need > available:
+        every = -(-settings.record_every * need // available)  # the smallest interval that fits
+        raise FieldError(("simulation", "record_every"), f"recording {samples:,} samples of {N_REC} columns for "
+                         f"{runs} run(s) needs about {need / 2**30:.1f} GiB of memory and {available / 2**30:.1f} "
+                         f"GiB are available", settings.record_every,
+                         f"record_every >= {every}, or no --out, which records nothing")
+
+
+def _available_memory() -> int:
+    """Bytes of memory available to a new allocation (Linux: MemAvailable), else the free pages."""
+    try:
+        with open("/proc/meminfo") as f:
+            return next(int(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:"))
+    except (OSError, StopIteration, ValueError):
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")

@@ -25,3 +25,12 @@ def at_least(minimum: int):
 def seed(text: str) -> int:
     """An argparse type: a seed, a whole number in [0, 2**63)."""
     return _whole(text, lambda v: 0 <= v < SEED_END, "in [0, 2**63)")
+
+
+def input_file(text: str) -> str:
+    """An argparse type: the path of an input file. A path ending in a separator names a folder, which
+    the operating system's path handling would otherwise drop and read the file it names."""
+    if text.endswith(("/", "\\")):
+        raise argparse.ArgumentTypeError(f"{text}: ends in {text[-1]!r}, so it names a folder; give the file's "
+                                         f"path without it")
+    return text

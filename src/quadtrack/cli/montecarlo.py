@@ -12,7 +12,7 @@ from ..control.presets import PRESETS
 from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, run_study
 from ..output import write_text
 from ..reports.montecarlo import markdown_summary, print_summary
-from .arguments import at_least, seed
+from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
 
@@ -33,7 +33,7 @@ def _controllers(text: str) -> list:
 def register(sub):
     p = sub.add_parser("montecarlo", help="Monte-Carlo robustness study of one or more controllers under the "
                                           "uncertainty of a TOML file's [uncertainty] section")
-    p.add_argument("config", metavar="CONFIG.toml", help="run configuration plus an [uncertainty] section")
+    p.add_argument("config", metavar="CONFIG.toml", type=input_file, help="run configuration plus an [uncertainty] section")
     p.add_argument("--runs", type=at_least(1), required=True, help="number of drawn runs (each flown by every controller)")
     p.add_argument("--seed", type=seed, required=True, help="seed of the draws; run i draws from (seed, i)")
     p.add_argument("--controllers", type=_controllers, metavar="A,B",

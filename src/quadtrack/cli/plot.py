@@ -7,13 +7,14 @@ figures land in ``DIR/figures/<scenario>/``, the same paths as in a results fold
 from .. import saved
 from ..config import unreadable
 from ..reports import bundle
+from .arguments import input_file
 from .errors import UserError
 from .progress import Phases
 
 
 def register(sub):
     p = sub.add_parser("plot", help="draw the figures of saved runs (.npz) again, without simulating")
-    p.add_argument("runs", metavar="RUN.npz", nargs="+", help="saved runs, e.g. DIR/runs/normal/ppstsmc.npz")
+    p.add_argument("runs", metavar="RUN.npz", nargs="+", type=input_file, help="saved runs, e.g. DIR/runs/normal/ppstsmc.npz")
     p.add_argument("--out", metavar="DIR", required=True, help="write DIR/figures/<scenario>/*.png|svg")
     p.add_argument("--force", action="store_true", help="overwrite existing figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -1,7 +1,9 @@
 """The options of the commands that write a results folder (``reproduce``, ``simulate``)."""
 
 import argparse
+from pathlib import Path
 
+from ..reports.bundle import ENTRIES
 from ..saved import EXPORTS
 from .errors import UserError
 
@@ -17,10 +19,17 @@ def add_options(p, what: str) -> None:
 
 
 def check(args) -> None:
-    """Refuse options that would do nothing: the exports are written into the --out folder only."""
+    """Refuse, before any work, options that would do nothing (the exports are written into the --out
+    folder only) or that cannot both be written (--json where the --out folder goes)."""
     if args.export and not args.out:
         raise UserError(f"--export {','.join(args.export)} needs --out DIR: the exports are written beside "
                         f"the saved runs, in DIR/runs/")
+    if args.json and args.out:
+        json_path, out = Path(args.json).absolute(), Path(args.out).absolute()
+        inside = json_path.relative_to(out).parts[0] if out in json_path.parents else None
+        if json_path == out or json_path in out.parents or inside in ENTRIES:
+            raise UserError(f"--json {args.json} and --out {args.out} overlap (the folder holds "
+                            f"{', '.join(ENTRIES)}); write the JSON file outside the results folder")
 
 
 def export_kinds(text: str) -> tuple:

@@ -8,12 +8,13 @@ from ..reports import bundle
 from ..reports.tables import print_run
 from ..study import run_study
 from . import results
+from .arguments import input_file
 from .progress import Phases
 
 
 def register(sub):
     p = sub.add_parser("simulate", help="simulate one run configured by a TOML file")
-    p.add_argument("config", metavar="CONFIG.toml", help="configuration (every field defaults to the seed)")
+    p.add_argument("config", metavar="CONFIG.toml", type=input_file, help="configuration (every field defaults to the seed)")
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
     results.add_options(p, "the saved run")
     p.set_defaults(run=run)

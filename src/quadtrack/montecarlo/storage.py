@@ -56,8 +56,8 @@ def check_space(path, rows: int) -> None:
     where = next(p for p in (Path(path).absolute(), *Path(path).absolute().parents) if p.exists())
     need, free = rows * BYTES_PER_ROW, shutil.disk_usage(where if where.is_dir() else where.parent).free
     if need > free:
-        raise StudyFolderError(f"{path}: the study's table needs about {_size(need)} and {where} has "
-                               f"{_size(free)} free; ask for fewer --runs or --controllers")
+        raise StudyFolderError(f"{path}: the study's table needs about {_size(need)} and only {_size(free)} "
+                               f"are free there; ask for fewer --runs or --controllers")
 
 
 def _size(n: float) -> str:
@@ -148,6 +148,8 @@ class Folder:
     def done(self, chunks: Chunks, controllers) -> list:
         """The chunks already in the folder, each verified (``read_chunk``), in order."""
         found = []
+        if self.chunk_folder.exists() and not self.chunk_folder.is_dir():
+            raise StudyFolderError(f"{self.chunk_folder}: not a folder; {REDO}")
         if self.chunk_folder.is_dir():
             for path in self.chunk_folder.iterdir():
                 match = CHUNK_NAME.fullmatch(path.name)
