@@ -259,9 +259,11 @@ the form `<field>: <problem> (got <value>; allowed <range>)`, the field as a dot
 Numbers must be finite numbers: strings, booleans and TOML's `nan` and `inf` are refused.
 
 An internal error (a bug) exits with status 1 and a line asking for a report; `QUADTRACK_DEBUG=1`
-prints its traceback. Ctrl-C exits with status 130, says which results were completed and leaves no
-partial file: every result is written to a temporary name and renamed into place, and an existing
-result is only replaced with `--force` (checked before any simulation starts).
+prints its traceback. Ctrl-C (SIGINT) and SIGTERM exit with status 130 at any moment, the start-up
+included, say which results were completed and leave no partial file: every result is written to a
+temporary name and renamed into place, and an existing result is only replaced with `--force`
+(checked before any simulation starts). The processes that draw figures end with the command, even
+when it is killed outright (`tests/test_cli.py::test_the_drawing_workers_end_with_the_command`).
 
 {len(rows)} bad inputs:
 
@@ -519,9 +521,11 @@ def test_an_interrupt_says_what_was_kept(tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "results").exists() and _leftovers(tmp_path) == []
 
 
-def test_sigint_to_a_running_simulation(tmp_path):
-    """A real Ctrl-C: SIGINT to a subprocess simulating an hour of flight (about 2 s of computing),
-    sent once its start-up is over (a signal inside numba's compiler would be swallowed there)."""
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_sigint_to_a_running_simulation(tmp_path, signum):
+    """A real Ctrl-C (or SIGTERM, handled alike): the signal to a subprocess simulating an hour of flight
+    (about 2 s of computing), sent once its start-up is over (a signal inside numba's compiler would be
+    swallowed there)."""
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
     script = ("import sys; from quadtrack.cli import main; print('ready', file=sys.stderr, flush=True); "
               "sys.exit(main(sys.argv[1:]))")
@@ -529,8 +533,81 @@ def test_sigint_to_a_running_simulation(tmp_path):
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stderr.readline() == "ready\n"
     time.sleep(1.0)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err
     assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
+
+
+def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
+    """``python -m quadtrack ARGV`` in ``tmp_path``, as a user starts it (SIGINT not ignored)."""
+    return subprocess.Popen([sys.executable, "-m", "quadtrack", *argv], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("delay", [0.25, 0.5])
+def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay):
+    """Ctrl-C or SIGTERM while the command still imports numba, numpy and matplotlib (about 1 s): the
+    handler is in place before those imports, so one line and status 130, not a traceback."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    proc = _quadtrack(tmp_path, "simulate", CONFIG, "--json", "run.json")
+    time.sleep(delay)
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
+
+
+def _children(pid: int) -> list:
+    """The processes whose parent is ``pid`` (Linux /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` still runs (a zombie, dead but not yet reaped by its new parent, does not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _drawing(tmp_path, proc) -> list:
+    """Wait until ``proc`` draws its figures into its staging folder; returns its worker processes."""
+    deadline = time.monotonic() + 120
+    while not any(tmp_path.glob(".res.*.part/figures/*/*")):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    return _children(proc.pid)
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table in /proc")
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL])
+def test_the_drawing_workers_end_with_the_command(tmp_path, signum):
+    """SIGTERM while the figures are drawn: the command stops its workers, removes its staging folder
+    and exits 130 in one line. SIGKILL, which it cannot handle: its workers die with it (they were
+    left running for more than 10 minutes, holding the caller's pipes)."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    proc = _quadtrack(tmp_path, "simulate", CONFIG, "--out", "res")
+    workers = _drawing(tmp_path, proc)
+    assert len(workers) >= 2
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=120)
+    deadline = time.monotonic() + 10
+    while any(map(_running, workers)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(map(_running, workers))
+    if signum == signal.SIGTERM:
+        assert proc.returncode == 130
+        assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
+        assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]

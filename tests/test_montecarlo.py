@@ -2,7 +2,9 @@
 backend (a Dask LocalCluster), an interrupted study resumed equals an uninterrupted one, and the
 summary and the command line say what they should."""
 
+import ast
 import json
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -203,3 +205,18 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
     monkeypatch.setattr(mc.execution, "SCHEDULER_TIMEOUT", "1s")
     assert main(["montecarlo", path, "--runs", "2", "--seed", "1", "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert "Dask scheduler" in capsys.readouterr().err
+
+
+def test_no_core_module_imports_reports():
+    """The dependency points from the command line and the reports to the core, never back: the
+    Markdown summary of a study is written by the command line (reports.montecarlo)."""
+    package = Path(mc.__file__).parents[1]
+    for path in package.rglob("*.py"):
+        if path.relative_to(package).parts[0] in ("reports", "cli"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names = [node.module or ""] + ([a.name for a in node.names] if node.level else [])
+                assert not any(n.split(".")[0] == "reports" for n in names), path
+            elif isinstance(node, ast.Import):
+                assert not any(a.name.startswith("quadtrack.reports") for a in node.names), path

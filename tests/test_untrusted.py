@@ -318,6 +318,7 @@ def test_a_removed_chunk_is_computed_again(made, tmp_path, monkeypatch, capsys):
     assert main([*RESUME, "--resume"]) == 2
     assert "chunk-000001.parquet: not a readable chunk" in capsys.readouterr().err
     _chunk(tmp_path / "mc", 1).unlink()  # as the message says
+    (tmp_path / "mc" / "chunks" / ".chunk-000001.parquet.x1y2.part").write_bytes(b"left by a killed writer")
     assert main([*RESUME, "--resume"]) == 0
     _same_results(tmp_path / "mc", made.study)
     assert _leftovers(tmp_path) == []

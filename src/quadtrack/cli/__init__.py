@@ -1,17 +1,19 @@
 """The ``quadtrack`` command: one module per subcommand, each with ``register(subparsers)``.
 
 User errors (bad configuration, bad arguments, missing files) end with exit status 2 and one line on
-stderr; anything else is an internal error: exit 1 with a line that says how to report it.
+stderr; anything else is an internal error: exit 1 with a line that says how to report it. Ctrl-C
+(SIGINT) and SIGTERM end with exit status 130 and one line, whenever they come: this module imports
+only the standard library, and ``main`` imports the subcommands (numba, numpy, matplotlib, ...) once
+its handlers are in place.
 """
 
 import argparse
+import signal
 import sys
+from contextlib import contextmanager
 
 from .. import __version__
-from . import montecarlo, plot, reproduce, simulate, tune
 from .errors import UserError, describe, internal, interrupted
-
-COMMANDS = (reproduce, simulate, plot, tune, montecarlo)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -20,18 +22,36 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
+    from . import montecarlo, plot, reproduce, simulate, tune  # the heavy imports: after main's handlers
+
     p = _Parser(prog="quadtrack", description="Robust quadrotor trajectory-tracking control.")
     p.add_argument("--version", action="version", version=f"quadtrack {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in COMMANDS:
+    for module in (reproduce, simulate, plot, tune, montecarlo):
         module.register(sub)
     return p
 
 
+def _terminated(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM is handled as Ctrl-C: the same clean-up, message and status
+
+
+@contextmanager
+def _signals():
+    """SIGTERM raises KeyboardInterrupt while the command runs (its previous handler is restored after,
+    for a command run in-process); SIGINT does already, unless it was ignored when Python started."""
+    previous = signal.signal(signal.SIGTERM, _terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv=None) -> int:
     try:
-        args = parser().parse_args(argv)
-        return args.run(args) or 0
+        with _signals():
+            args = parser().parse_args(argv)
+            return args.run(args) or 0
     except KeyboardInterrupt:
         print(interrupted(), file=sys.stderr)
         return 130

@@ -5,9 +5,6 @@ import os
 import re
 import traceback
 
-from pydantic import ValidationError
-
-from ..config import ConfigFileError, FieldError, explain
 from ..output import OutputExists, written
 
 REPORT = ("please report it with the command line, the configuration file and this message at the "
@@ -24,6 +21,10 @@ def one_line(text) -> str:
 
 def describe(exc: BaseException) -> str | None:
     """The one-line message for a user error, or None for an internal error."""
+    from pydantic import ValidationError  # here: the command line imports no more than it needs at start-up
+
+    from ..config import ConfigFileError, FieldError, explain
+
     if isinstance(exc, ValidationError):
         return one_line(explain(exc))
     if isinstance(exc, (UserError, OutputExists, ConfigFileError, FieldError)):

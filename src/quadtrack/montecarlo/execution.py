@@ -43,10 +43,10 @@ def run_study(plan: Plan, chunk_size: int | None = None, out=None, resume: bool 
     chunks run on that Dask distributed cluster, else in this process on numba's threads.
     ``on_chunk(n_runs)`` is called per finished chunk.
     """
+    check_space(tempfile.gettempdir() if out is None else out, plan.runs * len(plan.controllers))
     if out is None:
         with tempfile.TemporaryDirectory(prefix="quadtrack-montecarlo.") as tmp:
             return _run(plan, Folder(Path(tmp)), chunk_size, False, False, scheduler, on_chunk, keep=False)
-    check_space(out, plan.runs * len(plan.controllers))
     folder = Folder(Path(out))
     with folder.lock():
         return _run(plan, folder, chunk_size, resume, force, scheduler, on_chunk, keep=True)

@@ -35,6 +35,10 @@ CHUNK_KEY = b"quadtrack-chunk"
 BYTES_PER_ROW = 4096
 """Disk a table row (one run of one controller) takes at most: its chunk, runs.parquet and runs.csv
 (about 1,500, 1,200 and 800 bytes with the seed's metrics and chunks of 7 runs)."""
+ROW_GROUP = 2**15
+"""Rows per row group of runs.parquet. A row group is held in memory while it is written (about 30 MB
+of columns), and the writer keeps the metadata of every row group until it closes (about 90 kB each,
+twice that while closing): at ``plan.MAX_ROWS`` rows, about 300 row groups."""
 REDO = "remove it to compute its runs again, or pass --force to start over"
 
 
@@ -191,18 +195,22 @@ class Folder:
         return rows
 
     def merge(self, chunks: Chunks, controllers, csv: bool) -> pq.ParquetFile:
-        """Write runs.parquet (and runs.csv when ``csv``) from the chunks, one chunk in memory at a time,
-        each verified again (so the table holds every run once); returns runs.parquet opened."""
+        """Write runs.parquet (and runs.csv when ``csv``) from the chunks, each verified again (so the
+        table holds every run once), one chunk's rows and at most ``ROW_GROUP`` rows of the table in
+        memory at a time; returns runs.parquet opened."""
         target = self.path / "runs.parquet"
         with atomic_path(target, force=True) as tmp, open(tmp, "wb") as sink, \
                 _text_sink(self.path / "runs.csv" if csv else None) as text:
-            writer = None
+            writer, group = None, []
             for c in range(len(chunks)):
                 rows = self.read_chunk(c, chunks[c], controllers)
                 if writer is None:  # every column typed by the first row, as one table of all the rows would be
                     schema = table(rows[:1]).schema
                     writer = pq.ParquetWriter(sink, schema)
-                writer.write_table(pa.Table.from_pylist(rows, schema=schema))
+                group.append(pa.Table.from_pylist(rows, schema=schema))
+                if sum(t.num_rows for t in group) >= ROW_GROUP or c == len(chunks) - 1:
+                    writer.write_table(pa.concat_tables(group), row_group_size=ROW_GROUP)
+                    group = []
                 text(csv_text(rows, header=c == 0))
             writer.close()
         return pq.ParquetFile(target)

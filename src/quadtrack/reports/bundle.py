@@ -17,6 +17,7 @@ library call draws in the calling process unless given ``workers`` (worker proce
 by spawning, which re-imports the calling script: it needs an ``if __name__ == "__main__"`` guard).
 """
 
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -77,7 +78,7 @@ def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
     workers = min(workers, len(jobs))
     if workers > 1:
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
+                                   initializer=_worker_start, initargs=(os.getpid(),))
         try:  # Ctrl-C reaches the main process only: it cancels what has not started and waits for the rest
             futures = {pool.submit(_draw, job[3], job[1], job[4]): job for job in jobs}
             for future in as_completed(futures):
@@ -97,6 +98,23 @@ def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
     for s, name, caption, _, stem in jobs:
         drawn[s].append((name, caption, [p.relative_to(folder) for p in done[stem]]))
     return drawn
+
+
+PR_SET_PDEATHSIG = 1
+"""prctl(2) option: the signal a Linux process gets when its parent dies."""
+
+
+def _worker_start(parent: int) -> None:
+    """Start of a drawing worker: Ctrl-C (sent to the whole process group) is the main process's to
+    handle, and the worker dies with the main process even when that is killed outright (Linux), so
+    no worker outlives the command holding its pipes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still ends the workers
+        return
+    if os.getppid() != parent:  # the main process died before prctl took effect
+        os._exit(1)
 
 
 @lru_cache(maxsize=16)  # a scenario's runs: the figures of a scenario are drawn one after the other
