@@ -16,6 +16,10 @@ from .. import __version__
 from .errors import UserError, describe, internal, interrupted
 
 
+INTERRUPTED = 130
+"""Exit status after Ctrl-C or SIGTERM."""
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own usage errors: one line, status 2
         raise UserError(f"{message}; see '{self.prog} --help'")
@@ -54,7 +58,7 @@ def main(argv=None) -> int:
             return args.run(args) or 0
     except KeyboardInterrupt:
         print(interrupted(), file=sys.stderr)
-        return 130
+        return INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - the one place that turns errors into messages
         message = describe(exc)
         if message is None:

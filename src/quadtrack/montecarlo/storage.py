@@ -35,10 +35,10 @@ CHUNK_KEY = b"quadtrack-chunk"
 BYTES_PER_ROW = 4096
 """Disk a table row (one run of one controller) takes at most: its chunk, runs.parquet and runs.csv
 (about 1,500, 1,200 and 800 bytes with the seed's metrics and chunks of 7 runs)."""
-ROW_GROUP = 2**15
-"""Rows per row group of runs.parquet. A row group is held in memory while it is written (about 30 MB
-of columns), and the writer keeps the metadata of every row group until it closes (about 90 kB each,
-twice that while closing): at ``plan.MAX_ROWS`` rows, about 300 row groups."""
+ROW_GROUP = 2**14
+"""Rows per row group of runs.parquet. A row group is gathered in memory from the chunks (about 10 MB of
+columns, 50 MB of process memory), and the writer keeps the metadata of every row group until it
+closes (about 90 kB each, twice that while closing; 610 row groups at ``plan.MAX_ROWS`` rows)."""
 REDO = "remove it to compute its runs again, or pass --force to start over"
 
 
