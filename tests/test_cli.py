@@ -12,6 +12,8 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -22,11 +24,11 @@ from test_untrusted import FOREIGN, made, run_case  # noqa: F401 - made is the f
 import quadtrack.simulation.run as run_module
 from quadtrack import __version__, output
 from quadtrack import study as study_module
-from quadtrack.montecarlo import storage
 from quadtrack.cli import main, parser
-from quadtrack.config import Config
+from quadtrack.config import Config, FieldError
 from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
 from quadtrack.metrics import DEFINITIONS
+from quadtrack.montecarlo import storage
 from quadtrack.study import run_study
 
 DOC = Path(__file__).parents[1] / "docs" / "bad-inputs.md"
@@ -195,7 +197,7 @@ def _cell(text: str) -> str:
     return "`" + text.replace("\n", " ").replace("|", "\\|") + "`"
 
 
-def _refused(capsys, what, argv, expected) -> str:
+def _refused(capsys, what, *argv, expected) -> str:
     """Run ``argv`` and check that it is refused in one line holding ``expected``; returns the line."""
     status, out, err = cli(capsys, *argv)
     assert status == 2, (what, err)
@@ -205,7 +207,7 @@ def _refused(capsys, what, argv, expected) -> str:
     return err.strip()
 
 
-def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):
+def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - made: the fixture imported above
     """Each bad input exits 2 with one line naming the field or file, before any simulation; the tables
     of them are docs/bad-inputs.md."""
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
@@ -218,7 +220,7 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):
         _setup(case, text)
         with monkeypatch.context() as m:
             SETUPS.get(what, lambda m: None)(m)
-            err = _refused(capsys, what, argv, expected)
+            err = _refused(capsys, what, *argv, expected=expected)
         shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
         rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} "
                     f"| {_cell(err)} |")
@@ -228,7 +230,7 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):
         case.mkdir()
         monkeypatch.chdir(case)
         monkeypatch.setattr(output, "_written", [])
-        err = run_case(case, made, make, argv, lambda *a: _refused(capsys, what, a, expected))
+        err = run_case(case, made, make, argv, partial(_refused, capsys, what, expected=expected))
         foreign.append(f"| {i + 1} | {what} | {how} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
     assert len(rows) >= 25 and len(rows) + len(foreign) >= 90
     text = _document(rows, foreign)
@@ -259,7 +261,7 @@ the form `<field>: <problem> (got <value>; allowed <range>)`, the field as a dot
 Numbers must be finite numbers: strings, booleans and TOML's `nan` and `inf` are refused.
 
 An internal error (a bug) exits with status 1 and a line asking for a report; `QUADTRACK_DEBUG=1`
-prints its traceback. Ctrl-C (SIGINT) and SIGTERM exit with status 130 at any moment, the start-up
+prints its traceback. Ctrl-C (SIGINT), SIGTERM and SIGHUP exit with status 130 at any moment, the start-up
 included, say which results were completed and leave no partial file: every result is written to a
 temporary name and renamed into place, and an existing result is only replaced with `--force`
 (checked before any simulation starts). The processes that draw figures end with the command, even
@@ -482,6 +484,17 @@ def test_a_limited_thrust_extraction_is_flagged_with_its_first_time(tmp_path, mo
     assert 0.03 < m["thrust_extraction_limited_from"] < 0.1
 
 
+def test_the_recorded_series_are_estimated_before_they_are_allocated():
+    """An hour at dt = 3.6e-5 s with its series recorded is 1e8 samples of 57 columns, about 85 GiB with
+    the copy cut per run (it died with MemoryError: Unable to allocate 42.5 GiB): refused with the
+    record_every that fits, which then passes."""
+    hour = Config.model_validate({"simulation": {"duration": 3600.0, "dt": 3.6e-5}}).simulation.settings()
+    with pytest.raises(FieldError, match=r"simulation\.record_every: recording 100,000,001 samples .* needs about "
+                                         r"84\.9 GiB .* allowed record_every >= 6, or no --out"):
+        study_module.check_record_memory(hour, 1, available=16 * 2**30)
+    study_module.check_record_memory(replace(hour, record_every=6), 1, available=16 * 2**30)
+
+
 # --- interrupts --------------------------------------------------------------------------------
 
 def _leftovers(folder) -> list:
@@ -521,7 +534,7 @@ def test_an_interrupt_says_what_was_kept(tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "results").exists() and _leftovers(tmp_path) == []
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 def test_sigint_to_a_running_simulation(tmp_path, signum):
     """A real Ctrl-C (or SIGTERM, handled alike): the signal to a subprocess simulating an hour of flight
     (about 2 s of computing), sent once its start-up is over (a signal inside numba's compiler would be
@@ -555,7 +568,7 @@ def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay)
     proc = _quadtrack(tmp_path, "simulate", CONFIG, "--json", "run.json")
     time.sleep(delay)
     proc.send_signal(signum)
-    out, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
@@ -602,7 +615,7 @@ def test_the_drawing_workers_end_with_the_command(tmp_path, signum):
     workers = _drawing(tmp_path, proc)
     assert len(workers) >= 2
     proc.send_signal(signum)
-    out, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=120)
     deadline = time.monotonic() + 10
     while any(map(_running, workers)) and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -189,7 +189,7 @@ def _manifest(change):
 def _locked(folder, made):
     """Another process writing the study: its lock held through another open file (flock locks
     belong to the open file, so this process's own attempt is refused as a second process's is)."""
-    f = open(folder / ".lock", "a")
+    f = open(folder / ".lock", "a")  # noqa: SIM115 - held until the case's command has run
     fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
     return f
 

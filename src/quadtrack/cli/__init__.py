@@ -2,7 +2,7 @@
 
 User errors (bad configuration, bad arguments, missing files) end with exit status 2 and one line on
 stderr; anything else is an internal error: exit 1 with a line that says how to report it. Ctrl-C
-(SIGINT) and SIGTERM end with exit status 130 and one line, whenever they come: this module imports
+(SIGINT), SIGTERM and SIGHUP end with exit status 130 and one line, whenever they come: this module imports
 only the standard library, and ``main`` imports the subcommands (numba, numpy, matplotlib, ...) once
 its handlers are in place.
 """
@@ -15,9 +15,8 @@ from contextlib import contextmanager
 from .. import __version__
 from .errors import UserError, describe, internal, interrupted
 
-
 INTERRUPTED = 130
-"""Exit status after Ctrl-C or SIGTERM."""
+"""Exit status after Ctrl-C or a ``STOPPING`` signal."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,19 +35,26 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+STOPPING = (signal.SIGTERM, signal.SIGHUP)
+"""Signals handled as Ctrl-C (the same clean-up, message and status): a request to stop, and the
+terminal or the caller going away."""
+
+
 def _terminated(signum, frame):
-    raise KeyboardInterrupt  # SIGTERM is handled as Ctrl-C: the same clean-up, message and status
+    raise KeyboardInterrupt
 
 
 @contextmanager
 def _signals():
-    """SIGTERM raises KeyboardInterrupt while the command runs (its previous handler is restored after,
-    for a command run in-process); SIGINT does already, unless it was ignored when Python started."""
-    previous = signal.signal(signal.SIGTERM, _terminated)
+    """The ``STOPPING`` signals raise KeyboardInterrupt while the command runs (their previous handlers
+    are restored after, for a command run in-process); SIGINT does already, unless it was ignored when
+    Python started."""
+    previous = {s: signal.signal(s, _terminated) for s in STOPPING}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def main(argv=None) -> int:

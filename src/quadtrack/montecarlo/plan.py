@@ -86,7 +86,7 @@ class Chunks:
     size: int
 
     def __len__(self) -> int:
-        return -(-self.runs // self.size)
+        return (self.runs + self.size - 1) // self.size
 
     def __getitem__(self, c: int) -> range:
         if not 0 <= c < len(self):
