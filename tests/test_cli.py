@@ -560,11 +560,12 @@ def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-@pytest.mark.parametrize("delay", [0.25, 0.5])
+@pytest.mark.parametrize("delay", [0.2, 0.4])
 def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay):
     """Ctrl-C or SIGTERM while the command still imports numba, numpy and matplotlib (about 1 s): the
-    handler is in place before those imports, so one line and status 130, not a traceback."""
-    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    handler is in place before those imports, so one line and status 130, not a traceback (an hour of
+    flight, so that a fast start-up still finds the command running)."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
     proc = _quadtrack(tmp_path, "simulate", CONFIG, "--json", "run.json")
     time.sleep(delay)
     proc.send_signal(signum)
