@@ -67,8 +67,22 @@ def run_study(configs: dict, record: bool = True) -> Study:
 
 
 def check_record_memory(settings: SimSettings, runs: int, available: int | None = None) -> None:
-    """Refuse to record ``runs`` runs whose series would not fit in the memory ``available`` (default:
-    what the system has available now), before anything is allocated (raises FieldError)."""
+    """Refuse, before anything is allocated, to record runs whose series would not fit in memory.
+
+    Parameters
+    ----------
+    settings : SimSettings
+        The runs' time settings (samples recorded: n_steps // record_every + 1).
+    runs : int
+        How many runs are recorded.
+    available : int, optional
+        Bytes of memory available (default: what the system has available now).
+
+    Raises
+    ------
+    FieldError
+        On ``simulation.record_every``, with the size needed and the interval that fits.
+    """
     samples = settings.n_steps // settings.record_every + 1
     need = RECORD_COPIES * runs * samples * N_REC * 8
     available = _available_memory() if available is None else available

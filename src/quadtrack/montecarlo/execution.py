@@ -34,14 +34,37 @@ def simulate_chunk(specs: dict, draws: dict, sigma: np.ndarray, settings: SimSet
 
 def run_study(plan: Plan, chunk_size: int | None = None, out=None, resume: bool = False, force: bool = False,
               scheduler: str | None = None, on_chunk=None) -> dict:
-    """Simulate ``plan`` chunk by chunk and return its summary (``summary.summarize``).
+    """Simulate ``plan`` chunk by chunk and return its summary.
 
-    With ``out`` (a folder), each finished chunk is written at once (atomically) and ``resume``
-    continues an interrupted study with the chunks already there (each verified first), so it ends
-    with the same table; when every chunk is done the folder gets runs.parquet, runs.csv and
-    summary.json (``storage.read_rows`` reads the table back). With ``scheduler`` (an address), the
-    chunks run on that Dask distributed cluster, else in this process on numba's threads.
-    ``on_chunk(n_runs)`` is called per finished chunk.
+    Each finished chunk is written at once (atomically) into the study's folder, ``out`` or a temporary
+    one, so the memory does not grow with the number of runs; ``resume`` continues an interrupted
+    study with the chunks already there (each verified first), so it ends with the same table.
+
+    Parameters
+    ----------
+    plan : Plan
+        The study.
+    chunk_size : int, optional
+        Runs per chunk (default ``DEFAULT_CHUNK_SIZE``, or the resumed study's).
+    out : path, optional
+        The study's folder; when every chunk is done it gets runs.parquet, runs.csv and summary.json
+        (``storage.read_rows`` reads the table back). Without it nothing is kept.
+    resume, force : bool
+        Continue the study in ``out``; start over in an ``out`` that holds a study.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler to run the chunks on, else this process's threads.
+    on_chunk : callable, optional
+        Called with the number of runs of each finished chunk.
+
+    Returns
+    -------
+    dict
+        The summary (``summary.summarize``).
+
+    Raises
+    ------
+    StudyFolderError, OutputExists
+        When ``out`` cannot be used (damaged, foreign, written by another process, taken).
     """
     check_space(tempfile.gettempdir() if out is None else out, plan.runs * len(plan.controllers))
     if out is None:

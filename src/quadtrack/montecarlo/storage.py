@@ -55,8 +55,20 @@ def _digest(rows: list) -> str:
 
 
 def check_space(path, rows: int) -> None:
-    """Refuse a study whose table of ``rows`` rows cannot be stored under ``path`` (its nearest existing
-    folder is asked for its free space)."""
+    """Refuse a study whose table cannot be stored.
+
+    Parameters
+    ----------
+    path : path
+        Where the study's folder goes (its nearest existing folder is asked for its free space).
+    rows : int
+        Rows of the table: runs x controllers (``BYTES_PER_ROW`` each).
+
+    Raises
+    ------
+    StudyFolderError
+        With the size needed and the size free.
+    """
     where = next(p for p in (Path(path).absolute(), *Path(path).absolute().parents) if p.exists())
     need, free = rows * BYTES_PER_ROW, shutil.disk_usage(where if where.is_dir() else where.parent).free
     if need > free:
@@ -230,5 +242,16 @@ def _text_sink(path):
 
 
 def read_rows(path) -> list:
-    """The rows of a finished study's table (``runs.parquet`` in the folder ``path``), as dicts."""
+    """The rows of a finished study's table.
+
+    Parameters
+    ----------
+    path : path
+        The study's folder (``run_study``'s ``out``).
+
+    Returns
+    -------
+    list of dict
+        One per run and controller, ordered by run then controller, as ``runs.parquet`` holds them.
+    """
     return pq.read_table(Path(path) / "runs.parquet").to_pylist()

@@ -21,7 +21,20 @@ def summarize(schema: pa.Schema, column, plan) -> dict:
     count, and for every numeric column its mean, median and 5th / 95th percentile (numpy's linear
     interpolation) over the runs that did not diverge and have a value.
 
-    ``schema`` is the table's, ``column(name)`` reads one of its columns (a pyarrow array)."""
+    Parameters
+    ----------
+    schema : pyarrow.Schema
+        The table's schema (its numeric columns are the figures).
+    column : callable
+        ``column(name)`` reads one column of the table (a pyarrow array), one at a time.
+    plan : Plan
+        The study (its controllers, runs, seed, uncertainty and settings go into the summary).
+
+    Returns
+    -------
+    dict
+        JSON-ready: per controller, then the study's description, definitions and version.
+    """
     numeric = [f.name for f in schema if f.name not in SUMMARY_SKIP
                and (pa.types.is_integer(f.type) or pa.types.is_floating(f.type))]
     controller, diverged = column("controller"), column("diverged").to_numpy(zero_copy_only=False)
