@@ -11,6 +11,9 @@ computed again and that a second writer is refused while a study is written.
 import fcntl
 import json
 import shutil
+import subprocess
+import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -431,3 +434,22 @@ def test_a_damaged_saved_run_is_refused_or_read_correctly(made, tmp_path_factory
     event(f"exit {status}")
     assert _one_line_refusal(status, err) or (status == 0 and drawn), (mutations, status, err)
     assert (status == 0 or not (case / "figures").exists()) and _leftovers(case) == []
+
+
+def test_force_over_a_study_another_process_writes(tmp_path, monkeypatch, capsys):
+    """The reproduction of issue 12: ``--force`` while another ``quadtrack montecarlo`` writes the study
+    (it made the running one fail with a chunk's path). The second is refused, the first finishes."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "study.toml").write_text(STUDY_TOML)
+    argv = ["montecarlo", "study.toml", "--runs", "1000", "--seed", "0", "--out", "mc", "--chunk-size", "5", "--quiet"]
+    first = subprocess.Popen([sys.executable, "-m", "quadtrack", *argv], cwd=tmp_path, stderr=subprocess.PIPE,
+                             text=True)
+    deadline = time.monotonic() + 120
+    while not any((tmp_path / "mc" / "chunks").glob("chunk-*.parquet")):
+        assert first.poll() is None and time.monotonic() < deadline, first.communicate()
+        time.sleep(0.05)
+    assert main([*argv, "--force"]) == 2
+    assert capsys.readouterr().err == (f"quadtrack: mc: another process is writing this study (it holds "
+                                       f"mc/{mc.storage.LOCK}); wait for it to end, or stop it first\n")
+    assert first.wait(timeout=300) == 0, first.stderr.read()
+    assert (tmp_path / "mc" / "runs.csv").read_text().count("\n") == 1 + 1000
