@@ -12,17 +12,23 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
+from functools import partial
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from hypothesis import settings
+from test_untrusted import FOREIGN, made, run_case  # noqa: F401 - made is the fixture of the FOREIGN cases
 
 import quadtrack.simulation.run as run_module
 from quadtrack import __version__, output
+from quadtrack import study as study_module
 from quadtrack.cli import main, parser
-from quadtrack.config import Config
+from quadtrack.config import Config, FieldError
 from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
 from quadtrack.metrics import DEFINITIONS
+from quadtrack.montecarlo import storage
 from quadtrack.study import run_study
 
 DOC = Path(__file__).parents[1] / "docs" / "bad-inputs.md"
@@ -144,7 +150,43 @@ BAD_INPUTS = [
     ("result path is a folder", "", ["simulate", CONFIG, "--json", "folder", "--force"], "folder is a folder"),
     ("result folder is a file", "", ["simulate", CONFIG, "--json", "taken.json/r.json"],
      "taken.json is not a folder"),
+    ("--json and --out the same path", "", ["simulate", CONFIG, "--json", "res", "--out", "res"],
+     "--json res and --out res overlap"),
+    ("--json where the results folder writes", "", ["simulate", CONFIG, "--json", "res/results.json", "--out", "res"],
+     "--json res/results.json and --out res overlap"),
+    ("--out inside the --json file", "", ["reproduce", "--json", "res", "--out", "res/all"],
+     "--json res and --out res/all overlap"),
+    ("configuration path with a trailing slash", "", ["simulate", f"{CONFIG}/"], f"{CONFIG}/: ends in '/'"),
+    ("study path with a trailing slash", "", ["montecarlo", f"{CONFIG}/", "--runs", "2", "--seed", "0"],
+     f"{CONFIG}/: ends in '/'"),
+    ("saved run path with a trailing slash", None, ["plot", "run.npz/", "--out", "figures"], "run.npz/: ends in '/'"),
+    ("recorded series beyond the memory", "[simulation]\nduration = 3600.0\ndt = 3.6e-5",
+     ["simulate", CONFIG, "--out", "res"], "simulation.record_every: recording 100,000,001 samples"),
+    ("--runs beyond what a study can hold", "", ["montecarlo", CONFIG, "--runs", "1000000000000", "--seed", "0"],
+     "runs: too many runs for one study of 1 controller(s)"),
+    ("--runs x controllers beyond what a study can hold", "",
+     ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--controllers",
+      "ppstsmc,eerl,ifpprl,sta,pid,se3,ppstsmc-funnel,ppstsmc-surface,ppstsmc-expgain,ppstsmc-observer,eerl-observer"],
+     "runs: too many runs for one study of 11 controller(s)"),
+    ("--runs beyond the free disk", "", ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--out", "mc"],
+     "mc: the study's table needs about 3.8 GiB and only 1.0 GiB are free there"),
+    ("study folder is a file", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.json"],
+     "taken.json exists and is not a folder"),
+    ("--resume without --out", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--resume"],
+     "--resume needs the --out folder"),
+    ("--scheduler without dask installed", "",
+     ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--scheduler", "tcp://127.0.0.1:8786"],
+     "pip install 'quadtrack[distributed]'"),
 ]
+
+SETUPS = {
+    "recorded series beyond the memory": lambda m: m.setattr(study_module, "_available_memory", lambda: 16 * 2**30),
+    "--runs beyond the free disk": lambda m: m.setattr(storage.shutil, "disk_usage",
+                                                       lambda path: SimpleNamespace(free=2**30)),
+    "--scheduler without dask installed": lambda m: m.setitem(sys.modules, "dask.distributed", None),
+}
+"""The state of the machine some bad inputs meet (memory, disk, installed packages), fixed so that their
+messages are the same on every machine."""
 
 
 def _setup(tmp_path, text):
@@ -159,26 +201,43 @@ def _cell(text: str) -> str:
     return "`" + text.replace("\n", " ").replace("|", "\\|") + "`"
 
 
-def test_bad_inputs_table(tmp_path, monkeypatch, capsys):
-    """Each bad input exits 2 with one line naming the field; the table of them is docs/bad-inputs.md."""
-    monkeypatch.chdir(tmp_path)
+def _refused(capsys, what, *argv, expected) -> str:
+    """Run ``argv`` and check that it is refused in one line holding ``expected``; returns the line."""
+    status, out, err = cli(capsys, *argv)
+    assert status == 2, (what, err)
+    assert err.count("\n") == 1 and err.startswith("quadtrack: "), (what, err)
+    assert expected in err, (what, err)
+    assert "Traceback" not in err and out == ""
+    return err.strip()
+
+
+def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - made: the fixture imported above
+    """Each bad input exits 2 with one line naming the field or file, before any simulation; the tables
+    of them are docs/bad-inputs.md."""
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
+    monkeypatch.setattr("quadtrack.reports.bundle.draw", _no_simulation)
     rows = []
     for i, (what, text, argv, expected) in enumerate(BAD_INPUTS):
         case = tmp_path / f"case{i}"
         case.mkdir()
         monkeypatch.chdir(case)
         _setup(case, text)
-        status, out, err = cli(capsys, *argv)
-        assert status == 2, (what, err)
-        assert err.count("\n") == 1 and err.startswith("quadtrack: "), (what, err)
-        assert expected in err, (what, err)
-        assert "Traceback" not in err and out == ""
+        with monkeypatch.context() as m:
+            SETUPS.get(what, lambda m: None)(m)
+            err = _refused(capsys, what, *argv, expected=expected)
         shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
         rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} "
-                    f"| {_cell(err.strip())} |")
-    assert len(rows) >= 25
-    text = _document(rows)
+                    f"| {_cell(err)} |")
+    foreign = []
+    for i, (what, how, make, argv, expected) in enumerate(FOREIGN):
+        case = tmp_path / f"foreign{i}"
+        case.mkdir()
+        monkeypatch.chdir(case)
+        monkeypatch.setattr(output, "_written", [])
+        err = run_case(case, made, make, argv, partial(_refused, capsys, what, expected=expected))
+        foreign.append(f"| {i + 1} | {what} | {how} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
+    assert len(rows) >= 25 and len(rows) + len(foreign) >= 90
+    text = _document(rows, foreign)
     if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
         output.write_text(DOC, text, force=True)
     assert DOC.exists() and DOC.read_text(encoding="utf-8") == text, (
@@ -190,7 +249,7 @@ def _no_simulation(*args, **kwargs):
     raise AssertionError("a refused command must not simulate")
 
 
-def _document(rows) -> str:
+def _document(rows, foreign) -> str:
     ci = settings.get_profile("ci")
     statuses = "\n".join(f"| `{n}` | {t} |" for n, t in zip(STATUS_NAMES, STATUS_TEXT))
     return f"""# Bad inputs and the messages they get
@@ -206,15 +265,38 @@ the form `<field>: <problem> (got <value>; allowed <range>)`, the field as a dot
 Numbers must be finite numbers: strings, booleans and TOML's `nan` and `inf` are refused.
 
 An internal error (a bug) exits with status 1 and a line asking for a report; `QUADTRACK_DEBUG=1`
-prints its traceback. Ctrl-C exits with status 130, says which results were completed and leaves no
-partial file: every result is written to a temporary name and renamed into place, and an existing
-result is only replaced with `--force` (checked before any simulation starts).
+prints its traceback. Ctrl-C (SIGINT), SIGTERM and SIGHUP exit with status 130 at any moment, the start-up
+included, say which results were completed and leave no partial file: every result is written to a
+temporary name and renamed into place, and an existing result is only replaced with `--force`
+(checked before any simulation starts). The processes that draw figures end with the command, even
+when it is killed outright (`tests/test_cli.py::test_the_drawing_workers_end_with_the_command`).
 
 {len(rows)} bad inputs:
 
 | # | bad input | configuration file | command | message |
 |---:|---|---|---|---|
 {chr(10).join(rows)}
+
+## Files from elsewhere
+
+A saved run (`.npz`) and a study folder (`montecarlo --out`) may come from another machine, another
+version or another person, so they are read as untrusted input. A saved run is validated whole before
+anything is drawn: its metadata (`quadtrack.saved.Metadata`, a pydantic model), the shape, dtype and
+length of every column, and its scenario and controller names, which become folder and file names and
+must be plain file names. A study is resumed only from chunks that prove they belong: each carries the
+study's identity (a digest of `study.json`), its run range and a digest of its rows, and must hold one
+row per run and controller; a chunk that does not is refused by name before any simulation (remove it
+to compute its runs again). One process at a time writes a study: it holds a lock (`fcntl.flock` on
+`.lock` in the folder), and a second one, with `--resume`, `--force` or neither, is refused.
+`tests/test_untrusted.py` also damages saved runs and study folders at random (truncated, bytes
+flipped, chunks swapped, files replaced by folders or removed) and finds either such a refusal or the
+correct result.
+
+{len(foreign)} files from elsewhere, each refused with status 2 in one line:
+
+| # | file from elsewhere | how it was made | command | message |
+|---:|---|---|---|---|
+{chr(10).join(foreign)}
 
 ## Runs that go wrong
 
@@ -406,6 +488,17 @@ def test_a_limited_thrust_extraction_is_flagged_with_its_first_time(tmp_path, mo
     assert 0.03 < m["thrust_extraction_limited_from"] < 0.1
 
 
+def test_the_recorded_series_are_estimated_before_they_are_allocated():
+    """An hour at dt = 3.6e-5 s with its series recorded is 1e8 samples of 57 columns, about 85 GiB with
+    the copy cut per run (it died with MemoryError: Unable to allocate 42.5 GiB): refused with the
+    record_every that fits, which then passes."""
+    hour = Config.model_validate({"simulation": {"duration": 3600.0, "dt": 3.6e-5}}).simulation.settings()
+    with pytest.raises(FieldError, match=r"simulation\.record_every: recording 100,000,001 samples .* needs about "
+                                         r"84\.9 GiB .* allowed record_every >= 6, or no --out"):
+        study_module.check_record_memory(hour, 1, available=16 * 2**30)
+    study_module.check_record_memory(replace(hour, record_every=6), 1, available=16 * 2**30)
+
+
 # --- interrupts --------------------------------------------------------------------------------
 
 def _leftovers(folder) -> list:
@@ -445,9 +538,11 @@ def test_an_interrupt_says_what_was_kept(tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "results").exists() and _leftovers(tmp_path) == []
 
 
-def test_sigint_to_a_running_simulation(tmp_path):
-    """A real Ctrl-C: SIGINT to a subprocess simulating an hour of flight (about 2 s of computing),
-    sent once its start-up is over (a signal inside numba's compiler would be swallowed there)."""
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_sigint_to_a_running_simulation(tmp_path, signum):
+    """A real Ctrl-C (or SIGTERM, handled alike): the signal to a subprocess simulating an hour of flight
+    (about 2 s of computing), sent once its start-up is over (a signal inside numba's compiler would be
+    swallowed there)."""
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
     script = ("import sys; from quadtrack.cli import main; print('ready', file=sys.stderr, flush=True); "
               "sys.exit(main(sys.argv[1:]))")
@@ -455,8 +550,82 @@ def test_sigint_to_a_running_simulation(tmp_path):
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stderr.readline() == "ready\n"
     time.sleep(1.0)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err
     assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
+
+
+def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
+    """``python -m quadtrack ARGV`` in ``tmp_path``, as a user starts it (SIGINT not ignored)."""
+    return subprocess.Popen([sys.executable, "-m", "quadtrack", *argv], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("delay", [0.2, 0.4])
+def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay):
+    """Ctrl-C or SIGTERM while the command still imports numba, numpy and matplotlib (about 1 s): the
+    handler is in place before those imports, so one line and status 130, not a traceback (an hour of
+    flight, so that a fast start-up still finds the command running)."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
+    proc = _quadtrack(tmp_path, "simulate", CONFIG, "--json", "run.json")
+    time.sleep(delay)
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
+
+
+def _children(pid: int) -> list:
+    """The processes whose parent is ``pid`` (Linux /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` still runs (a zombie, dead but not yet reaped by its new parent, does not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _drawing(tmp_path, proc) -> list:
+    """Wait until ``proc`` draws its figures into its staging folder; returns its worker processes."""
+    deadline = time.monotonic() + 120
+    while not any(tmp_path.glob(".res.*.part/figures/*/*")):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    return _children(proc.pid)
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table in /proc")
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL])
+def test_the_drawing_workers_end_with_the_command(tmp_path, signum):
+    """SIGTERM while the figures are drawn: the command stops its workers, removes its staging folder
+    and exits 130 in one line. SIGKILL, which it cannot handle: its workers die with it (they were
+    left running for more than 10 minutes, holding the caller's pipes)."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    proc = _quadtrack(tmp_path, "simulate", CONFIG, "--out", "res")
+    workers = _drawing(tmp_path, proc)
+    assert len(workers) >= 2
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=120)
+    deadline = time.monotonic() + 10
+    while any(map(_running, workers)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(map(_running, workers))
+    if signum == signal.SIGTERM:
+        assert proc.returncode == 130
+        assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
+        assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
