@@ -72,11 +72,11 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         rise[name] = _finite(m[M_T90 + c] - m[M_T10 + c]) if has_error else None
         settled = has_error and status == 0 and m[M_TSETTLE + c] < m[M_T_END]
         settle[name] = _finite(m[M_TSETTLE + c] + dt) if settled else None
-    table_rises = [rise[c] for c in TABLE_CHANNELS if rise[c] is not None]
+    table_rises: list[float] = [r for c in TABLE_CHANNELS if (r := rise[c]) is not None]
     # a channel that starts off its reference and never gets there has no finite rise time: the
     # slowest rise is then unknown (null), not the largest of the others
     never = [c for c in TABLE_CHANNELS if m[M_E0 + CHANNELS.index(c)] > 0.0 and rise[c] is None]
-    rise_time = {c: rise[c] for c in TABLE_CHANNELS}
+    rise_time: dict = {c: rise[c] for c in TABLE_CHANNELS}
     rise_time["min"] = min(table_rises) if table_rises else None
     rise_time["max"] = max(table_rises) if table_rises and not never else None
     rise_time["never"] = never

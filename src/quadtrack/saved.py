@@ -176,13 +176,13 @@ class _Metrics(_Table):
 class Metadata(_Table):
     """What of a saved run's metadata is read again (the figures, ``plot``): checked whole by ``load``."""
 
-    format: Literal[FORMAT]
+    format: Literal[FORMAT]  # type: ignore[valid-type]
     version: str
     controller: str
     scenario: str
     columns: list[str]
     config: _Config
-    funnel: dict[Literal[CHANNELS], _Funnel]
+    funnel: dict[Literal[CHANNELS], _Funnel]  # type: ignore[valid-type]
     transform: _Transforms
     design: dict
     metrics: _Metrics

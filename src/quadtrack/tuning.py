@@ -116,7 +116,8 @@ class TuneResult:
 
 def _gains(name: str, u: np.ndarray) -> dict:
     """Unit-cube point -> {"outer": {...}, "inner": {...}} gains of controller ``name``."""
-    out, i = {}, 0
+    out: dict = {}
+    i = 0
     for loop, space in SPACES[name].items():
         out[loop] = {}
         for gain, rng in space.items():

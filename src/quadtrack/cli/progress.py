@@ -39,7 +39,7 @@ class Phases:
         return False
 
     def expect(self, n: int) -> None:
-        self._bar.update(self._task, total=self._bar.tasks[0].total + n)
+        self._bar.update(self._task, total=(self._bar.tasks[0].total or 0) + n)
 
     def step(self, description: str) -> None:
         self._bar.update(self._task, advance=1 if self._started else 0, description=description)

@@ -22,7 +22,7 @@ _PROBLEMS = {
 
 def explain(exc: ValidationError) -> str:
     """The one-line message of a refused configuration (its first error)."""
-    return field_error(exc.errors()[0], _model_named(exc.title)).line()
+    return field_error(dict(exc.errors()[0]), _model_named(exc.title)).line()
 
 
 def field_error(err: dict, model=None) -> FieldError:

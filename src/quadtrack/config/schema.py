@@ -133,7 +133,7 @@ def parameter_field(p: Parameter):
 def parameters_model(piece: Piece) -> type[_Section]:
     """The model validating the parameters of ``piece``: one field per parameter, no other key."""
     fields = {p.name: (Real, parameter_field(p)) for p in piece.parameters}
-    return create_model(f"{piece.name}_params", __base__=_Section, **fields)
+    return create_model(f"{piece.name}_params", __base__=_Section, **fields)  # type: ignore[call-overload]
 
 
 LAW_RANGES = {law.name: {p.name: Field(**p.bounds) for p in law.parameters} for law in LAWS.pieces}
@@ -147,8 +147,8 @@ REF_PARAMS = {ref.name: parameters_model(ref) for ref in REFERENCES.pieces}
 class LoopConfig(_Section):
     """One loop: error transform, reaching law and its parameters, surface, funnels, observer gain."""
 
-    transform: Literal[TRANSFORMS.names]  # type: ignore[valid-type]
-    law: Literal[LAWS.names]  # type: ignore[valid-type]
+    transform: Literal[TRANSFORMS.names]  # type: ignore[valid-type, name-defined]
+    law: Literal[LAWS.names]  # type: ignore[valid-type, name-defined]
     law_params: dict  # checked against the law's model in LAW_PARAMS
     surface: SurfaceConfig
     funnel: dict[str, FunnelConfig]
@@ -234,7 +234,7 @@ class ReferenceConfig(_Section):
     out takes its default in references.DEFAULTS (a circle of radius 0.5 m, a figure-eight of 1 m by
     0.5 m, both about the origin at 0.5 rad/s; positions and yaw 0)."""
 
-    kind: Literal[REFERENCES.names] = "seed"  # type: ignore[valid-type]
+    kind: Literal[REFERENCES.names] = "seed"  # type: ignore[valid-type, name-defined]
     params: dict[str, Real] = Field(default_factory=dict)
 
     @model_validator(mode="before")
@@ -275,7 +275,7 @@ SEED_DISTURBANCE = {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}
 class _DisturbanceKind(_Section):
     """The fields of ``DisturbanceConfig`` that are not parameters of the harmonic piece."""
 
-    kind: Literal["none", "seed", HARMONIC.name] = "none"  # type: ignore[valid-type]
+    kind: Literal["none", "seed", HARMONIC.name] = "none"  # type: ignore[valid-type, name-defined]
     channels: list[Literal[L.CHANNELS]] = Field(default_factory=lambda: list(L.CHANNELS),  # type: ignore[valid-type]
                                                 description="the channels it acts on")
 
@@ -307,7 +307,7 @@ DisturbanceConfig = create_model(
         "Additive channel disturbances: d_i = [a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset], "
         "from t_on, on the listed channels. ``kind = \"seed\"`` is the seed's sin t + 0.5 cos t exp(-0.001 t); "
         "``\"none\"`` is zero; ``\"harmonic\"`` takes the fields as given."),
-)
+)  # type: ignore[call-overload]
 """The ``[disturbance]`` table: its kind and channels, and the harmonic piece's parameters as fields."""
 
 

@@ -17,7 +17,8 @@ DRAWS = (("mass_scale", "mass_scale", 1), ("inertia_scale", ("ix_scale", "iy_sca
          ("disturbance_phase", "disturbance_phase", 1),
          ("initial_position", ("dx0", "dy0", "dz0"), 3), ("initial_attitude", ("dphi0", "dtheta0", "dpsi0"), 3))
 """Per run, in draw order: the uncertainty range, the table column(s) of its draws, how many draws."""
-DRAW_COLUMNS = tuple(c for _, cols, n in DRAWS for c in ((cols,) if n == 1 else cols)) + ("noise_seed",)
+DRAW_COLUMNS: tuple[str, ...] = tuple(
+    str(c) for _, cols, n in DRAWS for c in ((cols,) if n == 1 else cols)) + ("noise_seed",)
 
 
 def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:
@@ -25,7 +26,7 @@ def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:
     rows = []
     for i in runs:
         rng = np.random.default_rng([seed, i])
-        row = []
+        row: list = []
         for name, _, n in DRAWS:
             lo, hi = getattr(uncertainty, name)
             row.extend(rng.uniform(lo, hi, size=n))

@@ -79,8 +79,9 @@ def check_space(path, rows: int) -> None:
 def _size(n: float) -> str:
     for unit in ("bytes", "KiB", "MiB", "GiB", "TiB"):
         if n < 1024 or unit == "TiB":
-            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+            break
         n /= 1024
+    return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
 
 
 @dataclass
@@ -224,7 +225,8 @@ class Folder:
                     writer.write_table(pa.concat_tables(group), row_group_size=ROW_GROUP)
                     group = []
                 text(csv_text(rows, header=c == 0))
-            writer.close()
+            if writer is not None:
+                writer.close()
         return pq.ParquetFile(target)
 
     def write_summary(self, summary: dict) -> None:

@@ -42,7 +42,7 @@ def summarize(schema: pa.Schema, column, plan) -> dict:
     for name in plan.controllers:
         mine = pc.equal(controller, name).to_numpy(zero_copy_only=False)
         kept = mine & ~diverged
-        stats = {}
+        stats: dict[str, dict] = {}
         for col in numeric:
             values = column(col).filter(pa.array(kept)).drop_null().to_numpy(zero_copy_only=False).astype(float)
             values = values[np.isfinite(values)]

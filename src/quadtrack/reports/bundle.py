@@ -94,7 +94,7 @@ def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
                 step(f"figure {job[0]}/{job[1]}")
             done[job[4]] = _draw(job[3], job[1], job[4])
         _load.cache_clear()
-    drawn = {s: [] for s in runs}
+    drawn: dict = {s: [] for s in runs}
     for s, name, caption, _, stem in jobs:
         drawn[s].append((name, caption, [p.relative_to(folder) for p in done[stem]]))
     return drawn
@@ -140,7 +140,7 @@ def write(folder, runs: dict, results: dict, title: str, command: str, seed_tabl
     figures (``draw``)."""
     folder = Path(folder)
     tick = step or (lambda description: None)
-    stored = {}
+    stored: dict = {}
     for s, group in runs.items():
         for r in group:
             tick(f"saving run {s}/{r.controller}")
