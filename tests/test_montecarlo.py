@@ -208,11 +208,12 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
 
 
 def test_no_core_module_imports_reports():
-    """The dependency points from the command line and the reports to the core, never back: the
-    Markdown summary of a study is written by the command line (reports.montecarlo)."""
+    """The dependency points from the command line, the public API (api.py, which draws a Run's figures)
+    and the reports to the core, never back: the Markdown summary of a study is written by the command
+    line (reports.montecarlo)."""
     package = Path(mc.__file__).parents[1]
     for path in package.rglob("*.py"):
-        if path.relative_to(package).parts[0] in ("reports", "cli"):
+        if path.relative_to(package).parts[0] in ("reports", "cli", "api.py"):  # the layers above the core
             continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom):
