@@ -18,7 +18,7 @@ finite = st.floats(-50.0, 50.0, allow_nan=False)
 
 @given(ux=finite, uy=finite, uz=st.floats(0.5, 100.0), psi=st.floats(-math.pi, math.pi))
 def test_thrust_extraction_inverts_exactly(ux, uy, uz, psi):
-    phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, 1.5)
+    phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, math.tan(1.5))
     assert limited == (math.atan(math.hypot(ux, uy) / uz) > 1.5)
     if not limited:
         back = virtual_inputs(u1, phi_d, theta_d, psi)
@@ -28,7 +28,7 @@ def test_thrust_extraction_inverts_exactly(ux, uy, uz, psi):
 @given(ux=finite, uy=finite, uz=st.floats(0.5, 100.0), psi=st.floats(-math.pi, math.pi))
 def test_a_too_steep_command_keeps_its_direction_at_the_tilt_bound(ux, uy, uz, psi):
     tilt_max = 0.6
-    phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, tilt_max)
+    phi_d, theta_d, u1, limited = extract(ux, uy, uz, psi, 1e-3, math.tan(tilt_max))
     bx, by, bz = virtual_inputs(u1, phi_d, theta_d, psi)
     tilt = math.acos(math.cos(phi_d) * math.cos(theta_d))
     assert bz == pytest.approx(uz, rel=1e-12)  # the vertical part is kept
@@ -41,7 +41,7 @@ def test_a_too_steep_command_keeps_its_direction_at_the_tilt_bound(ux, uy, uz, p
 
 
 def test_thrust_extraction_clamps_downward_thrust():
-    phi_d, theta_d, u1, limited = extract(1.0, 0.0, -5.0, 0.0, 0.1, 1.2)
+    phi_d, theta_d, u1, limited = extract(1.0, 0.0, -5.0, 0.0, 0.1, math.tan(1.2))
     assert limited and u1 > 0 and math.isfinite(phi_d) and math.isfinite(theta_d)
 
 
@@ -186,6 +186,6 @@ def test_observer_tracks_a_sinusoid_with_the_predicted_lag():
 
 
 def test_an_infinite_lateral_command_is_brought_to_the_tilt_bound():
-    phi_d, theta_d, u1, limited = extract(math.inf, 0.0, 10.0, 0.0, 0.1, 0.6)
+    phi_d, theta_d, u1, limited = extract(math.inf, 0.0, 10.0, 0.0, 0.1, math.tan(0.6))
     assert limited and math.isfinite(u1)
     assert math.acos(math.cos(phi_d) * math.cos(theta_d)) == pytest.approx(0.6) and theta_d > 0 and phi_d == 0.0

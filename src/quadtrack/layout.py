@@ -51,7 +51,8 @@ K_MODEL = K_CTRL + N_CTRL  # the belief's N_PLANT physical parameters
 K_BODY = K_MODEL + N_PLANT  # the belief's dynamics.rigid_body constants (8)
 K_GIN = K_BODY + 8  # input gains 1/m, 1/I of the six channels
 K_DT = K_GIN + 6  # control period (s): the controller's states are stepped by Euler over it
-N_KCFG = K_DT + 1
+K_TAN_TILT = K_DT + 1  # tan of the commanded tilt's bound C_TILT_MAX
+N_KCFG = K_TAN_TILT + 1
 
 # --- the cascade controller's state: everything it carries from one step to the next -------------
 CS_ZLAW = 0  # reaching-law states of the six channels (super-twisting integral, PI integrator)

@@ -25,7 +25,7 @@ from ..jit import jit
 from ..layout import (
     C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, CS_FILTER, CS_T0, CS_ZLAW, CS_ZOBS, DG_ATT, DG_DHAT, DG_E, DG_LIMITED,
     DG_RHO, DG_S, DG_U, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, K_BODY, K_CTRL, K_DT, K_GIN,
-    K_MODEL, MS_EULER, MS_R, MS_VEL, N_CTRL, N_PLANT, P_ARM, P_FMAX, P_FMIN, P_KYAW, ST_FUNNEL_EXIT,
+    K_MODEL, K_TAN_TILT, MS_EULER, MS_R, MS_VEL, N_CTRL, N_PLANT, P_ARM, P_FMAX, P_FMIN, P_KYAW, ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW, ST_NONFINITE, ST_OK,
 )
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
@@ -54,6 +54,7 @@ def setup(ctrl, model, dt, cfg):
     for c in range(6):
         cfg[K_GIN + c] = input_gain(model, c)
     cfg[K_DT] = dt
+    cfg[K_TAN_TILT] = math.tan(ctrl[C_TILT_MAX])
 
 
 @jit
@@ -136,7 +137,7 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
         state[CS_ZLAW + c] += dt * z_rate
         ok = ok and ok_c
     phi_cmd, theta_cmd, u[0], limited = extract(
-        v[0], v[1], v[2], r[3, 0], cfg[K_CTRL + C_UZ_MIN], cfg[K_CTRL + C_TILT_MAX]
+        v[0], v[1], v[2], r[3, 0], cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT]
     )
     u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, r[3, 0], meas)
     phi_f, phi_fd, theta_f, theta_fd = (state[CS_FILTER], state[CS_FILTER + 1], state[CS_FILTER + 2],

@@ -7,7 +7,7 @@ from .dynamics import rotation_terms
 
 
 @jit
-def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
+def extract(ux, uy, uz, psi_d, uz_min, tan_tilt_max):
     """Desired roll, pitch and total thrust U1 from the outer loop's virtual inputs.
 
     theta_d = atan((ux cpsi_d + uy spsi_d) / uz), phi_d = atan(cos theta_d (ux spsi_d - uy cpsi_d) / uz),
@@ -16,14 +16,15 @@ def extract(ux, uy, uz, psi_d, uz_min, tilt_max):
     A command with u_z below ``uz_min`` is raised to it; a steeper command has its horizontal part
     scaled down to the tilt bound, which keeps its direction (the lateral acceleration the position
     loop asked for points the same way) and its vertical part. Both are reported through the returned
-    flag. Returns ``(phi_d, theta_d, U1, limited)``.
+    flag. ``tan_tilt_max`` is tan(tilt_max), a constant of the controller computed once. Returns
+    ``(phi_d, theta_d, U1, limited)``.
     """
     limited = False
     if not uz >= uz_min:  # also catches NaN
         uz = uz_min
         limited = True
     horizontal = math.hypot(ux, uy)
-    reach = uz * math.tan(tilt_max)  # the largest horizontal part within the tilt bound
+    reach = uz * tan_tilt_max  # the largest horizontal part within the tilt bound
     if horizontal > reach:
         if math.isinf(horizontal):  # the direction of the infinite components, or inf * 0 gives NaN
             ux = math.copysign(1.0, ux) if math.isinf(ux) else 0.0
