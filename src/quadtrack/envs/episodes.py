@@ -1,0 +1,148 @@
+"""What the environments fly: a configuration with its uncertainty (``Scenario``), the draws of each
+episode, and one vehicle stepped through the kernel's compiled units (``Vehicle``).
+
+Episode i after a reset with seed S flies the draws of run i of the Monte-Carlo study of seed S
+(``quadtrack montecarlo --seed S``): ``draw(uncertainty, S, [i])`` applied by ``perturbed``. Without an
+``[uncertainty]`` section every episode flies the configuration as it is.
+"""
+
+import math
+
+import numpy as np
+
+from ..config import Config, build_spec, read
+from ..control.presets import ROTOR_BUDGET
+from ..layout import N_DIST, N_MEAS, N_NOISE, N_PLANT, N_PLANT_STATE, P_FMAX, P_FMIN, P_GRAV, P_MASS, ST_OK
+from ..montecarlo import StudyConfig, draw, perturbed
+from ..simulation import entry
+from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
+from . import entry as task_entry
+from .task import N_OBS, N_PREVIEW, N_TASK, PREVIEW_STEP, TK_DT, TK_FMAX, TK_FMIN, TK_HOVER, TK_PENALTY, TK_W_EFFORT, TK_W_YAW
+
+
+def study_config(source) -> StudyConfig:
+    """A configuration with its ``[uncertainty]`` (none: nothing varies) from a ``StudyConfig``, a
+    ``Config``, a dict of sections or a TOML file's path; None is the default configuration."""
+    if isinstance(source, StudyConfig):
+        return source
+    if source is None:
+        return StudyConfig()
+    if isinstance(source, Config):
+        return StudyConfig.model_validate(source.model_dump())
+    return StudyConfig.model_validate(source if isinstance(source, dict) else read(source))
+
+
+def rotor_range(plant: np.ndarray) -> tuple:
+    """The rotor thrusts (N) of the actions -1 and +1: the plant's limits, or ``ROTOR_BUDGET`` where it
+    has none."""
+    lo = plant[P_FMIN] if math.isfinite(plant[P_FMIN]) else ROTOR_BUDGET[0]
+    hi = plant[P_FMAX] if math.isfinite(plant[P_FMAX]) else ROTOR_BUDGET[1]
+    if not lo < hi:
+        raise ValueError(f"the rotor range [{lo:g}, {hi:g}] N of the actions is empty: give [plant] both "
+                         "rotor_min and rotor_max")
+    return float(lo), float(hi)
+
+
+class Scenario:
+    """The configuration an environment flies and its task parameters (``task.TK_*``)."""
+
+    def __init__(self, config, yaw_weight: float, effort_weight: float, divergence_penalty: float):
+        self.config = study_config(config)
+        self.spec = build_spec(self.config)
+        self.settings = self.config.simulation.settings()
+        self.sigma = self.config.uncertainty.sigma()
+        self.codes = np.array([self.spec.structure[c] for c in (CODE_PLANT, CODE_REFERENCE, CODE_DISTURBANCE)],
+                              dtype=np.int64)
+        self.task = np.zeros(N_TASK)
+        self.task[TK_FMIN], self.task[TK_FMAX] = rotor_range(self.spec.plant)
+        self.task[TK_HOVER] = self.spec.plant[P_MASS] * self.spec.plant[P_GRAV] / 4.0
+        self.task[TK_DT] = self.settings.dt
+        self.task[TK_W_YAW], self.task[TK_W_EFFORT] = yaw_weight, effort_weight
+        self.task[TK_PENALTY] = divergence_penalty
+
+    def episode(self, seed: int, i: int):
+        """The ``RunSpec`` of episode i after a reset with ``seed``: run i of the Monte-Carlo study ``seed``."""
+        return perturbed(self.spec, draw(self.config.uncertainty, seed, [i]), 0, self.sigma)
+
+    def action_of(self, thrusts) -> np.ndarray:
+        """The normalised action (float32, clipped to [-1, 1]) that commands the rotor ``thrusts`` (N)."""
+        lo, hi = self.task[TK_FMIN], self.task[TK_FMAX]
+        a = 2.0 * (np.asarray(thrusts, dtype=np.float64) - lo) / (hi - lo) - 1.0
+        return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+
+ROWS = {"plant": (N_PLANT,), "dist": (6, N_DIST), "noise": (N_NOISE,), "ps": (N_PLANT_STATE,), "meas": (N_MEAS,),
+        "seen": (N_MEAS,), "d": (6,), "r": (4, 3), "f": (4,)}
+"""The float64 arrays of one vehicle: its episode's plant, disturbance and noise, its plant state, the
+true and the sensed measurement, the disturbance now, the reference now and the rotor thrusts given."""
+
+
+def allocate(n: int) -> dict:
+    """The arrays of n vehicles (``ROWS``, and ``obs`` in float32), one row each."""
+    arrays = {name: np.zeros((n, *shape)) for name, shape in ROWS.items()}
+    arrays["obs"] = np.zeros((n, N_OBS), dtype=np.float32)
+    return arrays
+
+
+def check_actions(actions, shape) -> np.ndarray:
+    """Actions as the float32 array of ``shape`` the task takes; ValueError if another shape or not finite."""
+    a = np.asarray(actions, dtype=np.float32)
+    if a.shape != shape:
+        raise ValueError(f"actions must have shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError("actions must be finite")
+    return np.ascontiguousarray(a)
+
+
+class Vehicle:
+    """One vehicle on its rows ``rows`` (``allocate``; the vector environment's rows are views of its
+    arrays), started and stepped through the kernel's compiled units (``simulation/entry.py``)."""
+
+    def __init__(self, scenario: Scenario, rows: dict):
+        self.scenario = scenario
+        for name, a in rows.items():
+            setattr(self, name, a)
+        self.preview = np.zeros((N_PREVIEW, 4, 3))
+        self.f_cmd, self.u = np.zeros(4), np.zeros(4)
+        self.k, self.seed, self.noisy = 0, 0, False
+
+    @property
+    def t(self) -> float:
+        """The vehicle's time k dt (a product, as in the kernel)."""
+        return self.k * self.scenario.settings.dt
+
+    def start(self, spec) -> None:
+        """Start the episode ``spec`` (a ``RunSpec``) at t = 0."""
+        codes = self.scenario.codes
+        self.plant[:], self.dist[:], self.noise[:] = spec.plant, spec.dist, spec.noise
+        self.seed, self.noisy, self.k = spec.seed, bool(np.any(spec.noise != 0.0)), 0
+        entry.disturbance_at(codes[2], 0.0, self.dist, self.d)
+        entry.plant_reset(codes[0], spec.x0, self.ps, self.meas)
+        self.f[:] = 0.0
+        self._sense()
+
+    def step(self, action) -> tuple:
+        """One control period with the normalised ``action`` (4,) float32; returns (reward, status code)."""
+        s = self.scenario
+        codes, dt = s.codes, s.settings.dt
+        task_entry.thrust_commands(action, s.task, self.f_cmd)
+        entry.plant_actuate(codes[0], self.plant, self.f_cmd, self.f, self.u)
+        entry.plant_advance(codes[0], self.ps, self.u, self.k * dt, dt, s.settings.n_sub, self.plant, codes[2],
+                            self.dist, self.d, self.meas)
+        self.k += 1
+        status = int(entry.monitor_status(self.meas))
+        self._sense()
+        reward = task_entry.step_reward(self.meas, self.r, self.f, s.task) if status == ST_OK else -s.task[TK_PENALTY]
+        return float(reward), status
+
+    def _sense(self) -> None:
+        """The sensed measurement, the reference and its preview at the vehicle's time, the observation."""
+        if self.noisy:
+            entry.noisy_measurement(self.meas, self.noise, self.seed, self.k, self.seen)
+        else:
+            self.seen[:] = self.meas
+        code, refp, t = self.scenario.codes[1], self.scenario.spec.ref, self.t
+        entry.reference_at(code, t, refp, self.r)
+        for i in range(N_PREVIEW):
+            entry.reference_at(code, t + (i + 1) * PREVIEW_STEP, refp, self.preview[i])
+        task_entry.observation(self.seen, self.r, self.preview, self.obs)
