@@ -47,6 +47,12 @@ class Run:
     def controller(self) -> str:
         return self.config.controller.name
 
+    def _repr_html_(self) -> str:
+        """The run in a notebook: status, headline metrics and, when recorded, a small figure of the errors."""
+        from .reports.notebook import run_html
+
+        return run_html(self.controller, self.metrics, self.series)
+
     def to_pandas(self):
         """The time series as a pandas DataFrame indexed by t (s)."""
         import pandas as pd

@@ -17,7 +17,9 @@ from ..montecarlo import StudyConfig, draw, perturbed
 from ..simulation import entry
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from . import entry as task_entry
-from .task import N_OBS, N_PREVIEW, N_TASK, PREVIEW_STEP, TK_DT, TK_FMAX, TK_FMIN, TK_HOVER, TK_PENALTY, TK_W_EFFORT, TK_W_YAW
+from .task import (
+    N_OBS, N_PREVIEW, N_TASK, PREVIEW_STEP, TK_DT, TK_FMAX, TK_FMIN, TK_HOVER, TK_PENALTY, TK_W_EFFORT, TK_W_YAW,
+)
 
 
 def study_config(source) -> StudyConfig:
@@ -89,7 +91,7 @@ def check_actions(actions, shape) -> np.ndarray:
     a = np.asarray(actions, dtype=np.float32)
     if a.shape != shape:
         raise ValueError(f"actions must have shape {shape}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():
         raise ValueError("actions must be finite")
     return np.ascontiguousarray(a)
 

@@ -15,6 +15,8 @@ from .entry import step_batch
 from .episodes import Scenario, Vehicle, allocate, check_actions
 from .tracking import DIVERGENCE_PENALTY, EFFORT_WEIGHT, YAW_WEIGHT, spaces_of
 
+_NAMES = np.array(STATUS_NAMES, dtype=object)
+
 
 class TrackingVectorEnv(VectorEnv):
     """``num_envs`` vehicles of one configuration (``TrackingEnv``'s parameters), stepped together.
@@ -100,5 +102,6 @@ class TrackingVectorEnv(VectorEnv):
     def _info(self) -> dict:
         a = self.arrays
         info = {"t": self._k * self.scenario.settings.dt, "measurement": a["seen"].copy(), "reference": a["r"].copy(),
-                "status": np.array([STATUS_NAMES[s] for s in self._status], dtype=object)}
-        return {**info, **{f"_{key}": np.ones(self.num_envs, dtype=np.bool_) for key in info}}
+                "status": _NAMES[self._status]}
+        every = np.ones(self.num_envs, dtype=np.bool_)
+        return {**info, **{f"_{key}": every.copy() for key in info}}
