@@ -13,8 +13,7 @@ episode 0 of seed 1, so the same draw. Nothing is trained.
 import gymnasium as gym
 
 import quadtrack
-import quadtrack.envs
-from quadtrack.envs import ENV_ID, PDPolicy
+from quadtrack.envs import ENV_ID, PDPolicy  # importing quadtrack.envs registers ENV_ID
 
 CONFIG = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 5.0},
           "uncertainty": {"mass_scale": [0.9, 1.1]}}

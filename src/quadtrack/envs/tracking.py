@@ -85,6 +85,8 @@ class TrackingEnv(gym.Env):
         return self.vehicle.obs.copy(), self._info()
 
     def step(self, action):
+        """One control period with ``action`` (4,) on the rotors; returns (observation, reward, terminated,
+        truncated, info)."""
         reward, self._status = self.vehicle.step(check_actions(action, (4,)))
         terminated = self._status != ST_OK
         truncated = not terminated and self.vehicle.k >= self.steps
