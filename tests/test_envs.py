@@ -2,7 +2,6 @@
 reward and seeding, a PD policy at hover, termination and truncation, the vector environment against
 single ones bit for bit, and a run's notebook view."""
 
-import math
 import warnings
 
 import numpy as np

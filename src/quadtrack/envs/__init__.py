@@ -17,7 +17,7 @@ from .baseline import PDPolicy
 from .tracking import TrackingEnv
 from .vector import TrackingVectorEnv
 
-__all__ = ["TrackingEnv", "TrackingVectorEnv", "PDPolicy", "ENV_ID"]
+__all__ = ["ENV_ID", "PDPolicy", "TrackingEnv", "TrackingVectorEnv"]
 
 ENV_ID = "quadtrack/Tracking-v0"
 """The registered id of the environments."""

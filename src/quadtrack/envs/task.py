@@ -58,7 +58,7 @@ def clip(v, bound):
         return bound
     if v < -bound:
         return -bound
-    if v != v:
+    if math.isnan(v):
         return 0.0
     return v
 

@@ -6,7 +6,6 @@ import html
 import io
 
 import matplotlib
-import numpy as np
 from matplotlib.figure import Figure
 
 from ..metrics import TABLE_CHANNELS
@@ -47,8 +46,8 @@ def run_html(controller: str, metrics: dict, series) -> str:
         status += f" at t = {_number(metrics['status_time'], '.3f')} s: {metrics['status_text']}"
     errors = metrics["mean_abs_error"]
     rows = [(f"mean |e_{c}| ({UNITS[c]})", _number(errors[c])) for c in TABLE_CHANNELS]
-    rows += [("rotor thrust (N)", f"{_number(metrics['min_rotor_thrust'], '.2f')} .. "
-                                  f"{_number(metrics['peak_rotor_thrust'], '.2f')}"),
+    thrust = f"{_number(metrics['min_rotor_thrust'], '.2f')} .. {_number(metrics['peak_rotor_thrust'], '.2f')}"
+    rows += [("rotor thrust (N)", thrust),
              ("peak tilt (rad)", _number(metrics["peak_tilt"], ".3f")),
              ("funnel exits", str(metrics["funnel_exits"])),
              ("valid until (s)", _number(metrics["valid_until"], ".3f"))]
