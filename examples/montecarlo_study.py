@@ -15,7 +15,7 @@ import tempfile
 from pathlib import Path
 
 from quadtrack.config import read
-from quadtrack.montecarlo import Plan, StudyConfig, run_study
+from quadtrack.montecarlo import Plan, StudyConfig, read_rows, run_study
 
 # %% the study: examples/montecarlo.toml, 5 s runs
 sections = read(Path(__file__).resolve().parent / "montecarlo.toml")
@@ -24,8 +24,8 @@ plan = Plan({name: study.nominal(name) for name in ("ppstsmc", "pid")}, study.un
 
 # %% the runs, kept chunk by chunk in the folder
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp(prefix="quadtrack-"))
-rows, summary = run_study(plan, chunk_size=8, out=out / "study", force=True)
-print(f"{len(rows)} rows (runs x controllers) in {out / 'study'}")
+summary = run_study(plan, chunk_size=8, out=out / "study", force=True)
+print(f"{len(read_rows(out / 'study'))} rows (runs x controllers) in {out / 'study'}")
 
 # %% the summary: success rate and the mean errors' spread over the draws
 for name, s in summary["controllers"].items():
