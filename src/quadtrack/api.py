@@ -57,32 +57,33 @@ class Run:
         """The time series as a pandas DataFrame indexed by t (s)."""
         import pandas as pd
 
-        series = self._recorded()
+        series = self._series()
         return pd.DataFrame({k: v for k, v in series.items() if k != "t"}, index=pd.Index(series["t"], name="t"))
+
+    def recorded(self, scenario: str = "run"):
+        """The run as a ``saved.RecordedRun`` named ``scenario``: what ``save`` writes and ``plot`` draws."""
+        from . import saved
+        from .study import Outcome
+
+        return saved.from_outcome(scenario, self.controller, Outcome(self.config, self.metrics, self._series()))
 
     def save(self, stem, kinds=("npz",), force: bool = False) -> list:
         """Save as a saved run (``docs/saved-runs.md``): ``stem.npz`` and the exports listed in ``kinds``
         (``"csv"``, ``"mat"``); returns the paths."""
         from . import saved
-        from .study import Outcome
 
-        self._recorded()
-        recorded = saved.from_outcome(Path(stem).name, self.controller, Outcome(self.config, self.metrics, self.series))
-        return saved.save(recorded, stem, kinds, force)
+        return saved.save(self.recorded(Path(stem).name), stem, kinds, force)
 
     def plot(self, folder, names=None, force: bool = False) -> list:
         """Draw the run's figures (those of ``quadtrack plot``; ``names`` a selection of them, such as
         ``("tracking", "errors")``) as PNG and SVG into ``folder``; returns the paths."""
         import matplotlib.pyplot as plt
 
-        from . import saved
         from .reports import figures
-        from .study import Outcome
 
-        self._recorded()
+        recorded = self.recorded()
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        recorded = saved.from_outcome("run", self.controller, Outcome(self.config, self.metrics, self.series))
         paths = []
         for name, _caption, build in figures.plan([recorded]):
             if names is not None and name not in names:
@@ -92,7 +93,7 @@ class Run:
             plt.close(fig)
         return paths
 
-    def _recorded(self) -> dict:
+    def _series(self) -> dict:
         if self.series is None:
             raise ValueError("this run was simulated with record=False: it has metrics but no time series")
         return self.series

@@ -16,6 +16,7 @@ from .layout import (
     MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_CSTATE, N_DIAG, N_KCFG, N_MEAS, N_PLANT_STATE, N_STATE, ST_OK,
     STATUS_NAMES,
 )
+from .model.plants import PL_SEED
 from .simulation import entry
 from .simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 
@@ -40,7 +41,7 @@ def measurement(position=(0.0, 0.0, 0.0), attitude=(0.0, 0.0, 0.0), velocity=(0.
     x[MS_POS : MS_POS + 3], x[MS_EULER : MS_EULER + 3] = position, attitude
     x[MS_VEL : MS_VEL + 3], x[MS_EULER_RATE : MS_EULER_RATE + 3] = velocity, rates
     out = np.zeros(N_MEAS)
-    entry.plant_reset(0, x, np.zeros(N_PLANT_STATE), out)
+    entry.plant_reset(PL_SEED, x, np.zeros(N_PLANT_STATE), out)
     return out
 
 
