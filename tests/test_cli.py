@@ -408,6 +408,25 @@ def test_simulate_json_has_the_version_and_definitions_as_reproduce_json(tmp_pat
     assert data["metrics"]["status"] == "ok" and data["settings"]["simulation"]["duration"] == 0.1
 
 
+def test_json_dash_writes_the_json_alone_onto_standard_output(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    status, out, err = cli(capsys, "simulate", CONFIG, "--json", "-")
+    assert status == 0 and err == ""
+    data = json.loads(out)  # nothing but the JSON: no table, no bar
+    assert data["metrics"]["status"] == "ok" and data["version"] == __version__
+    assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]  # no file called "-"
+
+
+def test_simulate_points_a_study_file_to_montecarlo(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[uncertainty]\nmass_scale = [0.8, 1.2]\n")
+    status, out, err = cli(capsys, "simulate", CONFIG)
+    assert status == 2 and out == "" and err == (
+        f"quadtrack: {CONFIG}: has an [uncertainty] section, a Monte-Carlo study; run it with quadtrack "
+        f"montecarlo {CONFIG} --runs N\n")
+
+
 def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, capsys):
     """rotor_max = 5 N without rotor_min: the floor is 0 N (it was none: the rotors pushed at -2e5 N
     and the state left its sanity limits at 0.3 s)."""

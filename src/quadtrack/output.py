@@ -9,6 +9,7 @@ interrupted command.
 import json
 import os
 import shutil
+import sys
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -39,9 +40,14 @@ def _refuse_existing(path: Path, force: bool) -> None:
         raise OutputExists(f"{path} exists; pass --force to overwrite it")
 
 
+STDOUT = "-"
+"""The output path that means standard output (``--json -``), as Unix tools have it."""
+
+
 def claim(paths, force: bool) -> list:
-    """Check every output path of a command before it starts (raises OutputExists); None is skipped."""
-    return [check_free(p, force) for p in paths if p is not None]
+    """Check every output path of a command before it starts (raises OutputExists); None and standard
+    output (``STDOUT``) are skipped."""
+    return [check_free(p, force) for p in paths if p is not None and str(p) != STDOUT]
 
 
 def written() -> tuple:
@@ -72,9 +78,15 @@ def write_text(path, text: str, force: bool = False) -> Path:
     return Path(path)
 
 
-def write_json(path, data, force: bool = False) -> Path:
-    """JSON with non-finite numbers refused (they must have been turned into null before)."""
-    return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n", force)
+def write_json(path, data, force: bool = False) -> Path | None:
+    """JSON with non-finite numbers refused (they must have been turned into null before), into the file
+    ``path`` or, for ``STDOUT``, onto standard output (returns None then)."""
+    text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+    if str(path) == STDOUT:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return None
+    return write_text(path, text, force)
 
 
 def _umask() -> int:

@@ -62,7 +62,8 @@ def run(args):
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                    TimeRemainingColumn(), console=console, transient=True,
                    disable=args.quiet or not console.is_terminal)
-    task = bar.add_task(f"{args.runs} runs x {len(names)} controllers", total=args.runs)
+    task = bar.add_task(f"{args.runs} run{'s' * (args.runs != 1)} x {len(names)} controller{'s' * (len(names) != 1)}",
+                        total=args.runs)
     try:
         with bar:
             summary = run_study(plan, args.chunk_size, args.out, args.resume, args.force, args.scheduler,

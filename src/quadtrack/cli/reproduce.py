@@ -19,7 +19,7 @@ instead, the ablations of the proposed controller, then every baseline without i
 
 def register(sub):
     p = sub.add_parser("reproduce", help="run the seed's normal and disturbed scenarios and print its two tables")
-    p.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    p.add_argument("--json", metavar="PATH", help="write the results as JSON (- : onto standard output)")
     results.add_options(p, "saved runs")
     p.set_defaults(run=run)
 

@@ -3,6 +3,7 @@
 import argparse
 from pathlib import Path
 
+from ..output import STDOUT
 from ..reports.bundle import ENTRIES
 from ..saved import EXPORTS
 from .errors import UserError
@@ -20,11 +21,14 @@ def add_options(p, what: str) -> None:
 
 def check(args) -> None:
     """Refuse, before any work, options that would do nothing (the exports are written into the --out
-    folder only) or that cannot both be written (--json where the --out folder goes)."""
+    folder only) or that cannot both be written (--json where the --out folder goes). ``--json -`` writes the
+    JSON onto standard output and implies --quiet."""
     if args.export and not args.out:
         raise UserError(f"--export {','.join(args.export)} needs --out DIR: the exports are written beside "
                         f"the saved runs, in DIR/runs/")
-    if args.json and args.out:
+    if args.json == STDOUT:
+        args.quiet = True  # the JSON is the output: no table or bar may mix into it
+    elif args.json and args.out:
         json_path, out = Path(args.json).absolute(), Path(args.out).absolute()
         inside = json_path.relative_to(out).parts[0] if out in json_path.parents else None
         if json_path == out or json_path in out.parents or inside in ENTRIES:

@@ -9,20 +9,25 @@ from ..reports.tables import print_run
 from ..study import run_study
 from . import results
 from .arguments import input_file
+from .errors import UserError
 from .progress import Phases
 
 
 def register(sub):
     p = sub.add_parser("simulate", help="simulate one run configured by a TOML file")
     p.add_argument("config", metavar="CONFIG.toml", type=input_file, help="configuration (every field defaults to the seed)")
-    p.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
+    p.add_argument("--json", metavar="PATH", help="write the metrics as JSON (- : onto standard output)")
     results.add_options(p, "the saved run")
     p.set_defaults(run=run)
 
 
 def run(args):
     results.check(args)
-    config = cfg.load(args.config)
+    data = cfg.read(args.config)
+    if "uncertainty" in data:  # a study file: not one run
+        raise UserError(f"{args.config}: has an [uncertainty] section, a Monte-Carlo study; run it with "
+                        f"quadtrack montecarlo {args.config} --runs N")
+    config = cfg.Config.model_validate(data)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     name, scenario = config.controller.name, Path(args.config).stem
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
