@@ -34,8 +34,9 @@ def worktree(rev: str) -> Path:
 def child(script: str, args: list, src: Path, env=None) -> dict:
     """Run ``script --child ARGS`` with ``src`` first on the path; returns the JSON of its last line."""
     env = {**os.environ, **(env or {}), "PYTHONPATH": str(src)}
-    out = subprocess.run([sys.executable, script, "--child", *args], env=env, check=True, capture_output=True,
-                         text=True).stdout
+    out = subprocess.run(
+        [sys.executable, script, "--child", *args], env=env, check=True, capture_output=True, text=True
+    ).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
@@ -65,6 +66,8 @@ def report(pairs, key: str, label: str, unit: str, scale: float = 1.0, higher_is
     here = median([a[key] for a, _ in pairs]) * scale
     base = median([b[key] for _, b in pairs]) * scale
     better = "higher" if higher_is_better else "lower"
-    print(f"{label}: this tree {here:.3g} {unit}, baseline {base:.3g} {unit}; ratio this/baseline median "
-          f"{median(ratios):.3f} (rounds: {', '.join(f'{r:.3f}' for r in ratios)}; {better} is better)")
+    print(
+        f"{label}: this tree {here:.3g} {unit}, baseline {base:.3g} {unit}; ratio this/baseline median "
+        f"{median(ratios):.3f} (rounds: {', '.join(f'{r:.3f}' for r in ratios)}; {better} is better)"
+    )
     return median(ratios)

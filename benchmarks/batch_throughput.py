@@ -84,19 +84,29 @@ def main():
         return
     from baseline import compare, report
 
-    pairs = compare(__file__, ["--runs", str(args.runs), "--loop-runs", str(args.loop_runs), "--repeat",
-                               str(args.repeat)], args.baseline, args.rounds)
-    print(f"{args.runs} runs of 20 s at 1 kHz per batch, baseline {args.baseline}, {args.rounds} rounds, "
-          f"each figure the median of {args.repeat}")
+    pairs = compare(
+        __file__,
+        ["--runs", str(args.runs), "--loop-runs", str(args.loop_runs), "--repeat", str(args.repeat)],
+        args.baseline,
+        args.rounds,
+    )
+    print(
+        f"{args.runs} runs of 20 s at 1 kHz per batch, baseline {args.baseline}, {args.rounds} rounds, "
+        f"each figure the median of {args.repeat}"
+    )
     ratio = report(pairs, "batch2", "batch, 2 threads", "M steps/s", 1e-6)
     report(pairs, "batch1", "batch, 1 thread ", "M steps/s", 1e-6)
     report(pairs, "loop", "loop of single runs, 1 thread", "M steps/s", 1e-6)
     here = pairs[len(pairs) // 2][0]
-    print(f"this tree: 2 threads / 1 thread {here['batch2'] / here['batch1']:.2f} x (target >= 1.8); batch / "
-          f"loop {here['batch2'] / here['loop']:.2f} x; vs RotorPy batched ({ROTORPY_STEPS_PER_S:,} "
-          f"vehicle-steps/s) {here['batch2'] / ROTORPY_STEPS_PER_S:.0f} x")
-    print(f"targets: >= 3 M steps/s on 2 threads: {'met' if here['batch2'] >= 3e6 else 'NOT met'}; "
-          f">= 0.95 x the baseline: {'met' if ratio >= 0.95 else 'NOT met'}")
+    print(
+        f"this tree: 2 threads / 1 thread {here['batch2'] / here['batch1']:.2f} x (target >= 1.8); batch / "
+        f"loop {here['batch2'] / here['loop']:.2f} x; vs RotorPy batched ({ROTORPY_STEPS_PER_S:,} "
+        f"vehicle-steps/s) {here['batch2'] / ROTORPY_STEPS_PER_S:.0f} x"
+    )
+    print(
+        f"targets: >= 3 M steps/s on 2 threads: {'met' if here['batch2'] >= 3e6 else 'NOT met'}; "
+        f">= 0.95 x the baseline: {'met' if ratio >= 0.95 else 'NOT met'}"
+    )
 
 
 if __name__ == "__main__":

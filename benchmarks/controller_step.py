@@ -46,17 +46,25 @@ def main():
     wrapped = per_call(lambda k: controller.step(k * dt, meas, r), args.calls, args.repeat)
     f = np.zeros(4)
     c = controller
-    raw = per_call(lambda k: entry.controller_step(c.codes, c.gains, c.settings, c.state, k * dt, meas, r, f,
-                                                   c.diagnostics), args.calls, args.repeat)
+    raw = per_call(
+        lambda k: entry.controller_step(c.codes, c.gains, c.settings, c.state, k * dt, meas, r, f, c.diagnostics),
+        args.calls,
+        args.repeat,
+    )
     spec, settings = build_spec(config), config.simulation.settings()
     simulate(spec, settings, record=False)
     kernel = per_call(lambda k: simulate(spec, settings, record=False), 1, args.repeat) / settings.n_steps
-    print(f"Controller.step from Python: {wrapped * 1e6:.2f} us a call (goal < 20 us: "
-          f"{'met' if wrapped < 20e-6 else 'NOT met'})")
-    print(f"compiled entry point called from Python: {raw * 1e6:.2f} us ({wrapped / raw:.2f} x faster than the "
-          f"wrapper)")
-    print(f"one whole control step inside the kernel: {kernel * 1e9:.0f} ns; Controller.step / kernel step "
-          f"{wrapped / kernel:.0f} x")
+    print(
+        f"Controller.step from Python: {wrapped * 1e6:.2f} us a call (goal < 20 us: "
+        f"{'met' if wrapped < 20e-6 else 'NOT met'})"
+    )
+    print(
+        f"compiled entry point called from Python: {raw * 1e6:.2f} us ({wrapped / raw:.2f} x faster than the wrapper)"
+    )
+    print(
+        f"one whole control step inside the kernel: {kernel * 1e9:.0f} ns; Controller.step / kernel step "
+        f"{wrapped / kernel:.0f} x"
+    )
 
 
 if __name__ == "__main__":

@@ -45,8 +45,10 @@ def main():
     hover = single.action_of(np.full(4, single.config.plant.mass * single.config.plant.gravity / 4))
     real_time = 1.0 / single.config.simulation.dt  # vehicle-steps/s of one vehicle flying in real time
     rate = args.steps / time_steps(single, hover, args.steps, args.repeat)
-    print(f"disturbed seed scenario, dt = {single.config.simulation.dt:g} s, mass and inertia drawn +-20 % a reset; "
-          f"median of {args.repeat} x {args.steps} steps")
+    print(
+        f"disturbed seed scenario, dt = {single.config.simulation.dt:g} s, mass and inertia drawn +-20 % a reset; "
+        f"median of {args.repeat} x {args.steps} steps"
+    )
     print(f"{'environment':28} {'vehicle-steps/s':>16} {'x single env':>13} {'x real time':>12}")
     print(f"{'TrackingEnv':28} {rate:16,.0f} {1.0:13.2f} {rate / real_time:12.1f}")
     for n in (int(v) for v in args.vehicles.split(",")):

@@ -59,17 +59,22 @@ def main():
     from baseline import REPO, child, compare, report
 
     pairs = compare(__file__, ["--repeat", str(args.repeat)], args.baseline, args.rounds)
-    plain = child(__file__, ["--plain", "--plain-repeat", str(args.plain_repeat)], REPO / "src",
-                  env={"NUMBA_DISABLE_JIT": "1"})["median"]
+    plain = child(
+        __file__, ["--plain", "--plain-repeat", str(args.plain_repeat)], REPO / "src", env={"NUMBA_DISABLE_JIT": "1"}
+    )["median"]
     steps = seed_run()[1].n_steps
-    print(f"one 20 s seed run (disturbed scenario, ppstsmc) at 1 kHz: {steps} control steps, 1 thread, "
-          f"median of {args.repeat} per round, baseline {args.baseline}")
+    print(
+        f"one 20 s seed run (disturbed scenario, ppstsmc) at 1 kHz: {steps} control steps, 1 thread, "
+        f"median of {args.repeat} per round, baseline {args.baseline}"
+    )
     ratio = report(pairs, "median", "compiled run", "ms", 1e3, higher_is_better=False)
     here = float(np.median([a["median"] for a, _ in pairs]))
     print(f"this tree: {steps / here / 1e6:.2f} M steps/s; plain Python {plain:.2f} s, so {plain / here:.0f} x")
-    print(f"targets: median <= 15 ms: {'met' if here <= 0.015 else 'NOT met'}; >= 50 x plain Python: "
-          f"{'met' if plain / here >= 50 else 'NOT met'}; speed >= 0.95 x the baseline (time ratio <= 1.053): "
-          f"{'met' if ratio <= 1 / 0.95 else 'NOT met'}")
+    print(
+        f"targets: median <= 15 ms: {'met' if here <= 0.015 else 'NOT met'}; >= 50 x plain Python: "
+        f"{'met' if plain / here >= 50 else 'NOT met'}; speed >= 0.95 x the baseline (time ratio <= 1.053): "
+        f"{'met' if ratio <= 1 / 0.95 else 'NOT met'}"
+    )
 
 
 if __name__ == "__main__":

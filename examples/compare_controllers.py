@@ -23,8 +23,10 @@ runs = quadtrack.simulate_many([{**SCENARIO, "controller": {"name": name}} for n
 print(f"{'controller':10} {'status':7} {'mean |e| x':>10} {'y':>7} {'z':>7} {'psi':>7} {'thrust (N)':>13} {'tilt':>6}")
 for run in runs:
     m, e = run.metrics, run.metrics["mean_abs_error"]
-    print(f"{run.controller:10} {run.status:7} {e['x']:10.4f} {e['y']:7.4f} {e['z']:7.4f} {e['psi']:7.4f} "
-          f"{m['min_rotor_thrust']:6.2f}..{m['peak_rotor_thrust']:5.2f} {m['peak_tilt']:6.3f}")
+    print(
+        f"{run.controller:10} {run.status:7} {e['x']:10.4f} {e['y']:7.4f} {e['z']:7.4f} {e['psi']:7.4f} "
+        f"{m['min_rotor_thrust']:6.2f}..{m['peak_rotor_thrust']:5.2f} {m['peak_tilt']:6.3f}"
+    )
 best = min(runs, key=lambda r: sum(r.metrics["mean_abs_error"][c] for c in ("x", "y", "z")))
 print(f"smallest sum of the position errors: {best.controller}")
 

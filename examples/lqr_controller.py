@@ -65,8 +65,10 @@ def main():
     print(f"{'':10} {'status':8} {'mean |e| x, y, z (m)':28} {'psi (rad)':10} {'peak F (N)':10}")
     for name, run in (("LQR", lqr), ("ppstsmc", proposed)):
         e = run.metrics["mean_abs_error"]
-        print(f"{name:10} {run.status:8} {e['x']:.4f}  {e['y']:.4f}  {e['z']:.4f}        {e['psi']:.4f}     "
-              f"{run.metrics['peak_rotor_thrust']:.2f}")
+        print(
+            f"{name:10} {run.status:8} {e['x']:.4f}  {e['y']:.4f}  {e['z']:.4f}        {e['psi']:.4f}     "
+            f"{run.metrics['peak_rotor_thrust']:.2f}"
+        )
 
 
 if __name__ == "__main__":

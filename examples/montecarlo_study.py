@@ -30,5 +30,7 @@ print(f"{len(read_rows(out / 'study'))} rows (runs x controllers) in {out / 'stu
 # %% the summary: success rate and the mean errors' spread over the draws
 for name, s in summary["controllers"].items():
     z = s["metrics"]["mean_abs_error_z"]
-    print(f"{name:8} success {s['success_rate']:.0%}, diverged {s['diverged']}; mean |e_z| median {z['median']:.4f} m "
-          f"(5-95 %: {z['p5']:.4f}..{z['p95']:.4f})")
+    print(
+        f"{name:8} success {s['success_rate']:.0%}, diverged {s['diverged']}; mean |e_z| median {z['median']:.4f} m "
+        f"(5-95 %: {z['p5']:.4f}..{z['p95']:.4f})"
+    )

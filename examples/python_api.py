@@ -22,8 +22,9 @@ def main(out: Path):
     sections = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 5.0}}
     config = quadtrack.load_config(sections)
     run = quadtrack.simulate(config)
-    print(f"ppstsmc, disturbed seed scenario, 5 s: {run.status}; "
-          f"mean |e_z| = {run.metrics['mean_abs_error']['z']:.4f} m")
+    print(
+        f"ppstsmc, disturbed seed scenario, 5 s: {run.status}; mean |e_z| = {run.metrics['mean_abs_error']['z']:.4f} m"
+    )
     frame = run.to_pandas()
     print(f"series: {frame.shape[0]} samples x {frame.shape[1]} columns; z at t = 1 s: {frame.loc[1.0, 'z']:.4f} m")
     print("saved:", ", ".join(p.name for p in run.save(out / "ppstsmc", kinds=("npz", "csv"), force=True)))

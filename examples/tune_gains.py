@@ -20,8 +20,12 @@ print(f"pid: {dimension('pid')} gains, {result.n_feasible}/{result.n_candidates}
 for loop, gains in result.best.gains.items():
     print(f"  {loop}: " + ", ".join(f"{g}={v:.4g}" for g, v in gains.items()))
 published = Evaluator("pid")([GAINS["pid"]])[0]
-print(f"objective (sum of the seed's mean errors over both scenarios): {result.best.objective:.5f} with 24 "
-      f"candidates, {published.objective:.5f} for the preset")
+print(
+    f"objective (sum of the seed's mean errors over both scenarios): {result.best.objective:.5f} with 24 "
+    f"candidates, {published.objective:.5f} for the preset"
+)
 for scenario, m in result.best.metrics.items():
-    print(f"  {scenario}: mean |e_z| {m['mean_abs_error']['z']:.4f} m, peak rotor thrust "
-          f"{m['peak_rotor_thrust']:.2f} N, peak tilt {m['peak_tilt']:.3f} rad")
+    print(
+        f"  {scenario}: mean |e_z| {m['mean_abs_error']['z']:.4f} m, peak rotor thrust "
+        f"{m['peak_rotor_thrust']:.2f} N, peak tilt {m['peak_tilt']:.3f} rad"
+    )

@@ -17,8 +17,17 @@ SHORT = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 1.0}}
 
 
 def test_the_package_exports_the_documented_api():
-    assert set(quadtrack.__all__) == {"__version__", "load_config", "simulate", "simulate_many", "Run",
-                                      "Controller", "Plant", "Reference", "measurement"}
+    assert set(quadtrack.__all__) == {
+        "__version__",
+        "load_config",
+        "simulate",
+        "simulate_many",
+        "Run",
+        "Controller",
+        "Plant",
+        "Reference",
+        "measurement",
+    }
     for name in quadtrack.__all__:
         assert getattr(quadtrack, name) is not None
     with pytest.raises(AttributeError, match="no attribute 'simulation_of'"):
@@ -68,7 +77,12 @@ def test_simulate_many_is_the_batch_of_simulate():
 
 @pytest.mark.parametrize("example", sorted(p.name for p in EXAMPLES.glob("*.py")))
 def test_every_example_runs(example, tmp_path):
-    done = subprocess.run([sys.executable, str(EXAMPLES / example), str(tmp_path)], capture_output=True,
-                          text=True, timeout=600, cwd=tmp_path)
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / example), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=tmp_path,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip()

@@ -21,7 +21,7 @@ ARCHITECTURE = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
 def blocks(heading: str) -> list:
     """The Python code blocks of the section under ``heading``."""
     text = ARCHITECTURE.read_text(encoding="utf-8")
-    section = text[text.index(heading) + len(heading):]
+    section = text[text.index(heading) + len(heading) :]
     section = section[: section.index("\n#")]
     return re.findall(r"```python\n(.*?)```", section, re.S)
 

@@ -51,8 +51,15 @@ def _status(result, i):
 def test_divergent_runs_are_reported_and_the_others_unchanged(specs):
     names = list(specs)
     batch = simulate_batch(list(specs.values()), SHORT)
-    expected = {"ppstsmc": "ok", "pid": "ok", "noisy": "ok", "fast_start": "funnel_exit",
-                "observer_unstable": "state_limit", "negative_gain": "state_limit", "spinning": "state_limit"}
+    expected = {
+        "ppstsmc": "ok",
+        "pid": "ok",
+        "noisy": "ok",
+        "fast_start": "funnel_exit",
+        "observer_unstable": "state_limit",
+        "negative_gain": "state_limit",
+        "spinning": "state_limit",
+    }
     assert {n: _status(batch, i) for i, n in enumerate(names)} == expected
     for i, n in enumerate(names):
         m = run_metrics(batch.metrics[i], int(batch.status[i]), SHORT.dt)
@@ -99,10 +106,15 @@ def test_measurement_noise_is_a_function_of_the_run_seed(specs):
 
 def test_philox_matches_the_random123_known_answers():
     u = np.uint64
-    cases = [((0, 0, 0, 0), (0, 0), (0x6627E8D5, 0xE169C58D, 0xBC57AC4C, 0x9B00DBD8)),
-             ((0xFFFFFFFF,) * 4, (0xFFFFFFFF,) * 2, (0x408F276D, 0x41C83B0E, 0xA20BC7C6, 0x6D5451FD)),
-             ((0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344), (0xA4093822, 0x299F31D0),
-              (0xD16CFE09, 0x94FDCCEB, 0x5001E420, 0x24126EA1))]
+    cases = [
+        ((0, 0, 0, 0), (0, 0), (0x6627E8D5, 0xE169C58D, 0xBC57AC4C, 0x9B00DBD8)),
+        ((0xFFFFFFFF,) * 4, (0xFFFFFFFF,) * 2, (0x408F276D, 0x41C83B0E, 0xA20BC7C6, 0x6D5451FD)),
+        (
+            (0x243F6A88, 0x85A308D3, 0x13198A2E, 0x03707344),
+            (0xA4093822, 0x299F31D0),
+            (0xD16CFE09, 0x94FDCCEB, 0x5001E420, 0x24126EA1),
+        ),
+    ]
     for counter, key, expected in cases:
         assert tuple(int(w) for w in philox(*map(u, counter), *map(u, key))) == expected
 
@@ -126,8 +138,8 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     from quadtrack.control import funnel, surfaces
     from quadtrack.disturbances import channel_disturbance, disturbance, sources
     from quadtrack.model.dynamics import derivative
-    from quadtrack.references import seed
     from quadtrack.model.integrator import _rotate
+    from quadtrack.references import seed
     from quadtrack.simulation.kernel import _spread
 
     g = build_spec(scenario_config("normal")).gains[0].copy()
@@ -152,8 +164,9 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     r = np.zeros((4, 3))
     seed(7.3, np.zeros(L.N_REF), r)
     w = math.pi / 5
-    np.testing.assert_allclose(r[0], [math.sin(w * 7.3), w * math.cos(w * 7.3), -w * w * math.sin(w * 7.3)],
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        r[0], [math.sin(w * 7.3), w * math.cos(w * 7.3), -w * w * math.sin(w * 7.3)], rtol=0, atol=1e-15
+    )
     spec = build_spec(scenario_config("disturbed"))
     x = np.array([0.1, -0.2, 0.3, 0.2, -0.1, 0.4, 1.0, -1.0, 0.5, 2.0, -3.0, 1.5])
     u, d, xdot = np.array([21.0, 0.01, -0.02, 0.003]), np.full(6, 0.1), np.zeros(12)

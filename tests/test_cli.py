@@ -56,84 +56,192 @@ BAD_INPUTS = [
     ("number given as a string", '[plant]\nmass = "2 kg"', ["simulate", CONFIG], "plant.mass"),
     ("boolean for a number", "[simulation]\ndt = true", ["simulate", CONFIG], "simulation.dt"),
     ("TOML nan", "[plant]\ngravity = nan", ["simulate", CONFIG], "plant.gravity"),
-    ("TOML inf in a gain", "[controller.outer.law_params]\nk = inf", ["simulate", CONFIG],
-     "controller.outer.law_params.k"),
+    (
+        "TOML inf in a gain",
+        "[controller.outer.law_params]\nk = inf",
+        ["simulate", CONFIG],
+        "controller.outer.law_params.k",
+    ),
     ("misspelled key", "[plant]\nmas = 2.0", ["simulate", CONFIG], "plant.mas: unknown key; did you mean 'mass'?"),
     ("misspelled section", "[plnt]\nmass = 2.0", ["simulate", CONFIG], "plnt: unknown key; did you mean 'plant'?"),
-    ("misspelled override key", "[controller.outer.surface]\nc33 = 2.0", ["simulate", CONFIG],
-     "controller.outer.surface.c33: unknown key; did you mean 'c3'?"),
-    ("misspelled law parameter", "[controller.inner.law_params]\nkp3 = 1.0", ["simulate", CONFIG],
-     "controller.inner.law_params.kp3: unknown key"),
+    (
+        "misspelled override key",
+        "[controller.outer.surface]\nc33 = 2.0",
+        ["simulate", CONFIG],
+        "controller.outer.surface.c33: unknown key; did you mean 'c3'?",
+    ),
+    (
+        "misspelled law parameter",
+        "[controller.inner.law_params]\nkp3 = 1.0",
+        ["simulate", CONFIG],
+        "controller.inner.law_params.kp3: unknown key",
+    ),
     ("unknown controller", '[controller]\nname = "ppstmc"', ["simulate", CONFIG], "controller.name"),
-    ("controller name in capitals", '[controller]\nname = "PID"', ["simulate", CONFIG],
-     "controller.name: unknown controller; did you mean 'pid'?"),
-    ("unknown reaching law", '[controller.outer]\nlaw = "super_twisting"', ["simulate", CONFIG],
-     "controller.outer.law"),
+    (
+        "controller name in capitals",
+        '[controller]\nname = "PID"',
+        ["simulate", CONFIG],
+        "controller.name: unknown controller; did you mean 'pid'?",
+    ),
+    (
+        "unknown reaching law",
+        '[controller.outer]\nlaw = "super_twisting"',
+        ["simulate", CONFIG],
+        "controller.outer.law",
+    ),
     ("section given as a number", "plant = 3", ["simulate", CONFIG], "plant: not a table"),
     ("rotor limits reversed", "[plant]\nrotor_min = 5.0\nrotor_max = 2.0", ["simulate", CONFIG], "plant.rotor_min"),
     ("negative model mass", "[model]\nmass = -1.0", ["simulate", CONFIG], "model.mass"),
-    ("rho0 not above rhoinf", "[controller.outer.funnel.x]\nrho0 = 0.01", ["simulate", CONFIG],
-     "controller.outer.funnel.x.rho0"),
-    ("rhoinf zero", "[controller.outer.funnel.z]\nrhoinf = 0.0", ["simulate", CONFIG],
-     "controller.outer.funnel.z.rhoinf"),
-    ("kappa negative", "[controller.inner.funnel.psi]\nkappa = -1.0", ["simulate", CONFIG],
-     "controller.inner.funnel.psi.kappa"),
-    ("delta+ zero", "[controller.outer.funnel.y]\ndelta_plus = 0.0", ["simulate", CONFIG],
-     "controller.outer.funnel.y.delta_plus"),
-    ("delta- negative", "[controller.inner.funnel.phi]\ndelta_minus = -0.5", ["simulate", CONFIG],
-     "controller.inner.funnel.phi.delta_minus"),
-    ("unknown funnel channel", "[controller.inner.funnel.ps]\nrho0 = 1.0", ["simulate", CONFIG],
-     "controller.inner.funnel.ps"),
-    ("surface exponent a = 2", "[controller.outer.surface]\na = 2.0", ["simulate", CONFIG],
-     "controller.outer.surface.a"),
-    ("surface c2 below 1", "[controller.inner.surface]\nc2 = 0.5", ["simulate", CONFIG],
-     "controller.inner.surface.c2"),
-    ("negative gain", "[controller.outer.law_params]\nkp1 = -2.0", ["simulate", CONFIG],
-     "controller.outer.law_params.kp1"),
-    ("negative beta", "[controller.inner.law_params]\nbeta = -1.0", ["simulate", CONFIG],
-     "controller.inner.law_params.beta"),
-    ("changed law without its parameters", '[controller.outer]\nlaw = "pi"', ["simulate", CONFIG],
-     "controller.outer.law_params.kp: missing"),
-    ("EERL delta0 not below 1", '[controller.inner]\nlaw = "eerl"\nlaw_params = {k = 1.0, delta0 = 1.5, '
-     'alpha = 1.0, p = 1.0, e_floor = 0.01}', ["simulate", CONFIG], "controller.inner.law_params.delta0"),
-    ("fixed-time exponent a1 not below 1", '[controller.outer]\ntransform = "raw"\nlaw = "ifpprl"\n'
-     'law_params = {k1 = 1.0, k2 = 1.0, k3 = 1.0, a1 = 1.2, a2 = 1.5}', ["simulate", CONFIG],
-     "controller.outer.law_params.a1"),
-    ("observer gain too large for dt", "[controller.outer]\nobserver_gain = 1500.0", ["simulate", CONFIG],
-     "controller.outer.observer_gain"),
-    ("command filter too fast for dt", "[controller]\nfilter_wn = 600.0", ["simulate", CONFIG],
-     "controller.filter_wn"),
+    (
+        "rho0 not above rhoinf",
+        "[controller.outer.funnel.x]\nrho0 = 0.01",
+        ["simulate", CONFIG],
+        "controller.outer.funnel.x.rho0",
+    ),
+    (
+        "rhoinf zero",
+        "[controller.outer.funnel.z]\nrhoinf = 0.0",
+        ["simulate", CONFIG],
+        "controller.outer.funnel.z.rhoinf",
+    ),
+    (
+        "kappa negative",
+        "[controller.inner.funnel.psi]\nkappa = -1.0",
+        ["simulate", CONFIG],
+        "controller.inner.funnel.psi.kappa",
+    ),
+    (
+        "delta+ zero",
+        "[controller.outer.funnel.y]\ndelta_plus = 0.0",
+        ["simulate", CONFIG],
+        "controller.outer.funnel.y.delta_plus",
+    ),
+    (
+        "delta- negative",
+        "[controller.inner.funnel.phi]\ndelta_minus = -0.5",
+        ["simulate", CONFIG],
+        "controller.inner.funnel.phi.delta_minus",
+    ),
+    (
+        "unknown funnel channel",
+        "[controller.inner.funnel.ps]\nrho0 = 1.0",
+        ["simulate", CONFIG],
+        "controller.inner.funnel.ps",
+    ),
+    (
+        "surface exponent a = 2",
+        "[controller.outer.surface]\na = 2.0",
+        ["simulate", CONFIG],
+        "controller.outer.surface.a",
+    ),
+    ("surface c2 below 1", "[controller.inner.surface]\nc2 = 0.5", ["simulate", CONFIG], "controller.inner.surface.c2"),
+    (
+        "negative gain",
+        "[controller.outer.law_params]\nkp1 = -2.0",
+        ["simulate", CONFIG],
+        "controller.outer.law_params.kp1",
+    ),
+    (
+        "negative beta",
+        "[controller.inner.law_params]\nbeta = -1.0",
+        ["simulate", CONFIG],
+        "controller.inner.law_params.beta",
+    ),
+    (
+        "changed law without its parameters",
+        '[controller.outer]\nlaw = "pi"',
+        ["simulate", CONFIG],
+        "controller.outer.law_params.kp: missing",
+    ),
+    (
+        "EERL delta0 not below 1",
+        '[controller.inner]\nlaw = "eerl"\nlaw_params = {k = 1.0, delta0 = 1.5, alpha = 1.0, p = 1.0, e_floor = 0.01}',
+        ["simulate", CONFIG],
+        "controller.inner.law_params.delta0",
+    ),
+    (
+        "fixed-time exponent a1 not below 1",
+        '[controller.outer]\ntransform = "raw"\nlaw = "ifpprl"\n'
+        "law_params = {k1 = 1.0, k2 = 1.0, k3 = 1.0, a1 = 1.2, a2 = 1.5}",
+        ["simulate", CONFIG],
+        "controller.outer.law_params.a1",
+    ),
+    (
+        "observer gain too large for dt",
+        "[controller.outer]\nobserver_gain = 1500.0",
+        ["simulate", CONFIG],
+        "controller.outer.observer_gain",
+    ),
+    ("command filter too fast for dt", "[controller]\nfilter_wn = 600.0", ["simulate", CONFIG], "controller.filter_wn"),
     ("tilt bound at pi/2", "[controller]\ntilt_max = 1.6", ["simulate", CONFIG], "controller.tilt_max"),
     ("zero step", "[simulation]\ndt = 0.0", ["simulate", CONFIG], "simulation.dt"),
-    ("step longer than the run", "[simulation]\ndt = 0.05\nduration = 0.01", ["simulate", CONFIG],
-     "simulation.dt"),
-    ("duration not a whole number of steps", "[simulation]\nduration = 1.0005", ["simulate", CONFIG],
-     "simulation.duration"),
-    ("far too many steps", "[simulation]\ndt = 1e-6\nduration = 200.0", ["simulate", CONFIG],
-     "simulation.dt: too many plant steps"),
+    ("step longer than the run", "[simulation]\ndt = 0.05\nduration = 0.01", ["simulate", CONFIG], "simulation.dt"),
+    (
+        "duration not a whole number of steps",
+        "[simulation]\nduration = 1.0005",
+        ["simulate", CONFIG],
+        "simulation.duration",
+    ),
+    (
+        "far too many steps",
+        "[simulation]\ndt = 1e-6\nduration = 200.0",
+        ["simulate", CONFIG],
+        "simulation.dt: too many plant steps",
+    ),
     ("subnormal step", "[simulation]\ndt = 5e-324", ["simulate", CONFIG], "simulation.dt: out of range"),
-    ("step far below a microsecond", "[simulation]\ndt = 1e-320\nduration = 1e-320", ["simulate", CONFIG],
-     "simulation.dt: out of range"),
+    (
+        "step far below a microsecond",
+        "[simulation]\ndt = 1e-320\nduration = 1e-320",
+        ["simulate", CONFIG],
+        "simulation.dt: out of range",
+    ),
     ("no plant substep", "[simulation]\nsubsteps = 0", ["simulate", CONFIG], "simulation.substeps"),
     ("fractional substeps", "[simulation]\nsubsteps = 1.5", ["simulate", CONFIG], "simulation.substeps"),
-    ("recording interval beyond the run", "[simulation]\nrecord_every = 50000", ["simulate", CONFIG],
-     "simulation.record_every"),
-    ("initial x outside its funnel", "[initial]\nposition = [1.0, 0.0, 0.0]", ["simulate", CONFIG],
-     "initial.position[0]"),
-    ("initial yaw outside its funnel", "[initial]\nattitude = [0.0, 0.0, 0.6]", ["simulate", CONFIG],
-     "initial.attitude[2]"),
-    ("initial roll beyond pi/2", "[initial]\nattitude = [1.6, 0.0, 0.0]", ["simulate", CONFIG],
-     "initial.attitude[0]"),
-    ("initial speed beyond sanity", "[initial]\nvelocity = [2000.0, 0.0, 0.0]", ["simulate", CONFIG],
-     "initial.velocity[0]"),
+    (
+        "recording interval beyond the run",
+        "[simulation]\nrecord_every = 50000",
+        ["simulate", CONFIG],
+        "simulation.record_every",
+    ),
+    (
+        "initial x outside its funnel",
+        "[initial]\nposition = [1.0, 0.0, 0.0]",
+        ["simulate", CONFIG],
+        "initial.position[0]",
+    ),
+    (
+        "initial yaw outside its funnel",
+        "[initial]\nattitude = [0.0, 0.0, 0.6]",
+        ["simulate", CONFIG],
+        "initial.attitude[2]",
+    ),
+    ("initial roll beyond pi/2", "[initial]\nattitude = [1.6, 0.0, 0.0]", ["simulate", CONFIG], "initial.attitude[0]"),
+    (
+        "initial speed beyond sanity",
+        "[initial]\nvelocity = [2000.0, 0.0, 0.0]",
+        ["simulate", CONFIG],
+        "initial.velocity[0]",
+    ),
     ("array too short", "[initial]\nposition = [0.0, 0.0]", ["simulate", CONFIG], "initial.position"),
-    ("unknown disturbance channel", '[disturbance]\nkind = "harmonic"\nchannels = ["w"]', ["simulate", CONFIG],
-     "disturbance.channels[0]"),
-    ("disturbance field its kind ignores", '[disturbance]\nkind = "seed"\na = 2.0', ["simulate", CONFIG],
-     "disturbance.a"),
+    (
+        "unknown disturbance channel",
+        '[disturbance]\nkind = "harmonic"\nchannels = ["w"]',
+        ["simulate", CONFIG],
+        "disturbance.channels[0]",
+    ),
+    (
+        "disturbance field its kind ignores",
+        '[disturbance]\nkind = "seed"\na = 2.0',
+        ["simulate", CONFIG],
+        "disturbance.a",
+    ),
     ("unknown reference kind", '[reference]\nkind = "circel"', ["simulate", CONFIG], "reference.kind"),
-    ("unknown reference parameter", '[reference]\nkind = "circle"\nparams = {radus = 1.0}', ["simulate", CONFIG],
-     "reference.params.radus"),
+    (
+        "unknown reference parameter",
+        '[reference]\nkind = "circle"\nparams = {radus = 1.0}',
+        ["simulate", CONFIG],
+        "reference.params.radus",
+    ),
     ("file not TOML", "[plant\nmass = 2.0", ["simulate", CONFIG], f"{CONFIG}: not valid TOML"),
     ("file not UTF-8", None, ["simulate", "latin1.toml"], "latin1.toml: not UTF-8 text"),
     ("missing file", None, ["simulate", "missing.toml"], "missing.toml: no such file"),
@@ -143,46 +251,100 @@ BAD_INPUTS = [
     ("unknown command", None, ["simulat"], "invalid choice: 'simulat'"),
     ("missing argument", None, ["simulate"], "required: CONFIG.toml"),
     ("unknown option", None, ["reproduce", "--jsn", "r.json"], "unrecognized arguments: --jsn"),
-    ("misspelled controller option", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--controllers",
-                                          "ifprrl"], "unknown controller 'ifprrl'; did you mean 'ifpprl'?"),
+    (
+        "misspelled controller option",
+        "",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--controllers", "ifprrl"],
+        "unknown controller 'ifprrl'; did you mean 'ifpprl'?",
+    ),
     ("export without a results folder", "", ["simulate", CONFIG, "--export", "csv"], "--export csv needs --out"),
     ("result exists, no --force", "", ["simulate", CONFIG, "--json", "taken.json"], "taken.json exists"),
     ("result path is a folder", "", ["simulate", CONFIG, "--json", "folder", "--force"], "folder is a folder"),
-    ("result folder is a file", "", ["simulate", CONFIG, "--json", "taken.json/r.json"],
-     "taken.json is not a folder"),
-    ("--json and --out the same path", "", ["simulate", CONFIG, "--json", "res", "--out", "res"],
-     "--json res and --out res overlap"),
-    ("--json where the results folder writes", "", ["simulate", CONFIG, "--json", "res/results.json", "--out", "res"],
-     "--json res/results.json and --out res overlap"),
-    ("--out inside the --json file", "", ["reproduce", "--json", "res", "--out", "res/all"],
-     "--json res and --out res/all overlap"),
+    ("result folder is a file", "", ["simulate", CONFIG, "--json", "taken.json/r.json"], "taken.json is not a folder"),
+    (
+        "--json and --out the same path",
+        "",
+        ["simulate", CONFIG, "--json", "res", "--out", "res"],
+        "--json res and --out res overlap",
+    ),
+    (
+        "--json where the results folder writes",
+        "",
+        ["simulate", CONFIG, "--json", "res/results.json", "--out", "res"],
+        "--json res/results.json and --out res overlap",
+    ),
+    (
+        "--out inside the --json file",
+        "",
+        ["reproduce", "--json", "res", "--out", "res/all"],
+        "--json res and --out res/all overlap",
+    ),
     ("configuration path with a trailing slash", "", ["simulate", f"{CONFIG}/"], f"{CONFIG}/: ends in '/'"),
-    ("study path with a trailing slash", "", ["montecarlo", f"{CONFIG}/", "--runs", "2", "--seed", "0"],
-     f"{CONFIG}/: ends in '/'"),
+    (
+        "study path with a trailing slash",
+        "",
+        ["montecarlo", f"{CONFIG}/", "--runs", "2", "--seed", "0"],
+        f"{CONFIG}/: ends in '/'",
+    ),
     ("saved run path with a trailing slash", None, ["plot", "run.npz/", "--out", "figures"], "run.npz/: ends in '/'"),
-    ("recorded series beyond the memory", "[simulation]\nduration = 3600.0\ndt = 3.6e-5",
-     ["simulate", CONFIG, "--out", "res"], "simulation.record_every: recording 100,000,001 samples"),
-    ("--runs beyond what a study can hold", "", ["montecarlo", CONFIG, "--runs", "1000000000000", "--seed", "0"],
-     "runs: too many runs for one study of 1 controller(s)"),
-    ("--runs x controllers beyond what a study can hold", "",
-     ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--controllers",
-      "ppstsmc,eerl,ifpprl,sta,pid,se3,ppstsmc-funnel,ppstsmc-surface,ppstsmc-expgain,ppstsmc-observer,eerl-observer"],
-     "runs: too many runs for one study of 11 controller(s)"),
-    ("--runs beyond the free disk", "", ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--out", "mc"],
-     "mc: the study's table needs about 3.8 GiB and only 1.0 GiB are free there"),
-    ("study folder is a file", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.json"],
-     "taken.json exists and is not a folder"),
-    ("--resume without --out", "", ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--resume"],
-     "--resume needs the --out folder"),
-    ("--scheduler without dask installed", "",
-     ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--scheduler", "tcp://127.0.0.1:8786"],
-     "pip install 'quadtrack[distributed]'"),
+    (
+        "recorded series beyond the memory",
+        "[simulation]\nduration = 3600.0\ndt = 3.6e-5",
+        ["simulate", CONFIG, "--out", "res"],
+        "simulation.record_every: recording 100,000,001 samples",
+    ),
+    (
+        "--runs beyond what a study can hold",
+        "",
+        ["montecarlo", CONFIG, "--runs", "1000000000000", "--seed", "0"],
+        "runs: too many runs for one study of 1 controller(s)",
+    ),
+    (
+        "--runs x controllers beyond what a study can hold",
+        "",
+        [
+            "montecarlo",
+            CONFIG,
+            "--runs",
+            "1000000",
+            "--seed",
+            "0",
+            "--controllers",
+            "ppstsmc,eerl,ifpprl,sta,pid,se3,ppstsmc-funnel,ppstsmc-surface,ppstsmc-expgain,ppstsmc-observer,eerl-observer",
+        ],
+        "runs: too many runs for one study of 11 controller(s)",
+    ),
+    (
+        "--runs beyond the free disk",
+        "",
+        ["montecarlo", CONFIG, "--runs", "1000000", "--seed", "0", "--out", "mc"],
+        "mc: the study's table needs about 3.8 GiB and only 1.0 GiB are free there",
+    ),
+    (
+        "study folder is a file",
+        "",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.json"],
+        "taken.json exists and is not a folder",
+    ),
+    (
+        "--resume without --out",
+        "",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--resume"],
+        "--resume needs the --out folder",
+    ),
+    (
+        "--scheduler without dask installed",
+        "",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--scheduler", "tcp://127.0.0.1:8786"],
+        "pip install 'quadtrack[distributed]'",
+    ),
 ]
 
 SETUPS = {
     "recorded series beyond the memory": lambda m: m.setattr(study_module, "_available_memory", lambda: 16 * 2**30),
-    "--runs beyond the free disk": lambda m: m.setattr(storage.shutil, "disk_usage",
-                                                       lambda path: SimpleNamespace(free=2**30)),
+    "--runs beyond the free disk": lambda m: m.setattr(
+        storage.shutil, "disk_usage", lambda path: SimpleNamespace(free=2**30)
+    ),
     "--scheduler without dask installed": lambda m: m.setitem(sys.modules, "dask.distributed", None),
 }
 """The state of the machine some bad inputs meet (memory, disk, installed packages), fixed so that their
@@ -226,8 +388,7 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
             SETUPS.get(what, lambda m: None)(m)
             err = _refused(capsys, what, *argv, expected=expected)
         shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
-        rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} "
-                    f"| {_cell(err)} |")
+        rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
     foreign = []
     for i, (what, how, make, argv, expected) in enumerate(FOREIGN):
         case = tmp_path / f"foreign{i}"
@@ -242,7 +403,8 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
         output.write_text(DOC, text, force=True)
     assert DOC.exists() and DOC.read_text(encoding="utf-8") == text, (
         "docs/bad-inputs.md is out of date: regenerate it with "
-        "QUADTRACK_WRITE_DOCS=1 pytest tests/test_cli.py -k bad_inputs_table")
+        "QUADTRACK_WRITE_DOCS=1 pytest tests/test_cli.py -k bad_inputs_table"
+    )
 
 
 def _no_simulation(*args, **kwargs):
@@ -326,6 +488,7 @@ reproducible). Runs drawn by the property tests last 0.2 to 1 s.
 
 # --- exit statuses -----------------------------------------------------------------------------
 
+
 def test_an_internal_error_exits_1_and_says_how_to_report_it(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
@@ -344,13 +507,16 @@ def test_an_internal_error_exits_1_and_says_how_to_report_it(tmp_path, monkeypat
 
 # (command line, the existing result it would overwrite) of each command with an output option
 REFUSED_OUTPUTS = {
-    "reproduce": [(["reproduce", "--json", "taken.json"], "taken.json"),
-                  (["reproduce", "--out", "taken.d"], "taken.d/results.json")],
-    "simulate": [(["simulate", CONFIG, "--json", "taken.json"], "taken.json"),
-                 (["simulate", CONFIG, "--out", "taken.d"], "taken.d/results.json")],
+    "reproduce": [
+        (["reproduce", "--json", "taken.json"], "taken.json"),
+        (["reproduce", "--out", "taken.d"], "taken.d/results.json"),
+    ],
+    "simulate": [
+        (["simulate", CONFIG, "--json", "taken.json"], "taken.json"),
+        (["simulate", CONFIG, "--out", "taken.d"], "taken.d/results.json"),
+    ],
     "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--candidates", "2"], "taken.json")],
-    "montecarlo": [(["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.d"],
-                    "taken.d/summary.json")],
+    "montecarlo": [(["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.d"], "taken.d/summary.json")],
     "plot": [],  # draws saved runs, simulates nothing
 }
 
@@ -375,8 +541,9 @@ def test_every_command_refuses_an_existing_result_before_simulating(tmp_path, mo
             status, _, err = cli(capsys, *argv)
             assert status == 2 and err == f"quadtrack: {target} exists; pass --force to overwrite it\n", (argv, err)
     assert (tmp_path / "taken.json").read_text() == "{}\n"
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([CONFIG, "folder", "latin1.toml", "taken.d",
-                                                                 "taken.json"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [CONFIG, "folder", "latin1.toml", "taken.d", "taken.json"]
+    )
 
 
 # the command line (without --out) of each command with --export
@@ -393,9 +560,15 @@ def test_every_command_refuses_export_without_out(tmp_path, monkeypatch, capsys)
             continue
         assert name in EXPORTING, f"add the command {name!r} to EXPORTING of {__file__}"
         status, out, err = cli(capsys, *EXPORTING[name], "--export", "csv,mat")
-        assert status == 2 and out == "" and err == (
-            "quadtrack: --export csv,mat needs --out DIR: the exports are written beside the saved runs, "
-            "in DIR/runs/\n"), (name, err)
+        assert (
+            status == 2
+            and out == ""
+            and err
+            == (
+                "quadtrack: --export csv,mat needs --out DIR: the exports are written beside the saved runs, "
+                "in DIR/runs/\n"
+            )
+        ), (name, err)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([CONFIG, "folder", "latin1.toml", "taken.json"])
 
 
@@ -422,9 +595,15 @@ def test_simulate_points_a_study_file_to_montecarlo(tmp_path, monkeypatch, capsy
     monkeypatch.chdir(tmp_path)
     (tmp_path / CONFIG).write_text("[uncertainty]\nmass_scale = [0.8, 1.2]\n")
     status, out, err = cli(capsys, "simulate", CONFIG)
-    assert status == 2 and out == "" and err == (
-        f"quadtrack: {CONFIG}: has an [uncertainty] section, a Monte-Carlo study; run it with quadtrack "
-        f"montecarlo {CONFIG} --runs N\n")
+    assert (
+        status == 2
+        and out == ""
+        and err
+        == (
+            f"quadtrack: {CONFIG}: has an [uncertainty] section, a Monte-Carlo study; run it with quadtrack "
+            f"montecarlo {CONFIG} --runs N\n"
+        )
+    )
 
 
 def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, capsys):
@@ -440,14 +619,19 @@ def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, ca
 # --- numerical faults --------------------------------------------------------------------------
 
 RAW_PI = {"transform": "raw", "law": "pi", "law_params": {"kp": 5.0, "ki": 1.0}}
-HOVER = {"reference": {"kind": "hover", "params": {"z": 0.0}},
-         "initial": {"position": [0.0, 0.0, 0.0], "attitude": [0.0, 0.0, 0.0]}}
+HOVER = {
+    "reference": {"kind": "hover", "params": {"z": 0.0}},
+    "initial": {"position": [0.0, 0.0, 0.0], "attitude": [0.0, 0.0, 0.0]},
+}
 FAULTS = {
     # a gain so large that the command overflows to infinity at the first step
     "non_finite_state": ({"controller": {"outer": {"law_params": {"k": 1e308, "kp1": 10.0}}}}, 0.0, 0.0),
     # no funnel to stop it: a roll rate of 500 rad/s tips the vehicle past pi/2 within 4 ms
-    "state_limit": ({"controller": {"outer": RAW_PI, "inner": RAW_PI}, "initial": {"rates": [500.0, 0.0, 0.0]}},
-                    0.004, 0.003),
+    "state_limit": (
+        {"controller": {"outer": RAW_PI, "inner": RAW_PI}, "initial": {"rates": [500.0, 0.0, 0.0]}},
+        0.004,
+        0.003,
+    ),
     # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel
     "funnel_exit": ({"disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}}, 0.075, 0.075),
     # beta = 1000: exp(beta sqrt|s|) would overflow at the initial error already
@@ -496,8 +680,11 @@ def test_a_limited_thrust_extraction_is_flagged_with_its_first_time(tmp_path, mo
     """15 sin(20 t) m/s^2 along z: at its peaks no positive thrust can follow the hover, so u_z is
     raised to uz_min; the run goes on."""
     monkeypatch.chdir(tmp_path)
-    data = {**HOVER, "disturbance": {"kind": "harmonic", "a": 15.0, "omega": 20.0, "channels": ["z"]},
-            "simulation": {"duration": 1.0}}
+    data = {
+        **HOVER,
+        "disturbance": {"kind": "harmonic", "a": 15.0, "omega": 20.0, "channels": ["z"]},
+        "simulation": {"duration": 1.0},
+    }
     (tmp_path / CONFIG).write_text(_toml(data) + "\n")
     assert cli(capsys, "simulate", CONFIG, "--json", "run.json")[0] == 0
     m = _strict_json("run.json")["metrics"]
@@ -512,13 +699,17 @@ def test_the_recorded_series_are_estimated_before_they_are_allocated():
     the copy cut per run (it died with MemoryError: Unable to allocate 42.5 GiB): refused with the
     record_every that fits, which then passes."""
     hour = Config.model_validate({"simulation": {"duration": 3600.0, "dt": 3.6e-5}}).simulation.settings()
-    with pytest.raises(FieldError, match=r"simulation\.record_every: recording 100,000,001 samples .* needs about "
-                                         r"84\.9 GiB .* allowed record_every >= 6, or no --out"):
+    with pytest.raises(
+        FieldError,
+        match=r"simulation\.record_every: recording 100,000,001 samples .* needs about "
+        r"84\.9 GiB .* allowed record_every >= 6, or no --out",
+    ):
         study_module.check_record_memory(hour, 1, available=16 * 2**30)
     study_module.check_record_memory(replace(hour, record_every=6), 1, available=16 * 2**30)
 
 
 # --- interrupts --------------------------------------------------------------------------------
+
 
 def _leftovers(folder) -> list:
     return sorted(str(p.relative_to(folder)) for p in Path(folder).rglob("*") if ".part" in p.name)
@@ -563,10 +754,17 @@ def test_sigint_to_a_running_simulation(tmp_path, signum):
     (about 2 s of computing), sent once its start-up is over (a signal inside numba's compiler would be
     swallowed there)."""
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
-    script = ("import sys; from quadtrack.cli import main; print('ready', file=sys.stderr, flush=True); "
-              "sys.exit(main(sys.argv[1:]))")
-    proc = subprocess.Popen([sys.executable, "-c", script, "simulate", CONFIG, "--json", "run.json"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    script = (
+        "import sys; from quadtrack.cli import main; print('ready', file=sys.stderr, flush=True); "
+        "sys.exit(main(sys.argv[1:]))"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script, "simulate", CONFIG, "--json", "run.json"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     assert proc.stderr.readline() == "ready\n"
     time.sleep(1.0)
     proc.send_signal(signum)
@@ -578,8 +776,13 @@ def test_sigint_to_a_running_simulation(tmp_path, signum):
 
 def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
     """``python -m quadtrack ARGV`` in ``tmp_path``, as a user starts it (SIGINT not ignored)."""
-    return subprocess.Popen([sys.executable, "-m", "quadtrack", *argv], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "quadtrack", *argv],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])

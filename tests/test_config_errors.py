@@ -39,8 +39,9 @@ def inside(info) -> float:
 
 
 def _bounds(info) -> dict:
-    return {k: getattr(m, k) for m in info.metadata for k in ("gt", "ge", "lt", "le")
-            if getattr(m, k, None) is not None}
+    return {
+        k: getattr(m, k) for m in info.metadata for k in ("gt", "ge", "lt", "le") if getattr(m, k, None) is not None
+    }
 
 
 def valid_law_params(law: str) -> dict:
@@ -123,9 +124,16 @@ def outside(leaf: Leaf) -> list:
 def test_the_catalogue_covers_the_configuration():
     paths = {leaf.dotted for leaf in LEAVES}
     assert len(LEAVES) > 100
-    for expected in ("plant.mass", "simulation.dt", "initial.position[0]", "controller.outer.surface.a",
-                     "controller.inner.funnel.psi.rho0", "controller.outer.law_params.beta",
-                     "controller.inner.law_params.delta0", "controller.outer.observer_gain"):
+    for expected in (
+        "plant.mass",
+        "simulation.dt",
+        "initial.position[0]",
+        "controller.outer.surface.a",
+        "controller.inner.funnel.psi.rho0",
+        "controller.outer.law_params.beta",
+        "controller.inner.law_params.delta0",
+        "controller.outer.observer_gain",
+    ):
         assert expected in paths
 
 
@@ -188,39 +196,54 @@ def test_unknown_keys_are_refused_with_the_closest_name_at_every_level(path, mod
 
 def test_unknown_choices_suggest_the_closest():
     assert refused({"controller": {"name": "ppstsmcc"}}).startswith(
-        "controller.name: unknown controller; did you mean 'ppstsmc'? (got 'ppstsmcc'; allowed ")
+        "controller.name: unknown controller; did you mean 'ppstsmc'? (got 'ppstsmcc'; allowed "
+    )
     assert refused({"controller": {"name": "PID"}}).startswith(  # case is ignored when matching
-        "controller.name: unknown controller; did you mean 'pid'? (got 'PID'; allowed ")
+        "controller.name: unknown controller; did you mean 'pid'? (got 'PID'; allowed "
+    )
     assert refused({"controller": {"outer": {"law": "super_twisting"}}}).startswith(
-        "controller.outer.law: unknown choice; did you mean 'exp_super_twisting'?")
+        "controller.outer.law: unknown choice; did you mean 'exp_super_twisting'?"
+    )
     assert refused({"reference": {"kind": "circel"}}).startswith(
-        "reference.kind: unknown choice; did you mean 'circle'?")
+        "reference.kind: unknown choice; did you mean 'circle'?"
+    )
     assert refused({"reference": {"kind": "circle", "params": {"radus": 1.0}}}).startswith(
-        "reference.params.radus: unknown parameter of reference 'circle'; did you mean 'radius'?")
+        "reference.params.radus: unknown parameter of reference 'circle'; did you mean 'radius'?"
+    )
     assert refused({"controller": {"inner": {"funnel": {"ps": {"rho0": 1.0}}}}}).startswith(
-        "controller.inner.funnel.ps: unknown channel of this loop; did you mean 'psi'? (allowed phi, theta, psi)")
+        "controller.inner.funnel.ps: unknown channel of this loop; did you mean 'psi'? (allowed phi, theta, psi)"
+    )
 
 
 def test_cross_field_rules_name_the_field_and_the_range():
     assert refused({"plant": {"rotor_min": 5.0, "rotor_max": 2.0}}) == (
-        "plant.rotor_min: must be below rotor_max (got 5.0; allowed rotor_min < rotor_max = 2)")
+        "plant.rotor_min: must be below rotor_max (got 5.0; allowed rotor_min < rotor_max = 2)"
+    )
     assert refused({"controller": {"outer": {"funnel": {"y": {"rho0": 0.01}}}}}) == (
-        "controller.outer.funnel.y.rho0: must be greater than rhoinf (got 0.01; allowed rho0 > rhoinf = 0.02)")
+        "controller.outer.funnel.y.rho0: must be greater than rhoinf (got 0.01; allowed rho0 > rhoinf = 0.02)"
+    )
     assert refused({"simulation": {"dt": 0.05, "duration": 0.01}}) == (
-        "simulation.dt: longer than the run (got 0.05; allowed dt <= duration = 0.01)")
+        "simulation.dt: longer than the run (got 0.05; allowed dt <= duration = 0.01)"
+    )
     assert refused({"simulation": {"duration": 1.0005}}) == (
         "simulation.duration: not a whole number of control periods (got 1.0005; allowed a multiple of "
-        "dt = 0.001, e.g. 1)")
+        "dt = 0.001, e.g. 1)"
+    )
     assert refused({"simulation": {"dt": 1e-6, "duration": 200.0}}) == (
-        "simulation.dt: too many plant steps (got 1e-06; allowed duration / dt x substeps <= 1e+08, so dt >= 2e-06)")
+        "simulation.dt: too many plant steps (got 1e-06; allowed duration / dt x substeps <= 1e+08, so dt >= 2e-06)"
+    )
     assert refused({"simulation": {"record_every": 20001}}).startswith(
-        "simulation.record_every: longer than the run (got 20001; allowed 1 <= record_every <= duration / dt = 20000)")
+        "simulation.record_every: longer than the run (got 20001; allowed 1 <= record_every <= duration / dt = 20000)"
+    )
     assert refused({"disturbance": {"kind": "seed", "a": 2.0}}) == (
-        "disturbance.a: is not used by kind = 'seed' (got 2.0; allowed only with kind = 'harmonic')")
+        "disturbance.a: is not used by kind = 'seed' (got 2.0; allowed only with kind = 'harmonic')"
+    )
     assert refused({"initial": {"position": [0.0, 0.0]}}) == (
-        "initial.position: wrong number of elements (got [0.0, 0.0]; allowed 3 numbers)")
+        "initial.position: wrong number of elements (got [0.0, 0.0]; allowed 3 numbers)"
+    )
     assert refused({"initial": {"attitude": [1.6, 0.0, 0.0]}}) == (
-        "initial.attitude[0]: beyond the physical sanity limit (got 1.6; allowed |attitude[0]| < 1.5708)")
+        "initial.attitude[0]: beyond the physical sanity limit (got 1.6; allowed |attitude[0]| < 1.5708)"
+    )
 
 
 @pytest.mark.parametrize("dt", [5e-324, 1e-320, 1e-300, 1e-7, 0.0, -1e-3])
@@ -228,14 +251,16 @@ def test_subnormal_and_absurd_steps_are_refused_by_their_range(dt):
     """A step below DT_MIN is refused before the step count duration / dt is formed (it overflowed)."""
     assert C.DT_MIN == 1e-6
     assert refused({"simulation": {"dt": dt}}) == (
-        f"simulation.dt: out of range (got {dt!r}; allowed 1e-06 <= dt <= 0.1)")
+        f"simulation.dt: out of range (got {dt!r}; allowed 1e-06 <= dt <= 0.1)"
+    )
     assert refused({"simulation": {"dt": dt, "duration": 1e-300}}).startswith("simulation.dt: out of range")
     C.Config.model_validate({"simulation": {"dt": C.DT_MIN, "duration": 1.0}})  # the bound itself is admissible
 
 
 def test_a_changed_law_needs_its_own_parameters():
     assert refused({"controller": {"inner": {"law": "eerl"}}}) == (
-        "controller.inner.law_params.k: missing (allowed k > 0)")
+        "controller.inner.law_params.k: missing (allowed k > 0)"
+    )
     params = valid_law_params("eerl")
     cfg = C.Config.model_validate({"controller": {"inner": {"law": "eerl", "law_params": params}}})
     assert cfg.controller.design().inner.law_params == params
@@ -247,19 +272,26 @@ def test_observer_gain_must_keep_its_euler_step_stable(loop):
     ok = {"simulation": {"dt": dt}, "controller": {loop: {"observer_gain": 0.99 / dt}}}
     C.Config.model_validate(ok)
     message = refused(C._merge(ok, {"controller": {loop: {"observer_gain": 1.0 / dt}}}))
-    assert message == (f"controller.{loop}.observer_gain: too large for the control period (got 500.0; "
-                       f"allowed L dt < 1, so L < 500 at dt = 0.002)")
+    assert message == (
+        f"controller.{loop}.observer_gain: too large for the control period (got 500.0; "
+        f"allowed L dt < 1, so L < 500 at dt = 0.002)"
+    )
 
 
 def test_command_filter_must_not_ring_at_the_control_rate():
-    C.Config.model_validate({"simulation": {"dt": 0.005}, "controller": {"filter_wn": 99.0, "outer": {
-        "observer_gain": 10.0}, "inner": {"observer_gain": 10.0}}})
+    C.Config.model_validate(
+        {
+            "simulation": {"dt": 0.005},
+            "controller": {"filter_wn": 99.0, "outer": {"observer_gain": 10.0}, "inner": {"observer_gain": 10.0}},
+        }
+    )
     message = refused({"simulation": {"dt": 0.005}, "controller": {"filter_wn": 100.0}})
     assert message.startswith("controller.filter_wn: too large for the control period (got 100.0; allowed wn dt < 0.5")
 
 
-@pytest.mark.parametrize("channel,field,index", [("x", "position", 0), ("y", "position", 1),
-                                                 ("z", "position", 2), ("psi", "attitude", 2)])
+@pytest.mark.parametrize(
+    "channel,field,index", [("x", "position", 0), ("y", "position", 1), ("z", "position", 2), ("psi", "attitude", 2)]
+)
 def test_the_initial_error_must_start_inside_its_funnel(channel, field, index):
     """-delta+ rho0 < e(0) < delta- rho0, with the seed reference x_d(0) = y_d(0) = psi_d(0) = 0,
     z_d(0) = 0.5, and the deltas of each side."""
@@ -277,20 +309,25 @@ def test_the_initial_error_must_start_inside_its_funnel(channel, field, index):
         C.Config.model_validate(with_error(e))
     for e in (-0.5, 2.0):
         message = refused(with_error(e))
-        assert message.startswith(f"initial.{field}[{index}]: initial error on {channel} outside its funnel "
-                                  f"at t = 0 (got {ref + e!r}; allowed {ref - 0.5:.6g} < {channel}(0) < "
-                                  f"{ref + 2.0:.6g}")
+        assert message.startswith(
+            f"initial.{field}[{index}]: initial error on {channel} outside its funnel "
+            f"at t = 0 (got {ref + e!r}; allowed {ref - 0.5:.6g} < {channel}(0) < "
+            f"{ref + 2.0:.6g}"
+        )
         assert f"controller.{loop}.funnel.{channel}" in message
 
 
 def test_tables_and_arrays_of_the_wrong_kind_are_refused():
     assert refused({"plant": 3}) == "plant: not a table (got 3; allowed a table of keys)"
     assert refused({"controller": {"outer": "fast"}}) == (
-        "controller.outer: not a table (got 'fast'; allowed a table of keys)")
+        "controller.outer: not a table (got 'fast'; allowed a table of keys)"
+    )
     assert refused({"controller": {"outer": {"surface": 1}}}) == (
-        "controller.outer.surface: not a table (got 1; allowed a table of keys)")
+        "controller.outer.surface: not a table (got 1; allowed a table of keys)"
+    )
     assert refused({"disturbance": {"kind": "harmonic", "channels": ["x", "w"]}}).startswith(
-        "disturbance.channels[1]: unknown choice (got 'w'; allowed x, y, z, phi, theta, psi)")
+        "disturbance.channels[1]: unknown choice (got 'w'; allowed x, y, z, phi, theta, psi)"
+    )
 
 
 def test_a_loop_that_does_not_fit_its_preset_is_refused_in_one_line():
@@ -346,8 +383,10 @@ def test_toml_nan_and_inf_literals_are_refused(tmp_path):
         assert C.explain(info.value).startswith(f"plant.mass: not a finite number (got {float(literal)!r}")
 
 
-@pytest.mark.skipif(not hasattr(__import__("os"), "geteuid") or __import__("os").geteuid() == 0,
-                    reason="root reads files whatever their mode")
+@pytest.mark.skipif(
+    not hasattr(__import__("os"), "geteuid") or __import__("os").geteuid() == 0,
+    reason="root reads files whatever their mode",
+)
 def test_an_unreadable_file_is_refused(tmp_path):
     path = _file(tmp_path, b"")
     path.chmod(0)
@@ -364,6 +403,7 @@ def test_defaults_and_the_example_file_are_admissible():
 
 
 # --- what a configuration leaves out ---------------------------------------------------------------
+
 
 def test_rotor_max_alone_sets_a_zero_floor():
     """Rotors cannot push: a ceiling without a floor gets the floor 0, in the plant and in the model."""

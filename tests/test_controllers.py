@@ -11,12 +11,12 @@ from quadtrack.config import Config, build_spec
 from quadtrack.control import presets
 from quadtrack.control.design import Design
 from quadtrack.control.geometric import euler_errors, geometric_errors
-from quadtrack.units import measurement
 from quadtrack.control.reaching import REACHING_NAMES, reaching_law
 from quadtrack.reports.tables import seed_claim
 from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.study import run_study
 from quadtrack.tuning import judge, tune
+from quadtrack.units import measurement
 
 BASES = tuple(presets.KINDS)
 ALL = tuple(presets.PRESETS)
@@ -29,22 +29,25 @@ def _row(*params):
 
 
 # --- each reaching law's s' on a frozen state, against numbers worked out by hand ------------------
-@pytest.mark.parametrize("law, s, e, params, z, s_dot, z_dot", [
-    # k=2, kp1=3, kp2=0.5, beta=1 at s=0.25: sqrt|s|=0.5, Lambda1 = 2 e^0.5 0.5 = e^0.5;
-    # s' = -3 e^0.5 + z = -4.946163812 + 0.1; z' = -0.5 * 4 * e^1 * (1 + 0.5) = -3 e
-    ("exp_super_twisting", 0.25, 9.0, (2.0, 3.0, 0.5, 1.0), 0.1, -4.846163812100385, -8.154845485377136),
-    # beta=0 (classic STA, k1 = kp1 k = 3, k2 = kp2 k^2 = 0.5) at s=-0.25: s' = 3*0.5 - 0.1, z' = +0.5
-    ("exp_super_twisting", -0.25, 9.0, (1.0, 3.0, 0.5, 0.0), -0.1, 1.4, 0.5),
-    # EERL k=2, delta0=0.5, alpha=2, p=1 at s=-0.5, e=0.2: N = 0.5 + (1 + 5 - 0.5) e^-1 = 2.523336...;
-    # s' = -2/N * sign(-0.5) = +0.792601...
-    ("eerl", -0.5, 0.2, (2.0, 0.5, 2.0, 1.0, 1e-6), 0.0, 2.0 / (0.5 + 5.5 * math.exp(-1.0)), 0.0),
-    # IFPRRL k1=2, k2=4, k3=1, a1=0.5, a2=2 at s=0.25: -(2*0.5 + 4*0.0625) - 0.25 = -1.5
-    ("ifpprl", 0.25, 9.0, (2.0, 4.0, 1.0, 0.5, 2.0), 0.0, -1.5, 0.0),
-    # PI kp=3, ki=2 at s=0.5, z=0.2: -1.5 - 0.4 = -1.9; z' = s
-    ("pi", 0.5, 9.0, (3.0, 2.0), 0.2, -1.9, 0.5),
-    # PD (error feedback) k=5 at e=0.2: -1.0
-    ("pd", 0.5, 0.2, (5.0,), 0.0, -1.0, 0.0),
-])
+@pytest.mark.parametrize(
+    "law, s, e, params, z, s_dot, z_dot",
+    [
+        # k=2, kp1=3, kp2=0.5, beta=1 at s=0.25: sqrt|s|=0.5, Lambda1 = 2 e^0.5 0.5 = e^0.5;
+        # s' = -3 e^0.5 + z = -4.946163812 + 0.1; z' = -0.5 * 4 * e^1 * (1 + 0.5) = -3 e
+        ("exp_super_twisting", 0.25, 9.0, (2.0, 3.0, 0.5, 1.0), 0.1, -4.846163812100385, -8.154845485377136),
+        # beta=0 (classic STA, k1 = kp1 k = 3, k2 = kp2 k^2 = 0.5) at s=-0.25: s' = 3*0.5 - 0.1, z' = +0.5
+        ("exp_super_twisting", -0.25, 9.0, (1.0, 3.0, 0.5, 0.0), -0.1, 1.4, 0.5),
+        # EERL k=2, delta0=0.5, alpha=2, p=1 at s=-0.5, e=0.2: N = 0.5 + (1 + 5 - 0.5) e^-1 = 2.523336...;
+        # s' = -2/N * sign(-0.5) = +0.792601...
+        ("eerl", -0.5, 0.2, (2.0, 0.5, 2.0, 1.0, 1e-6), 0.0, 2.0 / (0.5 + 5.5 * math.exp(-1.0)), 0.0),
+        # IFPRRL k1=2, k2=4, k3=1, a1=0.5, a2=2 at s=0.25: -(2*0.5 + 4*0.0625) - 0.25 = -1.5
+        ("ifpprl", 0.25, 9.0, (2.0, 4.0, 1.0, 0.5, 2.0), 0.0, -1.5, 0.0),
+        # PI kp=3, ki=2 at s=0.5, z=0.2: -1.5 - 0.4 = -1.9; z' = s
+        ("pi", 0.5, 9.0, (3.0, 2.0), 0.2, -1.9, 0.5),
+        # PD (error feedback) k=5 at e=0.2: -1.0
+        ("pd", 0.5, 0.2, (5.0,), 0.0, -1.0, 0.0),
+    ],
+)
 def test_reaching_law_matches_its_formula(law, s, e, params, z, s_dot, z_dot):
     got_s_dot, got_z_dot, ok = reaching_law(REACHING_NAMES.index(law), s, e, _row(*params), z)
     assert ok
@@ -87,10 +90,19 @@ def test_geometric_errors_agree_with_euler_errors_to_first_order():
 
 
 def _rot(phi, theta, psi):
-    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
-                              math.cos(psi), math.sin(psi))
-    return (np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]]) @ np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
-            @ np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]]))
+    cf, sf, ct, st, cp, sp = (
+        math.cos(phi),
+        math.sin(phi),
+        math.cos(theta),
+        math.sin(theta),
+        math.cos(psi),
+        math.sin(psi),
+    )
+    return (
+        np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]])
+        @ np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
+        @ np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]])
+    )
 
 
 def test_se3_matches_an_independent_implementation_of_lee_et_al():
@@ -104,8 +116,16 @@ def test_se3_matches_an_independent_implementation_of_lee_et_al():
     def deriv(x, u):
         p, q, r = x[9:12]
         acc = u[0] / m * _rot(*x[3:6])[:, 2] - (0.0, 0.0, g)
-        ang = (np.array([(inertia[1] - inertia[2]) * q * r, (inertia[2] - inertia[0]) * p * r,
-                         (inertia[0] - inertia[1]) * p * q]) + u[1:]) / inertia
+        ang = (
+            np.array(
+                [
+                    (inertia[1] - inertia[2]) * q * r,
+                    (inertia[2] - inertia[0]) * p * r,
+                    (inertia[0] - inertia[1]) * p * q,
+                ]
+            )
+            + u[1:]
+        ) / inertia
         return np.concatenate([x[6:12], acc, ang])
 
     w5, w10 = math.pi / 5, math.pi / 10
@@ -125,8 +145,11 @@ def test_se3_matches_an_independent_implementation_of_lee_et_al():
         q = _rot(*x[3:6]).T @ _rot(filt[0, 0], filt[1, 0], 0.0)
         om, om_d, om_dd = x[9:12], np.array([*filt[:, 1], 0.0]), np.array([*fdd, 0.0])
         e_r = 0.5 * np.array([q[1, 2] - q[2, 1], q[2, 0] - q[0, 2], q[0, 1] - q[1, 0]])
-        moment = (-inertia * (ki * e_r + ci * (om - q @ om_d)) + np.cross(om, inertia * om)
-                  - inertia * (np.cross(om, q @ om_d) - q @ om_dd))
+        moment = (
+            -inertia * (ki * e_r + ci * (om - q @ om_d))
+            + np.cross(om, inertia * om)
+            - inertia * (np.cross(om, q @ om_d) - q @ om_dd)
+        )
         u = np.array([f, *moment])
         expected.append(u)
         filt[:, 1] += dt * fdd
@@ -155,8 +178,11 @@ def test_every_controller_holds_hover_without_disturbance():
     """Exact model, no disturbance, start on a hover point: every error stays below 1e-7 for 3 s (round-off level)."""
     start = {"position": (1.0, -1.0, 2.0), "attitude": (0.0, 0.0, 0.3)}
     ref = {"kind": "hover", "params": {"x": 1.0, "y": -1.0, "z": 2.0, "psi": 0.3}}
-    configs = {"hover": {n: Config(controller={"name": n}, reference=ref, initial=start,
-                                   simulation={"duration": 3.0}) for n in ALL}}
+    configs = {
+        "hover": {
+            n: Config(controller={"name": n}, reference=ref, initial=start, simulation={"duration": 3.0}) for n in ALL
+        }
+    }
     study = run_study(configs, record=True)
     for name, outcome in study.runs["hover"].items():
         assert outcome.metrics["status"] == "ok", name
@@ -194,8 +220,9 @@ def test_seed_claim_ratios(seed_runs):
     claim = seed_claim(seed_runs["normal"])
     for name in ("eerl", "ifpprl"):
         r = claim[name]["ratios"]
-        assert r["x"] == pytest.approx(seed_runs["normal"][name]["mean_abs_error"]["x"]
-                                       / seed_runs["normal"]["ppstsmc"]["mean_abs_error"]["x"])
+        assert r["x"] == pytest.approx(
+            seed_runs["normal"][name]["mean_abs_error"]["x"] / seed_runs["normal"]["ppstsmc"]["mean_abs_error"]["x"]
+        )
         assert claim[name]["proposed_better_in_every_column"] == all(v > 1 for v in r.values())
 
 
@@ -211,10 +238,15 @@ INGREDIENTS = {
 
 def _differences(a: str, b: str) -> set:
     sa, sb = build_spec(Config(controller={"name": a})), build_spec(Config(controller={"name": b}))
-    changed = {"transform"} if (sa.structure.outer_transform, sa.structure.inner_transform) != (
-        sb.structure.outer_transform, sb.structure.inner_transform) else set()
+    changed = (
+        {"transform"}
+        if (sa.structure.outer_transform, sa.structure.inner_transform)
+        != (sb.structure.outer_transform, sb.structure.inner_transform)
+        else set()
+    )
     if sa.structure._replace(outer_transform=0, inner_transform=0) != sb.structure._replace(
-            outer_transform=0, inner_transform=0):
+        outer_transform=0, inner_transform=0
+    ):
         changed.add("other structure")
     for what, cols in INGREDIENTS.items():
         if cols is not None and not np.array_equal(sa.gains[:, cols], sb.gains[:, cols]):
@@ -225,12 +257,20 @@ def _differences(a: str, b: str) -> set:
     return changed
 
 
-@pytest.mark.parametrize("ablation, ingredient", [
-    ("ppstsmc-funnel", "transform"), ("ppstsmc-surface", "surface"),
-    ("ppstsmc-expgain", "reaching law"), ("ppstsmc-observer", "observer"),
-    ("eerl-observer", "observer"), ("ifpprl-observer", "observer"), ("pid-observer", "observer"),
-    ("se3-observer", "observer"), ("sta-observer", "observer"),
-])
+@pytest.mark.parametrize(
+    "ablation, ingredient",
+    [
+        ("ppstsmc-funnel", "transform"),
+        ("ppstsmc-surface", "surface"),
+        ("ppstsmc-expgain", "reaching law"),
+        ("ppstsmc-observer", "observer"),
+        ("eerl-observer", "observer"),
+        ("ifpprl-observer", "observer"),
+        ("pid-observer", "observer"),
+        ("se3-observer", "observer"),
+        ("sta-observer", "observer"),
+    ],
+)
 def test_ablation_changes_exactly_one_ingredient(ablation, ingredient):
     base = ablation.rsplit("-", 1)[0]
     assert _differences(base, ablation) == {ingredient}
@@ -259,16 +299,24 @@ def test_tuning_is_seeded_and_respects_the_budget():
     b = tune("pid", n=8, seed=0, batch=4)
     assert a.best.gains == b.best.gains and a.n_feasible == b.n_feasible <= 8
     assert len(a.progress) == 2 and a.progress[1] <= a.progress[0]  # global phase, one local round
-    assert lines == [f"pid: global phase 4 candidates, best {a.progress[0]:.4g}",  # 4 digits, not 17
-                     f"pid: 8/8 candidates, spread 0.2, best {a.progress[1]:.4g}"]
+    assert lines == [
+        f"pid: global phase 4 candidates, best {a.progress[0]:.4g}",  # 4 digits, not 17
+        f"pid: 8/8 candidates, spread 0.2, best {a.progress[1]:.4g}",
+    ]
     assert judge(a.best.metrics)[0] == a.best.objective
-    assert a.best.objective == pytest.approx(sum(
-        m["mean_abs_error"][c] for m in a.best.metrics.values() for c in ("x", "y", "z", "psi")))
+    assert a.best.objective == pytest.approx(
+        sum(m["mean_abs_error"][c] for m in a.best.metrics.values() for c in ("x", "y", "z", "psi"))
+    )
 
 
 def test_judge_names_the_broken_constraint():
-    ok = {"status": "ok", "min_rotor_thrust": 1.0, "peak_rotor_thrust": 14.0, "peak_tilt": 0.3,
-          "mean_abs_error": {"x": 0.1, "y": 0.2, "z": 0.3, "psi": 0.4}}
+    ok = {
+        "status": "ok",
+        "min_rotor_thrust": 1.0,
+        "peak_rotor_thrust": 14.0,
+        "peak_tilt": 0.3,
+        "mean_abs_error": {"x": 0.1, "y": 0.2, "z": 0.3, "psi": 0.4},
+    }
     assert judge({"normal": ok})[0] == pytest.approx(1.0)
     assert "rotor thrust" in judge({"normal": {**ok, "peak_rotor_thrust": 15.5}})[1]
     assert "rotor thrust" in judge({"normal": {**ok, "min_rotor_thrust": -0.1}})[1]
@@ -290,10 +338,18 @@ def test_a_baseline_that_never_rises_loses_that_column_of_the_seed_claim():
     from quadtrack.reports.tables import seed_claim
 
     def metrics(err, rise_min, rise_max, never=()):
-        return {"mean_abs_error": {c: err for c in ("x", "y", "z", "psi")}, "diverged": False,
-                "rise_time": {"min": rise_min, "max": rise_max, "never": list(never)}}
+        return {
+            "mean_abs_error": {c: err for c in ("x", "y", "z", "psi")},
+            "diverged": False,
+            "rise_time": {"min": rise_min, "max": rise_max, "never": list(never)},
+        }
 
-    claim = seed_claim({"ppstsmc": metrics(0.001, 0.05, 0.5), "eerl": metrics(0.002, 0.1, None, ["psi"]),
-                        "ifpprl": metrics(0.002, 0.1, 0.4)})
+    claim = seed_claim(
+        {
+            "ppstsmc": metrics(0.001, 0.05, 0.5),
+            "eerl": metrics(0.002, 0.1, None, ["psi"]),
+            "ifpprl": metrics(0.002, 0.1, 0.4),
+        }
+    )
     assert claim["eerl"]["ratios"]["max"] is None and claim["eerl"]["proposed_better_in_every_column"]
     assert not claim["ifpprl"]["proposed_better_in_every_column"]  # its max rise 0.4 s beats 0.5 s

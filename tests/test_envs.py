@@ -18,9 +18,16 @@ from quadtrack.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL  # noqa: E
 from quadtrack.montecarlo import draw  # noqa: E402
 
 HOVER = {"reference": {"kind": "hover", "params": {"z": 1.0}}, "simulation": {"duration": 3.0}}
-UNCERTAIN = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 0.02},
-             "uncertainty": {"mass_scale": [0.8, 1.2], "initial_position": [-0.1, 0.1], "noise_position": 0.01,
-                             "noise_rates": 0.01}}
+UNCERTAIN = {
+    "disturbance": {"kind": "seed"},
+    "simulation": {"duration": 0.02},
+    "uncertainty": {
+        "mass_scale": [0.8, 1.2],
+        "initial_position": [-0.1, 0.1],
+        "noise_position": 0.01,
+        "noise_rates": 0.01,
+    },
+}
 
 
 def test_gymnasium_check_env_passes_without_a_warning():
@@ -42,10 +49,19 @@ def test_the_spaces_and_the_observation_are_as_documented():
         obs, _, _, _, info = env.step(env.action_space.sample())
     m, r, t = info["measurement"], info["reference"], info["t"]
     assert t == 3 * env.config.simulation.dt
-    expected = np.concatenate([
-        m[MS_POS : MS_POS + 3] - r[:3, 0], [m[MS_EULER + 2] - r[3, 0]], m[MS_VEL : MS_VEL + 3] - r[:3, 1],
-        m[MS_R : MS_R + 9], m[MS_OMEGA : MS_OMEGA + 3],
-        *[quadtrack.Reference(env.config.nominal())(t + 0.1 * j)[:3, 0] - m[MS_POS : MS_POS + 3] for j in (1, 2, 3)]])
+    expected = np.concatenate(
+        [
+            m[MS_POS : MS_POS + 3] - r[:3, 0],
+            [m[MS_EULER + 2] - r[3, 0]],
+            m[MS_VEL : MS_VEL + 3] - r[:3, 1],
+            m[MS_R : MS_R + 9],
+            m[MS_OMEGA : MS_OMEGA + 3],
+            *[
+                quadtrack.Reference(env.config.nominal())(t + 0.1 * j)[:3, 0] - m[MS_POS : MS_POS + 3]
+                for j in (1, 2, 3)
+            ],
+        ]
+    )
     np.testing.assert_allclose(obs, expected.astype(np.float32), rtol=1e-6, atol=1e-7)
     assert (OB_YAW, OB_VEL, OB_R, OB_RATES, OB_PREVIEW) == (3, 4, 7, 16, 19)
 
@@ -106,7 +122,7 @@ def test_an_episode_terminates_on_divergence_with_the_penalty():
     env = TrackingEnv(HOVER, divergence_penalty=50.0)
     env.reset(seed=0)
     roll = np.array([-1.0, -1.0, -1.0, 1.0], dtype=np.float32)  # rotor 4 alone: a roll torque
-    for k in range(1, env.steps + 1):
+    for k in range(1, env.steps + 1):  # noqa: B007 - the step it ended at is checked below
         obs, reward, terminated, truncated, info = env.step(roll)
         if terminated:
             break

@@ -17,9 +17,15 @@ from quadtrack.cli import main
 STUDY = {
     "disturbance": {"kind": "seed"},
     "simulation": {"duration": 2.0},
-    "uncertainty": {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2], "disturbance_phase": [-0.5, 0.5],
-                    "initial_position": [-0.05, 0.05], "initial_attitude": [-0.05, 0.05],
-                    "noise_position": 1e-4, "noise_rates": 1e-3},
+    "uncertainty": {
+        "mass_scale": [0.8, 1.2],
+        "inertia_scale": [0.8, 1.2],
+        "disturbance_phase": [-0.5, 0.5],
+        "initial_position": [-0.05, 0.05],
+        "initial_attitude": [-0.05, 0.05],
+        "noise_position": 1e-4,
+        "noise_rates": 1e-3,
+    },
 }
 RUNS, SEED = 12, 3
 
@@ -94,8 +100,9 @@ def test_same_table_with_one_thread(reference_rows, tmp_path):
 
 def test_same_table_through_a_dask_local_cluster(reference_rows, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=40) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+    ) as cluster:
         rows, _ = _rows(_plan(), tmp_path, chunk_size=4, scheduler=cluster.scheduler_address)
     _same_rows(rows, reference_rows)
 
@@ -123,7 +130,8 @@ def test_an_interrupted_study_resumed_equals_an_uninterrupted_one(tmp_path, monk
         assert (tmp_path / "cut" / name).read_text() == (tmp_path / "whole" / name).read_text()
     assert pq.read_table(tmp_path / "cut" / "runs.parquet").equals(pq.read_table(tmp_path / "whole" / "runs.parquet"))
     assert json.loads((tmp_path / "cut" / "summary.json").read_text()) == json.loads(
-        (tmp_path / "whole" / "summary.json").read_text())
+        (tmp_path / "whole" / "summary.json").read_text()
+    )
 
 
 def test_a_folder_holding_another_study_is_refused(tmp_path):
@@ -145,8 +153,10 @@ def test_summary_statistics_and_success_rate(tmp_path):
         s = summary["controllers"][name]
         assert s["runs"] == RUNS
         assert s["success_rate"] == sum(not r["diverged"] and r["funnel_exits"] == 0 for r in mine) / RUNS
-        in_budget = [not r["diverged"] and 0 <= r["min_rotor_thrust"] <= r["peak_rotor_thrust"] <= 15
-                     and r["peak_tilt"] <= 0.6 for r in mine]
+        in_budget = [
+            not r["diverged"] and 0 <= r["min_rotor_thrust"] <= r["peak_rotor_thrust"] <= 15 and r["peak_tilt"] <= 0.6
+            for r in mine
+        ]
         assert s["within_budget_rate"] == sum(in_budget) / RUNS
         values = np.array([r["mean_abs_error_x"] for r in mine if not r["diverged"]])
         stats = s["metrics"]["mean_abs_error_x"]
@@ -177,11 +187,31 @@ def _toml(tmp_path, text, name):
 
 
 def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, monkeypatch):
-    path = _toml(tmp_path, '[disturbance]\nkind = "seed"\n[simulation]\nduration = 1.0\n'
-                           '[uncertainty]\nmass_scale = [0.9, 1.1]\n', "study")
+    path = _toml(
+        tmp_path,
+        '[disturbance]\nkind = "seed"\n[simulation]\nduration = 1.0\n[uncertainty]\nmass_scale = [0.9, 1.1]\n',
+        "study",
+    )
     out = tmp_path / "mc"
-    assert main(["montecarlo", path, "--runs", "4", "--seed", "1", "--controllers", "ppstsmc,pid",
-                 "--out", str(out), "--chunk-size", "3"]) == 0
+    assert (
+        main(
+            [
+                "montecarlo",
+                path,
+                "--runs",
+                "4",
+                "--seed",
+                "1",
+                "--controllers",
+                "ppstsmc,pid",
+                "--out",
+                str(out),
+                "--chunk-size",
+                "3",
+            ]
+        )
+        == 0
+    )
     shown = capsys.readouterr().out
     assert "success" in shown and "Proposed" in shown and "PID" in shown
     assert (out / "runs.csv").read_text().count("\n") == 1 + 8
@@ -191,13 +221,13 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
     assert "--resume" in capsys.readouterr().err
     assert main(["montecarlo", path, "--runs", "4", "--seed", "1", "--resume"]) == 2
     assert "--out" in capsys.readouterr().err
-    bad = _toml(tmp_path, '[uncertainty]\nmass_scale = [1.2, 0.8]\n', "bad")
+    bad = _toml(tmp_path, "[uncertainty]\nmass_scale = [1.2, 0.8]\n", "bad")
     assert main(["montecarlo", bad, "--runs", "4", "--seed", "1"]) == 2
     assert "uncertainty.mass_scale" in capsys.readouterr().err
-    far = _toml(tmp_path, '[uncertainty]\ninitial_position = [-1.0, 1.0]\n', "far")
+    far = _toml(tmp_path, "[uncertainty]\ninitial_position = [-1.0, 1.0]\n", "far")
     assert main(["montecarlo", far, "--runs", "4", "--seed", "1"]) == 2
     assert "uncertainty.initial_position" in capsys.readouterr().err
-    none = _toml(tmp_path, '[uncertainty]\ndisturbance_phase = [0.0, 1.0]\n', "none")
+    none = _toml(tmp_path, "[uncertainty]\ndisturbance_phase = [0.0, 1.0]\n", "none")
     assert main(["montecarlo", none, "--runs", "4", "--seed", "1"]) == 2
     assert "no disturbance" in capsys.readouterr().err
     assert main(["montecarlo", path, "--runs", "0", "--seed", "1"]) == 2

@@ -45,8 +45,7 @@ def test_thrust_extraction_clamps_downward_thrust():
     assert limited and u1 > 0 and math.isfinite(phi_d) and math.isfinite(theta_d)
 
 
-@given(u=st.lists(st.floats(-100, 100), min_size=4, max_size=4), arm=st.floats(0.05, 1.0),
-       kyaw=st.floats(0.005, 1.0))
+@given(u=st.lists(st.floats(-100, 100), min_size=4, max_size=4), arm=st.floats(0.05, 1.0), kyaw=st.floats(0.005, 1.0))
 def test_rotor_allocation_inverts_exactly(u, arm, kyaw):
     u = np.array(u)
     f, back = np.zeros(4), np.zeros(4)
@@ -77,8 +76,9 @@ def _row(**values):
     g = np.zeros(N_GAIN)
     defaults = dict(rho0=1.0, rhoinf=0.05, kappa=1.5, dp=0.8, dm=1.3, c1=0.5, c2=1.2, c3=2.0, c4=0.7, a=1.4)
     defaults.update(values)
-    idx = dict(rho0=G_RHO0, rhoinf=G_RHOINF, kappa=G_KAPPA, dp=G_DPLUS, dm=G_DMINUS, c1=G_C1, c2=G_C2,
-               c3=G_C3, c4=G_C4, a=G_A)
+    idx = dict(
+        rho0=G_RHO0, rhoinf=G_RHOINF, kappa=G_KAPPA, dp=G_DPLUS, dm=G_DMINUS, c1=G_C1, c2=G_C2, c3=G_C3, c4=G_C4, a=G_A
+    )
     for k, v in defaults.items():
         g[idx[k]] = v
     return g
@@ -115,9 +115,14 @@ def test_transformed_error_derivatives_match_finite_differences():
         # lam'' = r G u + r (f + d) + F with r (G u + f + d) = r (e'' + x1d'')
         lam_ddot = r * (edd + xdd) + big_f
         assert lam_ddot == pytest.approx((lam_p[1] - lam_m[1]) / (2 * h), rel=1e-5)
-        assert r == pytest.approx(0.5 * (1 / (0.8 + e / funnel.performance(t, 1, 0.05, 1.5)[0])
-                                         + 1 / (1.3 - e / funnel.performance(t, 1, 0.05, 1.5)[0]))
-                                  / funnel.performance(t, 1, 0.05, 1.5)[0])
+        assert r == pytest.approx(
+            0.5
+            * (
+                1 / (0.8 + e / funnel.performance(t, 1, 0.05, 1.5)[0])
+                + 1 / (1.3 - e / funnel.performance(t, 1, 0.05, 1.5)[0])
+            )
+            / funnel.performance(t, 1, 0.05, 1.5)[0]
+        )
 
 
 def test_funnel_error_refuses_outside():

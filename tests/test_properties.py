@@ -50,8 +50,13 @@ def law_override(draw):
 @st.composite
 def funnel(draw):
     rho0 = draw(real(0.3, 3.0))
-    return {"rho0": rho0, "rhoinf": draw(real(0.01, 0.9)) * rho0, "kappa": draw(real(0.1, 5.0)),
-            "delta_plus": draw(real(0.5, 2.0)), "delta_minus": draw(real(0.5, 2.0))}
+    return {
+        "rho0": rho0,
+        "rhoinf": draw(real(0.01, 0.9)) * rho0,
+        "kappa": draw(real(0.1, 5.0)),
+        "delta_plus": draw(real(0.5, 2.0)),
+        "delta_minus": draw(real(0.5, 2.0)),
+    }
 
 
 @st.composite
@@ -62,8 +67,13 @@ def loop_override(draw, channels, dt, euler):
     if euler and draw(st.booleans()):
         loop["transform"] = draw(st.sampled_from(["raw", "funnel"]))
     if draw(st.booleans()):
-        loop["surface"] = {"c1": draw(real(0.0, 2.0)), "c2": draw(real(1.0, 3.0)), "c3": draw(real(0.5, 20.0)),
-                           "c4": draw(real(0.0, 5.0)), "a": draw(real(1.05, 1.95))}
+        loop["surface"] = {
+            "c1": draw(real(0.0, 2.0)),
+            "c2": draw(real(1.0, 3.0)),
+            "c3": draw(real(0.5, 20.0)),
+            "c4": draw(real(0.0, 5.0)),
+            "a": draw(real(1.05, 1.95)),
+        }
     return loop
 
 
@@ -78,8 +88,15 @@ def disturbance_config(draw):
     kind = draw(st.sampled_from(["none", "seed", "harmonic"]))
     d = {"kind": kind, "channels": draw(st.lists(st.sampled_from(CHANNELS), unique=True))}
     if kind == "harmonic":
-        d.update(a=draw(real(-5, 5)), b=draw(real(-5, 5)), omega=draw(real(0, 5)), phase=draw(real(-3, 3)),
-                 decay=draw(real(0, 1)), offset=draw(real(-3, 3)), t_on=draw(real(0, 1)))
+        d.update(
+            a=draw(real(-5, 5)),
+            b=draw(real(-5, 5)),
+            omega=draw(real(0, 5)),
+            phase=draw(real(-3, 3)),
+            decay=draw(real(0, 1)),
+            offset=draw(real(-3, 3)),
+            t_on=draw(real(0, 1)),
+        )
     return d
 
 
@@ -96,17 +113,30 @@ def admissible(draw):
     name = draw(st.sampled_from(sorted(PRESETS)))
     euler = design(name).attitude == "euler"
     dt = draw(st.sampled_from(DTS))
-    sim = {"dt": dt, "duration": draw(st.integers(round(0.2 / dt), round(1.0 / dt))) * dt,
-           "substeps": draw(st.integers(1, 3)), "record_every": draw(st.integers(1, 5))}
-    plant = {"mass": draw(real(0.5, 5.0)), "ix": draw(real(1e-3, 2e-2)), "iy": draw(real(1e-3, 2e-2)),
-             "iz": draw(real(2e-3, 4e-2)), "arm": draw(real(0.1, 0.4))}
+    sim = {
+        "dt": dt,
+        "duration": draw(st.integers(round(0.2 / dt), round(1.0 / dt))) * dt,
+        "substeps": draw(st.integers(1, 3)),
+        "record_every": draw(st.integers(1, 5)),
+    }
+    plant = {
+        "mass": draw(real(0.5, 5.0)),
+        "ix": draw(real(1e-3, 2e-2)),
+        "iy": draw(real(1e-3, 2e-2)),
+        "iz": draw(real(2e-3, 4e-2)),
+        "arm": draw(real(0.1, 0.4)),
+    }
     if draw(st.booleans()):
         plant.update(rotor_min=draw(real(0.0, 1.0)), rotor_max=draw(real(5.0, 50.0)))
     model = {k: plant[k] * draw(real(0.8, 1.25)) for k in ("mass", "ix", "iy", "iz") if draw(st.booleans())}
-    controller = {"name": name, "filter_wn": draw(real(5.0, 0.45 / dt)), "uz_min": draw(real(0.01, 2.0)),
-                  "tilt_max": draw(real(0.1, 1.5)),
-                  "outer": draw(loop_override(("x", "y", "z"), dt, euler)),
-                  "inner": draw(loop_override(("phi", "theta", "psi"), dt, euler))}
+    controller = {
+        "name": name,
+        "filter_wn": draw(real(5.0, 0.45 / dt)),
+        "uz_min": draw(real(0.01, 2.0)),
+        "tilt_max": draw(real(0.1, 1.5)),
+        "outer": draw(loop_override(("x", "y", "z"), dt, euler)),
+        "inner": draw(loop_override(("phi", "theta", "psi"), dt, euler)),
+    }
     ref = draw(reference_config())
     r = np.zeros((4, 3))
     reference(REFERENCE_NAMES.index(ref["kind"]), 0.0, C.ReferenceConfig(**ref).array(), r)
@@ -117,8 +147,15 @@ def admissible(draw):
         "velocity": [draw(real(-2.0, 2.0)) for _ in range(3)],
         "rates": [draw(real(-2.0, 2.0)) for _ in range(3)],
     }
-    return {"plant": plant, "model": model, "controller": controller, "reference": ref,
-            "disturbance": draw(disturbance_config()), "initial": initial, "simulation": sim}
+    return {
+        "plant": plant,
+        "model": model,
+        "controller": controller,
+        "reference": ref,
+        "disturbance": draw(disturbance_config()),
+        "initial": initial,
+        "simulation": sim,
+    }
 
 
 def _finite_or_null(value) -> bool:
@@ -169,8 +206,15 @@ def _beyond(leaf) -> st.SearchStrategy:
     return st.one_of(options)
 
 
-NOT_NUMBERS = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf), st.text(max_size=8),
-                        st.booleans(), st.lists(st.integers(), max_size=2), st.none())
+NOT_NUMBERS = st.one_of(
+    st.just(math.nan),
+    st.just(math.inf),
+    st.just(-math.inf),
+    st.text(max_size=8),
+    st.booleans(),
+    st.lists(st.integers(), max_size=2),
+    st.none(),
+)
 
 
 @st.composite
@@ -234,13 +278,23 @@ def _toml(value) -> str:
     return "{" + ", ".join(f"{json.dumps(k, ensure_ascii=False)} = {_toml(v)}" for k, v in value.items()) + "}"
 
 
-NAMES = sorted({str(p) for leaf in LEAVES for p in leaf.path} | {"kind", "name", "law", "transform", "params",
-                                                                  "channels", "outer", "inner"})
+NAMES = sorted(
+    {str(p) for leaf in LEAVES for p in leaf.path}
+    | {"kind", "name", "law", "transform", "params", "channels", "outer", "inner"}
+)
 KEYS = st.one_of(st.sampled_from(NAMES), st.text(min_size=1, max_size=6))
-SCALARS = st.one_of(st.floats(), st.integers(-10**6, 10**6), st.text(max_size=6), st.booleans(),
-                    st.sampled_from(REFERENCE_NAMES + tuple(PRESETS) + tuple(C.LAW_PARAMS)))
-VALUES = st.recursive(SCALARS, lambda inner: st.one_of(st.lists(inner, max_size=3),
-                                                       st.dictionaries(KEYS, inner, max_size=3)), max_leaves=8)
+SCALARS = st.one_of(
+    st.floats(),
+    st.integers(-(10**6), 10**6),
+    st.text(max_size=6),
+    st.booleans(),
+    st.sampled_from(REFERENCE_NAMES + tuple(PRESETS) + tuple(C.LAW_PARAMS)),
+)
+VALUES = st.recursive(
+    SCALARS,
+    lambda inner: st.one_of(st.lists(inner, max_size=3), st.dictionaries(KEYS, inner, max_size=3)),
+    max_leaves=8,
+)
 SECTIONS = st.dictionaries(st.one_of(st.sampled_from(list(C.Config.model_fields)), KEYS), VALUES, max_size=4)
 
 

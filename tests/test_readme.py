@@ -19,8 +19,10 @@ def _results_block() -> str:
     study = run_study(reproduced(), record=False)
     results = study.results()
     parts = [f"**{s}** (ours, the seed's figure in brackets):\n\n{markdown_table(s, r)}" for s, r in results.items()]
-    parts.append("**The seed's claim**, ratio baseline / proposed per column (> 1: the proposed controller "
-                 f"is better):\n\n{markdown_claims(study_claims(results))}")
+    parts.append(
+        "**The seed's claim**, ratio baseline / proposed per column (> 1: the proposed controller "
+        f"is better):\n\n{markdown_claims(study_claims(results))}"
+    )
     parts.append("Definitions: " + "; ".join(f"*{k}*: {v}" for k, v in DEFINITIONS.items()) + ".")
     return "\n\n".join(parts) + "\n"
 
@@ -31,11 +33,11 @@ def test_readme_results_are_those_of_quadtrack_reproduce():
     assert match, "README.md has no <!-- results:start --> ... <!-- results:end --> block"
     block = _results_block()
     if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
-        output.write_text(README, text[:match.start(2)] + block + text[match.end(2):], force=True)
+        output.write_text(README, text[: match.start(2)] + block + text[match.end(2) :], force=True)
         text = README.read_text(encoding="utf-8")
     assert BLOCK.search(text).group(2) == block, (
-        "README.md's results are out of date: regenerate them with "
-        "QUADTRACK_WRITE_DOCS=1 pytest tests/test_readme.py")
+        "README.md's results are out of date: regenerate them with QUADTRACK_WRITE_DOCS=1 pytest tests/test_readme.py"
+    )
 
 
 def test_reproduce_flies_every_preset():

@@ -19,10 +19,18 @@ from quadtrack.control.funnel import TRANSFORMS
 from quadtrack.control.geometric import ATTITUDES, collective_thrust
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import LAWS
-from quadtrack.disturbances import DISTURBANCES
-from quadtrack.disturbances import sources
+from quadtrack.disturbances import DISTURBANCES, sources
 from quadtrack.layout import (
-    G_DMINUS, G_DPLUS, G_R0, M_T_STATUS, N_DIST, N_GAIN, N_MEAS, N_PLANT_STATE, N_REF, N_STATE,
+    G_DMINUS,
+    G_DPLUS,
+    G_R0,
+    M_T_STATUS,
+    N_DIST,
+    N_GAIN,
+    N_MEAS,
+    N_PLANT_STATE,
+    N_REF,
+    N_STATE,
 )
 from quadtrack.model import seed_plant
 from quadtrack.model.dynamics import attitude_trig, rigid_body
@@ -61,6 +69,7 @@ def inside(piece) -> list:
 
 
 # --- how each kind is called on its frozen input: call(function, parameter values) -> outputs ----------
+
 
 def _gain_row(values) -> np.ndarray:
     g = np.zeros(N_GAIN)
@@ -111,8 +120,14 @@ def _plant(fn, values):
     return np.concatenate([ps, d])
 
 
-CALLS = {TRANSFORMS.kind: _transform, LAWS.kind: _law, REFERENCES.kind: _reference,
-         DISTURBANCES.kind: _disturbance, ATTITUDES.kind: _attitude, PLANTS.kind: _plant}
+CALLS = {
+    TRANSFORMS.kind: _transform,
+    LAWS.kind: _law,
+    REFERENCES.kind: _reference,
+    DISTURBANCES.kind: _disturbance,
+    ATTITUDES.kind: _attitude,
+    PLANTS.kind: _plant,
+}
 
 
 def outputs(kind, fn, values) -> list:
@@ -135,16 +150,30 @@ def dispatch_outputs(table, code, values) -> list:
 
 # --- the records themselves ------------------------------------------------------------------------
 
+
 def test_the_registry_holds_every_kind_and_its_derived_names():
-    assert list(registry.TABLES) == ["error transform", "reaching law", "reference", "disturbance", "attitude error",
-                                     "plant"]
+    assert list(registry.TABLES) == [
+        "error transform",
+        "reaching law",
+        "reference",
+        "disturbance",
+        "attitude error",
+        "plant",
+    ]
     assert len(RECORDS) == 15
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
     assert reaching.REACHING_NAMES == ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")
     assert reaching.PARAMETERS[1] == ("k", "delta0", "alpha", "p", "e_floor")
     assert references.REFERENCE_NAMES == ("seed", "hover", "circle", "figure_eight")
-    assert references.DEFAULTS[2] == {"radius": 0.5, "omega": 0.5, "cx": 0.0, "cy": 0.0, "z0": 0.0, "vz": 0.0,
-                                      "psi": 0.0}
+    assert references.DEFAULTS[2] == {
+        "radius": 0.5,
+        "omega": 0.5,
+        "cx": 0.0,
+        "cy": 0.0,
+        "z0": 0.0,
+        "vz": 0.0,
+        "psi": 0.0,
+    }
     assert disturbances.DISTURBANCE_NAMES == ("harmonic",)
     assert disturbances.PARAMETERS == (("a", "b", "omega", "phase", "decay", "offset", "t_on"),)
     assert geometric.ATTITUDE_NAMES == ("euler", "geometric")
@@ -187,6 +216,7 @@ def test_defaults_lie_in_their_range(piece):
 
 
 # --- the compiled dispatch ---------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("piece", RECORDS, ids=_id)
 def test_the_dispatch_runs_the_record_function_and_its_output_is_finite(piece):
@@ -244,6 +274,7 @@ def test_a_funnel_loop_with_an_unknown_code_stops_at_once(field):
 
 # --- the Python-side check ---------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("table", TABLES, ids=_id)
 def test_the_python_check_refuses_an_unknown_code_listing_the_known_ones(table):
     for piece in table.pieces:
@@ -262,11 +293,17 @@ def test_the_python_check_refuses_an_unknown_code_listing_the_known_ones(table):
 def test_the_check_messages_word_for_word():
     with pytest.raises(ValueError, match=r"^unknown error transform code 7; known: 0 raw, 1 funnel$"):
         registry.check_code("error transform", 7)
-    with pytest.raises(ValueError, match=r"^unknown kind of piece 'rotor'; known: error transform, reaching law, "
-                                         r"reference, disturbance, attitude error, plant$"):
+    with pytest.raises(
+        ValueError,
+        match=r"^unknown kind of piece 'rotor'; known: error transform, reaching law, "
+        r"reference, disturbance, attitude error, plant$",
+    ):
         registry.check_code("rotor", 0)
-    with pytest.raises(ValueError, match=r"^Structure\.outer_law: unknown reaching law code 7; known: "
-                                         r"0 exp_super_twisting, 1 eerl, 2 ifpprl, 3 pi, 4 pd$"):
+    with pytest.raises(
+        ValueError,
+        match=r"^Structure\.outer_law: unknown reaching law code 7; known: "
+        r"0 exp_super_twisting, 1 eerl, 2 ifpprl, 3 pi, 4 pd$",
+    ):
         registry.check_structure(Structure(1, 7, 1, 0))
     registry.check_structure(Structure(1, 0, 0, 4, reference=3, disturbance=0, attitude=1))
 
@@ -287,6 +324,7 @@ def test_build_spec_checks_the_structure(monkeypatch):
 
 # --- the configuration -----------------------------------------------------------------------------
 
+
 def _loops(values: dict) -> dict:
     return {"controller": {"outer": values, "inner": values}}
 
@@ -299,8 +337,10 @@ def _choose(piece, values) -> dict:
         return _loops({"transform": "raw", "law": piece.name, "law_params": values})
     if piece.kind == REFERENCES.kind:  # started on the reference, inside every funnel whatever its parameters
         r = _reference(piece.function, list(values.values()), t=0.0)
-        return {"reference": {"kind": piece.name, "params": values},
-                "initial": {"position": list(r[:3, 0]), "attitude": [0.0, 0.0, float(r[3, 0])]}}
+        return {
+            "reference": {"kind": piece.name, "params": values},
+            "initial": {"position": list(r[:3, 0]), "attitude": [0.0, 0.0, float(r[3, 0])]},
+        }
     if piece.kind == DISTURBANCES.kind:
         return {"disturbance": {"kind": piece.name, **values}}
     if piece.kind == PLANTS.kind:
@@ -310,8 +350,11 @@ def _choose(piece, values) -> dict:
 
 
 def _parameter_path(piece, name) -> tuple:
-    return {LAWS.kind: ("controller", "outer", "law_params", name), REFERENCES.kind: ("reference", "params", name),
-            DISTURBANCES.kind: ("disturbance", name)}[piece.kind]
+    return {
+        LAWS.kind: ("controller", "outer", "law_params", name),
+        REFERENCES.kind: ("reference", "params", name),
+        DISTURBANCES.kind: ("disturbance", name),
+    }[piece.kind]
 
 
 def _flown(piece, spec) -> tuple:
@@ -319,7 +362,7 @@ def _flown(piece, spec) -> tuple:
     n = len(piece.parameters)
     return {
         TRANSFORMS.kind: lambda: ((spec.structure.outer_transform, spec.structure.inner_transform), []),
-        LAWS.kind: lambda: ((spec.structure.outer_law, spec.structure.inner_law), list(spec.gains[0, G_R0:G_R0 + n])),
+        LAWS.kind: lambda: ((spec.structure.outer_law, spec.structure.inner_law), list(spec.gains[0, G_R0 : G_R0 + n])),
         REFERENCES.kind: lambda: ((spec.structure.reference,) * 2, list(spec.ref[:n])),
         DISTURBANCES.kind: lambda: ((spec.structure.disturbance,) * 2, list(spec.dist[0, :n])),
         ATTITUDES.kind: lambda: ((spec.structure.attitude,) * 2, []),
@@ -348,8 +391,12 @@ def _allowed(p) -> str:
 
 def _beyond(p) -> list:
     b = p.bounds
-    return ([b["gt"]] if "gt" in b else []) + ([b["ge"] - 1e-6] if "ge" in b else []) + \
-        ([b["lt"]] if "lt" in b else []) + ([b["le"] + 1e-6] if "le" in b else [])
+    return (
+        ([b["gt"]] if "gt" in b else [])
+        + ([b["ge"] - 1e-6] if "ge" in b else [])
+        + ([b["lt"]] if "lt" in b else [])
+        + ([b["le"] + 1e-6] if "le" in b else [])
+    )
 
 
 def refused(data) -> str:
@@ -371,30 +418,35 @@ def test_the_configuration_refuses_a_value_beyond_every_range_in_one_line(piece,
     dotted = C._dotted(_parameter_path(piece, parameter.name))
     if parameter.free:
         assert refused(_with(piece, parameter, math.inf)) == (
-            f"{dotted}: not a finite number (got inf; allowed a finite number)")
+            f"{dotted}: not a finite number (got inf; allowed a finite number)"
+        )
         return
     beyond = _beyond(parameter)
     assert beyond
     for value in beyond:
         assert refused(_with(piece, parameter, float(value))) == (
-            f"{dotted}: out of range (got {float(value)!r}; allowed {_allowed(parameter)})")
+            f"{dotted}: out of range (got {float(value)!r}; allowed {_allowed(parameter)})"
+        )
 
 
 def test_a_range_message_word_for_word():
     eerl = LAWS.by_name("eerl")
     assert refused(_with(eerl, eerl.parameters[1], 1.0)) == (
-        "controller.outer.law_params.delta0: out of range (got 1.0; allowed 0 < delta0 < 1)")
+        "controller.outer.law_params.delta0: out of range (got 1.0; allowed 0 < delta0 < 1)"
+    )
     harmonic = DISTURBANCES.by_name("harmonic")
     assert refused(_with(harmonic, harmonic.parameters[2], -1.0)) == (
-        "disturbance.omega: out of range (got -1.0; allowed omega >= 0)")
+        "disturbance.omega: out of range (got -1.0; allowed omega >= 0)"
+    )
 
 
 # --- the generated reference -------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("piece", RECORDS, ids=_id)
 def test_the_configuration_reference_lists_every_piece_and_parameter(piece):
     text = DOC.read_text(encoding="utf-8")
-    section = text[text.index(f"\n### {piece.kind}\n"):]
+    section = text[text.index(f"\n### {piece.kind}\n") :]
     rows = [line for line in section.splitlines() if line.startswith(f"| {piece.code} | `{piece.name}` | ")]
     assert rows, f"docs/configuration.md has no row for the {piece.kind} {piece.name!r}"
     assert rows[0].startswith(f"| {piece.code} | `{piece.name}` | {piece.doc} | ")

@@ -64,12 +64,22 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
     assert sorted(p.name for p in reproduced.iterdir()) == sorted(bundle.ENTRIES)
     names = _expected_figures(CONTROLLERS)
     # the overlaid set, the proposed controller's own funnel figure, one per base with variants
-    assert {"trajectory", "tracking", "errors", "attitude", "inputs", "observer", "sliding", "errors_ppstsmc",
-            "errors_ppstsmc-variants"} <= set(names)
+    assert {
+        "trajectory",
+        "tracking",
+        "errors",
+        "attitude",
+        "inputs",
+        "observer",
+        "sliding",
+        "errors_ppstsmc",
+        "errors_ppstsmc-variants",
+    } <= set(names)
     for scenario in SCENARIOS:
         _check_figure_files(reproduced, scenario, names)
         assert sorted(p.name for p in (reproduced / "figures" / scenario).iterdir()) == sorted(
-            f"{n}.{k}" for n in names for k in ("png", "svg"))
+            f"{n}.{k}" for n in names for k in ("png", "svg")
+        )
         for c in CONTROLLERS:
             run = saved.load(reproduced / "runs" / scenario / f"{c}.npz")
             assert (run.scenario, run.controller) == (scenario, c)
@@ -79,8 +89,9 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
                 assert run.series["t"][-1] == m["valid_until"] == 20.0, c
             else:  # the sample of the failing step is in the metrics but not recorded (saved.from_outcome)
                 assert 0.0 <= m["valid_until"] - run.series["t"][-1] <= 1e-3 + 1e-9, (c, m["valid_until"])
-    results = json.loads((reproduced / "results.json").read_text(),
-                         parse_constant=lambda c: pytest.fail(f"{c} in results.json"))
+    results = json.loads(
+        (reproduced / "results.json").read_text(), parse_constant=lambda c: pytest.fail(f"{c} in results.json")
+    )
     assert {s: sorted(r) for s, r in results["scenarios"].items()} == {s: sorted(CONTROLLERS) for s in SCENARIOS}
     tables = (reproduced / "tables.md").read_text()
     assert tables.count("| Proposed |") == len(SCENARIOS) and "(0.0018)" in tables  # the seed's figure
@@ -106,14 +117,31 @@ def test_the_html_report_is_self_contained_and_names_everything(reproduced):
     assert all(c in md for c in CONTROLLERS) and all(f"## Scenario: {s}" in md for s in SCENARIOS)
 
 
-@pytest.mark.skipif(shutil.which("chromium") is None,
-                    reason="chromium is not installed (Debian: apt-get install -y chromium)")
+@pytest.mark.skipif(
+    shutil.which("chromium") is None, reason="chromium is not installed (Debian: apt-get install -y chromium)"
+)
 def test_chromium_renders_the_report(reproduced, tmp_path):
     shot = tmp_path / "report.png"
-    subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", "--window-size=1400,4000",
-                    (reproduced / "report.html").as_uri()], check=True, capture_output=True, timeout=120)
+    subprocess.run(
+        [
+            "chromium",
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            f"--screenshot={shot}",
+            "--window-size=1400,4000",
+            (reproduced / "report.html").as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
     image = matplotlib.image.imread(shot)[..., :3]
     assert image.shape[:2] == (4000, 1400)
     ink = (image < 0.9).any(axis=2).mean()
@@ -125,8 +153,9 @@ def test_chromium_renders_the_report(reproduced, tmp_path):
 
 def test_simulate_out_and_plot_give_the_same_figures(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    Path("hover.toml").write_text('[controller]\nname = "eerl"\n[simulation]\nduration = 2.0\n'
-                                  '[disturbance]\nkind = "seed"\n')
+    Path("hover.toml").write_text(
+        '[controller]\nname = "eerl"\n[simulation]\nduration = 2.0\n[disturbance]\nkind = "seed"\n'
+    )
     assert main(["simulate", "hover.toml", "--out", "one", "--export", "csv,mat", "--quiet"]) == 0
     names = _expected_figures(["eerl"])
     assert len(names) == 7
@@ -218,6 +247,7 @@ def test_progress_shows_on_a_terminal_only(monkeypatch, capsys):
 
 # --- runs that stopped early, labels ----------------------------------------------------------------
 
+
 def _stopped_runs():
     """A run that stops at its first step (beta = 1000: the gain would overflow at once; no sample
     recorded), one that leaves its funnel at 75 ms, and a one-sample prefix of it, all 0.2 s long."""
@@ -235,7 +265,7 @@ def test_figures_of_runs_with_no_or_one_sample_draw(tmp_path):
     empty, early, one = _stopped_runs()
     assert len(empty.series["t"]) == 0 and len(one.series["t"]) == 1 and empty.metadata["metrics"]["diverged"]
     for group in ([empty], [empty, early, one]):  # every figure function; the plan's others repeat errors
-        for name, _, build in figures.plan(group)[:len(figures.FIGURES)]:
+        for name, _, build in figures.plan(group)[: len(figures.FIGURES)]:
             fig = build()
             if len(group) > 1:  # laying out and drawing raises nothing (the next test saves [empty]'s)
                 fig.savefig(tmp_path / "f.png", dpi=20)
@@ -248,8 +278,9 @@ def test_figures_of_runs_with_no_or_one_sample_draw(tmp_path):
 
 def test_simulate_out_of_a_run_that_stops_at_its_first_step(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    Path("c.toml").write_text('[controller]\nname = "ppstsmc"\n[controller.outer.law_params]\nbeta = 1000.0\n'
-                              '[simulation]\nduration = 0.1\n')
+    Path("c.toml").write_text(
+        '[controller]\nname = "ppstsmc"\n[controller.outer.law_params]\nbeta = 1000.0\n[simulation]\nduration = 0.1\n'
+    )
     assert main(["simulate", "c.toml", "--out", "one", "--quiet"]) == 0
     run = saved.load(Path("one/runs").glob("*/ppstsmc.npz").__next__())
     assert len(run.series["t"]) == 0 and run.metadata["metrics"]["status"] == "gain_overflow"
@@ -260,10 +291,17 @@ def test_simulate_out_of_a_run_that_stops_at_its_first_step(tmp_path, monkeypatc
 def _recorded(name):
     """A two-sample run of controller ``name``, for figures that need no simulation."""
     funnel = {"rho0": 1.0, "rhoinf": 0.1, "kappa": 1.0, "delta_plus": 1.0, "delta_minus": 1.0}
-    return saved.RecordedRun({c: np.array([0.0, 0.1]) for c in REC_COLUMNS},
-                             {"controller": name, "scenario": "s", "metrics": _ok(),
-                              "funnel": {c: funnel for c in CHANNELS}, "transform": {"outer": "raw", "inner": "raw"},
-                              "config": {"simulation": {"duration": 0.1}}})
+    return saved.RecordedRun(
+        {c: np.array([0.0, 0.1]) for c in REC_COLUMNS},
+        {
+            "controller": name,
+            "scenario": "s",
+            "metrics": _ok(),
+            "funnel": {c: funnel for c in CHANNELS},
+            "transform": {"outer": "raw", "inner": "raw"},
+            "config": {"simulation": {"duration": 0.1}},
+        },
+    )
 
 
 def _ok():
@@ -278,9 +316,15 @@ def test_every_preset_has_a_display_name_used_by_figures_and_report():
     fig = figures.tracking([_recorded("pid"), _recorded("ppstsmc-expgain")])
     assert [t.get_text() for t in fig.legends[0].get_texts()][:2] == ["PID", "Proposed \u2212 expgain"]
     assert figures.plan([_recorded("se3"), _recorded("se3-observer")])[-1][1].startswith(
-        "SE(3) against its variants without one ingredient (SE(3) \u2212 observer).")
-    blocks = report.contents("t", "c", {"s": {"results": {"sta": _ok(), "ppstsmc": _ok()}, "figures": [],
-                                             "runs": {}}}, {"simulation": {}, "configs": {}}, False)
+        "SE(3) against its variants without one ingredient (SE(3) \u2212 observer)."
+    )
+    blocks = report.contents(
+        "t",
+        "c",
+        {"s": {"results": {"sta": _ok(), "ppstsmc": _ok()}, "figures": [], "runs": {}}},
+        {"simulation": {}, "configs": {}},
+        False,
+    )
     text = report.markdown([b for b in blocks if not isinstance(b, report.Table)])
     assert "Controllers: STA (sta), Proposed (ppstsmc)." in text
     assert "Status: STA: completed; Proposed: completed." in text

@@ -44,12 +44,21 @@ def test_npz_reloads_bit_for_bit(run, tmp_path):
 def test_metadata_holds_what_a_figure_needs(run):
     rec, outcome = run
     m = rec.metadata
-    assert (m["format"], m["version"], m["scenario"], m["controller"]) == (saved.FORMAT, __version__,
-                                                                          "disturbed", "ppstsmc")
+    assert (m["format"], m["version"], m["scenario"], m["controller"]) == (
+        saved.FORMAT,
+        __version__,
+        "disturbed",
+        "ppstsmc",
+    )
     design = outcome.config.controller.design()
     for c, f in zip(CHANNELS, design.outer.funnels + design.inner.funnels):
-        assert rec.funnel(c) == {"rho0": f.rho0, "rhoinf": f.rhoinf, "kappa": f.kappa,
-                                 "delta_plus": f.delta_plus, "delta_minus": f.delta_minus}
+        assert rec.funnel(c) == {
+            "rho0": f.rho0,
+            "rhoinf": f.rhoinf,
+            "kappa": f.kappa,
+            "delta_plus": f.delta_plus,
+            "delta_minus": f.delta_minus,
+        }
     assert rec.transform("x") == design.outer.transform and rec.transform("psi") == design.inner.transform
     assert m["config"]["simulation"] == SHORT and m["config"]["disturbance"]["kind"] == "seed"
     assert m["metrics"] == outcome.metrics
@@ -91,8 +100,11 @@ def test_what_is_not_a_saved_run_is_refused_with_its_name(run, tmp_path):
     np.savez(tmp_path / "plain.npz", x=np.zeros(3))
     other = saved.RecordedRun(rec.series, {**rec.metadata, "format": "quadtrack-run/0"})
     saved.save(other, tmp_path / "old", ("npz",))
-    for name, why in (("text.npz", "not a quadtrack saved run"), ("plain.npz", "not a quadtrack saved run"),
-                      ("old.npz", "saved in format 'quadtrack-run/0'")):
+    for name, why in (
+        ("text.npz", "not a quadtrack saved run"),
+        ("plain.npz", "not a quadtrack saved run"),
+        ("old.npz", "saved in format 'quadtrack-run/0'"),
+    ):
         with pytest.raises(ValueError, match=why) as info:
             saved.load(tmp_path / name)
         assert name in str(info.value)
@@ -111,8 +123,11 @@ def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
     """The metrics fold in the sample of the step that failed (valid_until) but the kernel records no
     sample for it (its inputs were never computed): the series ends one step earlier, and the metadata
     says so in ``recorded_until`` rather than leaving readers to take valid_until for the last sample."""
-    config = with_overrides(scenario_config("disturbed"), simulation={**SHORT, "duration": 0.2},
-                            disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]})
+    config = with_overrides(
+        scenario_config("disturbed"),
+        simulation={**SHORT, "duration": 0.2},
+        disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
+    )
     outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
     rec = saved.from_outcome("disturbed", "ppstsmc", outcome)
     m = rec.metadata["metrics"]
@@ -126,8 +141,9 @@ def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
 
 def test_runs_with_no_sample_save_and_reload(run, tmp_path):
     rec, _ = run
-    empty = saved.RecordedRun({c: v[:0] for c, v in rec.series.items()},
-                              {**rec.metadata, "recorded_until": None, "recorded_samples": 0})
+    empty = saved.RecordedRun(
+        {c: v[:0] for c, v in rec.series.items()}, {**rec.metadata, "recorded_until": None, "recorded_samples": 0}
+    )
     saved.save(empty, tmp_path / "e")
     back = saved.load(tmp_path / "e.npz")
     assert all(len(v) == 0 for v in back.series.values()) and back.metadata == empty.metadata

@@ -63,9 +63,11 @@ def test_observer_estimates_the_seed_disturbance():
 
 
 def test_hover_without_disturbance_stays_at_hover():
-    cfg = Config(reference={"kind": "hover", "params": {"x": 0.5, "y": -1.0, "z": 2.0, "psi": 0.3}},
-                 initial={"position": (0.5, -1.0, 2.0), "attitude": (0.0, 0.0, 0.3)},
-                 simulation={"duration": 5.0})
+    cfg = Config(
+        reference={"kind": "hover", "params": {"x": 0.5, "y": -1.0, "z": 2.0, "psi": 0.3}},
+        initial={"position": (0.5, -1.0, 2.0), "attitude": (0.0, 0.0, 0.3)},
+        simulation={"duration": 5.0},
+    )
     res = simulate(build_spec(cfg), cfg.simulation.settings())
     s = res.series(0)
     assert res.status_name(0) == "ok"
@@ -87,8 +89,9 @@ def test_compiled_and_plain_python_give_the_same_trajectory(tmp_path):
     compiled = _short_seed_run_series(duration)
     out = tmp_path / "plain.npz"
     code = (
-        "import numpy as np, sys; sys.path.insert(0, %r); from test_simulation import _short_seed_run_series; "
-        "np.savez(%r, **_short_seed_run_series(%r))" % (os.path.dirname(__file__), str(out), duration)
+        f"import numpy as np, sys; sys.path.insert(0, {os.path.dirname(__file__)!r}); "
+        f"from test_simulation import _short_seed_run_series; "
+        f"np.savez({str(out)!r}, **_short_seed_run_series({duration!r}))"
     )
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
@@ -122,8 +125,10 @@ def test_transformed_error_of_a_run_matches_finite_differences(seed_study):
     assert np.max(np.abs(fd_lam_dot[smooth] - lam_ddot[smooth])) < 2e-2 * scale
     h = 1e-7
     for i in (10, 500, 5000):
-        fd_r = (funnel.funnel_error(e[i] + h, ed[i], xdd[i], t[i], g)[0]
-                - funnel.funnel_error(e[i] - h, ed[i], xdd[i], t[i], g)[0]) / (2 * h)
+        fd_r = (
+            funnel.funnel_error(e[i] + h, ed[i], xdd[i], t[i], g)[0]
+            - funnel.funnel_error(e[i] - h, ed[i], xdd[i], t[i], g)[0]
+        ) / (2 * h)
         assert r[i] == pytest.approx(fd_r, rel=1e-6)
 
 
@@ -179,6 +184,8 @@ def test_late_funnel_use_starts_once_the_funnel_has_closed():
     assert late["x"] == pytest.approx(np.max(np.abs(series["e_x"][closed]) / series["rho_x"][closed]), rel=1e-12)
     assert late["x"] < worst["x"]
     # x's funnel closes at t = ln(0.68 / 0.01) / 0.9 = 4.69 s: a 2 s run never gets there
-    short = run_study({"d": {"p": Config(**{**scenario_config("disturbed").model_dump(),
-                                            "simulation": {"duration": 2.0}})}}, record=False).runs["d"]["p"]
+    short = run_study(
+        {"d": {"p": Config(**{**scenario_config("disturbed").model_dump(), "simulation": {"duration": 2.0}})}},
+        record=False,
+    ).runs["d"]["p"]
     assert short.metrics["funnel_worst_late"]["x"] is None and short.metrics["funnel_worst"]["x"] > 0

@@ -23,9 +23,13 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 def _config(preset, **sections):
     """A 2 s disturbed seed run of ``preset`` started in motion, on rotors limited to 8 N (so the
     rotors clip and some presets stop early: every path of the loop is compared)."""
-    base = {"controller": {"name": preset}, "disturbance": {"kind": "seed"}, "simulation": {"duration": 2.0},
-            "initial": {"velocity": (0.3, -0.2, 0.1), "rates": (0.05, -0.05, 0.02)},
-            "plant": {"rotor_max": 8.0}}
+    base = {
+        "controller": {"name": preset},
+        "disturbance": {"kind": "seed"},
+        "simulation": {"duration": 2.0},
+        "initial": {"velocity": (0.3, -0.2, 0.1), "rates": (0.05, -0.05, 0.02)},
+        "plant": {"rotor_max": 8.0},
+    }
     return Config(**{**base, **sections})
 
 
@@ -76,17 +80,21 @@ def test_every_observer_starts_at_rest(preset):
 def test_a_start_in_motion_on_limited_rotors_keeps_the_funnel():
     """The run of issue 9: 0.8 m/s at the start, rotors limited to 15 N. With every observer started at
     0 it reported 34 m/s^2 of disturbance that is not there and left its funnel at 0.26 s."""
-    run = quadtrack.simulate({"initial": {"velocity": (0.8, 0.0, 0.0)}, "plant": {"rotor_max": 15.0},
-                              "simulation": {"duration": 3.0}}, record=False)
+    run = quadtrack.simulate(
+        {"initial": {"velocity": (0.8, 0.0, 0.0)}, "plant": {"rotor_max": 15.0}, "simulation": {"duration": 3.0}},
+        record=False,
+    )
     assert run.status == "ok" and run.metrics["funnel_exits"] == 0
 
 
 @pytest.mark.parametrize("preset", list(PRESETS))
 def test_every_preset_holds_hover_on_the_exact_model(preset):
-    cfg = Config(controller={"name": preset},
-                 reference={"kind": "hover", "params": {"x": 0.5, "y": -1.0, "z": 2.0, "psi": 0.3}},
-                 initial={"position": (0.5, -1.0, 2.0), "attitude": (0.0, 0.0, 0.3)},
-                 simulation={"duration": 3.0})
+    cfg = Config(
+        controller={"name": preset},
+        reference={"kind": "hover", "params": {"x": 0.5, "y": -1.0, "z": 2.0, "psi": 0.3}},
+        initial={"position": (0.5, -1.0, 2.0), "attitude": (0.0, 0.0, 0.3)},
+        simulation={"duration": 3.0},
+    )
     run = quadtrack.simulate(cfg)
     assert run.status == "ok"
     for c in ("x", "y", "z", "phi", "theta", "psi"):
@@ -127,8 +135,11 @@ class _Hover:
 
 
 def test_an_own_controller_is_judged_by_the_same_monitor():
-    cfg = {"reference": {"kind": "hover", "params": {"z": 1.0}}, "initial": {"position": (0.0, 0.0, 1.0),
-           "attitude": (0.0, 0.0, 0.0)}, "simulation": {"duration": 1.0}}
+    cfg = {
+        "reference": {"kind": "hover", "params": {"z": 1.0}},
+        "initial": {"position": (0.0, 0.0, 1.0), "attitude": (0.0, 0.0, 0.0)},
+        "simulation": {"duration": 1.0},
+    }
     own = _Hover()
     run = quadtrack.simulate(cfg, controller=own)
     assert run.status == "ok" and own.reset_at[1] == 0.0 and own.reset_at[0][2] == 1.0

@@ -35,8 +35,19 @@ from quadtrack.study import run_study
 
 STUDY_TOML = '[disturbance]\nkind = "seed"\n[simulation]\nduration = 0.05\n[uncertainty]\nmass_scale = [0.9, 1.1]\n'
 STUDY_RUNS = 3
-RESUME = ["montecarlo", "study.toml", "--runs", str(STUDY_RUNS), "--seed", "0", "--controllers", "ppstsmc,pid",
-          "--out", "mc", "--quiet"]
+RESUME = [
+    "montecarlo",
+    "study.toml",
+    "--runs",
+    str(STUDY_RUNS),
+    "--seed",
+    "0",
+    "--controllers",
+    "ppstsmc,pid",
+    "--out",
+    "mc",
+    "--quiet",
+]
 PLOT = ["plot", "run.npz", "--out", "figures", "--quiet"]
 
 
@@ -61,28 +72,49 @@ def made(tmp_path_factory):
     run_path = saved.save(run, root / "run", ("npz",))[0]
     (root / "study.toml").write_text(STUDY_TOML)
     for seed in (0, 1):
-        assert main(["montecarlo", str(root / "study.toml"), "--runs", str(STUDY_RUNS), "--seed", str(seed),
-                     "--controllers", "ppstsmc,pid", "--out", str(root / f"mc{seed}"), "--chunk-size", "1",
-                     "--quiet"]) == 0
+        assert (
+            main(
+                [
+                    "montecarlo",
+                    str(root / "study.toml"),
+                    "--runs",
+                    str(STUDY_RUNS),
+                    "--seed",
+                    str(seed),
+                    "--controllers",
+                    "ppstsmc,pid",
+                    "--out",
+                    str(root / f"mc{seed}"),
+                    "--chunk-size",
+                    "1",
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
     return Made(run_path, run.metadata, run.series, root / "mc0", root / "mc1")
 
 
 # --- the cases: (what, how it was made, make(case, made) -> object to keep during the command, argv,
 # text the message must hold) -----------------------------------------------------------------------
 
+
 def _run_with(change):
     """A maker of run.npz: the pristine saved run with ``change(metadata, arrays)`` applied."""
+
     def make(case, made):
         metadata, arrays = json.loads(json.dumps(made.metadata)), dict(made.arrays)
         change(metadata, arrays)
         with open(case / "run.npz", "wb") as f:
             np.savez(f, metadata=np.array(json.dumps(metadata)), **arrays)
+
     return make
 
 
 def _raw_run(data: bytes):
     def make(case, made):
         (case / "run.npz").write_bytes(data)
+
     return make
 
 
@@ -90,15 +122,18 @@ def _raw_npz_metadata(text: str):
     def make(case, made):
         with open(case / "run.npz", "wb") as f:
             np.savez(f, metadata=np.array(text), **made.arrays)
+
     return make
 
 
 def _study_with(change):
     """A maker of the folder mc (and study.toml): the pristine study of seed 0 with ``change(mc, made)``."""
+
     def make(case, made):
         (case / "study.toml").write_text(STUDY_TOML)
         shutil.copytree(made.study, case / "mc")
         return change(case / "mc", made)
+
     return make
 
 
@@ -108,11 +143,13 @@ def _chunk(folder, c: int) -> Path:
 
 def _set(path: str, value):
     """A metadata change: the key at the dotted ``path`` set to ``value``."""
+
     def change(metadata, arrays):
         *parents, last = path.split(".")
         for p in parents:
             metadata = metadata[p]
         metadata[last] = value
+
     return change
 
 
@@ -128,11 +165,13 @@ def _truncate(path_of, fraction=0.5):
     def change(folder, made):
         path = path_of(folder)
         path.write_bytes(path.read_bytes()[: int(path.stat().st_size * fraction)])
+
     return change
 
 
 def _replace(path_of, data: bytes | None):
     """Replace a file of the study by ``data``, or by a folder when None."""
+
     def change(folder, made):
         path = path_of(folder)
         shutil.rmtree(path) if path.is_dir() else path.unlink()
@@ -140,6 +179,7 @@ def _replace(path_of, data: bytes | None):
             path.mkdir()
         else:
             path.write_bytes(data)
+
     return change
 
 
@@ -186,6 +226,7 @@ def _manifest(change):
         data = json.loads(path.read_text())
         change(data)
         path.write_text(json.dumps(data))
+
     return edit
 
 
@@ -202,90 +243,268 @@ def _manifest_path(folder):
 
 
 SAVED_RUNS = [
-    ("scenario that climbs out of the folder", "metadata scenario = '../../escaped'",
-     _run_with(_set("scenario", "../../escaped")), PLOT, "metadata scenario: '../../escaped' would choose where"),
-    ("scenario an absolute path", "metadata scenario = '/tmp/escaped'", _run_with(_set("scenario", "/tmp/escaped")),
-     PLOT, "metadata scenario: '/tmp/escaped' would choose where files go"),
-    ("controller with a folder in its name", "metadata controller = 'x/../../y'",
-     _run_with(_set("controller", "x/../../y")), PLOT, "metadata controller: 'x/../../y' would choose where"),
-    ("hidden scenario name", "metadata scenario = '.hidden'", _run_with(_set("scenario", ".hidden")), PLOT,
-     "metadata scenario: '.hidden' would choose where files go"),
+    (
+        "scenario that climbs out of the folder",
+        "metadata scenario = '../../escaped'",
+        _run_with(_set("scenario", "../../escaped")),
+        PLOT,
+        "metadata scenario: '../../escaped' would choose where",
+    ),
+    (
+        "scenario an absolute path",
+        "metadata scenario = '/tmp/escaped'",
+        _run_with(_set("scenario", "/tmp/escaped")),
+        PLOT,
+        "metadata scenario: '/tmp/escaped' would choose where files go",
+    ),
+    (
+        "controller with a folder in its name",
+        "metadata controller = 'x/../../y'",
+        _run_with(_set("controller", "x/../../y")),
+        PLOT,
+        "metadata controller: 'x/../../y' would choose where",
+    ),
+    (
+        "hidden scenario name",
+        "metadata scenario = '.hidden'",
+        _run_with(_set("scenario", ".hidden")),
+        PLOT,
+        "metadata scenario: '.hidden' would choose where files go",
+    ),
     ("empty saved run", "a 0-byte run.npz", _raw_run(b""), PLOT, "run.npz: not a quadtrack saved run"),
     ("saved run not a zip", "run.npz holds text", _raw_run(b"hello\n"), PLOT, "run.npz: not a quadtrack saved run"),
     ("funnel removed", "metadata without funnel", _run_with(_drop("funnel")), PLOT, "metadata funnel: missing"),
     ("config removed", "metadata without config", _run_with(_drop("config")), PLOT, "metadata config: missing"),
-    ("funnel entry not a table", "metadata funnel.x = 3", _run_with(_set("funnel.x", 3)), PLOT,
-     "metadata funnel.x: not a table"),
-    ("funnel width not finite", "metadata funnel.z.rho0 = NaN", _run_with(_set("funnel.z.rho0", float("nan"))), PLOT,
-     "metadata funnel.z.rho0: not a finite number"),
-    ("duration a string", "metadata config.simulation.duration = '20'",
-     _run_with(_set("config.simulation.duration", "20")), PLOT, "metadata config.simulation.duration: not a number"),
-    ("controller a number", "metadata controller = 3", _run_with(_set("controller", 3)), PLOT,
-     "metadata controller: not a string"),
-    ("columns a string", "metadata columns = 't,x'", _run_with(_set("columns", "t,x")), PLOT,
-     "metadata columns: not a list"),
-    ("columns not the recorded ones", "metadata columns without 'z'",
-     _run_with(_set("columns", [c for c in REC_COLUMNS if c != "z"])), PLOT,
-     "metadata columns: not the recorded columns"),
-    ("unknown error transform", "metadata transform.outer = 'log'", _run_with(_set("transform.outer", "log")), PLOT,
-     "metadata transform.outer: input should be 'funnel' or 'raw' (got 'log')"),
-    ("negative sample count", "metadata recorded_samples = -1", _run_with(_set("recorded_samples", -1)), PLOT,
-     "metadata recorded_samples: input should be greater than or equal to 0 (got -1)"),
-    ("metadata not JSON", "metadata = '{'", _raw_npz_metadata("{"), PLOT,
-     "run.npz: not a quadtrack saved run"),
-    ("columns of unequal length", "column x one sample short", _run_with(_column("x", lambda v: v[:-1])), PLOT,
-     "column x is float64 of shape (50,), not float64 of shape (51,)"),
-    ("a column far longer than its samples", "column y 1000 times as long",
-     _run_with(_column("y", lambda v: np.tile(v, 1000))), PLOT, "column y is float64 of shape (51000,), not float64"),
-    ("a string column", "column t of strings", _run_with(_column("t", lambda v: v.astype(str))), PLOT,
-     "column t is <U32 of shape (51,), not float64"),
-    ("a 2-D column", "column z of shape (51, 1)", _run_with(_column("z", lambda v: v[:, None])), PLOT,
-     "column z is float64 of shape (51, 1)"),
+    (
+        "funnel entry not a table",
+        "metadata funnel.x = 3",
+        _run_with(_set("funnel.x", 3)),
+        PLOT,
+        "metadata funnel.x: not a table",
+    ),
+    (
+        "funnel width not finite",
+        "metadata funnel.z.rho0 = NaN",
+        _run_with(_set("funnel.z.rho0", float("nan"))),
+        PLOT,
+        "metadata funnel.z.rho0: not a finite number",
+    ),
+    (
+        "duration a string",
+        "metadata config.simulation.duration = '20'",
+        _run_with(_set("config.simulation.duration", "20")),
+        PLOT,
+        "metadata config.simulation.duration: not a number",
+    ),
+    (
+        "controller a number",
+        "metadata controller = 3",
+        _run_with(_set("controller", 3)),
+        PLOT,
+        "metadata controller: not a string",
+    ),
+    (
+        "columns a string",
+        "metadata columns = 't,x'",
+        _run_with(_set("columns", "t,x")),
+        PLOT,
+        "metadata columns: not a list",
+    ),
+    (
+        "columns not the recorded ones",
+        "metadata columns without 'z'",
+        _run_with(_set("columns", [c for c in REC_COLUMNS if c != "z"])),
+        PLOT,
+        "metadata columns: not the recorded columns",
+    ),
+    (
+        "unknown error transform",
+        "metadata transform.outer = 'log'",
+        _run_with(_set("transform.outer", "log")),
+        PLOT,
+        "metadata transform.outer: input should be 'funnel' or 'raw' (got 'log')",
+    ),
+    (
+        "negative sample count",
+        "metadata recorded_samples = -1",
+        _run_with(_set("recorded_samples", -1)),
+        PLOT,
+        "metadata recorded_samples: input should be greater than or equal to 0 (got -1)",
+    ),
+    ("metadata not JSON", "metadata = '{'", _raw_npz_metadata("{"), PLOT, "run.npz: not a quadtrack saved run"),
+    (
+        "columns of unequal length",
+        "column x one sample short",
+        _run_with(_column("x", lambda v: v[:-1])),
+        PLOT,
+        "column x is float64 of shape (50,), not float64 of shape (51,)",
+    ),
+    (
+        "a column far longer than its samples",
+        "column y 1000 times as long",
+        _run_with(_column("y", lambda v: np.tile(v, 1000))),
+        PLOT,
+        "column y is float64 of shape (51000,), not float64",
+    ),
+    (
+        "a string column",
+        "column t of strings",
+        _run_with(_column("t", lambda v: v.astype(str))),
+        PLOT,
+        "column t is <U32 of shape (51,), not float64",
+    ),
+    (
+        "a 2-D column",
+        "column z of shape (51, 1)",
+        _run_with(_column("z", lambda v: v[:, None])),
+        PLOT,
+        "column z is float64 of shape (51, 1)",
+    ),
     ("a column missing", "no column psi", _run_with(lambda m, a: a.pop("psi")), PLOT, "column psi is missing"),
 ]
 
 
 STUDIES = [
-    ("chunk of a study with another seed", "chunk 1 copied from the same study with --seed 1",
-     _study_with(_foreign_chunk), [*RESUME, "--resume"], "chunk-000001.parquet: belongs to another study"),
-    ("chunks swapped", "chunk 0 and chunk 1 exchanged", _study_with(_swap), [*RESUME, "--resume"],
-     "chunk-000000.parquet: holds the runs [1, 2] and chunk 0 holds [0, 1)"),
-    ("chunk without the study's identity", "chunk 2 rewritten without its metadata", _study_with(_without_identity),
-     [*RESUME, "--resume"], "chunk-000002.parquet: belongs to another study"),
-    ("chunk edited by another tool", "chunk 0 rewritten with peak_tilt = 0", _study_with(_edited_chunk),
-     [*RESUME, "--resume"], "chunk-000000.parquet: damaged (its rows do not match their digest)"),
-    ("chunk beyond the study's runs", "chunk 7 in a study of 3 chunks", _study_with(_extra_chunk),
-     [*RESUME, "--resume"], "chunk-000007.parquet: not a chunk of this study of 3 chunks"),
-    ("chunk replaced by a folder", "chunk 1 a folder", _study_with(_replace(lambda f: _chunk(f, 1), None)),
-     [*RESUME, "--resume"], "chunk-000001.parquet: not a file"),
-    ("chunk truncated", "chunk 2 cut to half its bytes", _study_with(_truncate(lambda f: _chunk(f, 2))),
-     [*RESUME, "--resume"], "chunk-000002.parquet: not a readable chunk"),
-    ("chunk empty", "chunk 0 of 0 bytes", _study_with(_replace(lambda f: _chunk(f, 0), b"")), [*RESUME, "--resume"],
-     "chunk-000000.parquet: not a readable chunk"),
-    ("chunk garbage", "chunk 1 holds random bytes", _study_with(_replace(lambda f: _chunk(f, 1), bytes(range(256)))),
-     [*RESUME, "--resume"], "chunk-000001.parquet: not a readable chunk"),
-    ("chunk with a flipped byte", "one byte of chunk 0's rows inverted", _study_with(_flip_rows),
-     [*RESUME, "--resume"], "chunk-000000.parquet: not a readable chunk"),
-    ("chunks folder a file", "mc/chunks replaced by a file", _study_with(_replace(lambda f: f / "chunks", b"x")),
-     [*RESUME, "--resume"], "chunks: not a folder"),
-    ("manifest truncated", "study.json cut to half", _study_with(_truncate(_manifest_path)), [*RESUME, "--resume"],
-     "study.json: not JSON"),
-    ("manifest empty", "study.json of 0 bytes", _study_with(_replace(_manifest_path, b"")), [*RESUME, "--resume"],
-     "study.json: not JSON"),
-    ("manifest garbage", "study.json holds random bytes", _study_with(_replace(_manifest_path, bytes(range(256)))),
-     [*RESUME, "--resume"], "study.json: not JSON"),
-    ("manifest a folder", "study.json a folder", _study_with(_replace(_manifest_path, None)), [*RESUME, "--resume"],
-     "study.json: a folder"),
-    ("manifest of something else", "study.json = []", _study_with(_replace(_manifest_path, b"[]")),
-     [*RESUME, "--resume"], "study.json: not a quadtrack-montecarlo/1 manifest"),
-    ("manifest chunk size zero", "study.json chunk_size = 0", _study_with(_manifest(lambda m: m.update(chunk_size=0))),
-     [*RESUME, "--resume"], "study.json: its chunk_size is not a whole number >= 1"),
-    ("manifest of another study", "study.json with seed 9", _study_with(_manifest(lambda m: m.update(seed=9))),
-     [*RESUME, "--resume"], "holds a different study (it differs in seed)"),
-    ("resuming a study another process writes", "mc/.lock held by another process", _study_with(_locked),
-     [*RESUME, "--resume"], "another process is writing this study"),
-    ("--force over a study another process writes", "mc/.lock held by another process", _study_with(_locked),
-     [*RESUME, "--force"], "another process is writing this study"),
+    (
+        "chunk of a study with another seed",
+        "chunk 1 copied from the same study with --seed 1",
+        _study_with(_foreign_chunk),
+        [*RESUME, "--resume"],
+        "chunk-000001.parquet: belongs to another study",
+    ),
+    (
+        "chunks swapped",
+        "chunk 0 and chunk 1 exchanged",
+        _study_with(_swap),
+        [*RESUME, "--resume"],
+        "chunk-000000.parquet: holds the runs [1, 2] and chunk 0 holds [0, 1)",
+    ),
+    (
+        "chunk without the study's identity",
+        "chunk 2 rewritten without its metadata",
+        _study_with(_without_identity),
+        [*RESUME, "--resume"],
+        "chunk-000002.parquet: belongs to another study",
+    ),
+    (
+        "chunk edited by another tool",
+        "chunk 0 rewritten with peak_tilt = 0",
+        _study_with(_edited_chunk),
+        [*RESUME, "--resume"],
+        "chunk-000000.parquet: damaged (its rows do not match their digest)",
+    ),
+    (
+        "chunk beyond the study's runs",
+        "chunk 7 in a study of 3 chunks",
+        _study_with(_extra_chunk),
+        [*RESUME, "--resume"],
+        "chunk-000007.parquet: not a chunk of this study of 3 chunks",
+    ),
+    (
+        "chunk replaced by a folder",
+        "chunk 1 a folder",
+        _study_with(_replace(lambda f: _chunk(f, 1), None)),
+        [*RESUME, "--resume"],
+        "chunk-000001.parquet: not a file",
+    ),
+    (
+        "chunk truncated",
+        "chunk 2 cut to half its bytes",
+        _study_with(_truncate(lambda f: _chunk(f, 2))),
+        [*RESUME, "--resume"],
+        "chunk-000002.parquet: not a readable chunk",
+    ),
+    (
+        "chunk empty",
+        "chunk 0 of 0 bytes",
+        _study_with(_replace(lambda f: _chunk(f, 0), b"")),
+        [*RESUME, "--resume"],
+        "chunk-000000.parquet: not a readable chunk",
+    ),
+    (
+        "chunk garbage",
+        "chunk 1 holds random bytes",
+        _study_with(_replace(lambda f: _chunk(f, 1), bytes(range(256)))),
+        [*RESUME, "--resume"],
+        "chunk-000001.parquet: not a readable chunk",
+    ),
+    (
+        "chunk with a flipped byte",
+        "one byte of chunk 0's rows inverted",
+        _study_with(_flip_rows),
+        [*RESUME, "--resume"],
+        "chunk-000000.parquet: not a readable chunk",
+    ),
+    (
+        "chunks folder a file",
+        "mc/chunks replaced by a file",
+        _study_with(_replace(lambda f: f / "chunks", b"x")),
+        [*RESUME, "--resume"],
+        "chunks: not a folder",
+    ),
+    (
+        "manifest truncated",
+        "study.json cut to half",
+        _study_with(_truncate(_manifest_path)),
+        [*RESUME, "--resume"],
+        "study.json: not JSON",
+    ),
+    (
+        "manifest empty",
+        "study.json of 0 bytes",
+        _study_with(_replace(_manifest_path, b"")),
+        [*RESUME, "--resume"],
+        "study.json: not JSON",
+    ),
+    (
+        "manifest garbage",
+        "study.json holds random bytes",
+        _study_with(_replace(_manifest_path, bytes(range(256)))),
+        [*RESUME, "--resume"],
+        "study.json: not JSON",
+    ),
+    (
+        "manifest a folder",
+        "study.json a folder",
+        _study_with(_replace(_manifest_path, None)),
+        [*RESUME, "--resume"],
+        "study.json: a folder",
+    ),
+    (
+        "manifest of something else",
+        "study.json = []",
+        _study_with(_replace(_manifest_path, b"[]")),
+        [*RESUME, "--resume"],
+        "study.json: not a quadtrack-montecarlo/1 manifest",
+    ),
+    (
+        "manifest chunk size zero",
+        "study.json chunk_size = 0",
+        _study_with(_manifest(lambda m: m.update(chunk_size=0))),
+        [*RESUME, "--resume"],
+        "study.json: its chunk_size is not a whole number >= 1",
+    ),
+    (
+        "manifest of another study",
+        "study.json with seed 9",
+        _study_with(_manifest(lambda m: m.update(seed=9))),
+        [*RESUME, "--resume"],
+        "holds a different study (it differs in seed)",
+    ),
+    (
+        "resuming a study another process writes",
+        "mc/.lock held by another process",
+        _study_with(_locked),
+        [*RESUME, "--resume"],
+        "another process is writing this study",
+    ),
+    (
+        "--force over a study another process writes",
+        "mc/.lock held by another process",
+        _study_with(_locked),
+        [*RESUME, "--force"],
+        "another process is writing this study",
+    ),
 ]
 
 FOREIGN = SAVED_RUNS + STUDIES
@@ -304,6 +523,7 @@ def run_case(case: Path, made: Made, make, argv, cli):
 
 
 # --- a damaged chunk removed is computed again; a study is written by one process at a time -------
+
 
 def _leftovers(folder) -> list:
     return sorted(str(p) for p in Path(folder).rglob("*") if ".part" in p.name)
@@ -356,8 +576,13 @@ MUTATIONS = ("truncate", "flip", "swap", "folder", "remove")
 @st.composite
 def damage(draw, names):
     """One to three mutations of the files ``names``: (kind, name, a fraction of its size, a byte mask)."""
-    return draw(st.lists(st.tuples(st.sampled_from(MUTATIONS), st.sampled_from(names), st.floats(0.0, 1.0),
-                                   st.integers(1, 255)), min_size=1, max_size=3))
+    return draw(
+        st.lists(
+            st.tuples(st.sampled_from(MUTATIONS), st.sampled_from(names), st.floats(0.0, 1.0), st.integers(1, 255)),
+            min_size=1,
+            max_size=3,
+        )
+    )
 
 
 def _mutate(folder: Path, mutations, names) -> None:
@@ -370,7 +595,7 @@ def _mutate(folder: Path, mutations, names) -> None:
         if kind == "truncate":
             path.write_bytes(data[:at])
         elif kind == "flip" and data:
-            path.write_bytes(data[:at] + bytes([data[at] ^ mask]) + data[at + 1:])
+            path.write_bytes(data[:at] + bytes([data[at] ^ mask]) + data[at + 1 :])
         elif kind == "swap":
             other = folder / names[(names.index(name) + 1) % len(names)]
             if other.is_file() and other != path:
@@ -387,8 +612,14 @@ def _one_line_refusal(status, err) -> bool:
     return status == 2 and err.count("\n") == 1 and err.startswith("quadtrack: ") and "Traceback" not in err
 
 
-STUDY_FILES = ("study.json", "chunks/chunk-000000.parquet", "chunks/chunk-000001.parquet",
-               "chunks/chunk-000002.parquet", "runs.csv", "summary.json")
+STUDY_FILES = (
+    "study.json",
+    "chunks/chunk-000000.parquet",
+    "chunks/chunk-000001.parquet",
+    "chunks/chunk-000002.parquet",
+    "runs.csv",
+    "summary.json",
+)
 
 
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -442,14 +673,17 @@ def test_force_over_a_study_another_process_writes(tmp_path, monkeypatch, capsys
     monkeypatch.chdir(tmp_path)
     (tmp_path / "study.toml").write_text(STUDY_TOML)
     argv = ["montecarlo", "study.toml", "--runs", "1000", "--seed", "0", "--out", "mc", "--chunk-size", "5", "--quiet"]
-    first = subprocess.Popen([sys.executable, "-m", "quadtrack", *argv], cwd=tmp_path, stderr=subprocess.PIPE,
-                             text=True)
+    first = subprocess.Popen(
+        [sys.executable, "-m", "quadtrack", *argv], cwd=tmp_path, stderr=subprocess.PIPE, text=True
+    )
     deadline = time.monotonic() + 120
     while not any((tmp_path / "mc" / "chunks").glob("chunk-*.parquet")):
         assert first.poll() is None and time.monotonic() < deadline, first.communicate()
         time.sleep(0.05)
     assert main([*argv, "--force"]) == 2
-    assert capsys.readouterr().err == (f"quadtrack: mc: another process is writing this study (it holds "
-                                       f"mc/{mc.storage.LOCK}); wait for it to end, or stop it first\n")
+    assert capsys.readouterr().err == (
+        f"quadtrack: mc: another process is writing this study (it holds "
+        f"mc/{mc.storage.LOCK}); wait for it to end, or stop it first\n"
+    )
     assert first.wait(timeout=300) == 0, first.stderr.read()
     assert (tmp_path / "mc" / "runs.csv").read_text().count("\n") == 1 + 1000

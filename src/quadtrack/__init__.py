@@ -10,10 +10,27 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-_WHERE = {"load_config": "api", "simulate": "api", "simulate_many": "api", "Run": "api",
-          "Controller": "units", "Plant": "units", "Reference": "units", "measurement": "units"}
-__all__ = ["Controller", "Plant", "Reference", "Run", "__version__", "load_config", "measurement", "simulate",
-           "simulate_many"]
+_WHERE = {
+    "load_config": "api",
+    "simulate": "api",
+    "simulate_many": "api",
+    "Run": "api",
+    "Controller": "units",
+    "Plant": "units",
+    "Reference": "units",
+    "measurement": "units",
+}
+__all__ = [
+    "Controller",
+    "Plant",
+    "Reference",
+    "Run",
+    "__version__",
+    "load_config",
+    "measurement",
+    "simulate",
+    "simulate_many",
+]
 
 if TYPE_CHECKING:
     from .api import Run, load_config, simulate, simulate_many

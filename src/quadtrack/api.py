@@ -129,6 +129,7 @@ def simulate_many(configs, controller=None, record: bool = False) -> list:
         raise ValueError("simulate_many needs at least one configuration")
     if controller is not None:
         return [simulate(c, controller(c), record) for c in configs]
-    result = simulate_batch([build_spec(c) for c in configs], shared_settings(configs),
-                            record=range(len(configs)) if record else ())
+    result = simulate_batch(
+        [build_spec(c) for c in configs], shared_settings(configs), record=range(len(configs)) if record else ()
+    )
     return [_run(c, result, i) for i, c in enumerate(configs)]

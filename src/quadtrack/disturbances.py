@@ -35,16 +35,32 @@ def _unknown(t, row):
     """A disturbance no record has: NaN (the run ends as non-finite)."""
     return math.nan
 
+
 DISTURBANCE = "disturbance"
-DISTURBANCES = Table(DISTURBANCE, (
-    Piece(DISTURBANCE, "harmonic", DIST_HARMONIC, harmonic,
-          "a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset from t_on",
-          (Parameter("a", default=0.0, free=True,
-                     unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi (as b and offset)"),
-           Parameter("b", default=0.0, free=True), Parameter("omega", ge=0, default=0.0, unit="rad/s"),
-           Parameter("phase", default=0.0, free=True, unit="rad"), Parameter("decay", ge=0, default=0.0, unit="1/s"),
-           Parameter("offset", default=0.0, free=True), Parameter("t_on", ge=0, default=0.0, unit="s"))),
-), _unknown)
+DISTURBANCES = Table(
+    DISTURBANCE,
+    (
+        Piece(
+            DISTURBANCE,
+            "harmonic",
+            DIST_HARMONIC,
+            harmonic,
+            "a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset from t_on",
+            (
+                Parameter(
+                    "a", default=0.0, free=True, unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi (as b and offset)"
+                ),
+                Parameter("b", default=0.0, free=True),
+                Parameter("omega", ge=0, default=0.0, unit="rad/s"),
+                Parameter("phase", default=0.0, free=True, unit="rad"),
+                Parameter("decay", ge=0, default=0.0, unit="1/s"),
+                Parameter("offset", default=0.0, free=True),
+                Parameter("t_on", ge=0, default=0.0, unit="s"),
+            ),
+        ),
+    ),
+    _unknown,
+)
 """The registry records of the disturbance kinds; parameters are the columns of a channel's row, all zero
 (no disturbance) when left out."""
 

@@ -35,13 +35,16 @@ configuration check): cached like the kernel, so a command does not compile them
 
 def core_digest() -> str:
     """SHA-256 of the sources compiled into the kernel: every module of the package with compiled
-    functions, the layout, and piece.py, which writes the dispatch functions. numba keys its cache by the cached function's own file, and the pieces
-    are compiled into the kernel, so an edit to a piece must reach the key too: it does through the
-    kernel's closure (numba hashes a cached function's closure into its key)."""
+    functions, the layout, and piece.py, which writes the dispatch functions. numba keys its cache by the
+    cached function's own file, and the pieces are compiled into the kernel, so an edit to a piece must
+    reach the key too: it does through the kernel's closure (numba hashes a cached function's closure into
+    its key)."""
     package = Path(__file__).resolve().parent
     digest = hashlib.sha256()
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
-        if path.name in ("jit.py", "layout.py", "piece.py") or any(d in text for d in (b"@jit", b"@parallel_jit", b"@cached_jit")):
+        if path.name in ("jit.py", "layout.py", "piece.py") or any(
+            d in text for d in (b"@jit", b"@parallel_jit", b"@cached_jit")
+        ):
             digest.update(path.relative_to(package).as_posix().encode() + b"\0" + text)
     return digest.hexdigest()

@@ -26,9 +26,28 @@ import math
 import numpy as np
 
 from .layout import (
-    CHANNELS, FUNNEL_CLOSED, M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE, M_FUNNEL_WORST, M_LIMITED_STEPS, M_MIN_F,
-    M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS, M_SUM_ABS_E, M_T10, M_T90, M_TSETTLE, M_TV_U, M_T_END,
-    M_T_LIMITED, M_T_STATUS, STATUS_NAMES, STATUS_TEXT,
+    CHANNELS,
+    FUNNEL_CLOSED,
+    M_E0,
+    M_FUNNEL_EXITS,
+    M_FUNNEL_LATE,
+    M_FUNNEL_WORST,
+    M_LIMITED_STEPS,
+    M_MIN_F,
+    M_N_SAMPLES,
+    M_PEAK_F,
+    M_PEAK_TILT,
+    M_SAT_STEPS,
+    M_SUM_ABS_E,
+    M_T10,
+    M_T90,
+    M_T_END,
+    M_T_LIMITED,
+    M_T_STATUS,
+    M_TSETTLE,
+    M_TV_U,
+    STATUS_NAMES,
+    STATUS_TEXT,
 )
 
 TABLE_CHANNELS = ("x", "y", "z", "psi")
@@ -37,11 +56,11 @@ TABLE_CHANNELS = ("x", "y", "z", "psi")
 DEFINITIONS = {
     "mean_abs_error": "time average of |e| over the run (m, rad)",
     "rise_time": "10 %-90 % removal of the initial error: t(|e| <= 0.1|e0|) - t(|e| <= 0.9|e0|) (s); "
-                 "max rise is '-' (null) when a channel never rises",
+    "max rise is '-' (null) when a channel never rises",
     "settling_time": "time after which |e| stays within 5 % of |e0| (s)",
     "funnel_exits": "times an error left the prescribed-performance funnel",
     "funnel_worst_late": f"largest |e| / funnel bound once the funnel has closed (rho <= {FUNNEL_CLOSED:g} "
-                         "rhoinf), over the channels: the share of the prescribed steady-state band used",
+    "rhoinf), over the channels: the share of the prescribed steady-state band used",
     "peak_rotor_thrust": "largest rotor thrust over the run (N)",
     "peak_tilt": "largest acos(cos phi cos theta) (rad)",
     "chattering": "total variation of U_i per second, sum |dU_i| / T",

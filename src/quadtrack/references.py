@@ -70,6 +70,7 @@ def _unknown(t, p, out):
     """A reference no record has: NaN (the run ends as non-finite)."""
     out[:, :] = math.nan
 
+
 def _free(name: str, default: float, unit: str) -> Parameter:
     # a point, a radius or a rate of either sign is a trajectory: every reference parameter is free
     return Parameter(name, default=default, free=True, unit=unit)
@@ -77,18 +78,49 @@ def _free(name: str, default: float, unit: str) -> Parameter:
 
 _CENTRE = (_free("cx", 0.0, "m"), _free("cy", 0.0, "m"), _free("z0", 0.0, "m"))
 REFERENCE = "reference"
-REFERENCES = Table(REFERENCE, (
-    Piece(REFERENCE, "seed", REF_SEED, seed, "the seed's [sin(pi t/5), cos(pi t/10) - 1, t + 0.5], yaw 0"),
-    Piece(REFERENCE, "hover", REF_HOVER, hover, "a constant point (x, y, z) with constant yaw psi",
-          (_free("x", 0.0, "m"), _free("y", 0.0, "m"), _free("z", 0.0, "m"), _free("psi", 0.0, "rad"))),
-    Piece(REFERENCE, "circle", REF_CIRCLE, circle, "a circle about (cx, cy), climbing at vz, constant yaw",
-          (_free("radius", 0.5, "m"), _free("omega", 0.5, "rad/s"), *_CENTRE, _free("vz", 0.0, "m/s"),
-           _free("psi", 0.0, "rad"))),
-    Piece(REFERENCE, "figure_eight", REF_FIGURE_EIGHT, figure_eight,
-          "a lemniscate x = cx + ax sin(w t), y = cy + by sin(2 w t), constant yaw",
-          (_free("ax", 1.0, "m"), _free("by", 0.5, "m"), _free("omega", 0.5, "rad/s"), *_CENTRE,
-           _free("psi", 0.0, "rad"))),
-), _unknown)
+REFERENCES = Table(
+    REFERENCE,
+    (
+        Piece(REFERENCE, "seed", REF_SEED, seed, "the seed's [sin(pi t/5), cos(pi t/10) - 1, t + 0.5], yaw 0"),
+        Piece(
+            REFERENCE,
+            "hover",
+            REF_HOVER,
+            hover,
+            "a constant point (x, y, z) with constant yaw psi",
+            (_free("x", 0.0, "m"), _free("y", 0.0, "m"), _free("z", 0.0, "m"), _free("psi", 0.0, "rad")),
+        ),
+        Piece(
+            REFERENCE,
+            "circle",
+            REF_CIRCLE,
+            circle,
+            "a circle about (cx, cy), climbing at vz, constant yaw",
+            (
+                _free("radius", 0.5, "m"),
+                _free("omega", 0.5, "rad/s"),
+                *_CENTRE,
+                _free("vz", 0.0, "m/s"),
+                _free("psi", 0.0, "rad"),
+            ),
+        ),
+        Piece(
+            REFERENCE,
+            "figure_eight",
+            REF_FIGURE_EIGHT,
+            figure_eight,
+            "a lemniscate x = cx + ax sin(w t), y = cy + by sin(2 w t), constant yaw",
+            (
+                _free("ax", 1.0, "m"),
+                _free("by", 0.5, "m"),
+                _free("omega", 0.5, "rad/s"),
+                *_CENTRE,
+                _free("psi", 0.0, "rad"),
+            ),
+        ),
+    ),
+    _unknown,
+)
 """The registry records of the references, with the value a parameter left out takes. The circle and the
 figure-eight lie about the origin and go round at 0.5 rad/s (one lap in 12.6 s); they are small enough that
 the default start, (0.2, -0.2, 0) m, is inside the default funnels (|e_x|, |e_y| < 0.7 m at t = 0)."""

@@ -17,9 +17,14 @@ TABLES = {table.kind: table for table in (TRANSFORMS, LAWS, REFERENCES, DISTURBA
 """The table of every kind of piece, by kind."""
 
 STRUCTURE_KINDS = {
-    "outer_transform": TRANSFORMS.kind, "outer_law": LAWS.kind, "inner_transform": TRANSFORMS.kind,
-    "inner_law": LAWS.kind, "reference": REFERENCES.kind, "disturbance": DISTURBANCES.kind,
-    "attitude": ATTITUDES.kind, "plant": PLANTS.kind,
+    "outer_transform": TRANSFORMS.kind,
+    "outer_law": LAWS.kind,
+    "inner_transform": TRANSFORMS.kind,
+    "inner_law": LAWS.kind,
+    "reference": REFERENCES.kind,
+    "disturbance": DISTURBANCES.kind,
+    "attitude": ATTITUDES.kind,
+    "plant": PLANTS.kind,
 }
 """The kind of piece each field of ``simulation.kernel.Structure`` names by its code."""
 

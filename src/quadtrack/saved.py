@@ -193,8 +193,10 @@ class Metadata(_Table):
     @classmethod
     def _plain(cls, name: str) -> str:
         if PLAIN_NAME.fullmatch(name) is None:
-            raise ValueError(f"{name!r} would choose where files go; it must be a plain file name (no '/', '\\' "
-                             f"or control character, not starting with '.', at most 128 characters)")
+            raise ValueError(
+                f"{name!r} would choose where files go; it must be a plain file name (no '/', '\\' "
+                f"or control character, not starting with '.', at most 128 characters)"
+            )
         return name
 
     @field_validator("columns")
@@ -236,8 +238,9 @@ def load(path) -> RecordedRun:
     except _Refused as exc:
         raise ValueError(f"{path}: not a valid saved run: {exc}") from None
     except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile, zlib.error):
-        raise ValueError(f"{path}: not a quadtrack saved run (the .npz that reproduce or simulate --out "
-                         f"write)") from None
+        raise ValueError(
+            f"{path}: not a quadtrack saved run (the .npz that reproduce or simulate --out write)"
+        ) from None
     return RecordedRun(series, metadata)
 
 
@@ -265,10 +268,19 @@ def _lower_first(text: str) -> str:
     return text[:1].lower() + text[1:]
 
 
-PROBLEMS = {"missing": "missing", "model_type": "not a table", "dict_type": "not a table",
-            "model_attributes_type": "not a table", "list_type": "not a list", "string_type": "not a string",
-            "float_type": "not a number", "int_type": "not a whole number", "bool_type": "not true or false",
-            "finite_number": "not a finite number", "extra_forbidden": "unknown key"}
+PROBLEMS = {
+    "missing": "missing",
+    "model_type": "not a table",
+    "dict_type": "not a table",
+    "model_attributes_type": "not a table",
+    "list_type": "not a list",
+    "string_type": "not a string",
+    "float_type": "not a number",
+    "int_type": "not a whole number",
+    "bool_type": "not true or false",
+    "finite_number": "not a finite number",
+    "extra_forbidden": "unknown key",
+}
 """pydantic's error types in the words of a saved run's metadata (its messages name internal classes)."""
 
 
@@ -283,8 +295,9 @@ def _column(archive, name: str, samples: int) -> np.ndarray:
             raise _Refused(f"column {name} is not a NumPy array of a known version")
         shape, _, dtype = read_header(f)
     if dtype != np.float64 or shape != (samples,):
-        raise _Refused(f"column {name} is {dtype} of shape {shape}, not float64 of shape ({samples},) "
-                       f"(recorded_samples)")
+        raise _Refused(
+            f"column {name} is {dtype} of shape {shape}, not float64 of shape ({samples},) (recorded_samples)"
+        )
     return archive[name]
 
 

@@ -52,16 +52,22 @@ def run_study(configs: dict, record: bool = True) -> Study:
     settings = shared_settings(cfgs)
     if record:
         check_record_memory(settings, len(cfgs))
-    result = simulate_batch([build_spec(c) for c in cfgs], settings,
-                            record=range(len(cfgs)) if record else ())
+    result = simulate_batch([build_spec(c) for c in cfgs], settings, record=range(len(cfgs)) if record else ())
     # "configs" hold what was asked (a preset and its overrides), "designs" the controller as flown,
     # every gain resolved: a result stays unambiguous when the presets are retuned.
-    study = Study(settings={"simulation": cfgs[0].simulation.model_dump(),
-                            "configs": {f"{s}/{c}": configs[s][c].model_dump() for s, c in keys},
-                            "designs": {f"{s}/{c}": asdict(configs[s][c].controller.design()) for s, c in keys}})
+    study = Study(
+        settings={
+            "simulation": cfgs[0].simulation.model_dump(),
+            "configs": {f"{s}/{c}": configs[s][c].model_dump() for s, c in keys},
+            "designs": {f"{s}/{c}": asdict(configs[s][c].controller.design()) for s, c in keys},
+        }
+    )
     for i, (s, c) in enumerate(keys):
-        outcome = Outcome(cfgs[i], run_metrics(result.metrics[i], int(result.status[i]), settings.dt),
-                          result.series(i) if record else None)
+        outcome = Outcome(
+            cfgs[i],
+            run_metrics(result.metrics[i], int(result.status[i]), settings.dt),
+            result.series(i) if record else None,
+        )
         study.runs.setdefault(s, {})[c] = outcome
     return study
 
@@ -88,10 +94,14 @@ def check_record_memory(settings: SimSettings, runs: int, available: int | None 
     available = _available_memory() if available is None else available
     if need > available:
         every = -(-settings.record_every * need // available)  # the smallest interval that fits
-        raise FieldError(("simulation", "record_every"), f"recording {samples:,} samples of {N_REC} columns for "
-                         f"{runs} run(s) needs about {need / 2**30:.1f} GiB of memory and {available / 2**30:.1f} "
-                         f"GiB are available", settings.record_every,
-                         f"record_every >= {every}, or no --out, which records nothing")
+        raise FieldError(
+            ("simulation", "record_every"),
+            f"recording {samples:,} samples of {N_REC} columns for "
+            f"{runs} run(s) needs about {need / 2**30:.1f} GiB of memory and {available / 2**30:.1f} "
+            f"GiB are available",
+            settings.record_every,
+            f"record_every >= {every}, or no --out, which records nothing",
+        )
 
 
 def _available_memory() -> int:

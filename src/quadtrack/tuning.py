@@ -57,15 +57,31 @@ def _space(loop: str, name: str) -> dict:
     """Search space of one loop of controller ``name``: gain -> Range."""
     common = {"c": _C[loop], "L": _L}
     own = {
-        "ppstsmc": {"kp1": _STA1[loop], "kp2": _STA2[loop], "c1": Range(0.0, 2.0, False),
-                    "c4": Range(0.0, 5.0 if loop == "outer" else 20.0, False), "a": Range(1.01, 1.99, False)},
-        "eerl": {"k": _RL[loop], "delta0": Range(0.01, 0.999, False), "alpha": Range(1e-3, 100.0),
-                 "p": Range(0.25, 2.0, False)},
-        "ifpprl": {"k1": _RL[loop], "k2": _RL[loop], "k3": _RL[loop], "a1": Range(0.1, 0.95, False),
-                   "a2": Range(1.05, 3.0, False)},
+        "ppstsmc": {
+            "kp1": _STA1[loop],
+            "kp2": _STA2[loop],
+            "c1": Range(0.0, 2.0, False),
+            "c4": Range(0.0, 5.0 if loop == "outer" else 20.0, False),
+            "a": Range(1.01, 1.99, False),
+        },
+        "eerl": {
+            "k": _RL[loop],
+            "delta0": Range(0.01, 0.999, False),
+            "alpha": Range(1e-3, 100.0),
+            "p": Range(0.25, 2.0, False),
+        },
+        "ifpprl": {
+            "k1": _RL[loop],
+            "k2": _RL[loop],
+            "k3": _RL[loop],
+            "a1": Range(0.1, 0.95, False),
+            "a2": Range(1.05, 3.0, False),
+        },
         "sta": {"k1": _STA1[loop], "k2": _STA2[loop]},
-        "pid": {"kp": {"outer": Range(0.3, 30.0), "inner": Range(2.0, 300.0)}[loop],
-                "ki": {"outer": Range(1e-3, 100.0), "inner": Range(0.1, 3000.0)}[loop]},
+        "pid": {
+            "kp": {"outer": Range(0.3, 30.0), "inner": Range(2.0, 300.0)}[loop],
+            "ki": {"outer": Range(1e-3, 100.0), "inner": Range(0.1, 3000.0)}[loop],
+        },
         "se3": {"k": {"outer": Range(0.1, 200.0), "inner": Range(4.0, 2.0e4)}[loop]},
     }[name]
     return {**common, **own}
@@ -107,11 +123,18 @@ class TuneResult:
     progress: list  # best objective after the global phase and after each local round
 
     def to_json(self) -> dict:
-        return {"controller": self.name, "gains": self.best.gains, "objective": self.best.objective,
-                "metrics": self.best.metrics, "n_candidates": self.n_candidates,
-                "n_feasible": self.n_feasible, "seed": self.seed, "progress": self.progress,
-                "space": {lp: {g: vars(r) for g, r in sp.items()} for lp, sp in SPACES[self.name].items()},
-                "budget": {"rotor_thrust": list(ROTOR_BUDGET), "peak_tilt": TILT_BUDGET}}
+        return {
+            "controller": self.name,
+            "gains": self.best.gains,
+            "objective": self.best.objective,
+            "metrics": self.best.metrics,
+            "n_candidates": self.n_candidates,
+            "n_feasible": self.n_feasible,
+            "seed": self.seed,
+            "progress": self.progress,
+            "space": {lp: {g: vars(r) for g, r in sp.items()} for lp, sp in SPACES[self.name].items()},
+            "budget": {"rotor_thrust": list(ROTOR_BUDGET), "peak_tilt": TILT_BUDGET},
+        }
 
 
 def _gains(name: str, u: np.ndarray) -> dict:
@@ -159,8 +182,10 @@ class Evaluator:
         result = simulate_batch(specs, self.settings, record=())
         out, n = [], len(self.base)
         for i, gains in enumerate(candidates):
-            metrics = {s: run_metrics(result.metrics[n * i + j], int(result.status[n * i + j]), self.settings.dt)
-                       for j, s in enumerate(self.base)}
+            metrics = {
+                s: run_metrics(result.metrics[n * i + j], int(result.status[n * i + j]), self.settings.dt)
+                for j, s in enumerate(self.base)
+            }
             objective, reason = judge(metrics)
             out.append(Evaluation(gains, objective, reason, metrics))
         return out

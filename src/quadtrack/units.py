@@ -13,7 +13,17 @@ import numpy as np
 from .config import Config, build_spec, load
 from .control.presets import PRESETS
 from .layout import (
-    MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_CSTATE, N_DIAG, N_KCFG, N_MEAS, N_PLANT_STATE, N_STATE, ST_OK,
+    MS_EULER,
+    MS_EULER_RATE,
+    MS_POS,
+    MS_VEL,
+    N_CSTATE,
+    N_DIAG,
+    N_KCFG,
+    N_MEAS,
+    N_PLANT_STATE,
+    N_STATE,
+    ST_OK,
     STATUS_NAMES,
 )
 from .model.plants import PL_SEED
@@ -32,8 +42,9 @@ def as_config(config) -> Config:
     return load(config)
 
 
-def measurement(position=(0.0, 0.0, 0.0), attitude=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
-                rates=(0.0, 0.0, 0.0)) -> np.ndarray:
+def measurement(
+    position=(0.0, 0.0, 0.0), attitude=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0)
+) -> np.ndarray:
     """The measurement (layout MS_*) of a vehicle at ``position`` (m) with ZYX Euler angles ``attitude``
     (phi, theta, psi; rad), ``velocity`` (m/s) and Euler-angle ``rates`` (rad/s): the rotation matrix
     and body rates derived as the seed plant does."""
@@ -87,10 +98,19 @@ class Controller:
 
     def step(self, t: float, measurement, reference) -> np.ndarray:
         """Rotor thrust commands (N) at time t for ``measurement`` (N_MEAS,) and ``reference`` (4, 3)."""
-        self.status = int(entry.controller_step(
-            self.codes, self.gains, self.settings, self.state, float(t),
-            _vector(measurement, (N_MEAS,), "measurement"), _vector(reference, (4, 3), "reference"),
-            self._f, self.diagnostics))
+        self.status = int(
+            entry.controller_step(
+                self.codes,
+                self.gains,
+                self.settings,
+                self.state,
+                float(t),
+                _vector(measurement, (N_MEAS,), "measurement"),
+                _vector(reference, (4, 3), "reference"),
+                self._f,
+                self.diagnostics,
+            )
+        )
         return self._f.copy() if self.status == ST_OK else np.full(4, math.nan)
 
 
@@ -134,8 +154,19 @@ class Plant:
         t = self.t
         code = s.structure[CODE_PLANT]
         entry.plant_actuate(code, s.plant, _vector(thrusts, (4,), "thrusts"), self.thrusts, self.inputs)
-        entry.plant_advance(code, self.state, self.inputs, t, self.dt, self.substeps, s.plant,
-                            s.structure[CODE_DISTURBANCE], s.dist, self.disturbance, self.measurement)
+        entry.plant_advance(
+            code,
+            self.state,
+            self.inputs,
+            t,
+            self.dt,
+            self.substeps,
+            s.plant,
+            s.structure[CODE_DISTURBANCE],
+            s.dist,
+            self.disturbance,
+            self.measurement,
+        )
         self.k += 1
         return self.measurement.copy()
 

@@ -31,6 +31,7 @@ def input_file(text: str) -> str:
     """An argparse type: the path of an input file. A path ending in a separator names a folder, which
     the operating system's path handling would otherwise drop and read the file it names."""
     if text.endswith(("/", "\\")):
-        raise argparse.ArgumentTypeError(f"{text}: ends in {text[-1]!r}, so it names a folder; give the file's "
-                                         f"path without it")
+        raise argparse.ArgumentTypeError(
+            f"{text}: ends in {text[-1]!r}, so it names a folder; give the file's path without it"
+        )
     return text

@@ -7,8 +7,10 @@ import traceback
 
 from ..output import OutputExists, written
 
-REPORT = ("please report it with the command line, the configuration file and this message at the "
-          "project's issue tracker (QUADTRACK_DEBUG=1 prints the traceback)")
+REPORT = (
+    "please report it with the command line, the configuration file and this message at the "
+    "project's issue tracker (QUADTRACK_DEBUG=1 prints the traceback)"
+)
 
 
 class UserError(Exception):

@@ -31,20 +31,41 @@ def _controllers(text: str) -> list:
 
 
 def register(sub):
-    p = sub.add_parser("montecarlo", help="Monte-Carlo robustness study of one or more controllers under the "
-                                          "uncertainty of a TOML file's [uncertainty] section")
-    p.add_argument("config", metavar="CONFIG.toml", type=input_file, help="run configuration plus an [uncertainty] section")
-    p.add_argument("--runs", type=at_least(1), required=True, help="number of drawn runs (each flown by every controller)")
+    p = sub.add_parser(
+        "montecarlo",
+        help="Monte-Carlo robustness study of one or more controllers under the "
+        "uncertainty of a TOML file's [uncertainty] section",
+    )
+    p.add_argument(
+        "config", metavar="CONFIG.toml", type=input_file, help="run configuration plus an [uncertainty] section"
+    )
+    p.add_argument(
+        "--runs", type=at_least(1), required=True, help="number of drawn runs (each flown by every controller)"
+    )
     p.add_argument("--seed", type=seed, required=True, help="seed of the draws; run i draws from (seed, i)")
-    p.add_argument("--controllers", type=_controllers, metavar="A,B",
-                   help="comma-separated presets flown over the same draws (default: the file's controller)")
-    p.add_argument("--out", metavar="DIR", help="write runs.csv, runs.parquet, summary.json, summary.md here, "
-                                                "and each chunk as it finishes (chunks/)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run the chunks on this Dask distributed scheduler (e.g. tcp://host:8786)")
+    p.add_argument(
+        "--controllers",
+        type=_controllers,
+        metavar="A,B",
+        help="comma-separated presets flown over the same draws (default: the file's controller)",
+    )
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write runs.csv, runs.parquet, summary.json, summary.md here, and each chunk as it finishes (chunks/)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the chunks on this Dask distributed scheduler (e.g. tcp://host:8786)",
+    )
     p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
-    p.add_argument("--chunk-size", type=at_least(1), metavar="K",
-                   help=f"runs per chunk (default {DEFAULT_CHUNK_SIZE}, or the resumed study's)")
+    p.add_argument(
+        "--chunk-size",
+        type=at_least(1),
+        metavar="K",
+        help=f"runs per chunk (default {DEFAULT_CHUNK_SIZE}, or the resumed study's)",
+    )
     p.add_argument("--force", action="store_true", help="start over in an --out folder that holds a study")
     p.add_argument("--quiet", action="store_true", help="print neither the summary nor a progress bar")
     p.set_defaults(run=run)
@@ -59,15 +80,30 @@ def run(args):
     names = args.controllers or [study.controller.name]
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
     console = make_console()
-    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                   TimeRemainingColumn(), console=console, transient=True,
-                   disable=args.quiet or not console.is_terminal)
-    task = bar.add_task(f"{args.runs} run{'s' * (args.runs != 1)} x {len(names)} controller{'s' * (len(names) != 1)}",
-                        total=args.runs)
+    bar = Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+        disable=args.quiet or not console.is_terminal,
+    )
+    task = bar.add_task(
+        f"{args.runs} run{'s' * (args.runs != 1)} x {len(names)} controller{'s' * (len(names) != 1)}", total=args.runs
+    )
     try:
         with bar:
-            summary = run_study(plan, args.chunk_size, args.out, args.resume, args.force, args.scheduler,
-                                on_chunk=lambda n: bar.advance(task, n))
+            summary = run_study(
+                plan,
+                args.chunk_size,
+                args.out,
+                args.resume,
+                args.force,
+                args.scheduler,
+                on_chunk=lambda n: bar.advance(task, n),
+            )
         if args.out:
             write_text(Path(args.out) / "summary.md", markdown_summary(summary), force=True)
     except StudyFolderError as exc:

@@ -14,7 +14,9 @@ from .progress import Phases
 
 def register(sub):
     p = sub.add_parser("plot", help="draw the figures of saved runs (.npz) again, without simulating")
-    p.add_argument("runs", metavar="RUN.npz", nargs="+", type=input_file, help="saved runs, e.g. DIR/runs/normal/ppstsmc.npz")
+    p.add_argument(
+        "runs", metavar="RUN.npz", nargs="+", type=input_file, help="saved runs, e.g. DIR/runs/normal/ppstsmc.npz"
+    )
     p.add_argument("--out", metavar="DIR", required=True, help="write DIR/figures/<scenario>/*.png|svg")
     p.add_argument("--force", action="store_true", help="overwrite existing figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -32,8 +34,10 @@ def run(args):
             raise UserError(unreadable(path, exc)) from None
         group = groups.setdefault(run.scenario, [])
         if any(r.controller == run.controller for r in group):
-            raise UserError(f"{path}: a second run of scenario {run.scenario!r} by {run.controller!r}; "
-                            f"give each scenario's controller once")
+            raise UserError(
+                f"{path}: a second run of scenario {run.scenario!r} by {run.controller!r}; "
+                f"give each scenario's controller once"
+            )
         group.append(run)
         files.setdefault(run.scenario, []).append(path)
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force, bundle.FIGURE_ENTRIES) as stage:

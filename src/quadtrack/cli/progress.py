@@ -7,7 +7,6 @@ go through its console, so they appear above the bar.
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-
 PIPED_WIDTH = 160
 """Characters a line when stdout is not a terminal: rich would assume 80 and wrap the tables."""
 
@@ -24,9 +23,15 @@ class Phases:
 
     def __init__(self, quiet: bool):
         self.console = console()
-        self._bar = Progress(TextColumn("{task.description:<40}"), BarColumn(), MofNCompleteColumn(),
-                             TimeElapsedColumn(), console=self.console, transient=True,
-                             disable=quiet or not self.console.is_terminal)
+        self._bar = Progress(
+            TextColumn("{task.description:<40}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=self.console,
+            transient=True,
+            disable=quiet or not self.console.is_terminal,
+        )
         self._task = self._bar.add_task("", total=0)
         self._started = False
 

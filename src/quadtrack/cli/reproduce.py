@@ -9,9 +9,21 @@ from . import results
 from .progress import Phases
 
 CONTROLLERS = (
-    "eerl", "ifpprl", "ppstsmc", "pid", "se3", "sta",
-    "ppstsmc-funnel", "ppstsmc-surface", "ppstsmc-expgain", "ppstsmc-observer",
-    "eerl-observer", "ifpprl-observer", "pid-observer", "se3-observer", "sta-observer",
+    "eerl",
+    "ifpprl",
+    "ppstsmc",
+    "pid",
+    "se3",
+    "sta",
+    "ppstsmc-funnel",
+    "ppstsmc-surface",
+    "ppstsmc-expgain",
+    "ppstsmc-observer",
+    "eerl-observer",
+    "ifpprl-observer",
+    "pid-observer",
+    "se3-observer",
+    "sta-observer",
 )
 """Controllers that ``reproduce`` flies, in table order: the seed's three, what users would pick
 instead, the ablations of the proposed controller, then every baseline without its observer."""
@@ -45,7 +57,15 @@ def run(args):
         if stage is not None:
             runs = bundle.recorded(study)
             phases.expect(bundle.steps(runs))
-            bundle.write(stage, runs, data, "Reproduction of the seed's scenarios",
-                         f"quadtrack reproduce --out {args.out}", seed_tables=True, exports=args.export,
-                         step=phases.step, workers=bundle.cpus())
+            bundle.write(
+                stage,
+                runs,
+                data,
+                "Reproduction of the seed's scenarios",
+                f"quadtrack reproduce --out {args.out}",
+                seed_tables=True,
+                exports=args.export,
+                step=phases.step,
+                workers=bundle.cpus(),
+            )
     return 0

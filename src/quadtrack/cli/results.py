@@ -11,10 +11,18 @@ from .errors import UserError
 
 def add_options(p, what: str) -> None:
     """--out, --export, --force and --quiet; ``what`` names the runs ("saved runs", "the saved run")."""
-    p.add_argument("--out", metavar="DIR",
-                   help=f"write figures (PNG, SVG), tables, {what}, results.json and the HTML/Markdown report here")
-    p.add_argument("--export", metavar="FORMATS", type=export_kinds, default=(),
-                   help=f"also save each run as {' and/or '.join(EXPORTS[1:])} (comma-separated), beside the .npz")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help=f"write figures (PNG, SVG), tables, {what}, results.json and the HTML/Markdown report here",
+    )
+    p.add_argument(
+        "--export",
+        metavar="FORMATS",
+        type=export_kinds,
+        default=(),
+        help=f"also save each run as {' and/or '.join(EXPORTS[1:])} (comma-separated), beside the .npz",
+    )
     p.add_argument("--force", action="store_true", help="overwrite existing result files")
     p.add_argument("--quiet", action="store_true", help="print neither the tables nor a progress bar")
 
@@ -24,16 +32,20 @@ def check(args) -> None:
     folder only) or that cannot both be written (--json where the --out folder goes). ``--json -`` writes the
     JSON onto standard output and implies --quiet."""
     if args.export and not args.out:
-        raise UserError(f"--export {','.join(args.export)} needs --out DIR: the exports are written beside "
-                        f"the saved runs, in DIR/runs/")
+        raise UserError(
+            f"--export {','.join(args.export)} needs --out DIR: the exports are written beside "
+            f"the saved runs, in DIR/runs/"
+        )
     if args.json == STDOUT:
         args.quiet = True  # the JSON is the output: no table or bar may mix into it
     elif args.json and args.out:
         json_path, out = Path(args.json).absolute(), Path(args.out).absolute()
         inside = json_path.relative_to(out).parts[0] if out in json_path.parents else None
         if json_path == out or json_path in out.parents or inside in ENTRIES:
-            raise UserError(f"--json {args.json} and --out {args.out} overlap (the folder holds "
-                            f"{', '.join(ENTRIES)}); write the JSON file outside the results folder")
+            raise UserError(
+                f"--json {args.json} and --out {args.out} overlap (the folder holds "
+                f"{', '.join(ENTRIES)}); write the JSON file outside the results folder"
+            )
 
 
 def export_kinds(text: str) -> tuple:

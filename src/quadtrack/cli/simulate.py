@@ -15,7 +15,9 @@ from .progress import Phases
 
 def register(sub):
     p = sub.add_parser("simulate", help="simulate one run configured by a TOML file")
-    p.add_argument("config", metavar="CONFIG.toml", type=input_file, help="configuration (every field defaults to the seed)")
+    p.add_argument(
+        "config", metavar="CONFIG.toml", type=input_file, help="configuration (every field defaults to the seed)"
+    )
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON (- : onto standard output)")
     results.add_options(p, "the saved run")
     p.set_defaults(run=run)
@@ -25,8 +27,10 @@ def run(args):
     results.check(args)
     data = cfg.read(args.config)
     if "uncertainty" in data:  # a study file: not one run
-        raise UserError(f"{args.config}: has an [uncertainty] section, a Monte-Carlo study; run it with "
-                        f"quadtrack montecarlo {args.config} --runs N")
+        raise UserError(
+            f"{args.config}: has an [uncertainty] section, a Monte-Carlo study; run it with "
+            f"quadtrack montecarlo {args.config} --runs N"
+        )
     config = cfg.Config.model_validate(data)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     name, scenario = config.controller.name, Path(args.config).stem
@@ -44,7 +48,15 @@ def run(args):
         if stage is not None:
             runs = bundle.recorded(study)
             phases.expect(bundle.steps(runs))
-            bundle.write(stage, runs, study.to_json(), f"Run {scenario} ({name})",
-                         f"quadtrack simulate {args.config} --out {args.out}", seed_tables=False,
-                         exports=args.export, step=phases.step, workers=bundle.cpus())
+            bundle.write(
+                stage,
+                runs,
+                study.to_json(),
+                f"Run {scenario} ({name})",
+                f"quadtrack simulate {args.config} --out {args.out}",
+                seed_tables=False,
+                exports=args.export,
+                step=phases.step,
+                workers=bundle.cpus(),
+            )
     return 0

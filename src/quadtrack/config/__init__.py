@@ -17,29 +17,85 @@ view and the checks that need it) and ``files`` (reading a TOML file). Their nam
 """
 
 from .build import (
-    FILTER_STEP_LIMIT, OBSERVER_STEP_LIMIT, build_spec, check_initial_funnel, check_rates, shared_settings,
+    FILTER_STEP_LIMIT,
+    OBSERVER_STEP_LIMIT,
+    build_spec,
+    check_initial_funnel,
+    check_rates,
+    shared_settings,
 )
-from .errors import FieldError, closest
-from .explain import explain, field_error
-from .files import MAX_FILE_BYTES, ConfigFileError, load, read, unreadable
-from .schema import (
-    DT_MIN, LAW_PARAMS, LAW_RANGES, MAX_PLANT_STEPS, REF_PARAMS, Config, ControllerConfig, DisturbanceConfig,
-    FunnelConfig, InitialConfig, LoopConfig, ModelConfig, PlantConfig, ReferenceConfig, SimulationConfig,
-    SurfaceConfig, parameter_field, parameters_model, with_overrides,
-)
-from .section import Count, Real
 
 # private helpers that other modules and the tests import from here
-from .errors import _dotted  # noqa: F401
-from .explain import _is_model, _strip  # noqa: F401
-from .schema import _merge  # noqa: F401
-from .section import _Section  # noqa: F401
+from .errors import (
+    FieldError,
+    _dotted,  # noqa: F401
+    closest,
+)
+from .explain import _is_model, _strip, explain, field_error  # noqa: F401
+from .files import MAX_FILE_BYTES, ConfigFileError, load, read, unreadable
+from .schema import (
+    DT_MIN,
+    LAW_PARAMS,
+    LAW_RANGES,
+    MAX_PLANT_STEPS,
+    REF_PARAMS,
+    Config,
+    ControllerConfig,
+    DisturbanceConfig,
+    FunnelConfig,
+    InitialConfig,
+    LoopConfig,
+    ModelConfig,
+    PlantConfig,
+    ReferenceConfig,
+    SimulationConfig,
+    SurfaceConfig,
+    _merge,  # noqa: F401
+    parameter_field,
+    parameters_model,
+    with_overrides,
+)
+from .section import (
+    Count,
+    Real,
+    _Section,  # noqa: F401
+)
 
 __all__ = [
-    "DT_MIN", "FILTER_STEP_LIMIT", "LAW_PARAMS", "LAW_RANGES", "MAX_FILE_BYTES", "MAX_PLANT_STEPS",
-    "OBSERVER_STEP_LIMIT", "REF_PARAMS", "Config", "ConfigFileError", "ControllerConfig", "Count",
-    "DisturbanceConfig", "FieldError", "FunnelConfig", "InitialConfig", "LoopConfig", "ModelConfig", "PlantConfig",
-    "Real", "ReferenceConfig", "SimulationConfig", "SurfaceConfig", "build_spec", "check_initial_funnel",
-    "check_rates", "closest", "explain", "field_error", "load", "parameter_field", "parameters_model", "read",
-    "shared_settings", "unreadable", "with_overrides",
+    "DT_MIN",
+    "FILTER_STEP_LIMIT",
+    "LAW_PARAMS",
+    "LAW_RANGES",
+    "MAX_FILE_BYTES",
+    "MAX_PLANT_STEPS",
+    "OBSERVER_STEP_LIMIT",
+    "REF_PARAMS",
+    "Config",
+    "ConfigFileError",
+    "ControllerConfig",
+    "Count",
+    "DisturbanceConfig",
+    "FieldError",
+    "FunnelConfig",
+    "InitialConfig",
+    "LoopConfig",
+    "ModelConfig",
+    "PlantConfig",
+    "Real",
+    "ReferenceConfig",
+    "SimulationConfig",
+    "SurfaceConfig",
+    "build_spec",
+    "check_initial_funnel",
+    "check_rates",
+    "closest",
+    "explain",
+    "field_error",
+    "load",
+    "parameter_field",
+    "parameters_model",
+    "read",
+    "shared_settings",
+    "unreadable",
+    "with_overrides",
 ]

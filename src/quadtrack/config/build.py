@@ -33,26 +33,40 @@ def check_rates(controller: ControllerConfig, dt: float) -> None:
     d = controller.design()
     for where, loop in (("outer", d.outer), ("inner", d.inner)):
         if not loop.observer_gain * dt < OBSERVER_STEP_LIMIT:
-            raise FieldError(("controller", where, "observer_gain"), "too large for the control period",
-                             loop.observer_gain, f"L dt < {_num(OBSERVER_STEP_LIMIT)}, so L < "
-                             f"{_num(OBSERVER_STEP_LIMIT / dt)} at dt = {_num(dt)}")
+            raise FieldError(
+                ("controller", where, "observer_gain"),
+                "too large for the control period",
+                loop.observer_gain,
+                f"L dt < {_num(OBSERVER_STEP_LIMIT)}, so L < {_num(OBSERVER_STEP_LIMIT / dt)} at dt = {_num(dt)}",
+            )
     if not controller.filter_wn * dt < FILTER_STEP_LIMIT:
-        raise FieldError(("controller", "filter_wn"), "too large for the control period", controller.filter_wn,
-                         f"wn dt < {_num(FILTER_STEP_LIMIT)}, so filter_wn < {_num(FILTER_STEP_LIMIT / dt)} "
-                         f"at dt = {_num(dt)}")
+        raise FieldError(
+            ("controller", "filter_wn"),
+            "too large for the control period",
+            controller.filter_wn,
+            f"wn dt < {_num(FILTER_STEP_LIMIT)}, so filter_wn < {_num(FILTER_STEP_LIMIT / dt)} at dt = {_num(dt)}",
+        )
 
 
 def build_spec(config: Config) -> RunSpec:
     """The kernel's view of a configuration; ValueError if a piece code of its structure is unknown."""
     d = config.controller.design()
     # every disturbance kind of the configuration ("none", "seed", "harmonic") is a row of the harmonic piece
-    structure = Structure(**d.codes(), reference=REFERENCES.by_name(config.reference.kind).code,
-                          disturbance=DISTURBANCES.by_name("harmonic").code)
+    structure = Structure(
+        **d.codes(),
+        reference=REFERENCES.by_name(config.reference.kind).code,
+        disturbance=DISTURBANCES.by_name("harmonic").code,
+    )
     check_structure(structure)
     return RunSpec(
-        structure=structure, plant=config.plant.array(), model=config.model.resolve(config.plant).array(),
-        gains=d.gain_rows(), ctrl=config.controller.array(), ref=config.reference.array(),
-        dist=config.disturbance.array(), x0=config.initial.array(),
+        structure=structure,
+        plant=config.plant.array(),
+        model=config.model.resolve(config.plant).array(),
+        gains=d.gain_rows(),
+        ctrl=config.controller.array(),
+        ref=config.reference.array(),
+        dist=config.disturbance.array(),
+        x0=config.initial.array(),
     )
 
 
@@ -78,7 +92,10 @@ def check_initial_funnel(spec: RunSpec) -> None:
             name = L.CHANNELS[c]
             field = ("initial", "position", c) if c < 3 else ("initial", "attitude", 2)
             loop = "outer" if c < 3 else "inner"
-            raise FieldError(field, f"initial error on {name} outside its funnel at t = 0", float(x0),
-                             f"{_num(x_d + lo)} < {name}(0) < {_num(x_d + hi)}, i.e. -delta_plus rho0 < "
-                             f"{name}(0) - {name}_d(0) < delta_minus rho0 of controller.{loop}.funnel.{name}")
-
+            raise FieldError(
+                field,
+                f"initial error on {name} outside its funnel at t = 0",
+                float(x0),
+                f"{_num(x_d + lo)} < {name}(0) < {_num(x_d + hi)}, i.e. -delta_plus rho0 < "
+                f"{name}(0) - {name}_d(0) < delta_minus rho0 of controller.{loop}.funnel.{name}",
+            )

@@ -10,13 +10,26 @@ from .errors import _NO_VALUE, FieldError, _dotted, _num, _unknown
 from .section import _Section
 
 _PROBLEMS = {
-    "greater_than": "out of range", "greater_than_equal": "out of range", "less_than": "out of range",
-    "less_than_equal": "out of range", "finite_number": "not a finite number", "float_type": "not a number",
-    "float_parsing": "not a number", "int_type": "not a whole number", "int_parsing": "not a whole number",
-    "int_from_float": "not a whole number", "missing": "missing", "model_type": "not a table",
-    "dict_type": "not a table", "model_attributes_type": "not a table", "list_type": "not an array",
-    "tuple_type": "not an array", "too_long": "wrong number of elements",
-    "too_short": "wrong number of elements", "string_type": "not a string", "literal_error": "unknown choice",
+    "greater_than": "out of range",
+    "greater_than_equal": "out of range",
+    "less_than": "out of range",
+    "less_than_equal": "out of range",
+    "finite_number": "not a finite number",
+    "float_type": "not a number",
+    "float_parsing": "not a number",
+    "int_type": "not a whole number",
+    "int_parsing": "not a whole number",
+    "int_from_float": "not a whole number",
+    "missing": "missing",
+    "model_type": "not a table",
+    "dict_type": "not a table",
+    "model_attributes_type": "not a table",
+    "list_type": "not an array",
+    "tuple_type": "not an array",
+    "too_long": "wrong number of elements",
+    "too_short": "wrong number of elements",
+    "string_type": "not a string",
+    "literal_error": "unknown choice",
 }
 
 

@@ -7,7 +7,7 @@ that the kernel can run it (``build.check_rates``, ``build.check_initial_funnel`
 
 import math
 from dataclasses import asdict, replace
-from typing import Literal, Optional
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, create_model, field_validator, model_validator
@@ -46,11 +46,18 @@ class PlantConfig(_Section):
     iy: Real = Field(0.0021, gt=0, description="about the body y axis (kg m^2)")
     iz: Real = Field(0.0036, gt=0, description="about the body z axis (kg m^2)")
     arm: Real = Field(0.2, gt=0, description="L, rotor to centre of mass (m)")
-    yaw_coefficient: Optional[Real] = Field(None, gt=0, description="coefficient of the allocation's yaw row "
-                                            "U4 = k (F4 + F2 - F1 - F3) (m); defaults to arm, as in the seed")
-    rotor_min: Optional[Real] = Field(None, description="rotor thrust floor (N); 0 when only rotor_max is given "
-                                      "(rotors cannot push), else unbounded unless given")
-    rotor_max: Optional[Real] = Field(None, gt=0, description="rotor thrust ceiling (N); unbounded unless given")
+    yaw_coefficient: Real | None = Field(
+        None,
+        gt=0,
+        description="coefficient of the allocation's yaw row "
+        "U4 = k (F4 + F2 - F1 - F3) (m); defaults to arm, as in the seed",
+    )
+    rotor_min: Real | None = Field(
+        None,
+        description="rotor thrust floor (N); 0 when only rotor_max is given "
+        "(rotors cannot push), else unbounded unless given",
+    )
+    rotor_max: Real | None = Field(None, gt=0, description="rotor thrust ceiling (N); unbounded unless given")
 
     @model_validator(mode="before")
     @classmethod
@@ -63,8 +70,12 @@ class PlantConfig(_Section):
     @model_validator(mode="after")
     def _limits(self):
         if self.rotor_min is not None and self.rotor_max is not None and self.rotor_min >= self.rotor_max:
-            raise FieldError(("rotor_min",), "must be below rotor_max", self.rotor_min,
-                             f"rotor_min < rotor_max = {_num(self.rotor_max)}")
+            raise FieldError(
+                ("rotor_min",),
+                "must be below rotor_max",
+                self.rotor_min,
+                f"rotor_min < rotor_max = {_num(self.rotor_max)}",
+            )
         return self
 
     def array(self) -> np.ndarray:
@@ -81,16 +92,15 @@ class ModelConfig(_Section):
     """The controller's belief about the plant; a field left out takes the plant's value (and the
     resolved limits follow the plant's rule: rotor_max alone sets rotor_min = 0)."""
 
-    mass: Optional[Real] = Field(None, gt=0)
-    gravity: Optional[Real] = Field(None, gt=0)
-    ix: Optional[Real] = Field(None, gt=0)
-    iy: Optional[Real] = Field(None, gt=0)
-    iz: Optional[Real] = Field(None, gt=0)
-    arm: Optional[Real] = Field(None, gt=0)
-    yaw_coefficient: Optional[Real] = Field(None, gt=0)
-    rotor_min: Optional[Real] = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max "
-                                      "is given")
-    rotor_max: Optional[Real] = Field(None, gt=0)
+    mass: Real | None = Field(None, gt=0)
+    gravity: Real | None = Field(None, gt=0)
+    ix: Real | None = Field(None, gt=0)
+    iy: Real | None = Field(None, gt=0)
+    iz: Real | None = Field(None, gt=0)
+    arm: Real | None = Field(None, gt=0)
+    yaw_coefficient: Real | None = Field(None, gt=0)
+    rotor_min: Real | None = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max is given")
+    rotor_max: Real | None = Field(None, gt=0)
 
     def resolve(self, plant: PlantConfig) -> PlantConfig:
         values = plant.model_dump()
@@ -110,8 +120,9 @@ class FunnelConfig(_Section):
     @model_validator(mode="after")
     def _order(self):
         if not self.rho0 > self.rhoinf:
-            raise FieldError(("rho0",), "must be greater than rhoinf", self.rho0,
-                             f"rho0 > rhoinf = {_num(self.rhoinf)}")
+            raise FieldError(
+                ("rho0",), "must be greater than rhoinf", self.rho0, f"rho0 > rhoinf = {_num(self.rhoinf)}"
+            )
         return self
 
 
@@ -169,9 +180,13 @@ class ControllerConfig(_Section):
     name: str = Field("ppstsmc", description="a preset (below)")
     filter_wn: Real = Field(COMMAND_FILTER_WN, gt=0, description="attitude command-filter bandwidth (rad/s)")
     uz_min: Real = Field(0.1, gt=0, description="floor on u_z at the thrust extraction (N)")
-    tilt_max: Real = Field(1.2, gt=0, lt=math.pi / 2,
-                           description="bound on the commanded tilt acos(cos phi_d cos theta_d) (rad); "
-                                       "a steeper command keeps its direction")
+    tilt_max: Real = Field(
+        1.2,
+        gt=0,
+        lt=math.pi / 2,
+        description="bound on the commanded tilt acos(cos phi_d cos theta_d) (rad); "
+        "a steeper command keeps its direction",
+    )
     outer: dict = Field(default_factory=dict)
     inner: dict = Field(default_factory=dict)
 
@@ -222,7 +237,9 @@ def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
     with _located((where,), LoopConfig):
         merged = LoopConfig.model_validate(_merge(d, override))
     return Loop(
-        transform=merged.transform, law=merged.law, law_params=dict(merged.law_params),
+        transform=merged.transform,
+        law=merged.law,
+        law_params=dict(merged.law_params),
         surface=Surface(**merged.surface.model_dump()),
         funnels=tuple(Funnel(**merged.funnel[c].model_dump()) for c in channels),
         observer_gain=merged.observer_gain,
@@ -276,16 +293,22 @@ class _DisturbanceKind(_Section):
     """The fields of ``DisturbanceConfig`` that are not parameters of the harmonic piece."""
 
     kind: Literal["none", "seed", HARMONIC.name] = "none"  # type: ignore[valid-type, name-defined]
-    channels: list[Literal[L.CHANNELS]] = Field(default_factory=lambda: list(L.CHANNELS),  # type: ignore[valid-type]
-                                                description="the channels it acts on")
+    channels: list[Literal[L.CHANNELS]] = Field(  # type: ignore[valid-type]
+        default_factory=lambda: list(L.CHANNELS),  # type: ignore[valid-type]
+        description="the channels it acts on",
+    )
 
     @model_validator(mode="after")
     def _used(self):
         if self.kind != HARMONIC.name:
             for p in HARMONIC.parameters:
                 if getattr(self, p.name) != p.default:
-                    raise FieldError((p.name,), f"is not used by kind = {self.kind!r}", getattr(self, p.name),
-                                     f"only with kind = {HARMONIC.name!r}")
+                    raise FieldError(
+                        (p.name,),
+                        f"is not used by kind = {self.kind!r}",
+                        getattr(self, p.name),
+                        f"only with kind = {HARMONIC.name!r}",
+                    )
         return self
 
     def array(self) -> np.ndarray:
@@ -302,11 +325,14 @@ class _DisturbanceKind(_Section):
 
 
 DisturbanceConfig = create_model(
-    "DisturbanceConfig", __base__=_DisturbanceKind, **{p.name: (Real, parameter_field(p)) for p in HARMONIC.parameters},
+    "DisturbanceConfig",
+    __base__=_DisturbanceKind,
+    **{p.name: (Real, parameter_field(p)) for p in HARMONIC.parameters},
     __doc__=(
         "Additive channel disturbances: d_i = [a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset], "
-        "from t_on, on the listed channels. ``kind = \"seed\"`` is the seed's sin t + 0.5 cos t exp(-0.001 t); "
-        "``\"none\"`` is zero; ``\"harmonic\"`` takes the fields as given."),
+        'from t_on, on the listed channels. ``kind = "seed"`` is the seed\'s sin t + 0.5 cos t exp(-0.001 t); '
+        '``"none"`` is zero; ``"harmonic"`` takes the fields as given.'
+    ),
 )  # type: ignore[call-overload]
 """The ``[disturbance]`` table: its kind and channels, and the harmonic piece's parameters as fields."""
 
@@ -325,13 +351,16 @@ class InitialConfig(_Section):
 
     @model_validator(mode="after")
     def _sane(self):
-        limits = {"position": (POSITION_LIMIT,) * 3, "attitude": (TILT_LIMIT, TILT_LIMIT, math.inf),
-                  "velocity": (VELOCITY_LIMIT,) * 3, "rates": (RATE_LIMIT,) * 3}
+        limits = {
+            "position": (POSITION_LIMIT,) * 3,
+            "attitude": (TILT_LIMIT, TILT_LIMIT, math.inf),
+            "velocity": (VELOCITY_LIMIT,) * 3,
+            "rates": (RATE_LIMIT,) * 3,
+        }
         for name, bounds in limits.items():
             for i, (v, bound) in enumerate(zip(getattr(self, name), bounds)):
                 if not abs(v) < bound:
-                    raise FieldError((name, i), "beyond the physical sanity limit", v,
-                                     f"|{name}[{i}]| < {_num(bound)}")
+                    raise FieldError((name, i), "beyond the physical sanity limit", v, f"|{name}[{i}]| < {_num(bound)}")
         return self
 
     def array(self) -> np.ndarray:
@@ -342,8 +371,13 @@ class SimulationConfig(_Section):
     """Control period dt (s; the plant takes ``substeps`` RK4 steps per period), duration (s), a whole
     number of periods, and one recorded sample every ``record_every`` control steps."""
 
-    dt: Real = Field(1e-3, ge=DT_MIN, le=0.1, description="control period (s); at least 1e-6 s (1 MHz, beyond any "
-                     "flight controller), which also keeps duration / dt a countable number of steps")
+    dt: Real = Field(
+        1e-3,
+        ge=DT_MIN,
+        le=0.1,
+        description="control period (s); at least 1e-6 s (1 MHz, beyond any "
+        "flight controller), which also keeps duration / dt a countable number of steps",
+    )
     duration: Real = Field(20.0, gt=0, le=3600.0, description="s, a whole number of periods")
     substeps: Count = Field(1, ge=1, le=100, description="RK4 plant steps per control period")
     record_every: Count = Field(1, ge=1, description="control steps per recorded sample")
@@ -354,15 +388,27 @@ class SimulationConfig(_Section):
             raise FieldError(("dt",), "longer than the run", self.dt, f"dt <= duration = {_num(self.duration)}")
         n = self.duration / self.dt
         if abs(n - round(n)) > 1e-6:
-            raise FieldError(("duration",), "not a whole number of control periods", self.duration,
-                             f"a multiple of dt = {_num(self.dt)}, e.g. {_num(round(n) * self.dt)}")
+            raise FieldError(
+                ("duration",),
+                "not a whole number of control periods",
+                self.duration,
+                f"a multiple of dt = {_num(self.dt)}, e.g. {_num(round(n) * self.dt)}",
+            )
         if round(n) * self.substeps > MAX_PLANT_STEPS:
-            raise FieldError(("dt",), "too many plant steps", self.dt,
-                             f"duration / dt x substeps <= {MAX_PLANT_STEPS:.0e}, "
-                             f"so dt >= {_num(self.duration * self.substeps / MAX_PLANT_STEPS)}")
+            raise FieldError(
+                ("dt",),
+                "too many plant steps",
+                self.dt,
+                f"duration / dt x substeps <= {MAX_PLANT_STEPS:.0e}, "
+                f"so dt >= {_num(self.duration * self.substeps / MAX_PLANT_STEPS)}",
+            )
         if self.record_every > round(n):
-            raise FieldError(("record_every",), "longer than the run", self.record_every,
-                             f"1 <= record_every <= duration / dt = {round(n)}")
+            raise FieldError(
+                ("record_every",),
+                "longer than the run",
+                self.record_every,
+                f"1 <= record_every <= duration / dt = {round(n)}",
+            )
         return self
 
     def settings(self) -> SimSettings:
@@ -394,4 +440,3 @@ def with_overrides(config: Config, **sections) -> Config:
     data = config.model_dump()
     data.update(sections)
     return Config(**data)
-

@@ -23,10 +23,45 @@ import numpy as np
 
 from ..jit import jit
 from ..layout import (
-    C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, CS_FILTER, CS_T0, CS_ZLAW, CS_ZOBS, DG_ATT, DG_DHAT, DG_E, DG_LIMITED,
-    DG_RHO, DG_S, DG_U, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, K_BODY, K_CTRL, K_DT, K_GIN,
-    K_MODEL, K_TAN_TILT, MS_EULER, MS_R, MS_VEL, N_CTRL, N_PLANT, P_ARM, P_FMAX, P_FMIN, P_KYAW, ST_FUNNEL_EXIT,
-    ST_GAIN_OVERFLOW, ST_NONFINITE, ST_OK,
+    C_FILTER_WN,
+    C_TILT_MAX,
+    C_UZ_MIN,
+    CS_FILTER,
+    CS_T0,
+    CS_ZLAW,
+    CS_ZOBS,
+    DG_ATT,
+    DG_DHAT,
+    DG_E,
+    DG_LIMITED,
+    DG_RHO,
+    DG_S,
+    DG_U,
+    G_DMINUS,
+    G_DPLUS,
+    G_KAPPA,
+    G_LOBS,
+    G_RHO0,
+    G_RHOINF,
+    K_BODY,
+    K_CTRL,
+    K_DT,
+    K_GIN,
+    K_MODEL,
+    K_TAN_TILT,
+    MS_EULER,
+    MS_R,
+    MS_VEL,
+    N_CTRL,
+    N_PLANT,
+    P_ARM,
+    P_FMAX,
+    P_FMIN,
+    P_KYAW,
+    ST_FUNNEL_EXIT,
+    ST_GAIN_OVERFLOW,
+    ST_NONFINITE,
+    ST_OK,
 )
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
 from ..model.attitude import extract
@@ -108,8 +143,18 @@ def workspace():
     """Scratch arrays of ``step``: funnels (6, 3), drift (6), errors (6), attitude references and errors
     (3, 3) each, the geometric errors' rotations (18), virtual inputs (3), U (4), the believed rotor
     thrusts (4) and U (4)."""
-    return (np.zeros((6, 3)), np.zeros(6), np.zeros(6), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(18),
-            np.zeros(3), np.zeros(4), np.zeros(4), np.zeros(4))
+    return (
+        np.zeros((6, 3)),
+        np.zeros(6),
+        np.zeros(6),
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        np.zeros(18),
+        np.zeros(3),
+        np.zeros(4),
+        np.zeros(4),
+        np.zeros(4),
+    )
 
 
 @jit
@@ -130,18 +175,29 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
         d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
         e_seen[c] = meas[c] - r[c, 0]
         v[c], s, z_rate, ok_c = control(
-            outer_tr, outer_law, e_seen[c], meas[MS_VEL + c] - r[c, 1], r[c, 2], (fun[c, 0], fun[c, 1], fun[c, 2]),
-            fm[c], cfg[K_GIN + c], d_hat, gains[c], state[CS_ZLAW + c],
+            outer_tr,
+            outer_law,
+            e_seen[c],
+            meas[MS_VEL + c] - r[c, 1],
+            r[c, 2],
+            (fun[c, 0], fun[c, 1], fun[c, 2]),
+            fm[c],
+            cfg[K_GIN + c],
+            d_hat,
+            gains[c],
+            state[CS_ZLAW + c],
         )
         diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
         state[CS_ZLAW + c] += dt * z_rate
         ok = ok and ok_c
-    phi_cmd, theta_cmd, u[0], limited = extract(
-        v[0], v[1], v[2], r[3, 0], cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT]
-    )
+    phi_cmd, theta_cmd, u[0], limited = extract(v[0], v[1], v[2], r[3, 0], cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT])
     u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, r[3, 0], meas)
-    phi_f, phi_fd, theta_f, theta_fd = (state[CS_FILTER], state[CS_FILTER + 1], state[CS_FILTER + 2],
-                                        state[CS_FILTER + 3])
+    phi_f, phi_fd, theta_f, theta_fd = (
+        state[CS_FILTER],
+        state[CS_FILTER + 1],
+        state[CS_FILTER + 2],
+        state[CS_FILTER + 3],
+    )
     att[0, 0], att[0, 1], att[0, 2] = phi_f, phi_fd, command_filter.acceleration(phi_f, phi_fd, phi_cmd, wn)
     att[1, 0], att[1, 1] = theta_f, theta_fd
     att[1, 2] = command_filter.acceleration(theta_f, theta_fd, theta_cmd, wn)
@@ -153,8 +209,17 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
         d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
         e_seen[c] = att_err[j, 0]
         u[1 + j], s, z_rate, ok_c = control(
-            inner_tr, inner_law, att_err[j, 0], att_err[j, 1], att_err[j, 2], (fun[c, 0], fun[c, 1], fun[c, 2]),
-            fm[c], cfg[K_GIN + c], d_hat, gains[c], state[CS_ZLAW + c],
+            inner_tr,
+            inner_law,
+            att_err[j, 0],
+            att_err[j, 1],
+            att_err[j, 2],
+            (fun[c, 0], fun[c, 1], fun[c, 2]),
+            fm[c],
+            cfg[K_GIN + c],
+            d_hat,
+            gains[c],
+            state[CS_ZLAW + c],
         )
         diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
         state[CS_ZLAW + c] += dt * z_rate

@@ -11,7 +11,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..layout import (
-    G_A, G_C1, G_C2, G_C3, G_C4, G_DMINUS, G_DPLUS, G_KAPPA, G_LOBS, G_R0, G_RHO0, G_RHOINF, N_GAIN,
+    G_A,
+    G_C1,
+    G_C2,
+    G_C3,
+    G_C4,
+    G_DMINUS,
+    G_DPLUS,
+    G_KAPPA,
+    G_LOBS,
+    G_R0,
+    G_RHO0,
+    G_RHOINF,
+    N_GAIN,
 )
 from .funnel import TRANSFORM_NAMES
 from .geometric import ATTITUDE_NAMES
@@ -65,7 +77,12 @@ class Loop:
         rows = np.zeros((3, N_GAIN))
         for c, fn in enumerate(self.funnels):
             rows[c, [G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS]] = (
-                fn.rho0, fn.rhoinf, fn.kappa, fn.delta_plus, fn.delta_minus)
+                fn.rho0,
+                fn.rhoinf,
+                fn.kappa,
+                fn.delta_plus,
+                fn.delta_minus,
+            )
             sf = self.surface
             rows[c, [G_C1, G_C2, G_C3, G_C4, G_A]] = sf.c1, sf.c2, sf.c3, sf.c4, sf.a
             for i, name in enumerate(names):
@@ -89,8 +106,10 @@ class Design:
         if self.attitude not in ATTITUDE_NAMES:
             raise ValueError(f"attitude must be one of {', '.join(ATTITUDE_NAMES)}, not {self.attitude!r}")
         if self.attitude == "geometric" and self.inner.transform != "raw":
-            raise ValueError("geometric attitude errors need the raw transform in the inner loop "
-                             "(the funnel is defined on the Euler-angle errors)")
+            raise ValueError(
+                "geometric attitude errors need the raw transform in the inner loop "
+                "(the funnel is defined on the Euler-angle errors)"
+            )
 
     def gain_rows(self) -> np.ndarray:
         return np.vstack([self.outer.rows(), self.inner.rows()])
@@ -98,5 +117,10 @@ class Design:
     def codes(self) -> dict:
         """The kernel-structure fields this design sets (``simulation.kernel.Structure``), by name."""
         (ot, ol), (it, il) = self.outer.codes(), self.inner.codes()
-        return {"outer_transform": ot, "outer_law": ol, "inner_transform": it, "inner_law": il,
-                "attitude": ATTITUDE_NAMES.index(self.attitude)}
+        return {
+            "outer_transform": ot,
+            "outer_law": ol,
+            "inner_transform": it,
+            "inner_law": il,
+            "attitude": ATTITUDE_NAMES.index(self.attitude),
+        }

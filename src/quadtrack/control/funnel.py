@@ -90,12 +90,22 @@ def _unknown(e, ed, xdd, funnel, g):
     """A transform no record has: NaN (the run ends as non-finite)."""
     return math.nan, math.nan, math.nan, math.nan, True, math.nan
 
+
 TRANSFORM = "error transform"
-TRANSFORMS = Table(TRANSFORM, (
-    Piece(TRANSFORM, "raw", TR_RAW, raw_error, "no funnel: lambda = e, the conventional controllers'"),
-    Piece(TRANSFORM, "funnel", TR_FUNNEL, funnel_error_at,
-          "prescribed performance: lambda maps the channel's funnel onto the real line"),
-), _unknown)
+TRANSFORMS = Table(
+    TRANSFORM,
+    (
+        Piece(TRANSFORM, "raw", TR_RAW, raw_error, "no funnel: lambda = e, the conventional controllers'"),
+        Piece(
+            TRANSFORM,
+            "funnel",
+            TR_FUNNEL,
+            funnel_error_at,
+            "prescribed performance: lambda maps the channel's funnel onto the real line",
+        ),
+    ),
+    _unknown,
+)
 """The registry records of the error transforms; their parameters are the channel's funnel (``Funnel``)."""
 
 error_transform = TRANSFORMS.dispatch

@@ -63,8 +63,7 @@ def geometric_errors(x, att, work, out):
     rotation_from_trig(attitude_trig(att[0, 0], att[1, 0], att[2, 0]), work, 0)
     for i in range(3):
         for k in range(3):
-            work[9 + 3 * i + k] = (x[MS_R + i] * work[k] + x[MS_R + 3 + i] * work[3 + k]
-                                   + x[MS_R + 6 + i] * work[6 + k])
+            work[9 + 3 * i + k] = x[MS_R + i] * work[k] + x[MS_R + 3 + i] * work[3 + k] + x[MS_R + 6 + i] * work[6 + k]
     # w = Q Omega_d into column 1 and Q Omega_d' into column 2, then finish both in place
     for i in range(3):
         q0, q1, q2 = work[9 + 3 * i], work[10 + 3 * i], work[11 + 3 * i]
@@ -86,6 +85,7 @@ def _unknown(x, att, work, out):
     """Attitude errors no record has: NaN (the run ends as non-finite)."""
     out[:, :] = math.nan
 
+
 @jit
 def collective_thrust(code, u1, phi_c, theta_c, psi_c, x):
     """Total thrust: the cascade's U1 = |F_des| (Euler), or Lee's f = F_des . R e3 (geometric), with
@@ -99,11 +99,20 @@ def collective_thrust(code, u1, phi_c, theta_c, psi_c, x):
 
 
 ATTITUDE = "attitude error"
-ATTITUDES = Table(ATTITUDE, (
-    Piece(ATTITUDE, "euler", ATT_EULER, euler_errors, "per-channel Euler-angle errors, the seed's"),
-    Piece(ATTITUDE, "geometric", ATT_GEOMETRIC, geometric_errors,
-          "the SO(3) attitude errors of Lee, Leok and McClamroch (2010)"),
-), _unknown)
+ATTITUDES = Table(
+    ATTITUDE,
+    (
+        Piece(ATTITUDE, "euler", ATT_EULER, euler_errors, "per-channel Euler-angle errors, the seed's"),
+        Piece(
+            ATTITUDE,
+            "geometric",
+            ATT_GEOMETRIC,
+            geometric_errors,
+            "the SO(3) attitude errors of Lee, Leok and McClamroch (2010)",
+        ),
+    ),
+    _unknown,
+)
 """The registry records of the inner-loop attitude errors."""
 
 attitude_errors = ATTITUDES.dispatch

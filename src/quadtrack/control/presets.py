@@ -50,6 +50,7 @@ def budget_breach(m: dict) -> str:
         return f"peak tilt above {TILT_BUDGET} rad"
     return ""
 
+
 # Funnels: rho0 well above the seed's initial errors (0.2 m, -0.2 m, -0.5 m, 0.2 rad), rhoinf 0.02.
 SEED_FUNNELS_OUTER = (Funnel(0.7, 0.02, 0.9), Funnel(0.7, 0.02, 0.9), Funnel(1.8, 0.02, 0.9))
 SEED_FUNNELS_INNER = (Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.02, 1.3))
@@ -63,8 +64,14 @@ EERL_E_FLOOR = 1e-6
 
 # --- one loop of each controller from that loop's gains (the names the tuner searches) --------------
 def _ppstsmc_loop(g, funnels):
-    return Loop("funnel", "exp_super_twisting", {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": 1.0},
-                Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]), funnels, g["L"])
+    return Loop(
+        "funnel",
+        "exp_super_twisting",
+        {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": 1.0},
+        Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
+        funnels,
+        g["L"],
+    )
 
 
 def _eerl_loop(g, funnels):
@@ -78,8 +85,14 @@ def _ifpprl_loop(g, funnels):
 
 
 def _sta_loop(g, funnels):
-    return Loop("raw", "exp_super_twisting", {"k": 1.0, "kp1": g["k1"], "kp2": g["k2"], "beta": 0.0},
-                Surface(c3=g["c"]), funnels, g["L"])
+    return Loop(
+        "raw",
+        "exp_super_twisting",
+        {"k": 1.0, "kp1": g["k1"], "kp2": g["k2"], "beta": 0.0},
+        Surface(c3=g["c"]),
+        funnels,
+        g["L"],
+    )
 
 
 def _pid_loop(g, funnels):
@@ -91,36 +104,59 @@ def _se3_loop(g, funnels):
 
 
 KINDS = {
-    "ppstsmc": (_ppstsmc_loop, "euler",
-                "prescribed-performance funnel, terminal surface, exponential-gain super-twisting, observer"),
-    "eerl": (_eerl_loop, "euler",
-             "enhanced exponential reaching law on s = e' + c e (Mozayan et al. 2016), observer"),
-    "ifpprl": (_ifpprl_loop, "euler",
-               "fixed-time double-power reaching law on s = e' + c e (ASSUMED form of IFPRRL), observer"),
+    "ppstsmc": (
+        _ppstsmc_loop,
+        "euler",
+        "prescribed-performance funnel, terminal surface, exponential-gain super-twisting, observer",
+    ),
+    "eerl": (_eerl_loop, "euler", "enhanced exponential reaching law on s = e' + c e (Mozayan et al. 2016), observer"),
+    "ifpprl": (
+        _ifpprl_loop,
+        "euler",
+        "fixed-time double-power reaching law on s = e' + c e (ASSUMED form of IFPRRL), observer",
+    ),
     "sta": (_sta_loop, "euler", "classic super-twisting (Levant) on s = e' + c e, observer"),
     "pid": (_pid_loop, "euler", "cascaded PID with feed-forward (P on error, PI on velocity/rate), observer"),
-    "se3": (_se3_loop, "geometric",
-            "geometric SE(3) tracking (Lee, Leok, McClamroch 2010): PD + SO(3) law, observer"),
+    "se3": (_se3_loop, "geometric", "geometric SE(3) tracking (Lee, Leok, McClamroch 2010): PD + SO(3) law, observer"),
 }
 """Base controller -> (loop builder from that loop's gains, attitude errors, description)."""
 
 GAINS = {
     "ppstsmc": {
-        "outer": {"c": 0.59839, "L": 41.9417, "kp1": 1.31834, "kp2": 2.01046,
-                  "c1": 0.894285, "c4": 1.93756, "a": 1.01769},
-        "inner": {"c": 3.08462, "L": 0.157987, "kp1": 4.03166, "kp2": 84.0161,
-                  "c1": 1.78483, "c4": 19.8824, "a": 1.79121},
+        "outer": {
+            "c": 0.59839,
+            "L": 41.9417,
+            "kp1": 1.31834,
+            "kp2": 2.01046,
+            "c1": 0.894285,
+            "c4": 1.93756,
+            "a": 1.01769,
+        },
+        "inner": {
+            "c": 3.08462,
+            "L": 0.157987,
+            "kp1": 4.03166,
+            "kp2": 84.0161,
+            "c1": 1.78483,
+            "c4": 19.8824,
+            "a": 1.79121,
+        },
     },
     "eerl": {
-        "outer": {"c": 6.34749, "L": 185.866, "k": 15.4096,
-                  "delta0": 0.231332, "alpha": 0.455, "p": 0.269404},
+        "outer": {"c": 6.34749, "L": 185.866, "k": 15.4096, "delta0": 0.231332, "alpha": 0.455, "p": 0.269404},
         "inner": {"c": 200.0, "L": 0.283017, "k": 50.8316, "delta0": 0.158258, "alpha": 100.0, "p": 1.84255},
     },
     "ifpprl": {
-        "outer": {"c": 5.84079, "L": 300.0, "k1": 4.40568, "k2": 0.453994,
-                  "k3": 0.0177685, "a1": 0.436084, "a2": 1.19416},
-        "inner": {"c": 29.2747, "L": 78.0845, "k1": 0.05, "k2": 15.6112,
-                  "k3": 3.5825, "a1": 0.754726, "a2": 1.75899},
+        "outer": {
+            "c": 5.84079,
+            "L": 300.0,
+            "k1": 4.40568,
+            "k2": 0.453994,
+            "k3": 0.0177685,
+            "a1": 0.436084,
+            "a2": 1.19416,
+        },
+        "inner": {"c": 29.2747, "L": 78.0845, "k1": 0.05, "k2": 15.6112, "k3": 3.5825, "a1": 0.754726, "a2": 1.75899},
     },
     "sta": {
         "outer": {"c": 5.32308, "L": 39.0766, "k1": 5.37473, "k2": 9.90921},
@@ -142,16 +178,21 @@ GAINS = {
 def build(name: str, gains: dict) -> Design:
     """The base controller ``name`` with the gains ``{"outer": {...}, "inner": {...}}``."""
     loop, attitude, description = KINDS[name]
-    return Design(name, loop(gains["outer"], SEED_FUNNELS_OUTER), loop(gains["inner"], SEED_FUNNELS_INNER),
-                  description, attitude)
+    return Design(
+        name, loop(gains["outer"], SEED_FUNNELS_OUTER), loop(gains["inner"], SEED_FUNNELS_INNER), description, attitude
+    )
 
 
 ABLATIONS = {
     "funnel": ("raw error instead of the funnel transform", lambda lp: replace(lp, transform="raw")),
-    "surface": ("linear surface instead of the terminal one (c1 = c4 = 0)",
-                lambda lp: replace(lp, surface=replace(lp.surface, c1=0.0, c4=0.0))),
-    "expgain": ("constant-gain super-twisting instead of the exponential gain (beta = 0)",
-                lambda lp: replace(lp, law_params={**lp.law_params, "beta": 0.0})),
+    "surface": (
+        "linear surface instead of the terminal one (c1 = c4 = 0)",
+        lambda lp: replace(lp, surface=replace(lp.surface, c1=0.0, c4=0.0)),
+    ),
+    "expgain": (
+        "constant-gain super-twisting instead of the exponential gain (beta = 0)",
+        lambda lp: replace(lp, law_params={**lp.law_params, "beta": 0.0}),
+    ),
     "observer": ("no disturbance observer (L = 0)", lambda lp: replace(lp, observer_gain=0.0)),
 }
 """Ingredient -> (what replaces it, the change of one loop). ``ablate`` applies it to both loops."""
@@ -160,8 +201,13 @@ ABLATIONS = {
 def ablate(base: Design, ingredient: str) -> Design:
     """``base`` with one ingredient dropped in both loops, named ``<base>-<ingredient>``."""
     what, change = ABLATIONS[ingredient]
-    return replace(base, name=f"{base.name}-{ingredient}", description=f"{base.description}; {what}",
-                   outer=change(base.outer), inner=change(base.inner))
+    return replace(
+        base,
+        name=f"{base.name}-{ingredient}",
+        description=f"{base.description}; {what}",
+        outer=change(base.outer),
+        inner=change(base.inner),
+    )
 
 
 def _base(name: str) -> Design:

@@ -101,24 +101,68 @@ def _unknown(s, e, g, z):
     law (a compiled kernel cannot raise)."""
     return math.nan, math.nan, True
 
+
 # Ranges: gains positive (beta = 0, k3 = 0 and ki = 0 switch a term off); EERL's 0 < delta0 < 1
 # (Mozayan et al.); the fixed-time law's exponents 0 < a1 < 1 < a2.
 LAW = "reaching law"
-LAWS = Table(LAW, (
-    Piece(LAW, "exp_super_twisting", RL_EXP_STA, exponential_super_twisting,
-          "super-twisting with exponential gain, the seed's (beta = 0: constant gain)",
-          (Parameter("k", gt=0), Parameter("kp1", gt=0), Parameter("kp2", gt=0), Parameter("beta", ge=0))),
-    Piece(LAW, "eerl", RL_EERL, enhanced_exponential, "enhanced exponential reaching law (Mozayan et al. 2016)",
-          (Parameter("k", gt=0), Parameter("delta0", gt=0, lt=1), Parameter("alpha", gt=0), Parameter("p", gt=0),
-           Parameter("e_floor", gt=0))),
-    Piece(LAW, "ifpprl", RL_IFPRRL, fixed_time_power, "double-power fixed-time law plus a linear term (assumed form)",
-          (Parameter("k1", gt=0), Parameter("k2", gt=0), Parameter("k3", ge=0), Parameter("a1", gt=0, lt=1),
-           Parameter("a2", gt=1))),
-    Piece(LAW, "pi", RL_PI, proportional_integral, "linear law with integral action (a PID with the raw error)",
-          (Parameter("kp", gt=0), Parameter("ki", ge=0))),
-    Piece(LAW, "pd", RL_PD, error_feedback, "error feedback s' = -k e (a PD with the raw error)",
-          (Parameter("k", gt=0),)),
-), _unknown)
+LAWS = Table(
+    LAW,
+    (
+        Piece(
+            LAW,
+            "exp_super_twisting",
+            RL_EXP_STA,
+            exponential_super_twisting,
+            "super-twisting with exponential gain, the seed's (beta = 0: constant gain)",
+            (Parameter("k", gt=0), Parameter("kp1", gt=0), Parameter("kp2", gt=0), Parameter("beta", ge=0)),
+        ),
+        Piece(
+            LAW,
+            "eerl",
+            RL_EERL,
+            enhanced_exponential,
+            "enhanced exponential reaching law (Mozayan et al. 2016)",
+            (
+                Parameter("k", gt=0),
+                Parameter("delta0", gt=0, lt=1),
+                Parameter("alpha", gt=0),
+                Parameter("p", gt=0),
+                Parameter("e_floor", gt=0),
+            ),
+        ),
+        Piece(
+            LAW,
+            "ifpprl",
+            RL_IFPRRL,
+            fixed_time_power,
+            "double-power fixed-time law plus a linear term (assumed form)",
+            (
+                Parameter("k1", gt=0),
+                Parameter("k2", gt=0),
+                Parameter("k3", ge=0),
+                Parameter("a1", gt=0, lt=1),
+                Parameter("a2", gt=1),
+            ),
+        ),
+        Piece(
+            LAW,
+            "pi",
+            RL_PI,
+            proportional_integral,
+            "linear law with integral action (a PID with the raw error)",
+            (Parameter("kp", gt=0), Parameter("ki", ge=0)),
+        ),
+        Piece(
+            LAW,
+            "pd",
+            RL_PD,
+            error_feedback,
+            "error feedback s' = -k e (a PD with the raw error)",
+            (Parameter("k", gt=0),),
+        ),
+    ),
+    _unknown,
+)
 """The registry records of the reaching laws; parameters are the gain slots from G_R0."""
 
 reaching_law = LAWS.dispatch

@@ -23,5 +23,6 @@ ENV_ID = "quadtrack/Tracking-v0"
 """The registered id of the environments."""
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(ENV_ID, entry_point="quadtrack.envs:TrackingEnv",
-                       vector_entry_point="quadtrack.envs:TrackingVectorEnv")
+    gymnasium.register(
+        ENV_ID, entry_point="quadtrack.envs:TrackingEnv", vector_entry_point="quadtrack.envs:TrackingVectorEnv"
+    )

@@ -45,10 +45,12 @@ class PDPolicy:
         theta_d = np.clip((c * acc[0] + s * acc[1]) / self.g, -TILT_COMMAND_MAX, TILT_COMMAND_MAX)
         phi_d = np.clip((s * acc[0] - c * acc[1]) / self.g, -TILT_COMMAND_MAX, TILT_COMMAND_MAX)
         rates = obs[OB_RATES : OB_RATES + 3]
-        u = np.array([
-            self.mass * (self.g + acc[2]) / (math.cos(phi) * math.cos(theta)),
-            self.inertia[0] * (ka * (phi_d - phi) - kr * rates[0]),
-            self.inertia[1] * (ka * (theta_d - theta) - kr * rates[1]),
-            self.inertia[2] * (-ky * obs[OB_YAW] - kw * rates[2]),
-        ])
+        u = np.array(
+            [
+                self.mass * (self.g + acc[2]) / (math.cos(phi) * math.cos(theta)),
+                self.inertia[0] * (ka * (phi_d - phi) - kr * rates[0]),
+                self.inertia[1] * (ka * (theta_d - theta) - kr * rates[1]),
+                self.inertia[2] * (-ky * obs[OB_YAW] - kw * rates[2]),
+            ]
+        )
         return self.env.action_of(self.allocation @ u)

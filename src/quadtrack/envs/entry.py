@@ -42,8 +42,29 @@ def _entries(compiled_from):
         return T.reward(meas, r, f, task)
 
     @cached_jit
-    def step_batch(codes, plant, dist, refp, noise, seeds, task, dt, nsub, active, actions, ps, meas, seen, d,
-                   r, f, obs, k, reward, status):
+    def step_batch(
+        codes,
+        plant,
+        dist,
+        refp,
+        noise,
+        seeds,
+        task,
+        dt,
+        nsub,
+        active,
+        actions,
+        ps,
+        meas,
+        seen,
+        d,
+        r,
+        f,
+        obs,
+        k,
+        reward,
+        status,
+    ):
         """One control period of every vehicle j with ``active[j]``: ``actions[j]`` (normalised, float32)
         on the rotors, the plant over dt, then the status, the measurement, the reference, the observation
         ``obs[j]`` and the reward ``reward[j]`` at ``k[j] + 1`` (``k`` advanced). ``codes``: the plant,
@@ -59,8 +80,20 @@ def _entries(compiled_from):
                 continue
             T.thrust_commands(actions[j], task, f_cmd)
             plants.actuate(plant_code, plant[j], f_cmd, f[j], u)
-            plants.advance(plant_code, ps[j], u, k[j] * dt, dt, nsub, rigid_body(plant[j]), dist_code, dist[j],
-                           sources(dist[j]), d[j], work)
+            plants.advance(
+                plant_code,
+                ps[j],
+                u,
+                k[j] * dt,
+                dt,
+                nsub,
+                rigid_body(plant[j]),
+                dist_code,
+                dist[j],
+                sources(dist[j]),
+                d[j],
+                work,
+            )
             plants.measure(plant_code, ps[j], meas[j])
             k[j] += 1
             t = k[j] * dt

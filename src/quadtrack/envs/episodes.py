@@ -18,7 +18,17 @@ from ..simulation import entry
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from . import entry as task_entry
 from .task import (
-    N_OBS, N_PREVIEW, N_TASK, PREVIEW_STEP, TK_DT, TK_FMAX, TK_FMIN, TK_HOVER, TK_PENALTY, TK_W_EFFORT, TK_W_YAW,
+    N_OBS,
+    N_PREVIEW,
+    N_TASK,
+    PREVIEW_STEP,
+    TK_DT,
+    TK_FMAX,
+    TK_FMIN,
+    TK_HOVER,
+    TK_PENALTY,
+    TK_W_EFFORT,
+    TK_W_YAW,
 )
 
 
@@ -40,8 +50,9 @@ def rotor_range(plant: np.ndarray) -> tuple:
     lo = plant[P_FMIN] if math.isfinite(plant[P_FMIN]) else ROTOR_BUDGET[0]
     hi = plant[P_FMAX] if math.isfinite(plant[P_FMAX]) else ROTOR_BUDGET[1]
     if not lo < hi:
-        raise ValueError(f"the rotor range [{lo:g}, {hi:g}] N of the actions is empty: give [plant] both "
-                         "rotor_min and rotor_max")
+        raise ValueError(
+            f"the rotor range [{lo:g}, {hi:g}] N of the actions is empty: give [plant] both rotor_min and rotor_max"
+        )
     return float(lo), float(hi)
 
 
@@ -53,8 +64,9 @@ class Scenario:
         self.spec = build_spec(self.config)
         self.settings = self.config.simulation.settings()
         self.sigma = self.config.uncertainty.sigma()
-        self.codes = np.array([self.spec.structure[c] for c in (CODE_PLANT, CODE_REFERENCE, CODE_DISTURBANCE)],
-                              dtype=np.int64)
+        self.codes = np.array(
+            [self.spec.structure[c] for c in (CODE_PLANT, CODE_REFERENCE, CODE_DISTURBANCE)], dtype=np.int64
+        )
         self.task = np.zeros(N_TASK)
         self.task[TK_FMIN], self.task[TK_FMAX] = rotor_range(self.spec.plant)
         self.task[TK_HOVER] = self.spec.plant[P_MASS] * self.spec.plant[P_GRAV] / 4.0
@@ -73,8 +85,17 @@ class Scenario:
         return np.clip(a, -1.0, 1.0).astype(np.float32)
 
 
-ROWS = {"plant": (N_PLANT,), "dist": (6, N_DIST), "noise": (N_NOISE,), "ps": (N_PLANT_STATE,), "meas": (N_MEAS,),
-        "seen": (N_MEAS,), "d": (6,), "r": (4, 3), "f": (4,)}
+ROWS = {
+    "plant": (N_PLANT,),
+    "dist": (6, N_DIST),
+    "noise": (N_NOISE,),
+    "ps": (N_PLANT_STATE,),
+    "meas": (N_MEAS,),
+    "seen": (N_MEAS,),
+    "d": (6,),
+    "r": (4, 3),
+    "f": (4,),
+}
 """The float64 arrays of one vehicle: its episode's plant, disturbance and noise, its plant state, the
 true and the sensed measurement, the disturbance now, the reference now and the rotor thrusts given."""
 
@@ -99,6 +120,18 @@ def check_actions(actions, shape) -> np.ndarray:
 class Vehicle:
     """One vehicle on its rows ``rows`` (``allocate``; the vector environment's rows are views of its
     arrays), started and stepped through the kernel's compiled units (``simulation/entry.py``)."""
+
+    # its rows (``ROWS``), set from ``rows`` by name
+    plant: np.ndarray
+    dist: np.ndarray
+    noise: np.ndarray
+    ps: np.ndarray
+    meas: np.ndarray
+    seen: np.ndarray
+    d: np.ndarray
+    r: np.ndarray
+    f: np.ndarray
+    obs: np.ndarray
 
     def __init__(self, scenario: Scenario, rows: dict):
         self.scenario = scenario
@@ -129,8 +162,19 @@ class Vehicle:
         codes, dt = s.codes, s.settings.dt
         task_entry.thrust_commands(action, s.task, self.f_cmd)
         entry.plant_actuate(codes[0], self.plant, self.f_cmd, self.f, self.u)
-        entry.plant_advance(codes[0], self.ps, self.u, self.k * dt, dt, s.settings.n_sub, self.plant, codes[2],
-                            self.dist, self.d, self.meas)
+        entry.plant_advance(
+            codes[0],
+            self.ps,
+            self.u,
+            self.k * dt,
+            dt,
+            s.settings.n_sub,
+            self.plant,
+            codes[2],
+            self.dist,
+            self.d,
+            self.meas,
+        )
         self.k += 1
         status = int(entry.monitor_status(self.meas))
         self._sense()

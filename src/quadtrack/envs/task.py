@@ -27,11 +27,20 @@ PREVIEW_STEP = 0.1
 
 OB_POS, OB_YAW, OB_VEL, OB_R, OB_RATES, OB_PREVIEW = 0, 3, 4, 7, 16, 19
 N_OBS = OB_PREVIEW + 3 * N_PREVIEW
-OBS_NAMES = (("e_x", "e_y", "e_z", "e_psi", "e_vx", "e_vy", "e_vz")
-             + tuple(f"R{i}{k}" for i in range(3) for k in range(3)) + ("p", "q", "r")
-             + tuple(f"preview{j + 1}_{c}" for j in range(N_PREVIEW) for c in "xyz"))
-OBS_BOUND = np.array([POSITION_LIMIT] * 3 + [math.pi] + [VELOCITY_LIMIT] * 3 + [1.0] * 9 + [RATE_LIMIT] * 3
-                     + [POSITION_LIMIT] * 3 * N_PREVIEW)
+OBS_NAMES = (
+    ("e_x", "e_y", "e_z", "e_psi", "e_vx", "e_vy", "e_vz")
+    + tuple(f"R{i}{k}" for i in range(3) for k in range(3))
+    + ("p", "q", "r")
+    + tuple(f"preview{j + 1}_{c}" for j in range(N_PREVIEW) for c in "xyz")
+)
+OBS_BOUND = np.array(
+    [POSITION_LIMIT] * 3
+    + [math.pi]
+    + [VELOCITY_LIMIT] * 3
+    + [1.0] * 9
+    + [RATE_LIMIT] * 3
+    + [POSITION_LIMIT] * 3 * N_PREVIEW
+)
 """Bound of each observation slot: |obs[i]| <= OBS_BOUND[i]."""
 
 # --- the task's parameters, one array (``task_array``) ------------------------------------------

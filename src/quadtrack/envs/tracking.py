@@ -18,8 +18,7 @@ def spaces_of(scenario: Scenario) -> tuple:
     """The observation and action spaces of one vehicle: float32 boxes, the observation within
     ``task.OBS_BOUND``, the action in [-1, 1]^4."""
     bound = OBS_BOUND.astype(np.float32)
-    return (spaces.Box(-bound, bound, dtype=np.float32),
-            spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32))
+    return (spaces.Box(-bound, bound, dtype=np.float32), spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32))
 
 
 class TrackingEnv(gym.Env):
@@ -51,8 +50,13 @@ class TrackingEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, config=None, yaw_weight: float = YAW_WEIGHT, effort_weight: float = EFFORT_WEIGHT,
-                 divergence_penalty: float = DIVERGENCE_PENALTY):
+    def __init__(
+        self,
+        config=None,
+        yaw_weight: float = YAW_WEIGHT,
+        effort_weight: float = EFFORT_WEIGHT,
+        divergence_penalty: float = DIVERGENCE_PENALTY,
+    ):
         self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty)
         self.observation_space, self.action_space = spaces_of(self.scenario)
         self.vehicle = Vehicle(self.scenario, {name: a[0] for name, a in allocate(1).items()})

@@ -37,8 +37,14 @@ class TrackingVectorEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int, config=None, yaw_weight: float = YAW_WEIGHT,
-                 effort_weight: float = EFFORT_WEIGHT, divergence_penalty: float = DIVERGENCE_PENALTY):
+    def __init__(
+        self,
+        num_envs: int,
+        config=None,
+        yaw_weight: float = YAW_WEIGHT,
+        effort_weight: float = EFFORT_WEIGHT,
+        divergence_penalty: float = DIVERGENCE_PENALTY,
+    ):
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.num_envs = num_envs
@@ -47,10 +53,12 @@ class TrackingVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.arrays = allocate(num_envs)
-        self.vehicles = [Vehicle(self.scenario, {name: a[j] for name, a in self.arrays.items()})
-                         for j in range(num_envs)]
+        self.vehicles = [
+            Vehicle(self.scenario, {name: a[j] for name, a in self.arrays.items()}) for j in range(num_envs)
+        ]
         self._k, self._seeds = np.zeros(num_envs, dtype=np.int64), np.zeros(num_envs, dtype=np.int64)
-        self._study, self._episode = None, np.full(num_envs, -1)
+        self._study: int | None = None
+        self._episode = np.full(num_envs, -1)
         self._status = np.zeros(num_envs, dtype=np.int64)
         self._reward = np.zeros(num_envs)
         self._ended = np.zeros(num_envs, dtype=np.bool_)
@@ -83,10 +91,29 @@ class TrackingVectorEnv(VectorEnv):
         for j in restart:
             self._start(j)
         a = self.arrays
-        step_batch(self.scenario.codes, a["plant"], a["dist"], self.scenario.spec.ref, a["noise"], self._seeds,
-                   self.scenario.task, self.scenario.settings.dt, self.scenario.settings.n_sub, ~self._ended,
-                   actions, a["ps"], a["meas"], a["seen"], a["d"], a["r"], a["f"], a["obs"], self._k, self._reward,
-                   self._status)
+        step_batch(
+            self.scenario.codes,
+            a["plant"],
+            a["dist"],
+            self.scenario.spec.ref,
+            a["noise"],
+            self._seeds,
+            self.scenario.task,
+            self.scenario.settings.dt,
+            self.scenario.settings.n_sub,
+            ~self._ended,
+            actions,
+            a["ps"],
+            a["meas"],
+            a["seen"],
+            a["d"],
+            a["r"],
+            a["f"],
+            a["obs"],
+            self._k,
+            self._reward,
+            self._status,
+        )
         self._reward[restart] = 0.0
         terminated = self._status != ST_OK
         truncated = ~terminated & (self._k >= self.scenario.settings.n_steps)
@@ -94,6 +121,7 @@ class TrackingVectorEnv(VectorEnv):
         return a["obs"].copy(), self._reward.copy(), terminated, truncated, self._info()
 
     def _start(self, j: int) -> None:
+        assert self._study is not None  # reset() sets it before any episode starts
         self._episode[j] += 1
         v = self.vehicles[j]
         v.start(self.scenario.episode(self._study + j, int(self._episode[j])))
@@ -101,7 +129,11 @@ class TrackingVectorEnv(VectorEnv):
 
     def _info(self) -> dict:
         a = self.arrays
-        info = {"t": self._k * self.scenario.settings.dt, "measurement": a["seen"].copy(), "reference": a["r"].copy(),
-                "status": _NAMES[self._status]}
+        info = {
+            "t": self._k * self.scenario.settings.dt,
+            "measurement": a["seen"].copy(),
+            "reference": a["r"].copy(),
+            "status": _NAMES[self._status],
+        }
         every = np.ones(self.num_envs, dtype=np.bool_)
         return {**info, **{f"_{key}": every.copy() for key in info}}

@@ -8,7 +8,20 @@ import math
 
 from ..jit import jit
 from ..layout import (
-    DPHI, DPSI, DTHETA, P_GRAV, P_IX, P_IY, P_IZ, P_MASS, PHI, PSI, THETA, VX, VY, VZ,
+    DPHI,
+    DPSI,
+    DTHETA,
+    P_GRAV,
+    P_IX,
+    P_IY,
+    P_IZ,
+    P_MASS,
+    PHI,
+    PSI,
+    THETA,
+    VX,
+    VY,
+    VZ,
 )
 
 
@@ -59,8 +72,7 @@ def rigid_body(p):
     """The constants of the equations of motion for the parameter row p, computed once per run so that
     a step divides by nothing: ``(1/m, g, 1/ix, 1/iy, 1/iz, (iy - iz)/ix, (iz - ix)/iy, (ix - iy)/iz)``."""
     ix, iy, iz = p[P_IX], p[P_IY], p[P_IZ]
-    return (1.0 / p[P_MASS], p[P_GRAV], 1.0 / ix, 1.0 / iy, 1.0 / iz,
-            (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz)
+    return (1.0 / p[P_MASS], p[P_GRAV], 1.0 / ix, 1.0 / iy, 1.0 / iz, (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz)
 
 
 @jit

@@ -2,8 +2,8 @@
 
 import math
 
-from ..jit import jit
 from ..disturbances import disturbance
+from ..jit import jit
 from .dynamics import derivative_at
 
 SMALL_ANGLE = 0.03

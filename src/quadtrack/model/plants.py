@@ -40,11 +40,20 @@ def _unknown_measure(ps, out):
 
 
 PLANT = "plant"
-PLANTS = Table(PLANT, (
-    Piece(PLANT, "seed", PL_SEED, seed_plant.advance,
-          "the seed's Newton-Euler model: Euler-angle kinematics, instant rotors clipped to their limits",
-          module=seed_plant),
-), _unknown_advance)
+PLANTS = Table(
+    PLANT,
+    (
+        Piece(
+            PLANT,
+            "seed",
+            PL_SEED,
+            seed_plant.advance,
+            "the seed's Newton-Euler model: Euler-angle kinematics, instant rotors clipped to their limits",
+            module=seed_plant,
+        ),
+    ),
+    _unknown_advance,
+)
 """The registry records of the plants: each names its module (the record's function is its ``advance``)."""
 
 PLANT_NAMES = PLANTS.names

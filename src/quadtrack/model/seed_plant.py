@@ -19,7 +19,16 @@ import numpy as np
 
 from ..jit import jit
 from ..layout import (
-    MS_EULER_RATE, MS_OMEGA, MS_R, N_OBSERVABLE, N_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW, PS_TRIG,
+    MS_EULER_RATE,
+    MS_OMEGA,
+    MS_R,
+    N_OBSERVABLE,
+    N_STATE,
+    P_ARM,
+    P_FMAX,
+    P_FMIN,
+    P_KYAW,
+    PS_TRIG,
 )
 from .allocation import inputs_from_thrusts, limit_thrusts
 from .dynamics import attitude_trig, thrust_direction
@@ -59,8 +68,7 @@ def _cache_trig(ps):
 @jit
 def trig_of(ps):
     """The cached ``attitude_trig`` of the state ``ps``."""
-    return (ps[PS_TRIG], ps[PS_TRIG + 1], ps[PS_TRIG + 2], ps[PS_TRIG + 3], ps[PS_TRIG + 4],
-            ps[PS_TRIG + 5])
+    return (ps[PS_TRIG], ps[PS_TRIG + 1], ps[PS_TRIG + 2], ps[PS_TRIG + 3], ps[PS_TRIG + 4], ps[PS_TRIG + 5])
 
 
 @jit
@@ -103,5 +111,11 @@ def measure_state(ps, out):
 @jit
 def workspace():
     """Scratch arrays of ``advance``: integrator.rk4's six."""
-    return (np.zeros(N_STATE), np.zeros(N_STATE), np.zeros(N_STATE), np.zeros(N_STATE), np.zeros(N_STATE),
-            np.zeros(N_STATE))
+    return (
+        np.zeros(N_STATE),
+        np.zeros(N_STATE),
+        np.zeros(N_STATE),
+        np.zeros(N_STATE),
+        np.zeros(N_STATE),
+        np.zeros(N_STATE),
+    )

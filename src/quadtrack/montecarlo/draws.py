@@ -11,14 +11,19 @@ from ..disturbances import PARAMETERS as DIST_PARAMETERS
 from ..simulation.run import RunSpec
 from .uncertainty import UncertaintyConfig
 
-DRAWS = (("mass_scale", "mass_scale", 1), ("inertia_scale", ("ix_scale", "iy_scale", "iz_scale"), 3),
-         ("disturbance_amplitude_scale", "disturbance_amplitude_scale", 1),
-         ("disturbance_frequency_scale", "disturbance_frequency_scale", 1),
-         ("disturbance_phase", "disturbance_phase", 1),
-         ("initial_position", ("dx0", "dy0", "dz0"), 3), ("initial_attitude", ("dphi0", "dtheta0", "dpsi0"), 3))
+DRAWS = (
+    ("mass_scale", "mass_scale", 1),
+    ("inertia_scale", ("ix_scale", "iy_scale", "iz_scale"), 3),
+    ("disturbance_amplitude_scale", "disturbance_amplitude_scale", 1),
+    ("disturbance_frequency_scale", "disturbance_frequency_scale", 1),
+    ("disturbance_phase", "disturbance_phase", 1),
+    ("initial_position", ("dx0", "dy0", "dz0"), 3),
+    ("initial_attitude", ("dphi0", "dtheta0", "dpsi0"), 3),
+)
 """Per run, in draw order: the uncertainty range, the table column(s) of its draws, how many draws."""
-DRAW_COLUMNS: tuple[str, ...] = tuple(
-    str(c) for _, cols, n in DRAWS for c in ((cols,) if n == 1 else cols)) + ("noise_seed",)
+DRAW_COLUMNS: tuple[str, ...] = tuple(str(c) for _, cols, n in DRAWS for c in ((cols,) if n == 1 else cols)) + (
+    "noise_seed",
+)
 
 
 def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:

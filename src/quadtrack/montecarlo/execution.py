@@ -32,8 +32,15 @@ def simulate_chunk(specs: dict, draws: dict, sigma: np.ndarray, settings: SimSet
     return result.metrics, result.status
 
 
-def run_study(plan: Plan, chunk_size: int | None = None, out=None, resume: bool = False, force: bool = False,
-              scheduler: str | None = None, on_chunk=None) -> dict:
+def run_study(
+    plan: Plan,
+    chunk_size: int | None = None,
+    out=None,
+    resume: bool = False,
+    force: bool = False,
+    scheduler: str | None = None,
+    on_chunk=None,
+) -> dict:
     """Simulate ``plan`` chunk by chunk and return its summary.
 
     Each finished chunk is written at once (atomically) into the study's folder, ``out`` or a temporary
@@ -95,8 +102,9 @@ def _run(plan, folder, chunk_size, resume, force, scheduler, on_chunk, keep) -> 
             draws = draw(plan.uncertainty, plan.seed, chunks[c])
             finish(c, draws, *simulate_chunk(specs, draws, sigma, settings))
     else:
-        _run_distributed(scheduler, todo, lambda c: draw(plan.uncertainty, plan.seed, chunks[c]),
-                         specs, sigma, settings, finish)
+        _run_distributed(
+            scheduler, todo, lambda c: draw(plan.uncertainty, plan.seed, chunks[c]), specs, sigma, settings, finish
+        )
     merged = folder.merge(chunks, plan.controllers, csv=keep)
     summary = summarize(merged.schema_arrow, lambda name: merged.read(columns=[name]).column(0), plan)
     if keep:
@@ -134,4 +142,3 @@ def _run_distributed(address, todo, draws_of, specs, sigma, settings, finish) ->
                     pending.add(submit(nxt))
         finally:
             client.cancel(list(futures))
-

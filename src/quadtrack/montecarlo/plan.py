@@ -30,8 +30,12 @@ class Plan:
         if self.runs < 1:
             raise FieldError(("runs",), "a study needs at least one run", self.runs, "runs >= 1")
         if self.runs * len(self.configs) > MAX_ROWS:
-            raise FieldError(("runs",), f"too many runs for one study of {len(self.configs)} controller(s)",
-                             self.runs, f"runs x controllers <= {MAX_ROWS:,}; split the study over seeds")
+            raise FieldError(
+                ("runs",),
+                f"too many runs for one study of {len(self.configs)} controller(s)",
+                self.runs,
+                f"runs x controllers <= {MAX_ROWS:,}; split the study over seeds",
+            )
         if not 0 <= self.seed < 2**63:
             raise FieldError(("seed",), "out of range", self.seed, "0 <= seed < 2**63")
         shared_settings(self.configs.values())
@@ -51,9 +55,15 @@ class Plan:
 
     def manifest(self) -> dict:
         """What identifies the study's results (the resumption of an interrupted study must match it)."""
-        return {"format": FORMAT, "runs": self.runs, "seed": self.seed, "controllers": list(self.controllers),
-                "configs": {n: c.model_dump() for n, c in self.configs.items()},
-                "uncertainty": self.uncertainty.model_dump(), "kernel": core_digest()}
+        return {
+            "format": FORMAT,
+            "runs": self.runs,
+            "seed": self.seed,
+            "controllers": list(self.controllers),
+            "configs": {n: c.model_dump() for n, c in self.configs.items()},
+            "uncertainty": self.uncertainty.model_dump(),
+            "kernel": core_digest(),
+        }
 
 
 def _check_offsets(config: Config, u: UncertaintyConfig) -> None:
@@ -64,8 +74,12 @@ def _check_offsets(config: Config, u: UncertaintyConfig) -> None:
     for pos, att in zip(u.initial_position, u.initial_attitude):
         for s in (L.PHI, L.THETA):
             if not abs(spec.x0[s] + att) < TILT_LIMIT:
-                raise FieldError(("uncertainty", "initial_attitude"), "tilts the vehicle over",
-                                 list(u.initial_attitude), f"|{L.STATE_NAMES[s]}(0) + offset| < {TILT_LIMIT:.6g} rad")
+                raise FieldError(
+                    ("uncertainty", "initial_attitude"),
+                    "tilts the vehicle over",
+                    list(u.initial_attitude),
+                    f"|{L.STATE_NAMES[s]}(0) + offset| < {TILT_LIMIT:.6g} rad",
+                )
         x0 = spec.x0.copy()
         x0[L.X : L.Z + 1] += pos
         x0[L.PSI] += att
@@ -73,9 +87,12 @@ def _check_offsets(config: Config, u: UncertaintyConfig) -> None:
             check_initial_funnel(replace(spec, x0=x0))
         except FieldError as exc:
             field = "initial_position" if exc.path[1] == "position" else "initial_attitude"
-            raise FieldError(("uncertainty", field), f"can start a run of {config.controller.name} outside a "
-                             f"funnel: {exc.problem} ({exc.allowed})", list(getattr(u, field)),
-                             "offsets that keep every initial error inside its funnel") from None
+            raise FieldError(
+                ("uncertainty", field),
+                f"can start a run of {config.controller.name} outside a funnel: {exc.problem} ({exc.allowed})",
+                list(getattr(u, field)),
+                "offsets that keep every initial error inside its funnel",
+            ) from None
 
 
 @dataclass(frozen=True)

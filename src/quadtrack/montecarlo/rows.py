@@ -68,6 +68,7 @@ def table(rows: list) -> pa.Table:
 def csv_text(rows: list, header: bool) -> str:
     """CSV lines of ``rows`` (with the header line first when ``header``); floats with repr (17
     significant digits, read back exactly), a missing figure as an empty field, flags as true/false."""
+
     def cell(v):
         if v is None:
             return ""

@@ -72,8 +72,10 @@ def check_space(path, rows: int) -> None:
     where = next(p for p in (Path(path).absolute(), *Path(path).absolute().parents) if p.exists())
     need, free = rows * BYTES_PER_ROW, shutil.disk_usage(where if where.is_dir() else where.parent).free
     if need > free:
-        raise StudyFolderError(f"{path}: the study's table needs about {_size(need)} and only {_size(free)} "
-                               f"are free there; ask for fewer --runs or --controllers")
+        raise StudyFolderError(
+            f"{path}: the study's table needs about {_size(need)} and only {_size(free)} "
+            f"are free there; ask for fewer --runs or --controllers"
+        )
 
 
 def _size(n: float) -> str:
@@ -111,8 +113,10 @@ class Folder:
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                raise StudyFolderError(f"{self.path}: another process is writing this study (it holds "
-                                       f"{self.path / LOCK}); wait for it to end, or stop it first") from None
+                raise StudyFolderError(
+                    f"{self.path}: another process is writing this study (it holds "
+                    f"{self.path / LOCK}); wait for it to end, or stop it first"
+                ) from None
             yield
 
     def open(self, manifest: dict, resume: bool, force: bool) -> dict:
@@ -125,8 +129,10 @@ class Folder:
             if wanted != old:
                 diff = sorted(k for k in set(wanted) | set(old) if wanted.get(k) != old.get(k))
                 what = " and ".join(filter(None, (", ".join(diff[:-1]), diff[-1])))  # "a, b and c"
-                raise OutputExists(f"{self.path} holds a different study (it differs in {what}); resume "
-                                   f"with the same file and options, or pass --force to start over")
+                raise OutputExists(
+                    f"{self.path} holds a different study (it differs in {what}); resume "
+                    f"with the same file and options, or pass --force to start over"
+                )
             claim([self.path / name for name in RESULT_FILES], True)
             manifest = old
         elif old is not None:
@@ -199,8 +205,9 @@ class Folder:
         if not isinstance(meta, dict) or meta.get("study") != self.identity:
             raise StudyFolderError(f"{path}: belongs to another study (its identity is not this study's); {REDO}")
         if meta.get("runs") != [runs.start, runs.stop]:
-            raise StudyFolderError(f"{path}: holds the runs {meta.get('runs')} and chunk {c} holds "
-                                   f"[{runs.start}, {runs.stop}); {REDO}")
+            raise StudyFolderError(
+                f"{path}: holds the runs {meta.get('runs')} and chunk {c} holds [{runs.start}, {runs.stop}); {REDO}"
+            )
         if not rows or meta.get("digest") != _digest(rows):
             raise StudyFolderError(f"{path}: damaged (its rows do not match their digest); {REDO}")
         if [(r.get("run"), r.get("controller")) for r in rows] != [(i, n) for i in runs for n in controllers]:
@@ -212,8 +219,11 @@ class Folder:
         table holds every run once), one chunk's rows and at most ``ROW_GROUP`` rows of the table in
         memory at a time; returns runs.parquet opened."""
         target = self.path / "runs.parquet"
-        with atomic_path(target, force=True) as tmp, open(tmp, "wb") as sink, \
-                _text_sink(self.path / "runs.csv" if csv else None) as text:
+        with (
+            atomic_path(target, force=True) as tmp,
+            open(tmp, "wb") as sink,
+            _text_sink(self.path / "runs.csv" if csv else None) as text,
+        ):
             writer, group = None, []
             for c in range(len(chunks)):
                 rows = self.read_chunk(c, chunks[c], controllers)

@@ -35,8 +35,11 @@ def summarize(schema: pa.Schema, column, plan) -> dict:
     dict
         JSON-ready: per controller, then the study's description, definitions and version.
     """
-    numeric = [f.name for f in schema if f.name not in SUMMARY_SKIP
-               and (pa.types.is_integer(f.type) or pa.types.is_floating(f.type))]
+    numeric = [
+        f.name
+        for f in schema
+        if f.name not in SUMMARY_SKIP and (pa.types.is_integer(f.type) or pa.types.is_floating(f.type))
+    ]
     controller, diverged = column("controller"), column("diverged").to_numpy(zero_copy_only=False)
     out = {}
     for name in plan.controllers:
@@ -50,20 +53,37 @@ def summarize(schema: pa.Schema, column, plan) -> dict:
                 stats[col] = {"mean": None, "median": None, "p5": None, "p95": None, "n": 0}
                 continue
             lo, hi = np.percentile(values, PERCENTILES)
-            stats[col] = {"mean": float(values.mean()), "median": float(np.median(values)),
-                          "p5": float(lo), "p95": float(hi), "n": int(values.size)}
+            stats[col] = {
+                "mean": float(values.mean()),
+                "median": float(np.median(values)),
+                "p5": float(lo),
+                "p95": float(hi),
+                "n": int(values.size),
+            }
         n = int(mine.sum())
-        statuses, first, counts = np.unique(column("status").filter(pa.array(mine)).to_numpy(zero_copy_only=False),
-                                            return_index=True, return_counts=True)
+        statuses, first, counts = np.unique(
+            column("status").filter(pa.array(mine)).to_numpy(zero_copy_only=False),
+            return_index=True,
+            return_counts=True,
+        )
         order = np.argsort(first)  # in the order of their first run, as the table lists them
-        out[name] = {"runs": n, "success_rate": _count(column("success"), mine) / n,
-                     "within_budget_rate": _count(column("within_budget"), mine) / n,
-                     "diverged": n - int(kept.sum()),
-                     "statuses": {str(statuses[k]): int(counts[k]) for k in order}, "metrics": stats}
-    return {"controllers": out, "runs": plan.runs, "seed": plan.seed,
-            "uncertainty": plan.uncertainty.model_dump(),
-            "simulation": next(iter(plan.configs.values())).simulation.model_dump(),
-            "definitions": {**DEFINITIONS, **SUMMARY_DEFINITIONS}, "version": __version__}
+        out[name] = {
+            "runs": n,
+            "success_rate": _count(column("success"), mine) / n,
+            "within_budget_rate": _count(column("within_budget"), mine) / n,
+            "diverged": n - int(kept.sum()),
+            "statuses": {str(statuses[k]): int(counts[k]) for k in order},
+            "metrics": stats,
+        }
+    return {
+        "controllers": out,
+        "runs": plan.runs,
+        "seed": plan.seed,
+        "uncertainty": plan.uncertainty.model_dump(),
+        "simulation": next(iter(plan.configs.values())).simulation.model_dump(),
+        "definitions": {**DEFINITIONS, **SUMMARY_DEFINITIONS},
+        "version": __version__,
+    }
 
 
 def _count(flags, mask) -> int:
@@ -73,12 +93,12 @@ def _count(flags, mask) -> int:
 SUMMARY_DEFINITIONS = {
     "success_rate": "share of runs that neither diverged nor left a funnel",
     "within_budget_rate": f"share of runs that did not diverge and kept every rotor thrust in {list(ROTOR_BUDGET)} N "
-                          f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
+    f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
     "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge and have the "
-                  "figure (max rise: the runs in which every channel rose; summary.json gives each count n)",
+    "figure (max rise: the runs in which every channel rose; summary.json gives each count n)",
     "funnel_worst_max": "max over the channels and the run of |e| / funnel bound (< 1 inside); often set "
-                        "at t = 0 by the initial error",
+    "at t = 0 by the initial error",
     "funnel_worst_late_max": f"max over the channels of |e| / funnel bound once each funnel has closed "
-                             f"(rho <= {L.FUNNEL_CLOSED:g} rhoinf): how much of the prescribed steady-state band "
-                             "the error uses",
+    f"(rho <= {L.FUNNEL_CLOSED:g} rhoinf): how much of the prescribed steady-state band "
+    "the error uses",
 }

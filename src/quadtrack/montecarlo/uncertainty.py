@@ -47,8 +47,9 @@ class UncertaintyConfig(_Section):
                 raise FieldError((name,), "a scale must be positive", [lo, hi], "0 < low <= high")
         lo, hi = self.initial_attitude
         if not max(-lo, hi) < TILT_LIMIT:
-            raise FieldError(("initial_attitude",), "tilts the vehicle over", [lo, hi],
-                             f"|offset| < {TILT_LIMIT:.6g} rad")
+            raise FieldError(
+                ("initial_attitude",), "tilts the vehicle over", [lo, hi], f"|offset| < {TILT_LIMIT:.6g} rad"
+            )
         return self
 
     def sigma(self) -> np.ndarray:
@@ -56,8 +57,15 @@ class UncertaintyConfig(_Section):
         return np.repeat([self.noise_position, self.noise_attitude, self.noise_velocity, self.noise_rates], 3)
 
 
-RANGES = ("mass_scale", "inertia_scale", "disturbance_amplitude_scale", "disturbance_frequency_scale",
-          "disturbance_phase", "initial_position", "initial_attitude")
+RANGES = (
+    "mass_scale",
+    "inertia_scale",
+    "disturbance_amplitude_scale",
+    "disturbance_frequency_scale",
+    "disturbance_phase",
+    "initial_position",
+    "initial_attitude",
+)
 SCALES = ("mass_scale", "inertia_scale", "disturbance_amplitude_scale", "disturbance_frequency_scale")
 
 
@@ -72,8 +80,12 @@ class StudyConfig(Config):
         if self.disturbance.kind == "none":
             for name in ("disturbance_amplitude_scale", "disturbance_frequency_scale", "disturbance_phase"):
                 if getattr(u, name) != UncertaintyConfig.model_fields[name].default:
-                    raise FieldError(("uncertainty", name), "there is no disturbance to vary", getattr(u, name),
-                                     "only with [disturbance] kind = 'seed' or 'harmonic'")
+                    raise FieldError(
+                        ("uncertainty", name),
+                        "there is no disturbance to vary",
+                        getattr(u, name),
+                        "only with [disturbance] kind = 'seed' or 'harmonic'",
+                    )
         return self
 
     def nominal(self, controller: str | None = None) -> Config:

@@ -72,13 +72,17 @@ def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
     order, which the figures are drawn from. Returns {scenario: [(name, caption, [paths relative to
     folder])]} in the order of ``figures.plan``."""
     folder = Path(folder)
-    jobs = [(s, name, caption, tuple(map(str, files[s])), folder / "figures" / s / name)
-            for s, group in runs.items() for name, caption, _ in figures.plan(group)]
+    jobs = [
+        (s, name, caption, tuple(map(str, files[s])), folder / "figures" / s / name)
+        for s, group in runs.items()
+        for name, caption, _ in figures.plan(group)
+    ]
     done = {}
     workers = min(workers, len(jobs))
     if workers > 1:
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_start, initargs=(os.getpid(),))
+        pool = ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_start, initargs=(os.getpid(),)
+        )
         try:  # Ctrl-C reaches the main process only: it cancels what has not started and waits for the rest
             futures = {pool.submit(_draw, job[3], job[1], job[4]): job for job in jobs}
             for future in as_completed(futures):
@@ -129,8 +133,17 @@ def _draw(paths, name, stem) -> list:
     return figures.save(build(), stem)
 
 
-def write(folder, runs: dict, results: dict, title: str, command: str, seed_tables: bool, exports=(),
-          step=None, workers: int = 1) -> None:
+def write(
+    folder,
+    runs: dict,
+    results: dict,
+    title: str,
+    command: str,
+    seed_tables: bool,
+    exports=(),
+    step=None,
+    workers: int = 1,
+) -> None:
     """Fill ``folder`` (see the module docstring).
 
     runs: {scenario: [saved.RecordedRun]}, in the order to show them; results: the JSON of the
@@ -144,8 +157,9 @@ def write(folder, runs: dict, results: dict, title: str, command: str, seed_tabl
     for s, group in runs.items():
         for r in group:
             tick(f"saving run {s}/{r.controller}")
-            stored.setdefault(s, {})[r.controller] = saved.save(r, folder / "runs" / s / r.controller,
-                                                                ("npz", *exports))
+            stored.setdefault(s, {})[r.controller] = saved.save(
+                r, folder / "runs" / s / r.controller, ("npz", *exports)
+            )
     files = {s: [stored[s][r.controller][0] for r in group] for s, group in runs.items()}
     drawn = draw(folder, runs, files, tick, workers)
     tick("writing the report")
@@ -153,11 +167,17 @@ def write(folder, runs: dict, results: dict, title: str, command: str, seed_tabl
     metrics = {s: {r.controller: r.metadata["metrics"] for r in group} for s, group in runs.items()}
     tables = [f"## {s}\n\n{markdown_table(s if seed_tables else '', m)}" for s, m in metrics.items()]
     definitions = "\n".join(f"- **{k}**: {v}" for k, v in DEFINITIONS.items())
-    write_text(folder / "tables.md", f"# {title}: tables\n\n" + "\n\n".join(tables)
-               + f"\n\n## Definitions\n\n{definitions}\n")
-    scenarios = {s: {"results": metrics[s], "figures": drawn[s],
-                     "runs": {c: [p.relative_to(folder) for p in ps] for c, ps in stored[s].items()}}
-                 for s in runs}
+    write_text(
+        folder / "tables.md", f"# {title}: tables\n\n" + "\n\n".join(tables) + f"\n\n## Definitions\n\n{definitions}\n"
+    )
+    scenarios = {
+        s: {
+            "results": metrics[s],
+            "figures": drawn[s],
+            "runs": {c: [p.relative_to(folder) for p in ps] for c, ps in stored[s].items()},
+        }
+        for s in runs
+    }
     blocks = report.contents(title, command, scenarios, results["settings"], seed_tables)
     write_text(folder / "report.html", report.html(blocks, folder))
     write_text(folder / "report.md", report.markdown(blocks))

@@ -59,7 +59,11 @@ STYLE = {
 PROPOSED = "ppstsmc"
 """The seed's controller: drawn on top of the others."""
 COLOURS = {
-    "ppstsmc": "#D55E00", "eerl": "#0072B2", "ifpprl": "#009E73", "sta": "#CC79A7", "pid": "#E69F00",
+    "ppstsmc": "#D55E00",
+    "eerl": "#0072B2",
+    "ifpprl": "#009E73",
+    "sta": "#CC79A7",
+    "pid": "#E69F00",
     "se3": "#56B4E9",
 }
 """Colour of each base controller (Okabe-Ito, readable with colour-blindness)."""
@@ -139,10 +143,12 @@ def _style():
 
 def _styled(fn):
     """Build the figure in the style (axes read it when they are made)."""
+
     @wraps(fn)
     def wrapper(*args, **kwargs):
         with _style():
             return fn(*args, **kwargs)
+
     return wrapper
 
 
@@ -167,8 +173,7 @@ def _target(ax, runs, columns, name, t_from=None, t_to=None):
         ax.plot(*_data(shared, columns, t_from, t_to), label=name, **TARGET)
         return
     for run in runs:
-        ax.plot(*_data(run, columns, t_from, t_to), **{**TARGET, "color": colour(run.controller),
-                                                       "linestyle": DOTTED})
+        ax.plot(*_data(run, columns, t_from, t_to), **{**TARGET, "color": colour(run.controller), "linestyle": DOTTED})
     empty = [[]] * max(len(columns), 2)  # no data: a legend entry only, which leaves the limits alone
     ax.plot(*empty, label=f"{name} (dotted, each run's colour)", **{**TARGET, "color": VARIES, "linestyle": DOTTED})
 
@@ -188,8 +193,16 @@ def _runs(ax, runs, columns, t_from=None, transform=None, t_to=None):
         ax.plot(*data, label=_legend_label(run), zorder=top, **line)
         t = run.series["t"]
         if _stopped(run) and len(data[0]) and _inside(t[-1], t_from, t_to):
-            ax.plot(*(np.asarray(d)[-1:] for d in data), color=line["color"], marker="x", markersize=6,
-                    markeredgewidth=1.4, linestyle="none", zorder=top + 0.01, label=STOPPED)
+            ax.plot(
+                *(np.asarray(d)[-1:] for d in data),
+                color=line["color"],
+                marker="x",
+                markersize=6,
+                markeredgewidth=1.4,
+                linestyle="none",
+                zorder=top + 0.01,
+                label=STOPPED,
+            )
 
 
 def _inside(t, t_from, t_to):
@@ -237,7 +250,7 @@ def _grid(runs, title, nrows, ncols, size):
 
 
 def _title(runs, title):
-    """"<scenario>: title", naming the controller of a single run, or the base of a base and its variants."""
+    """ "<scenario>: title", naming the controller of a single run, or the base of a base and its variants."""
     bases = {base_name(r.controller) for r in runs}
     who = ""
     if len(runs) == 1:
@@ -258,13 +271,19 @@ def _finish(fig, runs, axes=None):
         for handle, text in zip(*ax.get_legend_handles_labels()):
             entries.setdefault(text, handle)
     if STOPPED in entries:
-        entries[STOPPED] = Line2D([], [], color="black", marker="x", markersize=6, markeredgewidth=1.4,
-                                  linestyle="none")
+        entries[STOPPED] = Line2D(
+            [], [], color="black", marker="x", markersize=6, markeredgewidth=1.4, linestyle="none"
+        )
     first = [_legend_label(r) for r in runs]
     last = len(first) + 1
     names = sorted(entries, key=lambda k: first.index(k) if k in first else last if k == STOPPED else len(first))
-    fig.legend([entries[k] for k in names], names, loc="outside lower center",
-               ncol=_legend_columns(names, fig.get_figwidth()), frameon=False)
+    fig.legend(
+        [entries[k] for k in names],
+        names,
+        loc="outside lower center",
+        ncol=_legend_columns(names, fig.get_figwidth()),
+        frameon=False,
+    )
     return fig
 
 
@@ -363,12 +382,21 @@ def errors(runs) -> Figure:
 
 def _note_off_scale(ax, runs, column, t_from, lo, hi):
     """Name, in the panel's corner, the runs whose ``column`` leaves the view [lo, hi] after t_from."""
-    out = [label(r.controller) for r in runs
-           if len(e := _data(r, (column,), t_from)[1]) and (e.min() < lo or e.max() > hi)]
+    out = [
+        label(r.controller) for r in runs if len(e := _data(r, (column,), t_from)[1]) and (e.min() < lo or e.max() > hi)
+    ]
     if out:
-        ax.text(0.99, 0.97, "beyond this view: " + ", ".join(out), transform=ax.transAxes, ha="right", va="top",
-                fontsize=7, zorder=4, bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none",
-                                            "alpha": 0.8})
+        ax.text(
+            0.99,
+            0.97,
+            "beyond this view: " + ", ".join(out),
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize=7,
+            zorder=4,
+            bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none", "alpha": 0.8},
+        )
 
 
 def _funnel(ax, runs, channel, t_from, magnitude=False):
@@ -395,8 +423,14 @@ def _funnel(ax, runs, channel, t_from, magnitude=False):
             continue
         if shared is not None and len(t):  # rho is smooth: ~500 vertices draw the band (a polygon is not simplified)
             k = slice(None, None, max(1, len(t) // 500))
-            ax.fill_between(np.append(t[k], t[-1]), np.append(lower[k], lower[-1]),
-                            np.append(upper[k], upper[-1]), color=BOUND, alpha=0.12, linewidth=0)
+            ax.fill_between(
+                np.append(t[k], t[-1]),
+                np.append(lower[k], lower[-1]),
+                np.append(upper[k], upper[-1]),
+                color=BOUND,
+                alpha=0.12,
+                linewidth=0,
+            )
         ax.plot(t, lower, label="funnel bound", **line)
         ax.plot(t, upper, **line)
     return lo, hi
@@ -451,12 +485,19 @@ def sliding(runs) -> Figure:
         for j, kind in enumerate(kinds):
             group = [r for r in runs if kind is None or r.transform(c) == kind]
             units = sorted({"1/s" if r.transform(c) == "funnel" else RATE[UNITS[c]] for r in group})
-            for ax, t_from in zip(row[2 * j: 2 * j + 2], (None, t_late)):
+            for ax, t_from in zip(row[2 * j : 2 * j + 2], (None, t_late)):
                 _runs(ax, group, (f"s_{c}",), t_from)
                 ax.set_ylabel(_ylabel(f"s_{{{SYMBOL[c]}}}", "; ".join(units) or "-"))
                 if not group:
-                    ax.text(0.5, 0.5, f"no run on the {kind} error", transform=ax.transAxes, ha="center",
-                            va="center", color=VARIES)
+                    ax.text(
+                        0.5,
+                        0.5,
+                        f"no run on the {kind} error",
+                        transform=ax.transAxes,
+                        ha="center",
+                        va="center",
+                        color=VARIES,
+                    )
     for j, kind in enumerate(kinds):
         what = "" if kind is None else f"{'funnel-transformed' if kind == 'funnel' else kind} error, "
         axes[0, 2 * j].set_title(f"{what}whole run")
@@ -467,14 +508,19 @@ def sliding(runs) -> Figure:
 FIGURES = {
     "trajectory": (trajectory, "3-D trajectory against the reference."),
     "tracking": (tracking, "x, y, z and yaw against the reference: whole run and transient."),
-    "errors": (errors, "Tracking errors in the prescribed-performance funnel (-delta+ rho, delta- rho): "
-                       "whole run, late part zoomed to the funnel, |e| against the bound (log scale)."),
+    "errors": (
+        errors,
+        "Tracking errors in the prescribed-performance funnel (-delta+ rho, delta- rho): "
+        "whole run, late part zoomed to the funnel, |e| against the bound (log scale).",
+    ),
     "attitude": (attitude, "Roll and pitch against the filtered attitude command, yaw against its reference."),
     "inputs": (inputs, "Control inputs U1..U4 and the rotor thrusts F1..F4 the rotors produced."),
-    "observer": (observer, "Disturbance observer: estimate against the true disturbance, and the "
-                           "estimation error."),
-    "sliding": (sliding, "Sliding variables, whole run and late part (loops on the raw error, in m/s or "
-                         "rad/s, and on the funnel-transformed error, in 1/s, in columns of their own)."),
+    "observer": (observer, "Disturbance observer: estimate against the true disturbance, and the estimation error."),
+    "sliding": (
+        sliding,
+        "Sliding variables, whole run and late part (loops on the raw error, in m/s or "
+        "rad/s, and on the funnel-transformed error, in 1/s, in columns of their own).",
+    ),
 }
 """Figure name -> (function, caption)."""
 
@@ -488,11 +534,14 @@ def plan(runs):
     controller always, also get their own funnel figure ``errors_<controller>``: overlaid errors hide
     each other."""
     names = {r.controller for r in runs}
-    variant = {r.controller for r in runs
-               if base_name(r.controller) != r.controller and base_name(r.controller) in names}
+    variant = {
+        r.controller for r in runs if base_name(r.controller) != r.controller and base_name(r.controller) in names
+    }
     main = [r for r in runs if r.controller not in variant]
-    variants = {m.controller: [v for v in runs if v.controller in variant and base_name(v.controller) == m.controller]
-                for m in main}
+    variants = {
+        m.controller: [v for v in runs if v.controller in variant and base_name(v.controller) == m.controller]
+        for m in main
+    }
     items = [(name, caption, partial(fn, main)) for name, (fn, caption) in FIGURES.items()]
     fn, caption = FIGURES["errors"]
     for r in main if len(main) > 1 else ():
@@ -501,9 +550,13 @@ def plan(runs):
     for r in main:
         if variants[r.controller]:
             which = ", ".join(label(v.controller) for v in variants[r.controller])
-            items.append((f"errors_{r.controller}-variants",
-                          f"{label(r.controller)} against its variants without one ingredient ({which}). "
-                          f"{caption}", partial(fn, [r, *variants[r.controller]])))
+            items.append(
+                (
+                    f"errors_{r.controller}-variants",
+                    f"{label(r.controller)} against its variants without one ingredient ({which}). {caption}",
+                    partial(fn, [r, *variants[r.controller]]),
+                )
+            )
     return items
 
 

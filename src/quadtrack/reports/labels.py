@@ -23,8 +23,9 @@ BASE_LABELS = {
 LABELS = {
     **BASE_LABELS,
     **{f"ppstsmc-{i}": f"Proposed{VARIANT_SEPARATOR}{i}" for i in ("funnel", "surface", "expgain", "observer")},
-    **{f"{b}-observer": f"{BASE_LABELS[b]}{VARIANT_SEPARATOR}observer"
-       for b in ("eerl", "ifpprl", "sta", "pid", "se3")},
+    **{
+        f"{b}-observer": f"{BASE_LABELS[b]}{VARIANT_SEPARATOR}observer" for b in ("eerl", "ifpprl", "sta", "pid", "se3")
+    },
 }
 """Controller name (the JSON key, a preset of ``control.presets.PRESETS``) -> display name."""
 

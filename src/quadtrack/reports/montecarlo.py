@@ -6,10 +6,15 @@ from rich.table import Table
 from .labels import label
 
 FIGURES = (
-    ("mean_abs_error_x", "avg |e_x| m", 4), ("mean_abs_error_y", "avg |e_y| m", 4),
-    ("mean_abs_error_z", "avg |e_z| m", 4), ("mean_abs_error_psi", "avg |e_psi| rad", 4),
-    ("rise_time_max", "max rise s", 2), ("funnel_worst_late_max", "late |e|/funnel", 3),
-    ("peak_rotor_thrust", "peak F N", 2), ("min_rotor_thrust", "min F N", 2), ("peak_tilt", "peak tilt rad", 3),
+    ("mean_abs_error_x", "avg |e_x| m", 4),
+    ("mean_abs_error_y", "avg |e_y| m", 4),
+    ("mean_abs_error_z", "avg |e_z| m", 4),
+    ("mean_abs_error_psi", "avg |e_psi| rad", 4),
+    ("rise_time_max", "max rise s", 2),
+    ("funnel_worst_late_max", "late |e|/funnel", 3),
+    ("peak_rotor_thrust", "peak F N", 2),
+    ("min_rotor_thrust", "min F N", 2),
+    ("peak_tilt", "peak tilt rad", 3),
     ("chattering_U1", "TV U1 N/s", 1),
 )
 """Summary figures shown in the tables: column, label, decimals (summary.json has every column)."""
@@ -25,8 +30,16 @@ def outcome_rows(summary: dict) -> list:
     rows = []
     for name, c in summary["controllers"].items():
         statuses = ", ".join(f"{k} {v}" for k, v in sorted(c["statuses"].items()))
-        rows.append((label(name), str(c["runs"]), f"{100 * c['success_rate']:.1f} %",
-                     f"{100 * c['within_budget_rate']:.1f} %", str(c["diverged"]), statuses))
+        rows.append(
+            (
+                label(name),
+                str(c["runs"]),
+                f"{100 * c['success_rate']:.1f} %",
+                f"{100 * c['within_budget_rate']:.1f} %",
+                str(c["diverged"]),
+                statuses,
+            )
+        )
     return rows
 
 
@@ -71,16 +84,22 @@ def print_summary(summary: dict, console: Console | None = None) -> None:
 def _notes(summary: dict) -> str:
     """The definitions under the tables, as one paragraph."""
     d = summary["definitions"]
-    return (f"Success: {d['success_rate']}; a run of a controller on the raw error that leaves the funnel "
-            f"goes on to the end with status ok and is not a success. In budget: {d['within_budget_rate']}. "
-            f"Figures: {d['statistics']} (p5, p95: 5th and 95th percentile). Late |e|/funnel: "
-            f"{d['funnel_worst_late_max']}. Uncertainty: {_uncertainty_text(summary['uncertainty'])}.")
+    return (
+        f"Success: {d['success_rate']}; a run of a controller on the raw error that leaves the funnel "
+        f"goes on to the end with status ok and is not a success. In budget: {d['within_budget_rate']}. "
+        f"Figures: {d['statistics']} (p5, p95: 5th and 95th percentile). Late |e|/funnel: "
+        f"{d['funnel_worst_late_max']}. Uncertainty: {_uncertainty_text(summary['uncertainty'])}."
+    )
 
 
 def markdown_summary(summary: dict) -> str:
     """The two tables in Markdown, with the definitions below them."""
-    lines = [f"### {_title(summary)}", "", "| " + " | ".join(OUTCOME_HEADERS) + " |",
-             "|---|" + "---:|" * (len(OUTCOME_HEADERS) - 2) + "---|"]
+    lines = [
+        f"### {_title(summary)}",
+        "",
+        "| " + " | ".join(OUTCOME_HEADERS) + " |",
+        "|---|" + "---:|" * (len(OUTCOME_HEADERS) - 2) + "---|",
+    ]
     lines += ["| " + " | ".join(r) + " |" for r in outcome_rows(summary)]
     lines += ["", "| " + " | ".join(FIGURE_HEADERS) + " |", "|---|---|" + "---:|" * len(STATISTICS)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in figure_rows(summary)]

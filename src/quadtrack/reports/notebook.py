@@ -24,7 +24,7 @@ def error_figure(series: dict) -> str:
     """The tracking errors x, y, z (m) and psi (rad) of ``series`` against t, as a base64 PNG."""
     every = max(1, len(series["t"]) // FIGURE_POINTS)
     t = series["t"][::every]
-    with matplotlib.rc_context(STYLE):
+    with matplotlib.rc_context(STYLE):  # type: ignore[arg-type]
         fig = Figure(figsize=(4.8, 1.9), dpi=90, layout="constrained")
         ax = fig.add_subplot()
         for c in TABLE_CHANNELS:
@@ -47,13 +47,21 @@ def run_html(controller: str, metrics: dict, series) -> str:
     errors = metrics["mean_abs_error"]
     rows = [(f"mean |e_{c}| ({UNITS[c]})", _number(errors[c])) for c in TABLE_CHANNELS]
     thrust = f"{_number(metrics['min_rotor_thrust'], '.2f')} .. {_number(metrics['peak_rotor_thrust'], '.2f')}"
-    rows += [("rotor thrust (N)", thrust),
-             ("peak tilt (rad)", _number(metrics["peak_tilt"], ".3f")),
-             ("funnel exits", str(metrics["funnel_exits"])),
-             ("valid until (s)", _number(metrics["valid_until"], ".3f"))]
-    cells = "".join(f"<tr><td>{html.escape(k)}</td><td style='text-align:right'>{html.escape(v)}</td></tr>"
-                    for k, v in rows)
-    figure = "" if series is None or len(series["t"]) < 2 else (
-        f"<img alt='tracking errors' src='data:image/png;base64,{error_figure(series)}'>")
-    return (f"<div><b>Run</b> of <code>{html.escape(controller)}</code>: status <b>{html.escape(status)}</b>"
-            f"<div style='display:flex;gap:1em;align-items:flex-start'><table>{cells}</table>{figure}</div></div>")
+    rows += [
+        ("rotor thrust (N)", thrust),
+        ("peak tilt (rad)", _number(metrics["peak_tilt"], ".3f")),
+        ("funnel exits", str(metrics["funnel_exits"])),
+        ("valid until (s)", _number(metrics["valid_until"], ".3f")),
+    ]
+    cells = "".join(
+        f"<tr><td>{html.escape(k)}</td><td style='text-align:right'>{html.escape(v)}</td></tr>" for k, v in rows
+    )
+    figure = (
+        ""
+        if series is None or len(series["t"]) < 2
+        else (f"<img alt='tracking errors' src='data:image/png;base64,{error_figure(series)}'>")
+    )
+    return (
+        f"<div><b>Run</b> of <code>{html.escape(controller)}</code>: status <b>{html.escape(status)}</b>"
+        f"<div style='display:flex;gap:1em;align-items:flex-start'><table>{cells}</table>{figure}</div></div>"
+    )

@@ -62,31 +62,50 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
     """The blocks of a report. ``scenarios``: {scenario: {"results": {controller: metrics},
     "figures": [(name, caption, paths)], "runs": {controller: [paths]}}} with paths relative to the
     folder; ``settings``: the study's settings (simulation, and each run's configuration)."""
-    blocks = [Heading(1, title),
-              Text(f"quadtrack {__version__}. Command: {command}"),
-              Items({s: f"#scenario-{s}" for s in scenarios} | {"Definitions": "#definitions",
-                                                                 "Settings": "#settings"}, links=True)]
+    blocks = [
+        Heading(1, title),
+        Text(f"quadtrack {__version__}. Command: {command}"),
+        Items(
+            {s: f"#scenario-{s}" for s in scenarios} | {"Definitions": "#definitions", "Settings": "#settings"},
+            links=True,
+        ),
+    ]
     for scenario, part in scenarios.items():
         names = ", ".join(described(c) for c in part["results"])
-        blocks += [Heading(2, f"Scenario: {scenario}", f"scenario-{scenario}"),
-                   Text(f"Controllers: {names}."),
-                   Table(scenario if seed_tables else "", part["results"]),
-                   Text("Status: " + "; ".join(f"{label(c)}: {m['status_text']}"
-                                               + (f" at t = {m['status_time']:.3f} s" if m["diverged"] else "")
-                                               for c, m in part["results"].items()) + ".")]
+        blocks += [
+            Heading(2, f"Scenario: {scenario}", f"scenario-{scenario}"),
+            Text(f"Controllers: {names}."),
+            Table(scenario if seed_tables else "", part["results"]),
+            Text(
+                "Status: "
+                + "; ".join(
+                    f"{label(c)}: {m['status_text']}" + (f" at t = {m['status_time']:.3f} s" if m["diverged"] else "")
+                    for c, m in part["results"].items()
+                )
+                + "."
+            ),
+        ]
         if seed_tables:
             blocks.append(Text("Each cell: ours, the seed's published figure in brackets."))
         blocks += [Picture(_png(paths), caption) for _, caption, paths in part["figures"]]
-        blocks += [Heading(3, "Saved runs"),
-                   Items({f"{c}.{Path(p).suffix[1:]}": str(p) for c, ps in part["runs"].items() for p in ps},
-                         links=True)]
-    blocks += [Heading(2, "Definitions", "definitions"), Items(DEFINITIONS),
-               Heading(2, "Settings", "settings"),
-               Items({k: str(v) for k, v in settings["simulation"].items()}),
-               Text("dt: control period (s); duration (s); substeps: RK4 plant steps per control period; "
-                    "record_every: control steps per recorded sample.")]
-    blocks += [Code(f"configuration of {key}", json.dumps(cfg, indent=2, sort_keys=True))
-               for key, cfg in settings["configs"].items()]
+        blocks += [
+            Heading(3, "Saved runs"),
+            Items({f"{c}.{Path(p).suffix[1:]}": str(p) for c, ps in part["runs"].items() for p in ps}, links=True),
+        ]
+    blocks += [
+        Heading(2, "Definitions", "definitions"),
+        Items(DEFINITIONS),
+        Heading(2, "Settings", "settings"),
+        Items({k: str(v) for k, v in settings["simulation"].items()}),
+        Text(
+            "dt: control period (s); duration (s); substeps: RK4 plant steps per control period; "
+            "record_every: control steps per recorded sample."
+        ),
+    ]
+    blocks += [
+        Code(f"configuration of {key}", json.dumps(cfg, indent=2, sort_keys=True))
+        for key, cfg in settings["configs"].items()
+    ]
     return blocks
 
 
@@ -110,8 +129,11 @@ def html(blocks, folder) -> str:
     """The report as one HTML page; figures are read from ``folder`` and embedded."""
     esc = _html.escape
     title = next(b.text for b in blocks if isinstance(b, Heading))
-    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           f"<title>{esc(title)}</title><style>{_CSS}</style></head><body>"]
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{esc(title)}</title><style>{_CSS}</style></head><body>",
+    ]
     for b in blocks:
         if isinstance(b, Heading):
             anchor = f' id="{esc(b.anchor)}"' if b.anchor else ""
@@ -120,19 +142,23 @@ def html(blocks, folder) -> str:
             out.append(f"<p>{esc(b.text)}</p>")
         elif isinstance(b, Table):
             head = "".join(f"<th>{esc(h)}</th>" for h in ("Method",) + HEADERS + EXTRA_HEADERS)
-            rows = "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in (label, *cells)) + "</tr>"
-                           for label, cells in table_rows(b.seed, b.results))
+            rows = "".join(
+                "<tr>" + "".join(f"<td>{esc(c)}</td>" for c in (label, *cells)) + "</tr>"
+                for label, cells in table_rows(b.seed, b.results)
+            )
             out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
         elif isinstance(b, Picture):
             data = base64.b64encode((Path(folder) / b.path).read_bytes()).decode("ascii")
-            out.append(f'<figure><img alt="{esc(b.caption)}" src="data:image/png;base64,{data}">'
-                       f"<figcaption>{esc(b.caption)} ({esc(b.path)})</figcaption></figure>")
+            out.append(
+                f'<figure><img alt="{esc(b.caption)}" src="data:image/png;base64,{data}">'
+                f"<figcaption>{esc(b.caption)} ({esc(b.path)})</figcaption></figure>"
+            )
         elif isinstance(b, Items) and b.links:
-            out.append("<ul>" + "".join(f'<li><a href="{esc(v)}">{esc(k)}</a></li>' for k, v in b.items.items())
-                       + "</ul>")
+            out.append(
+                "<ul>" + "".join(f'<li><a href="{esc(v)}">{esc(k)}</a></li>' for k, v in b.items.items()) + "</ul>"
+            )
         elif isinstance(b, Items):
-            out.append("<dl>" + "".join(f"<dt>{esc(k)}</dt><dd>{esc(v)}</dd>" for k, v in b.items.items())
-                       + "</dl>")
+            out.append("<dl>" + "".join(f"<dt>{esc(k)}</dt><dd>{esc(v)}</dd>" for k, v in b.items.items()) + "</dl>")
         elif isinstance(b, Code):
             out.append(f"<details><summary>{esc(b.summary)}</summary><pre>{esc(b.text)}</pre></details>")
     out.append("</body></html>")

@@ -36,8 +36,12 @@ def table_rows(scenario: str, results: dict):
             digits = 2 if col in ("min", "max") else 4
             cells.append(_fmt(v, digits) + (f" ({_fmt(seed[col], digits)})" if seed else ""))
         cells += [
-            _fmt(m["peak_rotor_thrust"], 2), _fmt(m["min_rotor_thrust"], 2), _fmt(m["peak_tilt"], 3),
-            _fmt(m["chattering"]["U1"], 1), _fmt(worst_channel(m, "funnel_worst_late"), 3), str(m["funnel_exits"]),
+            _fmt(m["peak_rotor_thrust"], 2),
+            _fmt(m["min_rotor_thrust"], 2),
+            _fmt(m["peak_tilt"], 3),
+            _fmt(m["chattering"]["U1"], 1),
+            _fmt(worst_channel(m, "funnel_worst_late"), 3),
+            str(m["funnel_exits"]),
             m["status"] if not m["diverged"] else f"{m['status']} at {_fmt(m['status_time'], 3)} s",
         ]
         rows.append((label(name), cells))
@@ -53,14 +57,16 @@ def _print_tables(title: str, scenario: str, results: dict, console: Console) ->
     rows = table_rows(scenario, results)
     n = len(HEADERS)
     seed = " (seed's figure in brackets)" if scenario in SEED_TABLES else ""
-    for part, headers, cut in ((title + seed, HEADERS, slice(0, n)),
-                               (f"{title}: budget, chattering, status", EXTRA_HEADERS, slice(n, None))):
+    for part, headers, cut in (
+        (title + seed, HEADERS, slice(0, n)),
+        (f"{title}: budget, chattering, status", EXTRA_HEADERS, slice(n, None)),
+    ):
         t = Table(title=part)
         t.add_column("Method", no_wrap=True)
         for h in headers:
             t.add_column(h, justify="right", overflow="fold")  # a narrow terminal wraps a figure, never cuts it
-        for label, cells in rows:
-            t.add_row(label, *cells[cut])
+        for name, cells in rows:
+            t.add_row(name, *cells[cut])
         console.print(t)
 
 
@@ -96,8 +102,11 @@ def _print_claims(claims: dict, console: Console) -> None:
             t.add_column(h, justify="right", overflow="fold")
         t.add_column("proposed better in all", justify="right", overflow="fold")
         for name, c in claim.items():
-            t.add_row(label(name), *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
-                      "yes" if c["proposed_better_in_every_column"] else "no")
+            t.add_row(
+                label(name),
+                *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
+                "yes" if c["proposed_better_in_every_column"] else "no",
+            )
         console.print(t)
     if verdict := claim_verdict(claims):
         console.print(verdict)
@@ -109,11 +118,17 @@ def claim_verdict(claims: dict) -> str:
     verdicts = [c["proposed_better_in_every_column"] for claim in claims.values() for c in claim.values()]
     if not verdicts:
         return ""
-    failed = [f"{label(n)} ({s})" for s, claim in claims.items() for n, c in claim.items()
-              if not c["proposed_better_in_every_column"]]
-    return ("Seed's claim (proposed better than EERL and IFPRRL in every average error and rise time, in "
-            "both scenarios): " + ("HOLDS" if all(verdicts) else
-                                   "DOES NOT HOLD; not better in all columns against " + ", ".join(failed)))
+    failed = [
+        f"{label(n)} ({s})"
+        for s, claim in claims.items()
+        for n, c in claim.items()
+        if not c["proposed_better_in_every_column"]
+    ]
+    return (
+        "Seed's claim (proposed better than EERL and IFPRRL in every average error and rise time, in "
+        "both scenarios): "
+        + ("HOLDS" if all(verdicts) else "DOES NOT HOLD; not better in all columns against " + ", ".join(failed))
+    )
 
 
 def study_claims(results: dict) -> dict:
@@ -143,18 +158,28 @@ def _md(cells) -> str:
 
 def markdown_claims(claims: dict) -> str:
     """Per scenario, the ratios baseline / proposed in Markdown, then the verdict."""
-    lines = [_md(("Scenario", "Baseline") + HEADERS + ("proposed better in all",)),
-             "|---|---|" + "---:|" * (len(HEADERS) + 1)]
+    lines = [
+        _md(("Scenario", "Baseline") + HEADERS + ("proposed better in all",)),
+        "|---|---|" + "---:|" * (len(HEADERS) + 1),
+    ]
     for scenario, claim in claims.items():
         for name, c in claim.items():
-            lines.append(_md((scenario, label(name), *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
-                              "yes" if c["proposed_better_in_every_column"] else "no")))
+            lines.append(
+                _md(
+                    (
+                        scenario,
+                        label(name),
+                        *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
+                        "yes" if c["proposed_better_in_every_column"] else "no",
+                    )
+                )
+            )
     return "\n".join(lines + ["", claim_verdict(claims)])
 
 
 def markdown_table(scenario: str, results: dict) -> str:
     """The scenario's table in Markdown, ours with the seed's figure in brackets."""
     lines = [_md(("Method",) + HEADERS + EXTRA_HEADERS), "|---|" + "---:|" * (len(HEADERS) + len(EXTRA_HEADERS))]
-    for label, cells in table_rows(scenario, results):
-        lines.append(_md([label, *cells]))
+    for name, cells in table_rows(scenario, results):
+        lines.append(_md([name, *cells]))
     return "\n".join(lines)

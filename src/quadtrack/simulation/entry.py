@@ -124,11 +124,41 @@ def _entries(compiled_from):
         _ = compiled_from
         record(row, t, meas, r, diag, u, f, d)
 
-    return (reference_at, disturbance_at, controller_setup, controller_reset, controller_step, funnel_bounds,
-            plant_reset, plant_actuate, plant_advance, noisy_measurement, monitor_status, monitor_sample,
-            monitor_actuation, monitor_start, monitor_finish, record_row)
+    return (
+        reference_at,
+        disturbance_at,
+        controller_setup,
+        controller_reset,
+        controller_step,
+        funnel_bounds,
+        plant_reset,
+        plant_actuate,
+        plant_advance,
+        noisy_measurement,
+        monitor_status,
+        monitor_sample,
+        monitor_actuation,
+        monitor_start,
+        monitor_finish,
+        record_row,
+    )
 
 
-(reference_at, disturbance_at, controller_setup, controller_reset, controller_step, funnel_bounds, plant_reset,
- plant_actuate, plant_advance, noisy_measurement, monitor_status, monitor_sample, monitor_actuation, monitor_start,
- monitor_finish, record_row) = _entries(core_digest())
+(
+    reference_at,
+    disturbance_at,
+    controller_setup,
+    controller_reset,
+    controller_step,
+    funnel_bounds,
+    plant_reset,
+    plant_actuate,
+    plant_advance,
+    noisy_measurement,
+    monitor_status,
+    monitor_sample,
+    monitor_actuation,
+    monitor_start,
+    monitor_finish,
+    record_row,
+) = _entries(core_digest())

@@ -31,8 +31,19 @@ from ..control import cascade
 from ..disturbances import disturbance, sources
 from ..jit import core_digest, jit, parallel_jit
 from ..layout import (
-    N_CSTATE, N_DIAG, N_KCFG, N_MEAS, N_NOISE, N_OBSERVABLE, N_PLANT_STATE, ST_NONFINITE, ST_OK, S_DT,
-    S_NSTEP, S_NSUB, S_REC_EVERY,
+    N_CSTATE,
+    N_DIAG,
+    N_KCFG,
+    N_MEAS,
+    N_NOISE,
+    N_OBSERVABLE,
+    N_PLANT_STATE,
+    S_DT,
+    S_NSTEP,
+    S_NSUB,
+    S_REC_EVERY,
+    ST_NONFINITE,
+    ST_OK,
 )
 from ..model import plants
 from ..model.dynamics import rigid_body
@@ -61,8 +72,7 @@ class Structure(NamedTuple):
 
 def _batch_kernel(sources):
     @parallel_jit
-    def run_batch(codes, plant, model, gains, ctrl, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics,
-                  status):
+    def run_batch(codes, plant, model, gains, ctrl, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics, status):
         """Simulate a batch of N runs in parallel (compiled once, then loaded from numba's cache).
 
         ``codes`` (N, 8) int: each run's ``Structure``; ``plant``, ``model`` (N, N_PLANT) truth and
@@ -83,8 +93,23 @@ def _batch_kernel(sources):
         for i in prange(n):
             b = (i * stride) % n  # a permutation: each thread's share of i spans the whole batch
             status[b] = _simulate(
-                codes[b], plant[b], model[b], gains[b], ctrl[b], ref[b], dist[b], x0[b], noise[b], seeds[b], dt,
-                nstep, nsub, rec_every, rec_slot[b], rec, metrics[b],
+                codes[b],
+                plant[b],
+                model[b],
+                gains[b],
+                ctrl[b],
+                ref[b],
+                dist[b],
+                x0[b],
+                noise[b],
+                seeds[b],
+                dt,
+                nstep,
+                nsub,
+                rec_every,
+                rec_slot[b],
+                rec,
+                metrics[b],
             )
 
     return run_batch
@@ -115,8 +140,7 @@ def noisy(sigma):
 
 
 @jit
-def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot,
-              rec, m):
+def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot, rec, m):
     """One run; returns its status code and fills its metrics row ``m`` (layout M_*).
 
     The controller sees the measured state (``measure_noisy``); the monitor, the recorder and the plant

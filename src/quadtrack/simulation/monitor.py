@@ -14,10 +14,39 @@ import numpy as np
 from ..control.funnel import bound_ratio
 from ..jit import jit
 from ..layout import (
-    DG_ATT, DG_LIMITED, DG_RHO, FUNNEL_CLOSED, G_DMINUS, G_DPLUS, G_RHOINF, M_E0, M_FUNNEL_EXITS, M_FUNNEL_LATE,
-    M_FUNNEL_WORST, M_LIMITED_STEPS, M_MIN_F, M_N_SAMPLES, M_PEAK_F, M_PEAK_TILT, M_SAT_STEPS, M_SUM_ABS_E,
-    M_T10, M_T90, M_TSETTLE, M_TV_U, M_T_END, M_T_LIMITED, M_T_STATUS, MS_EULER, MS_EULER_RATE, MS_R, MS_VEL,
-    N_OBSERVABLE, ST_NONFINITE, ST_OK, ST_STATE_LIMIT,
+    DG_ATT,
+    DG_LIMITED,
+    DG_RHO,
+    FUNNEL_CLOSED,
+    G_DMINUS,
+    G_DPLUS,
+    G_RHOINF,
+    M_E0,
+    M_FUNNEL_EXITS,
+    M_FUNNEL_LATE,
+    M_FUNNEL_WORST,
+    M_LIMITED_STEPS,
+    M_MIN_F,
+    M_N_SAMPLES,
+    M_PEAK_F,
+    M_PEAK_TILT,
+    M_SAT_STEPS,
+    M_SUM_ABS_E,
+    M_T10,
+    M_T90,
+    M_T_END,
+    M_T_LIMITED,
+    M_T_STATUS,
+    M_TSETTLE,
+    M_TV_U,
+    MS_EULER,
+    MS_EULER_RATE,
+    MS_R,
+    MS_VEL,
+    N_OBSERVABLE,
+    ST_NONFINITE,
+    ST_OK,
+    ST_STATE_LIMIT,
 )
 
 # Physical sanity limits: beyond them the run has diverged (layout.ST_STATE_LIMIT).
@@ -37,8 +66,11 @@ def state_status(meas):
         if not math.isfinite(meas[i]):
             return ST_NONFINITE
     for i in range(3):
-        if (abs(meas[i]) > POSITION_LIMIT or abs(meas[MS_VEL + i]) > VELOCITY_LIMIT
-                or abs(meas[MS_EULER_RATE + i]) > RATE_LIMIT):
+        if (
+            abs(meas[i]) > POSITION_LIMIT
+            or abs(meas[MS_VEL + i]) > VELOCITY_LIMIT
+            or abs(meas[MS_EULER_RATE + i]) > RATE_LIMIT
+        ):
             return ST_STATE_LIMIT
     if abs(meas[MS_EULER]) >= TILT_LIMIT or abs(meas[MS_EULER + 1]) >= TILT_LIMIT:
         return ST_STATE_LIMIT
@@ -100,8 +132,18 @@ def sample(m, k, t, meas, r, diag, gains, out):
     funnel ``diag`` reports (``out`` (6,) bool: which channel is outside, updated), the thrust
     extraction's limit and the tilt."""
     for c in range(6):
-        out[c] = track_error(m, c, true_error(meas, r, diag, c), t, k, diag[DG_RHO + c], gains[c, G_RHOINF],
-                             gains[c, G_DPLUS], gains[c, G_DMINUS], out[c])
+        out[c] = track_error(
+            m,
+            c,
+            true_error(meas, r, diag, c),
+            t,
+            k,
+            diag[DG_RHO + c],
+            gains[c, G_RHOINF],
+            gains[c, G_DPLUS],
+            gains[c, G_DMINUS],
+            out[c],
+        )
     if diag[DG_LIMITED] != 0.0:
         m[M_LIMITED_STEPS] += 1.0
         if math.isnan(m[M_T_LIMITED]):

@@ -38,8 +38,9 @@ def philox(c0, c1, c2, c3, k0, k1):
 def normal_pair(seed, k, pair):
     """Two independent standard normals, draws 2 pair and 2 pair + 1 of step k of the run ``seed``."""
     s = np.uint64(seed)
-    r0, r1, r2, r3 = philox(np.uint64(k) & _MASK, np.uint64(k) >> _32, np.uint64(pair), np.uint64(0),
-                            s & _MASK, s >> _32)
+    r0, r1, r2, r3 = philox(
+        np.uint64(k) & _MASK, np.uint64(k) >> _32, np.uint64(pair), np.uint64(0), s & _MASK, s >> _32
+    )
     # 53-bit uniforms in (0, 1), so the logarithm is finite
     u1 = ((r0 >> _5) * _2_26 + (r1 >> _6) + 0.5) * _2_M53
     u2 = ((r2 >> _5) * _2_26 + (r3 >> _6) + 0.5) * _2_M53

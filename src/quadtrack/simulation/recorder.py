@@ -2,7 +2,20 @@
 
 from ..jit import jit
 from ..layout import (
-    DG_ATT, DG_DHAT, DG_RHO, DG_S, N_OBSERVABLE, R_D, R_DHAT, R_E, R_F, R_REF, R_RHO, R_S, R_STATE, R_T,
+    DG_ATT,
+    DG_DHAT,
+    DG_RHO,
+    DG_S,
+    N_OBSERVABLE,
+    R_D,
+    R_DHAT,
+    R_E,
+    R_F,
+    R_REF,
+    R_RHO,
+    R_S,
+    R_STATE,
+    R_T,
     R_U,
 )
 from .monitor import true_error

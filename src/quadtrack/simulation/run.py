@@ -9,8 +9,26 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..layout import (
-    M_N_SAMPLES, M_T_END, M_T_STATUS, N_CTRL, N_DIST, N_GAIN, N_METRIC, N_NOISE, N_PLANT, N_REC, N_REF, N_SIM,
-    N_STATE, REC_COLUMNS, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_OK, STATUS_NAMES,
+    M_N_SAMPLES,
+    M_T_END,
+    M_T_STATUS,
+    N_CTRL,
+    N_DIST,
+    N_GAIN,
+    N_METRIC,
+    N_NOISE,
+    N_PLANT,
+    N_REC,
+    N_REF,
+    N_SIM,
+    N_STATE,
+    REC_COLUMNS,
+    S_DT,
+    S_NSTEP,
+    S_NSUB,
+    S_REC_EVERY,
+    ST_OK,
+    STATUS_NAMES,
 )
 from ..registry import check_structure
 from .kernel import Structure, run_batch
@@ -59,8 +77,16 @@ class RunSpec:
         check_structure(self.structure)
         if not 0 <= self.seed < 2**63:
             raise ValueError(f"RunSpec.seed must be in [0, 2**63), got {self.seed}")
-        shapes = {"plant": (N_PLANT,), "model": (N_PLANT,), "gains": (6, N_GAIN), "ctrl": (N_CTRL,),
-                  "ref": (N_REF,), "dist": (6, N_DIST), "x0": (N_STATE,), "noise": (N_NOISE,)}
+        shapes = {
+            "plant": (N_PLANT,),
+            "model": (N_PLANT,),
+            "gains": (6, N_GAIN),
+            "ctrl": (N_CTRL,),
+            "ref": (N_REF,),
+            "dist": (6, N_DIST),
+            "x0": (N_STATE,),
+            "noise": (N_NOISE,),
+        }
         for name, shape in shapes.items():
             if np.shape(getattr(self, name)) != shape:
                 raise ValueError(f"RunSpec.{name} must have shape {shape}, got {np.shape(getattr(self, name))}")
@@ -100,8 +126,10 @@ def simulate_batch(specs, settings: SimSettings = SimSettings(), record=()) -> B
         raise ValueError("simulate_batch needs at least one run")
     n = len(specs)
     codes = np.array([tuple(s.structure) for s in specs], dtype=np.int64)
-    stack = {name: np.ascontiguousarray(np.stack([getattr(s, name) for s in specs]), dtype=np.float64)
-             for name in ("plant", "model", "gains", "ctrl", "ref", "dist", "x0", "noise")}
+    stack = {
+        name: np.ascontiguousarray(np.stack([getattr(s, name) for s in specs]), dtype=np.float64)
+        for name in ("plant", "model", "gains", "ctrl", "ref", "dist", "x0", "noise")
+    }
     seeds = np.array([s.seed for s in specs], dtype=np.int64)
     record = tuple(int(i) for i in record)
     rec_slot = np.full(n, -1, dtype=np.int64)
@@ -112,8 +140,21 @@ def simulate_batch(specs, settings: SimSettings = SimSettings(), record=()) -> B
     metrics = np.zeros((n, N_METRIC))
     status = np.zeros(n, dtype=np.int64)
     run_batch(
-        codes, stack["plant"], stack["model"], stack["gains"], stack["ctrl"], stack["ref"], stack["dist"],
-        settings.array(), stack["x0"], stack["noise"], seeds, rec_slot, records, metrics, status,
+        codes,
+        stack["plant"],
+        stack["model"],
+        stack["gains"],
+        stack["ctrl"],
+        stack["ref"],
+        stack["dist"],
+        settings.array(),
+        stack["x0"],
+        stack["noise"],
+        seeds,
+        rec_slot,
+        records,
+        metrics,
+        status,
     )
     return BatchResult(metrics, status, records, record, settings)
 

@@ -24,7 +24,14 @@ import math
 import numpy as np
 
 from ..layout import (
-    DG_RHO, N_DIAG, N_MEAS, N_METRIC, N_PLANT_STATE, N_REC, ST_NONFINITE, ST_OK,
+    DG_RHO,
+    N_DIAG,
+    N_MEAS,
+    N_METRIC,
+    N_PLANT_STATE,
+    N_REC,
+    ST_NONFINITE,
+    ST_OK,
 )
 from . import entry
 from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
