@@ -1,0 +1,120 @@
+"""Every uncertainty of a Monte-Carlo study lands in exactly the slot it names, by the value drawn, and
+nowhere else: a draw changed alone changes exactly its target in the run, and a range set alone
+changes exactly its draws. The targets are written here (the oracle), one per draw column."""
+
+import numpy as np
+import pytest
+
+from quadtrack import layout as L
+from quadtrack import montecarlo as mc
+from quadtrack.config import build_spec
+from quadtrack.disturbances import PARAMETERS
+
+A, B, OMEGA, PHASE, OFFSET = (PARAMETERS[0].index(n) for n in ("a", "b", "omega", "phase", "offset"))
+DISTURBED = [0, 2, 4]  # the channels the study below disturbs
+
+# draw column -> (RunSpec field, the slots it names, how the draw acts: "scale" or "offset")
+TARGETS = {
+    "mass_scale": ("plant", [L.P_MASS], "scale"),
+    "ix_scale": ("plant", [L.P_IX], "scale"),
+    "iy_scale": ("plant", [L.P_IY], "scale"),
+    "iz_scale": ("plant", [L.P_IZ], "scale"),
+    "disturbance_amplitude_scale": ("dist", [(c, s) for c in DISTURBED for s in (A, B, OFFSET)], "scale"),
+    "disturbance_frequency_scale": ("dist", [(c, OMEGA) for c in DISTURBED], "scale"),
+    "disturbance_phase": ("dist", [(c, PHASE) for c in DISTURBED], "offset"),
+    **{f"d{n}0": ("x0", [getattr(L, n.upper())], "offset") for n in ("x", "y", "z", "phi", "theta", "psi")},
+}
+NOMINAL_DRAW = {c: 1.0 if c.endswith("_scale") else 0.0 for c in TARGETS}
+# the noise fields and the state slots they name
+NOISE = {"noise_position": (L.X, L.Y, L.Z), "noise_attitude": (L.PHI, L.THETA, L.PSI),
+         "noise_velocity": (L.VX, L.VY, L.VZ), "noise_rates": (L.DPHI, L.DTHETA, L.DPSI)}
+STUDY = {"disturbance": {"kind": "harmonic", "a": 0.8, "b": 0.3, "omega": 1.1, "phase": 0.2, "offset": 0.1,
+                         "decay": 0.05, "channels": ["x", "z", "theta"]},
+         "simulation": {"duration": 1.0}}
+
+
+@pytest.fixture(scope="module")
+def nominal_spec():
+    return build_spec(mc.StudyConfig.model_validate(STUDY).nominal())
+
+
+def test_every_draw_column_has_a_target():
+    assert set(TARGETS) | {"noise_seed"} == set(mc.DRAW_COLUMNS)
+
+
+def _perturbed(nominal_spec, **changed):
+    draws = {c: np.array([changed.get(c, v)]) for c, v in NOMINAL_DRAW.items()}
+    draws["noise_seed"] = np.array([changed.get("noise_seed", 17)])
+    return mc.perturbed(nominal_spec, draws, 0, np.zeros(L.N_NOISE))
+
+
+def test_nominal_draws_give_the_nominal_run(nominal_spec):
+    run = _perturbed(nominal_spec)
+    for field in ("plant", "model", "dist", "x0", "gains", "ctrl", "ref"):
+        np.testing.assert_array_equal(getattr(run, field), getattr(nominal_spec, field))
+    assert run.seed == 17
+
+
+@pytest.mark.parametrize("column", list(TARGETS))
+def test_a_draw_changed_alone_changes_exactly_its_target_by_the_value_drawn(nominal_spec, column):
+    field, slots, how = TARGETS[column]
+    value = 1.37 if how == "scale" else 0.043
+    run, base = _perturbed(nominal_spec, **{column: value}), _perturbed(nominal_spec)
+    for name in ("plant", "model", "dist", "x0", "gains", "ctrl", "ref"):
+        got, nominal = getattr(run, name), getattr(base, name)
+        expected = nominal.copy()
+        if name == field:
+            for s in slots:
+                expected[s] = nominal[s] * value if how == "scale" else nominal[s] + value
+        np.testing.assert_array_equal(got, expected, err_msg=f"{column}: {name}")
+    assert run.seed == base.seed
+
+
+def test_the_noise_seed_drawn_is_the_run_s_noise_seed(nominal_spec):
+    assert _perturbed(nominal_spec, noise_seed=2**62 + 5).seed == 2**62 + 5
+
+
+@pytest.mark.parametrize("field", list(NOISE))
+def test_every_noise_field_alone_sets_its_three_slots(field):
+    sigma = mc.UncertaintyConfig(**{field: 0.02}).sigma()
+    np.testing.assert_array_equal(sigma, [0.02 if i in NOISE[field] else 0.0 for i in range(L.N_NOISE)])
+
+
+def test_the_noise_reaches_the_run_as_given(nominal_spec):
+    sigma = np.arange(L.N_NOISE) * 1e-3
+    draws = {c: np.array([v]) for c, v in NOMINAL_DRAW.items()}
+    draws["noise_seed"] = np.array([3])
+    np.testing.assert_array_equal(mc.perturbed(nominal_spec, draws, 0, sigma).noise, sigma)
+
+
+# the draw columns of each range of the uncertainty
+COLUMNS = {name: (cols,) if n == 1 else cols for name, cols, n in mc.DRAWS}
+RANGES = {"mass_scale": (0.7, 1.3), "inertia_scale": (0.6, 1.4), "disturbance_amplitude_scale": (0.5, 1.5),
+          "disturbance_frequency_scale": (0.8, 1.2), "disturbance_phase": (-0.4, 0.4),
+          "initial_position": (-0.05, 0.05), "initial_attitude": (-0.03, 0.03)}
+
+
+def test_every_range_is_drawn():
+    assert set(RANGES) == set(mc.RANGES) == set(COLUMNS)
+
+
+@pytest.mark.parametrize("name", list(RANGES))
+def test_a_range_set_alone_varies_exactly_its_draws_uniformly_over_it(name):
+    lo, hi = RANGES[name]
+    draws = mc.draw(mc.UncertaintyConfig(**{name: (lo, hi)}), 4, range(400))
+    for column in mc.DRAW_COLUMNS[:-1]:
+        values = draws[column]
+        if column in COLUMNS[name]:
+            # 400 uniform draws: inside the range, spread over it, mean and spread of a uniform
+            assert np.all((values >= lo) & (values <= hi)) and np.ptp(values) > 0.95 * (hi - lo)
+            assert abs(values.mean() - 0.5 * (lo + hi)) < 0.05 * (hi - lo)
+            assert abs(values.std() - (hi - lo) / np.sqrt(12)) < 0.05 * (hi - lo)
+        else:
+            np.testing.assert_array_equal(values, NOMINAL_DRAW[column], err_msg=column)
+
+
+def test_the_coordinates_of_one_range_are_drawn_independently():
+    draws = mc.draw(mc.UncertaintyConfig(inertia_scale=(0.5, 1.5), initial_position=(-0.1, 0.1)), 4, range(400))
+    for cols in (("ix_scale", "iy_scale", "iz_scale"), ("dx0", "dy0", "dz0")):
+        c = np.corrcoef([draws[k] for k in cols])
+        assert np.max(np.abs(c - np.eye(3))) < 0.2  # 4 standard errors of 400 draws
