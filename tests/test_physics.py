@@ -69,7 +69,7 @@ POSITIONS = {
 
 
 def _reference(code, t, p):
-    out = np.zeros((4, 3))
+    out = np.full((4, 3), np.nan)  # a reference writes every entry
     entry.reference_at(code, t, p, out)
     return out
 
@@ -108,7 +108,7 @@ FORMULAS = {
 
 
 def _disturbances(code, t, rows):
-    out = np.zeros(6)
+    out = np.full(6, np.nan)
     entry.disturbance_at(code, t, rows, out)
     return out
 
@@ -202,7 +202,7 @@ def test_every_noise_slot_alone_moves_its_channel_only(slot):
     sigma = np.zeros(N_NOISE)
     sigma[slot] = 0.01
     allowed = {slot, *DERIVED.get(slot, ())}
-    out = np.zeros(N_MEAS)
+    out = np.full(N_MEAS, np.nan)  # every slot is written
     for k in range(50):
         entry.noisy_measurement(MOVING, sigma, 12345, k, out)
         moved = set(np.flatnonzero(out != MOVING))
@@ -333,7 +333,8 @@ def test_every_channel_s_funnel_and_its_derivatives():
     gains[:, G_RHO0] = rng.uniform(0.5, 2.0, 6)
     gains[:, G_RHOINF] = rng.uniform(0.01, 0.2, 6)
     gains[:, G_KAPPA] = (1.5, 1.5, 0.7, 2.2, 2.2, 1.5)
-    out, ahead, behind, h = np.zeros((6, 3)), np.zeros((6, 3)), np.zeros((6, 3)), 1e-5
+    out, ahead, behind = (np.full((6, 3), np.nan) for _ in range(3))
+    h = 1e-5
     for t in rng.uniform(0.0, 4.0, 10):
         for at, arr in ((t, out), (t + h, ahead), (t - h, behind)):
             entry.funnel_bounds(at, gains, arr)

@@ -1,0 +1,78 @@
+"""Every figure of a run's metrics against its definition (``quadtrack.metrics``), recomputed here from
+the run's recorded time series: the monitor folds the metrics in on the fly and the recorder writes the
+series, so a wrong fold, a wrong slot or a wrong definition shows as a disagreement."""
+
+import math
+
+import numpy as np
+import pytest
+
+import quadtrack
+from quadtrack.layout import CHANNELS, FUNNEL_CLOSED
+
+PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")
+ROTOR_MAX = 12.0  # N: hover takes 4.9 N a rotor; the start transient clips some rotors
+
+
+def _run(preset):
+    cfg = quadtrack.load_config({"controller": {"name": preset}, "disturbance": {"kind": "seed"},
+                                 "plant": {"rotor_max": ROTOR_MAX}, "simulation": {"duration": 3.0}})
+    return cfg, quadtrack.simulate(cfg)
+
+
+def _first(mask, t):
+    return t[np.argmax(mask)] if mask.any() else math.nan
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_every_metric_is_its_definition_over_the_recorded_run(preset):
+    cfg, run = _run(preset)
+    s, m, dt = run.series, run.metrics, cfg.simulation.dt
+    assert run.status == "ok" and m["diverged"] is False and m["status_time"] is None
+    t = s["t"]
+    assert m["valid_until"] == pytest.approx(t[-1])
+    design = cfg.controller.design()
+    funnels = design.outer.funnels + design.inner.funnels
+    exits = 0
+    for c, fn in zip(CHANNELS, funnels):
+        e, rho = s[f"e_{c}"], s[f"rho_{c}"]
+        ae, e0 = np.abs(e), abs(e[0])
+        assert m["mean_abs_error"][c] == pytest.approx(ae.mean(), rel=1e-12)
+        assert m["initial_error"][c] == e0
+        rise = _first(ae <= 0.1 * e0, t) - _first(ae <= 0.9 * e0, t) if e0 > 0 else math.nan
+        rises = {**m["rise_time"], **m["rise_time_attitude"]}
+        assert rises[c] == (None if math.isnan(rise) else pytest.approx(rise, abs=1e-12))
+        outside = ae > 0.05 * e0
+        settle = None if e0 == 0 or outside[-1] else t[np.flatnonzero(outside)[-1]] + dt
+        assert m["settling_time"][c] == (None if settle is None else pytest.approx(settle, abs=1e-12))
+        ratio = np.where(e >= 0, e / (fn.delta_minus * rho), -e / (fn.delta_plus * rho))
+        assert m["funnel_worst"][c] == pytest.approx(max(ratio.max(), 0.0), rel=1e-12)
+        late = rho <= FUNNEL_CLOSED * fn.rhoinf
+        assert m["funnel_worst_late"][c] == (pytest.approx(ratio[late].max(), rel=1e-12) if late.any() else None)
+        out = ratio >= 1.0
+        exits += int(out[0]) + int(np.sum(out[1:] & ~out[:-1]))
+    assert m["funnel_exits"] == exits
+    rises = [m["rise_time"][c] for c in ("x", "y", "z", "psi") if m["rise_time"][c] is not None]
+    never = [c for c in ("x", "y", "z", "psi") if m["initial_error"][c] > 0 and m["rise_time"][c] is None]
+    assert m["rise_time"]["never"] == never and m["rise_time"]["min"] == min(rises)
+    assert m["rise_time"]["max"] == (None if never else max(rises))
+    f = np.column_stack([s[f"F{i}"] for i in range(1, 5)])
+    assert m["peak_rotor_thrust"] == f.max() and m["min_rotor_thrust"] == f.min()
+    assert m["rotor_saturated_steps"] == np.sum(np.any((f >= ROTOR_MAX) | (f <= 0.0), axis=1)) > 0
+    tilt = np.arccos(np.cos(s["phi"]) * np.cos(s["theta"]))
+    assert m["peak_tilt"] == pytest.approx(tilt.max(), rel=1e-9)
+    for i in range(1, 5):
+        u = s[f"U{i}"]
+        assert m["chattering"][f"U{i}"] == pytest.approx(np.abs(np.diff(u)).sum() / t[-1], rel=1e-9)
+
+
+def test_a_stopped_run_reports_when_and_why():
+    """Rotors limited to 5.5 N cannot follow the seed's climb: the run leaves its funnel; the metrics say
+    when, and the series ends one step before (the last step was measured, not flown)."""
+    cfg = quadtrack.load_config({"disturbance": {"kind": "seed"}, "plant": {"rotor_max": 5.5},
+                                 "simulation": {"duration": 2.0}})
+    run = quadtrack.simulate(cfg)
+    m, t = run.metrics, run.series["t"]
+    assert run.status == "funnel_exit" and m["diverged"] is True
+    assert m["status_time"] == m["valid_until"] == pytest.approx(t[-1] + cfg.simulation.dt)
+    assert m["settling_time"] == dict.fromkeys(CHANNELS)  # nothing settles in a run that stopped

@@ -1,0 +1,333 @@
+"""Sampled mutation testing of the compiled core with cosmic-ray (docs/mutation-testing.md). Not in CI.
+
+A mutant of a compiled piece would recompile the numba kernel (a minute or more), so the mutants run
+as plain Python (``NUMBA_DISABLE_JIT=1``, the same source) on the suite's fast tests. cosmic-ray lists
+every mutation of the core modules (``GROUPS``); a seeded sample of ``--per-group`` mutations per group
+is kept (the others are marked skipped in the session) and run twice:
+
+- before: against the tests of ``BEFORE`` (the suite's tests of the core that are fast as plain Python);
+- after: the survivors of ``before`` against ``AFTER`` (tests/test_physics.py and
+  tests/test_montecarlo_uncertainty.py), the tests added by issue 14.
+
+The three mutants of issue 14 (``ISSUE_MUTANTS``, one-line edits cosmic-ray has no operator for) run
+the same way. Everything runs in a copy of the repository (``--work``), so the checkout is never
+mutated. The report (per group: mutants, killed before, killed after, the scores, every survivor with
+its diff) is printed and written to ``<work>/report.json``.
+
+    python tools/mutation.py                         # 10 mutants per group, seed 14
+    python tools/mutation.py --per-group 40 --jobs 2 --seed 3
+"""
+
+import argparse
+import ast
+import json
+import os
+import random
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from cosmic_ray.work_db import WorkDB, use_db
+from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
+
+REPO = Path(__file__).resolve().parents[1]
+PYTHON = sys.executable
+PKG = "src/quadtrack"
+
+GROUPS = {
+    "model": ["model/allocation.py", "model/attitude.py", "model/dynamics.py", "model/integrator.py",
+              "model/plants.py", "model/seed_plant.py"],
+    "control": ["control/cascade.py", "control/channel.py", "control/command_filter.py", "control/funnel.py",
+                "control/geometric.py", "control/observer.py", "control/reaching.py", "control/surfaces.py"],
+    "references": ["references.py"],
+    "disturbances": ["disturbances.py"],
+    "simulation": ["simulation/kernel.py", "simulation/monitor.py", "simulation/noise.py",
+                   "simulation/recorder.py", "simulation/stepped.py", "simulation/run.py"],
+    "metrics": ["metrics.py"],
+    "montecarlo draws": ["montecarlo.py"],
+}
+"""The core modules by group (paths under src/quadtrack)."""
+
+MONTECARLO_DRAWS = ("UncertaintyConfig", "draw", "perturbed")
+"""The definitions of montecarlo.py that are its draws (the rest is chunking, files and the summary)."""
+
+EXCLUDED_OPERATORS = ("core/RemoveDecorator", "core/VariableInserter", "core/VariableReplacer",
+                      "core/ExceptionReplacer")
+"""Removing ``@jit`` is no change as plain Python; the variable operators insert random names."""
+_CRASHING = ("BitAnd", "BitOr", "BitXor", "LShift", "RShift", "FloorDiv", "Mod", "MatMul", "Is", "IsNot", "In",
+             "NotIn")
+_BITWISE = ("BitAnd", "BitOr", "BitXor", "LShift", "RShift")
+
+
+def _meaningful(operator: str) -> bool:
+    """Whether a mutation can change a number rather than only make Python raise: an arithmetic operator
+    replaced by a bitwise one, floor division or modulo (a TypeError or a silent integer on floats),
+    or a comparison by identity or membership, is not kept; the bitwise operators of the noise's
+    generator are mutated among themselves and into arithmetic."""
+    if operator in EXCLUDED_OPERATORS:
+        return False
+    parts = operator.split("_")
+    if parts[0] in ("core/ReplaceBinaryOperator", "core/ReplaceComparisonOperator") and len(parts) == 3:
+        return parts[2] not in _CRASHING or parts[1] in _BITWISE
+    return True
+
+
+_FAST = "-x -q -p no:cacheprovider"
+_PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")  # the base presets (not their ablations)
+BEFORE = " ".join([
+    "tests/test_pieces.py", "tests/test_registry.py", "tests/test_batch.py",
+    *(f"tests/test_controllers.py::test_{name}" for name in (
+        "reaching_law_matches_its_formula", "eerl_gain_fades_with_the_error", "geometric_errors_of_a_pure_yaw_offset",
+        "geometric_errors_agree_with_euler_errors_to_first_order", "se3_matches_an_independent_implementation_of_lee_et_al")),
+    *(f"tests/test_montecarlo.py::test_{name}" for name in (
+        "draws_depend_on_the_seed_and_run_index_only", "the_plant_varies_and_the_controller_model_does_not")),
+    *(f"tests/test_units.py::test_{name}" for name in (
+        "every_observer_starts_at_rest", "a_start_in_motion_on_limited_rotors_keeps_the_funnel",
+        "a_controller_that_gives_up_returns_no_thrust", "the_units_refuse_arrays_of_the_wrong_shape",
+        "an_own_controller_is_judged_by_the_same_monitor", "an_own_controller_that_outputs_nan_ends_as_non_finite")),
+    *(f"tests/test_units.py::test_the_stepped_loop_is_the_kernel_bit_for_bit[{p}-{n}]" for p in _PRESETS
+      for n in ("exact", "noisy")),
+    *(f"tests/test_units.py::test_{t}[{p}]" for p in _PRESETS
+      for t in ("a_hand_loop_of_plant_and_controller_reproduces_simulate", "every_preset_holds_hover_on_the_exact_model")),
+])
+"""The suite's tests of the core that are fast as plain Python (about 40 s together): every unit and
+piece test, the stepped loop against the kernel for the base presets; not the long seed and tuning runs."""
+AFTER = "tests/test_physics.py tests/test_montecarlo_uncertainty.py tests/test_metrics_definitions.py"
+
+ISSUE_MUTANTS = {
+    "observer fed the commanded input": ("control/cascade.py", [
+        ("gu = u_seen[0] * cfg[K_GIN]", "gu = u[0] * cfg[K_GIN]"), ("gu = u_seen[c - 2]", "gu = u[c - 2]")]),
+    "noise on only with position noise (kernel)": ("simulation/kernel.py", [
+        ("    for i in range(N_NOISE):\n        if sigma[i]", "    for i in range(3):\n        if sigma[i]")]),
+    "noise on only with position noise (stepped loop)": ("simulation/stepped.py", [
+        ("np.any(spec.noise != 0.0)", "np.any(spec.noise[:3] != 0.0)")]),
+    "inertia draws leave Iz unscaled": ("montecarlo.py", [
+        ('zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale"))',
+         'zip((L.P_IX, L.P_IY), ("ix_scale", "iy_scale"))')]),
+}
+"""The three mutants of issue 14 as text edits (file, [(old, new)])."""
+
+
+def _environment(work: Path) -> dict:
+    return {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(work / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+
+
+def _pytest(tests: str) -> str:
+    return f"{PYTHON} -m pytest {_FAST} {tests}"
+
+
+def _copy(work: Path) -> None:
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis")
+    for name in ("src", "tests", "examples", "docs", "README.md", "pyproject.toml"):
+        src = REPO / name
+        (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name, **({"ignore": ignore} if src.is_dir() else {}))
+
+
+def _mutable_lines(path: Path, only=None) -> set:
+    """Lines worth mutating: function bodies (of the definitions ``only`` if given) and module-level
+    assignments without calls (constants), never docstrings nor the registry records."""
+    tree = ast.parse(path.read_text())
+    lines = set()
+
+    def body_lines(node):
+        body = node.body
+        if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+            body = body[1:]  # the docstring
+        for stmt in body:
+            lines.update(range(stmt.lineno, stmt.end_lineno + 1))
+
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and (only is None or node.name in only):
+            body_lines(node)
+        elif only is None and isinstance(node, ast.Assign) and not any(isinstance(n, ast.Call) for n in ast.walk(node)):
+            lines.update(range(node.lineno, node.end_lineno + 1))
+    return lines
+
+
+def _config(work: Path, name: str, tests: str, timeout: float) -> Path:
+    modules = [f"{PKG}/{m}" for ms in GROUPS.values() for m in ms]
+    text = "\n".join([
+        "[cosmic-ray]", f"module-path = {json.dumps(modules)}", f"timeout = {timeout}", "excluded-modules = []",
+        f"test-command = {json.dumps(_pytest(tests))}", "", "[cosmic-ray.distributor]", 'name = "local"', "",
+    ])
+    path = work / f"{name}.toml"
+    path.write_text(text)
+    return path
+
+
+def _cosmic_ray(work: Path, *args) -> None:
+    subprocess.run([str(Path(PYTHON).with_name("cosmic-ray")), *map(str, args)], cwd=work, env=_environment(work),
+                   check=True)
+
+
+def _jobs(db: Path) -> list:
+    """(job_id, module path, operator, start line, occurrence) of every mutation in the session."""
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        return [(item.job_id, m.module_path.as_posix(), m.operator_name, m.start_pos[0], m.occurrence)
+                for item in wdb.work_items for m in item.mutations]
+
+
+def _skip(db: Path, keep: set) -> None:
+    """Mark every pending work item not in ``keep`` as skipped (cosmic-ray's outcome for filtered items)."""
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        skipped = [item.job_id for item in wdb.pending_work_items if item.job_id not in keep]
+        wdb.set_multiple_results(skipped, WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output="not sampled"))
+
+
+def _results(db: Path) -> dict:
+    """job_id -> (killed, diff) of the mutants that ran (a timeout or an error counts as killed)."""
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        return {j: (r.test_outcome != TestOutcome.SURVIVED, r.diff) for j, r in wdb.results
+                if r.worker_outcome != WorkerOutcome.SKIPPED}
+
+
+def _sample(work: Path, db: Path, per_group: int, seed: int) -> dict:
+    """job_id -> (group, module, operator, line, occurrence) of a seeded sample of ``per_group`` mutations
+    per group."""
+    group_of = {f"{PKG}/{m}": g for g, ms in GROUPS.items() for m in ms}
+    lines = {m: _mutable_lines(work / m, MONTECARLO_DRAWS if m.endswith("montecarlo.py") else None) for m in group_of}
+    candidates = {g: [] for g in GROUPS}
+    # ordered by what names a mutation across sessions (job ids are random), so a seed gives one sample
+    for job, module, operator, row, occurrence in sorted(_jobs(db), key=lambda j: j[1:]):
+        if _meaningful(operator) and row in lines[module]:
+            candidates[group_of[module]].append((job, (group_of[module], module, operator, row, occurrence)))
+    rng = random.Random(seed)
+    return {job: spec for items in candidates.values() for job, spec in rng.sample(items, min(per_group, len(items)))}
+
+
+def _run_session(work: Path, config: Path, db: Path, keep: set, jobs: int) -> dict:
+    """Run the mutants ``keep`` of the session ``db`` over ``jobs`` copies of ``work``; their results."""
+    if not keep:
+        return {}
+    parts = [sorted(keep)[i::jobs] for i in range(jobs)]
+    procs, dbs = [], []
+    for i, part in enumerate(p for p in parts if p):
+        copy = work.parent / f"{work.name}-job{i}"
+        if copy.exists():
+            shutil.rmtree(copy)
+        shutil.copytree(work, copy)
+        part_db = copy / db.name
+        _skip(part_db, set(part))
+        procs.append(subprocess.Popen([str(Path(PYTHON).with_name("cosmic-ray")), "exec", config.name, db.name],
+                                      cwd=copy, env=_environment(copy)))
+        dbs.append(part_db)
+    for p in procs:
+        p.wait()
+    out = {}
+    for part_db in dbs:
+        out.update(_results(part_db))
+    return out
+
+
+def _issue_mutants(work: Path, timeout: float) -> dict:
+    """Name -> (killed before, killed after, the first test that failed) of each mutant of issue 14."""
+    out = {}
+    for name, (module, edits) in ISSUE_MUTANTS.items():
+        copy = work.parent / f"{work.name}-issue"
+        if copy.exists():
+            shutil.rmtree(copy)
+        shutil.copytree(work, copy, ignore=shutil.ignore_patterns("*.sqlite", "*-job*"))
+        path = copy / PKG / module
+        text = path.read_text()
+        for old, new in edits:
+            assert text.count(old) == 1, (name, old)
+            text = text.replace(old, new)
+        path.write_text(text)
+        verdict = []
+        for tests in (BEFORE, AFTER):
+            try:
+                run = subprocess.run(_pytest(tests).split(), cwd=copy, env=_environment(copy), capture_output=True,
+                                     text=True, timeout=timeout)
+                failed = [line.split()[1] for line in run.stdout.splitlines() if line.startswith("FAILED")]
+                verdict.append((run.returncode != 0, failed[:1]))
+            except subprocess.TimeoutExpired:
+                verdict.append((True, ["timeout"]))
+        out[name] = {"killed_before": verdict[0][0], "killed_after": verdict[0][0] or verdict[1][0],
+                     "caught_by": verdict[0][1] if verdict[0][0] else verdict[1][1]}
+    return out
+
+
+def _study(work: Path, args) -> dict:
+    """Sample, run before and after, and the report (without the issue's mutants)."""
+    before_cfg = _config(work, "before", BEFORE, args.timeout)
+    after_cfg = _config(work, "after", AFTER, args.timeout)
+    _cosmic_ray(work, "init", before_cfg.name, "before.sqlite")
+    shutil.copy(work / "before.sqlite", work / "after.sqlite")
+    chosen = _sample(work, work / "before.sqlite", args.per_group, args.seed)
+    before = _run_session(work, before_cfg, work / "before.sqlite", set(chosen), args.jobs)
+    survivors = {j for j, (killed, _) in before.items() if not killed}
+    after = _run_session(work, after_cfg, work / "after.sqlite", survivors, args.jobs)
+    report = {"per_group": args.per_group, "seed": args.seed, "groups": {}, "survivors": []}
+    for g in GROUPS:
+        mine = [j for j, c in chosen.items() if c[0] == g]
+        killed_before = sum(before[j][0] for j in mine)
+        report["groups"][g] = {"mutants": len(mine), "killed_before": killed_before,
+                               "killed_after": killed_before + sum(after[j][0] for j in mine if j in after)}
+    for j in sorted(survivors, key=lambda j: chosen[j]):
+        if not after[j][0]:
+            g, module, operator, row, occurrence = chosen[j]
+            report["survivors"].append({"group": g, "module": module, "operator": operator, "line": row,
+                                        "occurrence": occurrence, "diff": before[j][1]})
+    return report
+
+
+def _recheck(work: Path, args, report: dict) -> dict:
+    """The survivors of an earlier ``report`` run again against ``AFTER`` (after tests were added): the
+    ones now killed leave the survivors and count in their group's ``killed_after``."""
+    after_cfg = _config(work, "after", AFTER, args.timeout)
+    _cosmic_ray(work, "init", after_cfg.name, "after.sqlite")
+    wanted = {(s["module"], s["operator"], s["occurrence"]): s for s in report["survivors"]}
+    jobs = {job: wanted[(module, operator, occurrence)] for job, module, operator, _, occurrence
+            in _jobs(work / "after.sqlite") if (module, operator, occurrence) in wanted}
+    after = _run_session(work, after_cfg, work / "after.sqlite", set(jobs), args.jobs)
+    for job, survivor in jobs.items():
+        if after[job][0]:
+            report["groups"][survivor["group"]]["killed_after"] += 1
+            report["survivors"].remove(survivor)
+    return report
+
+
+def main(argv=None) -> int:
+    """Run the sampled mutation study and print its report; returns 0."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--per-group", type=int, default=10, help="mutants sampled per group (default 10)")
+    parser.add_argument("--seed", type=int, default=14, help="seed of the sample (default 14)")
+    parser.add_argument("--jobs", type=int, default=1, help="mutants run at once (default 1)")
+    parser.add_argument("--timeout", type=float, default=600.0, help="seconds before a test run counts as killed")
+    parser.add_argument("--work", type=Path, default=Path("/tmp/quadtrack-mutation"), help="scratch folder")
+    parser.add_argument("--no-issue-mutants", action="store_true", help="skip the three mutants of issue 14")
+    parser.add_argument("--recheck", type=Path, help="a report.json whose survivors to run again against AFTER")
+    args = parser.parse_args(argv)
+    work = args.work.resolve()
+    _copy(work)
+    if args.recheck is not None:
+        report = _recheck(work, args, json.loads(args.recheck.read_text()))
+    else:
+        report = _study(work, args)
+    if not args.no_issue_mutants:
+        report["issue_mutants"] = _issue_mutants(work, args.timeout)
+    total = {k: sum(v[k] for v in report["groups"].values()) for k in ("mutants", "killed_before", "killed_after")}
+    for v in (*report["groups"].values(), total):
+        n = max(v["mutants"], 1)
+        v["score_before"], v["score_after"] = v["killed_before"] / n, v["killed_after"] / n
+    print(f"{'group':18} {'mutants':>7} {'before':>8} {'after':>8}")
+    for g, v in {**report["groups"], "all": total}.items():
+        n = max(v["mutants"], 1)
+        print(f"{g:18} {v['mutants']:7d} {v['killed_before'] / n:8.0%} {v['killed_after'] / n:8.0%}")
+    for s in report["survivors"]:
+        print(f"\nsurvived: {s['module']}:{s['line']} {s['operator']}\n{s['diff']}")
+    for name, v in report.get("issue_mutants", {}).items():
+        print(f"issue mutant '{name}': killed before {v['killed_before']}, after {v['killed_after']}, "
+              f"by {', '.join(v['caught_by']) or '-'}")
+    report["all"] = total
+    (work / "report.json").write_text(json.dumps(report, indent=1))
+    print(f"\nreport: {work / 'report.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
