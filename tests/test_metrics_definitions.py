@@ -50,7 +50,9 @@ def test_every_metric_is_its_definition_over_the_recorded_run(preset):
         late = rho <= FUNNEL_CLOSED * fn.rhoinf
         assert m["funnel_worst_late"][c] == (pytest.approx(ratio[late].max(), rel=1e-12) if late.any() else None)
         out = ratio >= 1.0
-        exits += int(out[0]) + int(np.sum(out[1:] & ~out[:-1]))
+        entries = int(out[0]) + int(np.sum(out[1:] & ~out[:-1]))
+        assert m["funnel_exits_per_channel"][c] == entries
+        exits += entries
     assert m["funnel_exits"] == exits
     rises = [m["rise_time"][c] for c in ("x", "y", "z", "psi") if m["rise_time"][c] is not None]
     never = [c for c in ("x", "y", "z", "psi") if m["initial_error"][c] > 0 and m["rise_time"][c] is None]

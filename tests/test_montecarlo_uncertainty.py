@@ -11,7 +11,7 @@ from quadtrack.config import build_spec
 from quadtrack.disturbances import PARAMETERS
 
 A, B, OMEGA, PHASE, OFFSET = (PARAMETERS[0].index(n) for n in ("a", "b", "omega", "phase", "offset"))
-DISTURBED = [0, 2, 4]  # the channels the study below disturbs
+DISTURBED = [0, 2, 4]  # x, z, theta: the channels the studies below disturb
 
 # draw column -> (RunSpec field, the slots it names, how the draw acts: "scale" or "offset")
 TARGETS = {
@@ -28,14 +28,16 @@ NOMINAL_DRAW = {c: 1.0 if c.endswith("_scale") else 0.0 for c in TARGETS}
 # the noise fields and the state slots they name
 NOISE = {"noise_position": (L.X, L.Y, L.Z), "noise_attitude": (L.PHI, L.THETA, L.PSI),
          "noise_velocity": (L.VX, L.VY, L.VZ), "noise_rates": (L.DPHI, L.DTHETA, L.DPSI)}
-STUDY = {"disturbance": {"kind": "harmonic", "a": 0.8, "b": 0.3, "omega": 1.1, "phase": 0.2, "offset": 0.1,
-                         "decay": 0.05, "channels": ["x", "z", "theta"]},
-         "simulation": {"duration": 1.0}}
+# two disturbances on the channels DISTURBED: every parameter set; only negative ones (a disturbed row need
+# not have a positive entry)
+ROWS = {"positive": {"a": 0.8, "b": 0.3, "omega": 1.1, "phase": 0.2, "offset": 0.1, "decay": 0.05},
+        "negative": {"a": -0.8, "b": -0.3, "phase": -0.2, "offset": -0.1}}
 
 
-@pytest.fixture(scope="module")
-def nominal_spec():
-    return build_spec(mc.StudyConfig.model_validate(STUDY).nominal())
+@pytest.fixture(scope="module", params=list(ROWS))
+def nominal_spec(request):
+    study = {"disturbance": {"kind": "harmonic", "channels": ["x", "z", "theta"], **ROWS[request.param]}}
+    return build_spec(mc.StudyConfig.model_validate(study).nominal())
 
 
 def test_every_draw_column_has_a_target():

@@ -6,8 +6,8 @@ every mutation of the core modules (``GROUPS``); a seeded sample of ``--per-grou
 is kept (the others are marked skipped in the session) and run twice:
 
 - before: against the tests of ``BEFORE`` (the suite's tests of the core that are fast as plain Python);
-- after: the survivors of ``before`` against ``AFTER`` (tests/test_physics.py and
-  tests/test_montecarlo_uncertainty.py), the tests added by issue 14.
+- after: the survivors of ``before`` against ``AFTER`` (tests/test_physics.py,
+  tests/test_montecarlo_uncertainty.py and tests/test_metrics_definitions.py), the tests of issue 14.
 
 The three mutants of issue 14 (``ISSUE_MUTANTS``, one-line edits cosmic-ray has no operator for) run
 the same way. Everything runs in a copy of the repository (``--work``), so the checkout is never
@@ -16,6 +16,9 @@ its diff) is printed and written to ``<work>/report.json``.
 
     python tools/mutation.py                         # 10 mutants per group, seed 14
     python tools/mutation.py --per-group 40 --jobs 2 --seed 3
+    python tools/mutation.py --recheck /tmp/quadtrack-mutation/report.json  # its survivors, after new tests
+
+A run that times out, or a mutant that makes Python raise, counts as killed (cosmic-ray's rule).
 """
 
 import argparse
@@ -303,9 +306,10 @@ def main(argv=None) -> int:
     parser.add_argument("--recheck", type=Path, help="a report.json whose survivors to run again against AFTER")
     args = parser.parse_args(argv)
     work = args.work.resolve()
+    earlier = json.loads(args.recheck.read_text()) if args.recheck is not None else None  # before work is cleared
     _copy(work)
-    if args.recheck is not None:
-        report = _recheck(work, args, json.loads(args.recheck.read_text()))
+    if earlier is not None:
+        report = _recheck(work, args, earlier)
     else:
         report = _study(work, args)
     if not args.no_issue_mutants:
