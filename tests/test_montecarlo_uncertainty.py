@@ -9,6 +9,7 @@ from quadtrack import layout as L
 from quadtrack import montecarlo as mc
 from quadtrack.config import build_spec
 from quadtrack.disturbances import PARAMETERS
+from quadtrack.simulation.monitor import TILT_LIMIT
 
 A, B, OMEGA, PHASE, OFFSET = (PARAMETERS[0].index(n) for n in ("a", "b", "omega", "phase", "offset"))
 DISTURBED = [0, 2, 4]  # x, z, theta: the channels the studies below disturb
@@ -120,3 +121,28 @@ def test_the_coordinates_of_one_range_are_drawn_independently():
     for cols in (("ix_scale", "iy_scale", "iz_scale"), ("dx0", "dy0", "dz0")):
         c = np.corrcoef([draws[k] for k in cols])
         assert np.max(np.abs(c - np.eye(3))) < 0.2  # 4 standard errors of 400 draws
+
+
+@pytest.mark.parametrize("name", list(RANGES))
+def test_every_range_refuses_a_low_end_above_its_high_end_and_takes_a_fixed_value(name):
+    lo, hi = RANGES[name]
+    with pytest.raises(ValueError, match="low end above high end"):
+        mc.UncertaintyConfig(**{name: (hi, lo)})
+    fixed = mc.draw(mc.UncertaintyConfig(**{name: (hi, hi)}), 4, range(3))
+    for column in COLUMNS[name]:
+        np.testing.assert_array_equal(fixed[column], hi)
+
+
+@pytest.mark.parametrize("name", mc.SCALES)
+def test_every_scale_refuses_a_range_reaching_zero(name):
+    with pytest.raises(ValueError, match="a scale must be positive"):
+        mc.UncertaintyConfig(**{name: (0.0, 1.0)})
+    assert mc.UncertaintyConfig(**{name: (1e-9, 1.0)}).model_dump()[name] == (1e-9, 1.0)
+
+
+def test_an_attitude_offset_that_tips_the_vehicle_over_is_refused():
+    with pytest.raises(ValueError, match="tilts the vehicle over"):
+        mc.UncertaintyConfig(initial_attitude=(-0.1, TILT_LIMIT))
+    with pytest.raises(ValueError, match="tilts the vehicle over"):
+        mc.UncertaintyConfig(initial_attitude=(-TILT_LIMIT, 0.1))
+    mc.UncertaintyConfig(initial_attitude=(-0.99 * TILT_LIMIT, 0.99 * TILT_LIMIT))

@@ -10,7 +10,8 @@ a figure of the code under test.
 - the observers under saturation: step by step, z' = -L z - L (L x2 + f + G u) with the input the
   rotors realised, not the one commanded, and d_hat = z + L x2;
 - derivatives: the funnels' rho', rho''; the command filter against its exact step response; the seed
-  plant's RK4 step against an independent derivative of the seed equations, and its fourth order.
+  plant's RK4 step against an independent derivative of the seed equations, and its fourth order;
+- limits: every sanity limit of the monitor at and beyond its bound; an infinite lateral command.
 """
 
 import math
@@ -25,10 +26,12 @@ from quadtrack.config import Config, build_spec
 from quadtrack.control import command_filter
 from quadtrack.layout import (
     CS_ZOBS, DG_DHAT, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, MS_OMEGA, MS_R, MS_VEL, N_DIST, N_GAIN, N_MEAS, N_NOISE,
-    N_OBSERVABLE, N_PLANT_STATE, N_REF, P_ARM, P_FMAX, P_GRAV, P_IX, P_IY, P_IZ, P_KYAW, P_MASS, STATE_NAMES, ST_OK,
+    N_OBSERVABLE, N_PLANT_STATE, N_REF, P_ARM, P_FMAX, P_GRAV, P_IX, P_IY, P_IZ, P_KYAW, P_MASS, STATE_NAMES, ST_NONFINITE,
+    ST_OK, ST_STATE_LIMIT,
 )
-from quadtrack.model import integrator
+from quadtrack.model import attitude, integrator
 from quadtrack.simulation import entry
+from quadtrack.simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from quadtrack.simulation.run import SimSettings, simulate_batch
 from quadtrack.simulation.stepped import fly
 
@@ -414,3 +417,41 @@ def test_the_integrator_s_angle_addition_is_the_sine_and_cosine(delta):
         c, s = integrator._rotate(math.cos(angle), math.sin(angle), delta)
         assert c == pytest.approx(math.cos(angle + delta), abs=1e-15)
         assert s == pytest.approx(math.sin(angle + delta), abs=1e-15)
+
+
+# --- limits -----------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("quantity,limit", [("position", POSITION_LIMIT), ("velocity", VELOCITY_LIMIT),
+                                            ("rates", RATE_LIMIT)])
+def test_a_state_is_sane_up_to_every_limit_and_diverged_beyond_it(quantity, limit):
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            value = np.zeros(3)
+            value[axis] = sign * limit
+            assert entry.monitor_status(quadtrack.measurement(**{quantity: value})) == ST_OK
+            value[axis] = sign * limit * (1 + 1e-12)
+            assert entry.monitor_status(quadtrack.measurement(**{quantity: value})) == ST_STATE_LIMIT
+
+
+def test_roll_or_pitch_at_the_tilt_limit_has_diverged_and_every_non_finite_slot_is_caught():
+    for axis in range(2):
+        for sign in (1.0, -1.0):
+            attitude = np.zeros(3)
+            attitude[axis] = sign * np.nextafter(TILT_LIMIT, 0.0)
+            assert entry.monitor_status(quadtrack.measurement(attitude=attitude)) == ST_OK
+            attitude[axis] = sign * TILT_LIMIT
+            assert entry.monitor_status(quadtrack.measurement(attitude=attitude)) == ST_STATE_LIMIT
+    for slot in range(N_OBSERVABLE):
+        meas = quadtrack.measurement()
+        meas[slot] = math.nan
+        assert entry.monitor_status(meas) == ST_NONFINITE, STATE_NAMES[slot]
+
+
+def test_an_infinite_lateral_command_keeps_the_direction_of_its_infinite_parts_at_the_tilt_bound():
+    for (ux, uy), (ex, ey) in (((math.inf, -math.inf), (1, -1)), ((-math.inf, -math.inf), (-1, -1)),
+                               ((math.inf, 3.0), (1, 0))):
+        phi_d, theta_d, u1, limited = attitude.extract(ux, uy, 10.0, 0.3, 0.1, 0.6)
+        bx, by, bz = attitude.virtual_inputs(u1, phi_d, theta_d, 0.3)
+        assert limited and bz == pytest.approx(10.0, rel=1e-12)
+        assert math.atan2(by, bx) == pytest.approx(math.atan2(ey, ex), abs=1e-12)
+        assert math.hypot(bx, by) == pytest.approx(10.0 * math.tan(0.6), rel=1e-12)
