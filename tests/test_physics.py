@@ -26,8 +26,8 @@ from quadtrack.config import Config, build_spec
 from quadtrack.control import command_filter
 from quadtrack.layout import (
     CS_ZOBS, DG_DHAT, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, MS_OMEGA, MS_R, MS_VEL, N_DIST, N_GAIN, N_MEAS, N_NOISE,
-    N_OBSERVABLE, N_PLANT_STATE, N_REF, P_ARM, P_FMAX, P_GRAV, P_IX, P_IY, P_IZ, P_KYAW, P_MASS, STATE_NAMES, ST_NONFINITE,
-    ST_OK, ST_STATE_LIMIT,
+    N_OBSERVABLE, N_PLANT_STATE, N_REF, P_ARM, P_FMAX, P_GRAV, P_IX, P_IY, P_IZ, P_KYAW, P_MASS, STATE_NAMES,
+    ST_NONFINITE, ST_OK, ST_STATE_LIMIT,
 )
 from quadtrack.model import attitude, integrator
 from quadtrack.simulation import entry
@@ -318,8 +318,9 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
         after = plant.step(f_cmd)
         assert np.all(plant.thrusts <= spec.plant[P_FMAX])
         f = _drift(meas[MS_VEL + 3 : MS_VEL + 6], p)
+        u_cmd = _allocated(f_cmd, p[P_ARM], p[P_KYAW])
         realised = z + dt * (-lobs * z - lobs * (lobs * x2 + f + _input_term(meas, plant.inputs, p)))
-        commanded = z + dt * (-lobs * z - lobs * (lobs * x2 + f + _input_term(meas, _allocated(f_cmd, p[P_ARM], p[P_KYAW]), p)))
+        commanded = z + dt * (-lobs * z - lobs * (lobs * x2 + f + _input_term(meas, u_cmd, p)))
         np.testing.assert_allclose(controller.state[CS_ZOBS : CS_ZOBS + 6], realised, rtol=1e-11, atol=1e-9)
         apart += np.max(np.abs(commanded - realised)) > 1e-6
         meas = after

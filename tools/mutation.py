@@ -81,8 +81,9 @@ _PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")  # the base preset
 BEFORE = " ".join([
     "tests/test_pieces.py", "tests/test_registry.py", "tests/test_batch.py",
     *(f"tests/test_controllers.py::test_{name}" for name in (
-        "reaching_law_matches_its_formula", "eerl_gain_fades_with_the_error", "geometric_errors_of_a_pure_yaw_offset",
-        "geometric_errors_agree_with_euler_errors_to_first_order", "se3_matches_an_independent_implementation_of_lee_et_al")),
+        "reaching_law_matches_its_formula", "eerl_gain_fades_with_the_error",
+        "geometric_errors_of_a_pure_yaw_offset", "geometric_errors_agree_with_euler_errors_to_first_order",
+        "se3_matches_an_independent_implementation_of_lee_et_al")),
     *(f"tests/test_montecarlo.py::test_{name}" for name in (
         "draws_depend_on_the_seed_and_run_index_only", "the_plant_varies_and_the_controller_model_does_not")),
     *(f"tests/test_units.py::test_{name}" for name in (
@@ -91,8 +92,8 @@ BEFORE = " ".join([
         "an_own_controller_is_judged_by_the_same_monitor", "an_own_controller_that_outputs_nan_ends_as_non_finite")),
     *(f"tests/test_units.py::test_the_stepped_loop_is_the_kernel_bit_for_bit[{p}-{n}]" for p in _PRESETS
       for n in ("exact", "noisy")),
-    *(f"tests/test_units.py::test_{t}[{p}]" for p in _PRESETS
-      for t in ("a_hand_loop_of_plant_and_controller_reproduces_simulate", "every_preset_holds_hover_on_the_exact_model")),
+    *(f"tests/test_units.py::test_{t}[{p}]" for p in _PRESETS for t in (
+        "a_hand_loop_of_plant_and_controller_reproduces_simulate", "every_preset_holds_hover_on_the_exact_model")),
 ])
 """The suite's tests of the core that are fast as plain Python (about 40 s together): every unit and
 piece test, the stepped loop against the kernel for the base presets; not the long seed and tuning runs."""
@@ -127,7 +128,10 @@ def _copy(work: Path) -> None:
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis")
     for name in ("src", "tests", "examples", "docs", "README.md", "pyproject.toml"):
         src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name, **({"ignore": ignore} if src.is_dir() else {}))
+        if src.is_dir():
+            shutil.copytree(src, work / name, ignore=ignore)
+        else:
+            shutil.copy2(src, work / name)
 
 
 def _mutable_lines(path: Path, only=None) -> set:
@@ -244,7 +248,7 @@ def _issue_mutants(work: Path, timeout: float) -> dict:
         for tests in (BEFORE, AFTER):
             try:
                 run = subprocess.run(_pytest(tests).split(), cwd=copy, env=_environment(copy), capture_output=True,
-                                     text=True, timeout=timeout)
+                                     text=True, timeout=timeout, check=False)
                 failed = [line.split()[1] for line in run.stdout.splitlines() if line.startswith("FAILED")]
                 verdict.append((run.returncode != 0, failed[:1]))
             except subprocess.TimeoutExpired:
