@@ -153,19 +153,14 @@ def test_every_disturbance_parameter_has_its_effect(parameter):
         assert _disturbances(piece.code, t, base)[0] != 0.0 and _disturbances(piece.code, t, changed)[0] == 0.0
 
 
-def _harmonic(channel, **fields):
-    """A disturbance configuration on one channel only."""
-    return {"kind": "harmonic", "channels": [channel], **fields}
-
-
 @pytest.mark.parametrize("channel", range(6))
-def test_a_disturbed_channel_is_recorded_and_felt_on_that_channel_only(channel):
+def test_a_disturbed_channel_is_felt_on_that_channel_only(channel):
     """Rotors at a quarter of the weight each, level: a constant offset d on one channel alone gives that
     channel's rate d t (RK4 is exact for a constant acceleration) and leaves every other rate and
     velocity at 0 (those of x, y, z too when the channel is one of them)."""
     name = STATE_NAMES[channel]
-    cfg = Config(disturbance=_harmonic(name, offset=0.37), initial={"attitude": (0.0, 0.0, 0.0)},
-                 simulation={"duration": 0.1})
+    cfg = Config(disturbance={"kind": "harmonic", "channels": [name], "offset": 0.37},
+                 initial={"attitude": (0.0, 0.0, 0.0)}, simulation={"duration": 0.1})
     plant = quadtrack.Plant(cfg)
     plant.reset()
     hover = np.full(4, 0.25 * 2.0 * 9.8)
