@@ -11,12 +11,14 @@ import quadtrack
 from quadtrack.layout import CHANNELS, FUNNEL_CLOSED
 
 PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")
-ROTOR_MAX = 12.0  # N: hover takes 4.9 N a rotor; the start transient clips some rotors
+# rotor limits (N; hover takes 4.9 N a rotor): at 12 N the start transient clips some rotors; at 6 and 7 N
+# PID and the super-twisting baseline, which do not stop at a funnel exit, leave their funnels and come back
+CASES = [(p, 12.0) for p in PRESETS] + [("pid", 6.0), ("sta", 7.0)]
 
 
-def _run(preset):
+def _run(preset, rotor_max):
     cfg = quadtrack.load_config({"controller": {"name": preset}, "disturbance": {"kind": "seed"},
-                                 "plant": {"rotor_max": ROTOR_MAX}, "simulation": {"duration": 3.0}})
+                                 "plant": {"rotor_max": rotor_max}, "simulation": {"duration": 3.0}})
     return cfg, quadtrack.simulate(cfg)
 
 
@@ -24,9 +26,9 @@ def _first(mask, t):
     return t[np.argmax(mask)] if mask.any() else math.nan
 
 
-@pytest.mark.parametrize("preset", PRESETS)
-def test_every_metric_is_its_definition_over_the_recorded_run(preset):
-    cfg, run = _run(preset)
+@pytest.mark.parametrize("preset,rotor_max", CASES)
+def test_every_metric_is_its_definition_over_the_recorded_run(preset, rotor_max):
+    cfg, run = _run(preset, rotor_max)
     s, m, dt = run.series, run.metrics, cfg.simulation.dt
     assert run.status == "ok" and m["diverged"] is False and m["status_time"] is None
     t = s["t"]
@@ -60,7 +62,7 @@ def test_every_metric_is_its_definition_over_the_recorded_run(preset):
     assert m["rise_time"]["max"] == (None if never else max(rises))
     f = np.column_stack([s[f"F{i}"] for i in range(1, 5)])
     assert m["peak_rotor_thrust"] == f.max() and m["min_rotor_thrust"] == f.min()
-    assert m["rotor_saturated_steps"] == np.sum(np.any((f >= ROTOR_MAX) | (f <= 0.0), axis=1)) > 0
+    assert m["rotor_saturated_steps"] == np.sum(np.any((f >= rotor_max) | (f <= 0.0), axis=1)) > 0
     tilt = np.arccos(np.cos(s["phi"]) * np.cos(s["theta"]))
     assert m["peak_tilt"] == pytest.approx(tilt.max(), rel=1e-9)
     for i in range(1, 5):
@@ -78,3 +80,4 @@ def test_a_stopped_run_reports_when_and_why():
     assert run.status == "funnel_exit" and m["diverged"] is True
     assert m["status_time"] == m["valid_until"] == pytest.approx(t[-1] + cfg.simulation.dt)
     assert m["settling_time"] == dict.fromkeys(CHANNELS)  # nothing settles in a run that stopped
+    assert m["funnel_exits"] == sum(m["funnel_exits_per_channel"].values()) >= 1
