@@ -1,6 +1,7 @@
 """Every figure of a run's metrics against its definition (``quadtrack.metrics``), recomputed here from
 the run's recorded time series: the monitor folds the metrics in on the fly and the recorder writes the
-series, so a wrong fold, a wrong slot or a wrong definition shows as a disagreement."""
+series, so a wrong fold, a wrong slot or a wrong definition shows as a disagreement. And every recorded
+column against the quantity it names, taken from the units stepped by hand."""
 
 import math
 
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 import quadtrack
-from quadtrack.layout import CHANNELS, FUNNEL_CLOSED
+from quadtrack.layout import CHANNELS, DG_ATT, DG_DHAT, DG_RHO, DG_S, FUNNEL_CLOSED, REC_COLUMNS, STATE_NAMES
 
 PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")
 # rotor limits (N; hover takes 4.9 N a rotor): at 12 N the start transient clips some rotors; at 6 and 7 N
@@ -81,3 +82,39 @@ def test_a_stopped_run_reports_when_and_why():
     assert m["status_time"] == m["valid_until"] == pytest.approx(t[-1] + cfg.simulation.dt)
     assert m["settling_time"] == dict.fromkeys(CHANNELS)  # nothing settles in a run that stopped
     assert m["funnel_exits"] == sum(m["funnel_exits_per_channel"].values()) >= 1
+
+
+def _true_error(meas, r, diag, c):
+    """x, y, z, psi against the reference; phi, theta against the controller's attitude references."""
+    if c < 3:
+        return meas[c] - r[c, 0]
+    return meas[c] - (r[3, 0] if c == 5 else diag[DG_ATT + c - 3])
+
+
+def test_every_recorded_column_is_what_its_name_says():
+    """The recorded series of a run against a hand loop of the same units (plant, reference, controller):
+    every column of ``layout.REC_COLUMNS`` is the quantity it names, bit for bit."""
+    cfg = quadtrack.load_config({"disturbance": {"kind": "seed"}, "simulation": {"duration": 0.3}})
+    series = quadtrack.simulate(cfg).series
+    plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)
+    meas = plant.reset()
+    controller.reset(meas)
+    rows = []
+    for _ in range(len(series["t"])):
+        t, d = plant.t, plant.disturbance.copy()
+        r = reference(t)
+        f_cmd = controller.step(t, meas, r)
+        diag = controller.diagnostics.copy()
+        after = plant.step(f_cmd)
+        row = {"t": t, **dict(zip(STATE_NAMES, meas[:12])), "phi_d": diag[DG_ATT], "theta_d": diag[DG_ATT + 1]}
+        row.update({f"{n}_d": r[i, 0] for i, n in enumerate(("x", "y", "z", "psi"))})
+        row.update({f"U{i + 1}": plant.inputs[i] for i in range(4)})
+        row.update({f"F{i + 1}": plant.thrusts[i] for i in range(4)})
+        for c, n in enumerate(CHANNELS):
+            row.update({f"d_{n}": d[c], f"d_hat_{n}": diag[DG_DHAT + c], f"s_{n}": diag[DG_S + c],
+                        f"e_{n}": _true_error(meas, r, diag, c), f"rho_{n}": diag[DG_RHO + c]})
+        rows.append(row)
+        meas = after
+    assert set(rows[0]) == set(REC_COLUMNS)
+    for name in REC_COLUMNS:
+        np.testing.assert_array_equal(series[name], [row[name] for row in rows], err_msg=name)
