@@ -18,8 +18,14 @@ CASES = [(p, 12.0) for p in PRESETS] + [("pid", 6.0), ("sta", 7.0)]
 
 
 def _run(preset, rotor_max):
-    cfg = quadtrack.load_config({"controller": {"name": preset}, "disturbance": {"kind": "seed"},
-                                 "plant": {"rotor_max": rotor_max}, "simulation": {"duration": 3.0}})
+    cfg = quadtrack.load_config(
+        {
+            "controller": {"name": preset},
+            "disturbance": {"kind": "seed"},
+            "plant": {"rotor_max": rotor_max},
+            "simulation": {"duration": 3.0},
+        }
+    )
     return cfg, quadtrack.simulate(cfg)
 
 
@@ -74,8 +80,9 @@ def test_every_metric_is_its_definition_over_the_recorded_run(preset, rotor_max)
 def test_a_stopped_run_reports_when_and_why():
     """Rotors limited to 5.5 N cannot follow the seed's climb: the run leaves its funnel; the metrics say
     when, and the series ends one step before (the last step was measured, not flown)."""
-    cfg = quadtrack.load_config({"disturbance": {"kind": "seed"}, "plant": {"rotor_max": 5.5},
-                                 "simulation": {"duration": 2.0}})
+    cfg = quadtrack.load_config(
+        {"disturbance": {"kind": "seed"}, "plant": {"rotor_max": 5.5}, "simulation": {"duration": 2.0}}
+    )
     run = quadtrack.simulate(cfg)
     m, t = run.metrics, run.series["t"]
     assert run.status == "funnel_exit" and m["diverged"] is True
@@ -111,8 +118,15 @@ def test_every_recorded_column_is_what_its_name_says():
         row.update({f"U{i + 1}": plant.inputs[i] for i in range(4)})
         row.update({f"F{i + 1}": plant.thrusts[i] for i in range(4)})
         for c, n in enumerate(CHANNELS):
-            row.update({f"d_{n}": d[c], f"d_hat_{n}": diag[DG_DHAT + c], f"s_{n}": diag[DG_S + c],
-                        f"e_{n}": _true_error(meas, r, diag, c), f"rho_{n}": diag[DG_RHO + c]})
+            row.update(
+                {
+                    f"d_{n}": d[c],
+                    f"d_hat_{n}": diag[DG_DHAT + c],
+                    f"s_{n}": diag[DG_S + c],
+                    f"e_{n}": _true_error(meas, r, diag, c),
+                    f"rho_{n}": diag[DG_RHO + c],
+                }
+            )
         rows.append(row)
         meas = after
     assert set(rows[0]) == set(REC_COLUMNS)

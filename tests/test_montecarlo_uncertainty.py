@@ -27,12 +27,18 @@ TARGETS = {
 }
 NOMINAL_DRAW = {c: 1.0 if c.endswith("_scale") else 0.0 for c in TARGETS}
 # the noise fields and the state slots they name
-NOISE = {"noise_position": (L.X, L.Y, L.Z), "noise_attitude": (L.PHI, L.THETA, L.PSI),
-         "noise_velocity": (L.VX, L.VY, L.VZ), "noise_rates": (L.DPHI, L.DTHETA, L.DPSI)}
+NOISE = {
+    "noise_position": (L.X, L.Y, L.Z),
+    "noise_attitude": (L.PHI, L.THETA, L.PSI),
+    "noise_velocity": (L.VX, L.VY, L.VZ),
+    "noise_rates": (L.DPHI, L.DTHETA, L.DPSI),
+}
 # two disturbances on the channels DISTURBED: every parameter set; only negative ones (a disturbed row need
 # not have a positive entry)
-ROWS = {"positive": {"a": 0.8, "b": 0.3, "omega": 1.1, "phase": 0.2, "offset": 0.1, "decay": 0.05},
-        "negative": {"a": -0.8, "b": -0.3, "phase": -0.2, "offset": -0.1}}
+ROWS = {
+    "positive": {"a": 0.8, "b": 0.3, "omega": 1.1, "phase": 0.2, "offset": 0.1, "decay": 0.05},
+    "negative": {"a": -0.8, "b": -0.3, "phase": -0.2, "offset": -0.1},
+}
 
 
 @pytest.fixture(scope="module", params=list(ROWS))
@@ -92,9 +98,15 @@ def test_the_noise_reaches_the_run_as_given(nominal_spec):
 
 # the draw columns of each range of the uncertainty
 COLUMNS = {name: (cols,) if n == 1 else cols for name, cols, n in mc.DRAWS}
-RANGES = {"mass_scale": (0.7, 1.3), "inertia_scale": (0.6, 1.4), "disturbance_amplitude_scale": (0.5, 1.5),
-          "disturbance_frequency_scale": (0.8, 1.2), "disturbance_phase": (-0.4, 0.4),
-          "initial_position": (-0.05, 0.05), "initial_attitude": (-0.03, 0.03)}
+RANGES = {
+    "mass_scale": (0.7, 1.3),
+    "inertia_scale": (0.6, 1.4),
+    "disturbance_amplitude_scale": (0.5, 1.5),
+    "disturbance_frequency_scale": (0.8, 1.2),
+    "disturbance_phase": (-0.4, 0.4),
+    "initial_position": (-0.05, 0.05),
+    "initial_attitude": (-0.03, 0.03),
+}
 
 
 def test_every_range_is_drawn():

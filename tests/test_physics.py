@@ -25,9 +25,34 @@ from quadtrack import registry
 from quadtrack.config import Config, build_spec
 from quadtrack.control import command_filter
 from quadtrack.layout import (
-    CS_ZOBS, DG_DHAT, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, MS_OMEGA, MS_R, MS_VEL, N_DIST, N_GAIN, N_MEAS, N_NOISE,
-    N_OBSERVABLE, N_PLANT_STATE, N_REF, P_ARM, P_FMAX, P_GRAV, P_IX, P_IY, P_IZ, P_KYAW, P_MASS, STATE_NAMES,
-    ST_NONFINITE, ST_OK, ST_STATE_LIMIT,
+    CS_ZOBS,
+    DG_DHAT,
+    G_KAPPA,
+    G_LOBS,
+    G_RHO0,
+    G_RHOINF,
+    MS_OMEGA,
+    MS_R,
+    MS_VEL,
+    N_DIST,
+    N_GAIN,
+    N_MEAS,
+    N_NOISE,
+    N_OBSERVABLE,
+    N_PLANT_STATE,
+    N_REF,
+    P_ARM,
+    P_FMAX,
+    P_GRAV,
+    P_IX,
+    P_IY,
+    P_IZ,
+    P_KYAW,
+    P_MASS,
+    ST_NONFINITE,
+    ST_OK,
+    ST_STATE_LIMIT,
+    STATE_NAMES,
 )
 from quadtrack.model import attitude, integrator
 from quadtrack.simulation import entry
@@ -64,10 +89,8 @@ def _params(piece, rng, size):
 POSITIONS = {
     "seed": lambda t, p: (math.sin(math.pi * t / 5), math.cos(math.pi * t / 10) - 1, t + 0.5, 0.0),
     "hover": lambda t, p: (p[0], p[1], p[2], p[3]),
-    "circle": lambda t, p: (p[2] + p[0] * math.cos(p[1] * t), p[3] + p[0] * math.sin(p[1] * t), p[4] + p[5] * t,
-                            p[6]),
-    "figure_eight": lambda t, p: (p[3] + p[0] * math.sin(p[2] * t), p[4] + p[1] * math.sin(2 * p[2] * t), p[5],
-                                  p[6]),
+    "circle": lambda t, p: (p[2] + p[0] * math.cos(p[1] * t), p[3] + p[0] * math.sin(p[1] * t), p[4] + p[5] * t, p[6]),
+    "figure_eight": lambda t, p: (p[3] + p[0] * math.sin(p[2] * t), p[4] + p[1] * math.sin(2 * p[2] * t), p[5], p[6]),
 }
 
 
@@ -86,8 +109,9 @@ def test_every_reference_position_is_its_documented_formula(piece):
     rng = np.random.default_rng(10 + piece.code)
     for _ in range(20):
         p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
-        np.testing.assert_allclose(_reference(piece.code, t, p)[:, 0], POSITIONS[piece.name](t, p),
-                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            _reference(piece.code, t, p)[:, 0], POSITIONS[piece.name](t, p), rtol=1e-12, atol=1e-12
+        )
 
 
 @pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
@@ -105,8 +129,9 @@ def test_every_reference_rate_and_acceleration_match_finite_differences(piece):
 
 # each kind's value as its record documents it (the oracle; a new kind needs one)
 FORMULAS = {
-    "harmonic": lambda t, a, b, w, ph, c, d0, t_on: 0.0 if t < t_on else (
-        a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0),
+    "harmonic": lambda t, a, b, w, ph, c, d0, t_on: (
+        0.0 if t < t_on else (a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0)
+    ),
 }
 
 
@@ -134,8 +159,9 @@ def test_every_channel_gets_its_own_row_by_the_formula(piece):
             np.testing.assert_allclose(_disturbances(piece.code, t, rows), expected, rtol=1e-13, atol=1e-15)
 
 
-@pytest.mark.parametrize("parameter", [(p, q) for p in DISTURBANCES for q in p.parameters],
-                         ids=lambda pq: f"{pq[0].name}-{pq[1].name}")
+@pytest.mark.parametrize(
+    "parameter", [(p, q) for p in DISTURBANCES for q in p.parameters], ids=lambda pq: f"{pq[0].name}-{pq[1].name}"
+)
 def test_every_disturbance_parameter_has_its_effect(parameter):
     """Changed alone, the parameter changes the disturbance at almost every time after the onset (every
     time but isolated zero crossings): no parameter is read from a wrong slot or ignored."""
@@ -159,8 +185,11 @@ def test_a_disturbed_channel_is_felt_on_that_channel_only(channel):
     channel's rate d t (RK4 is exact for a constant acceleration) and leaves every other rate and
     velocity at 0 (those of x, y, z too when the channel is one of them)."""
     name = STATE_NAMES[channel]
-    cfg = Config(disturbance={"kind": "harmonic", "channels": [name], "offset": 0.37},
-                 initial={"attitude": (0.0, 0.0, 0.0)}, simulation={"duration": 0.1})
+    cfg = Config(
+        disturbance={"kind": "harmonic", "channels": [name], "offset": 0.37},
+        initial={"attitude": (0.0, 0.0, 0.0)},
+        simulation={"duration": 0.1},
+    )
     plant = quadtrack.Plant(cfg)
     plant.reset()
     hover = np.full(4, 0.25 * 2.0 * 9.8)
@@ -189,10 +218,17 @@ def test_the_recorded_disturbances_are_every_channel_s_own():
 # --- measurement noise -----------------------------------------------------------------------------
 
 # the measurement slots derived from each observable beside itself (the seed plant's measurement)
-DERIVED = {3: range(MS_R, MS_R + 9), 4: range(MS_R, MS_R + 9), 5: range(MS_R, MS_R + 9),
-           9: (MS_OMEGA,), 10: (MS_OMEGA + 1,), 11: (MS_OMEGA + 2,)}
-MOVING = quadtrack.measurement(position=(0.3, -0.4, 1.2), attitude=(0.1, -0.2, 0.6), velocity=(0.5, 0.2, -0.1),
-                               rates=(0.3, -0.1, 0.2))
+DERIVED = {
+    3: range(MS_R, MS_R + 9),
+    4: range(MS_R, MS_R + 9),
+    5: range(MS_R, MS_R + 9),
+    9: (MS_OMEGA,),
+    10: (MS_OMEGA + 1,),
+    11: (MS_OMEGA + 2,),
+}
+MOVING = quadtrack.measurement(
+    position=(0.3, -0.4, 1.2), attitude=(0.1, -0.2, 0.6), velocity=(0.5, 0.2, -0.1), rates=(0.3, -0.1, 0.2)
+)
 
 
 @pytest.mark.parametrize("slot", range(N_NOISE), ids=lambda i: STATE_NAMES[i])
@@ -271,12 +307,21 @@ def test_every_noise_slot_alone_reaches_a_stepped_controller_on_its_channel():
 
 # --- the observers see the realised input ------------------------------------------------------------
 
+
 def _drift(rates, p):
     """The seed model's drift f of the six channels (controller-math section 1) at the Euler ``rates``."""
     ix, iy, iz = p[P_IX], p[P_IY], p[P_IZ]
     dphi, dtheta, dpsi = rates
-    return np.array([0.0, 0.0, -p[P_GRAV], (iy - iz) / ix * dtheta * dpsi, (iz - ix) / iy * dphi * dpsi,
-                     (ix - iy) / iz * dphi * dtheta])
+    return np.array(
+        [
+            0.0,
+            0.0,
+            -p[P_GRAV],
+            (iy - iz) / ix * dtheta * dpsi,
+            (iz - ix) / iy * dphi * dpsi,
+            (ix - iy) / iz * dphi * dtheta,
+        ]
+    )
 
 
 def _input_term(meas, u, p):
@@ -308,8 +353,7 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
         if controller.status != ST_OK:
             break
         x2 = meas[MS_VEL : MS_VEL + 6]
-        np.testing.assert_allclose(controller.diagnostics[DG_DHAT : DG_DHAT + 6], z + lobs * x2, rtol=1e-12,
-                                   atol=1e-12)
+        np.testing.assert_allclose(controller.diagnostics[DG_DHAT : DG_DHAT + 6], z + lobs * x2, rtol=1e-12, atol=1e-12)
         after = plant.step(f_cmd)
         assert np.all(plant.thrusts <= spec.plant[P_FMAX])
         f = _drift(meas[MS_VEL + 3 : MS_VEL + 6], p)
@@ -323,6 +367,7 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
 
 
 # --- derivatives of the core ------------------------------------------------------------------------
+
 
 def test_every_channel_s_funnel_and_its_derivatives():
     """Channels of different and of repeated rates kappa (the controller evaluates a shared decay once):
@@ -375,13 +420,34 @@ def _advance(x0, u, dist, p, t, dt, nsub):
 
 
 def _random_plant_case(rng):
-    p = build_spec(Config(plant={"mass": rng.uniform(1, 3), "ix": rng.uniform(0.002, 0.004),
-                                 "iy": rng.uniform(0.002, 0.004), "iz": rng.uniform(0.004, 0.008)})).plant
-    x0 = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-0.5, 0.5, 3), rng.uniform(-1, 1, 3),
-                         rng.uniform(-2, 2, 3)])
+    p = build_spec(
+        Config(
+            plant={
+                "mass": rng.uniform(1, 3),
+                "ix": rng.uniform(0.002, 0.004),
+                "iy": rng.uniform(0.002, 0.004),
+                "iz": rng.uniform(0.004, 0.008),
+            }
+        )
+    ).plant
+    x0 = np.concatenate(
+        [rng.uniform(-1, 1, 3), rng.uniform(-0.5, 0.5, 3), rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)]
+    )
     u = np.array([rng.uniform(10, 30), *rng.uniform(-0.05, 0.05, 3)])
-    dist = np.array([[rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 3), rng.uniform(-1, 1),
-                      rng.uniform(0, 1), rng.uniform(-1, 1), 0.0] for _ in range(6)])
+    dist = np.array(
+        [
+            [
+                rng.uniform(-1, 1),
+                rng.uniform(-1, 1),
+                rng.uniform(0.5, 3),
+                rng.uniform(-1, 1),
+                rng.uniform(0, 1),
+                rng.uniform(-1, 1),
+                0.0,
+            ]
+            for _ in range(6)
+        ]
+    )
     return p, x0, u, dist
 
 
@@ -417,8 +483,10 @@ def test_the_integrator_s_angle_addition_is_the_sine_and_cosine(delta):
 
 # --- limits -----------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("quantity,limit", [("position", POSITION_LIMIT), ("velocity", VELOCITY_LIMIT),
-                                            ("rates", RATE_LIMIT)])
+
+@pytest.mark.parametrize(
+    "quantity,limit", [("position", POSITION_LIMIT), ("velocity", VELOCITY_LIMIT), ("rates", RATE_LIMIT)]
+)
 def test_a_state_is_sane_up_to_every_limit_and_diverged_beyond_it(quantity, limit):
     for axis in range(3):
         for sign in (1.0, -1.0):
@@ -444,9 +512,12 @@ def test_roll_or_pitch_at_the_tilt_limit_has_diverged_and_every_non_finite_slot_
 
 
 def test_an_infinite_lateral_command_keeps_the_direction_of_its_infinite_parts_at_the_tilt_bound():
-    for (ux, uy), (ex, ey) in (((math.inf, -math.inf), (1, -1)), ((-math.inf, -math.inf), (-1, -1)),
-                               ((math.inf, 3.0), (1, 0))):
-        phi_d, theta_d, u1, limited = attitude.extract(ux, uy, 10.0, 0.3, 0.1, 0.6)
+    for (ux, uy), (ex, ey) in (
+        ((math.inf, -math.inf), (1, -1)),
+        ((-math.inf, -math.inf), (-1, -1)),
+        ((math.inf, 3.0), (1, 0)),
+    ):
+        phi_d, theta_d, u1, limited = attitude.extract(ux, uy, 10.0, 0.3, 0.1, math.tan(0.6))
         bx, by, bz = attitude.virtual_inputs(u1, phi_d, theta_d, 0.3)
         assert limited and bz == pytest.approx(10.0, rel=1e-12)
         assert math.atan2(by, bx) == pytest.approx(math.atan2(ey, ex), abs=1e-12)

@@ -39,14 +39,34 @@ PYTHON = sys.executable
 PKG = "src/quadtrack"
 
 GROUPS = {
-    "model": ["model/allocation.py", "model/attitude.py", "model/dynamics.py", "model/integrator.py",
-              "model/plants.py", "model/seed_plant.py"],
-    "control": ["control/cascade.py", "control/channel.py", "control/command_filter.py", "control/funnel.py",
-                "control/geometric.py", "control/observer.py", "control/reaching.py", "control/surfaces.py"],
+    "model": [
+        "model/allocation.py",
+        "model/attitude.py",
+        "model/dynamics.py",
+        "model/integrator.py",
+        "model/plants.py",
+        "model/seed_plant.py",
+    ],
+    "control": [
+        "control/cascade.py",
+        "control/channel.py",
+        "control/command_filter.py",
+        "control/funnel.py",
+        "control/geometric.py",
+        "control/observer.py",
+        "control/reaching.py",
+        "control/surfaces.py",
+    ],
     "references": ["references.py"],
     "disturbances": ["disturbances.py"],
-    "simulation": ["simulation/kernel.py", "simulation/monitor.py", "simulation/noise.py",
-                   "simulation/recorder.py", "simulation/stepped.py", "simulation/run.py"],
+    "simulation": [
+        "simulation/kernel.py",
+        "simulation/monitor.py",
+        "simulation/noise.py",
+        "simulation/recorder.py",
+        "simulation/stepped.py",
+        "simulation/run.py",
+    ],
     "metrics": ["metrics.py"],
     "montecarlo draws": ["montecarlo.py"],
 }
@@ -55,11 +75,14 @@ GROUPS = {
 MONTECARLO_DRAWS = ("UncertaintyConfig", "draw", "perturbed")
 """The definitions of montecarlo.py that are its draws (the rest is chunking, files and the summary)."""
 
-EXCLUDED_OPERATORS = ("core/RemoveDecorator", "core/VariableInserter", "core/VariableReplacer",
-                      "core/ExceptionReplacer")
+EXCLUDED_OPERATORS = (
+    "core/RemoveDecorator",
+    "core/VariableInserter",
+    "core/VariableReplacer",
+    "core/ExceptionReplacer",
+)
 """Removing ``@jit`` is no change as plain Python; the variable operators insert random names."""
-_CRASHING = ("BitAnd", "BitOr", "BitXor", "LShift", "RShift", "FloorDiv", "Mod", "MatMul", "Is", "IsNot", "In",
-             "NotIn")
+_CRASHING = ("BitAnd", "BitOr", "BitXor", "LShift", "RShift", "FloorDiv", "Mod", "MatMul", "Is", "IsNot", "In", "NotIn")
 _BITWISE = ("BitAnd", "BitOr", "BitXor", "LShift", "RShift")
 
 
@@ -78,37 +101,80 @@ def _meaningful(operator: str) -> bool:
 
 _FAST = "-x -q -p no:cacheprovider"
 _PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")  # the base presets (not their ablations)
-BEFORE = " ".join([
-    "tests/test_pieces.py", "tests/test_registry.py", "tests/test_batch.py",
-    *(f"tests/test_controllers.py::test_{name}" for name in (
-        "reaching_law_matches_its_formula", "eerl_gain_fades_with_the_error",
-        "geometric_errors_of_a_pure_yaw_offset", "geometric_errors_agree_with_euler_errors_to_first_order",
-        "se3_matches_an_independent_implementation_of_lee_et_al")),
-    *(f"tests/test_montecarlo.py::test_{name}" for name in (
-        "draws_depend_on_the_seed_and_run_index_only", "the_plant_varies_and_the_controller_model_does_not")),
-    *(f"tests/test_units.py::test_{name}" for name in (
-        "every_observer_starts_at_rest", "a_start_in_motion_on_limited_rotors_keeps_the_funnel",
-        "a_controller_that_gives_up_returns_no_thrust", "the_units_refuse_arrays_of_the_wrong_shape",
-        "an_own_controller_is_judged_by_the_same_monitor", "an_own_controller_that_outputs_nan_ends_as_non_finite")),
-    *(f"tests/test_units.py::test_the_stepped_loop_is_the_kernel_bit_for_bit[{p}-{n}]" for p in _PRESETS
-      for n in ("exact", "noisy")),
-    *(f"tests/test_units.py::test_{t}[{p}]" for p in _PRESETS for t in (
-        "a_hand_loop_of_plant_and_controller_reproduces_simulate", "every_preset_holds_hover_on_the_exact_model")),
-])
+BEFORE = " ".join(
+    [
+        "tests/test_pieces.py",
+        "tests/test_registry.py",
+        "tests/test_batch.py",
+        *(
+            f"tests/test_controllers.py::test_{name}"
+            for name in (
+                "reaching_law_matches_its_formula",
+                "eerl_gain_fades_with_the_error",
+                "geometric_errors_of_a_pure_yaw_offset",
+                "geometric_errors_agree_with_euler_errors_to_first_order",
+                "se3_matches_an_independent_implementation_of_lee_et_al",
+            )
+        ),
+        *(
+            f"tests/test_montecarlo.py::test_{name}"
+            for name in (
+                "draws_depend_on_the_seed_and_run_index_only",
+                "the_plant_varies_and_the_controller_model_does_not",
+            )
+        ),
+        *(
+            f"tests/test_units.py::test_{name}"
+            for name in (
+                "every_observer_starts_at_rest",
+                "a_start_in_motion_on_limited_rotors_keeps_the_funnel",
+                "a_controller_that_gives_up_returns_no_thrust",
+                "the_units_refuse_arrays_of_the_wrong_shape",
+                "an_own_controller_is_judged_by_the_same_monitor",
+                "an_own_controller_that_outputs_nan_ends_as_non_finite",
+            )
+        ),
+        *(
+            f"tests/test_units.py::test_the_stepped_loop_is_the_kernel_bit_for_bit[{p}-{n}]"
+            for p in _PRESETS
+            for n in ("exact", "noisy")
+        ),
+        *(
+            f"tests/test_units.py::test_{t}[{p}]"
+            for p in _PRESETS
+            for t in (
+                "a_hand_loop_of_plant_and_controller_reproduces_simulate",
+                "every_preset_holds_hover_on_the_exact_model",
+            )
+        ),
+    ]
+)
 """The suite's tests of the core that are fast as plain Python (about 40 s together): every unit and
 piece test, the stepped loop against the kernel for the base presets; not the long seed and tuning runs."""
 AFTER = "tests/test_physics.py tests/test_montecarlo_uncertainty.py tests/test_metrics_definitions.py"
 
 ISSUE_MUTANTS = {
-    "observer fed the commanded input": ("control/cascade.py", [
-        ("gu = u_seen[0] * cfg[K_GIN]", "gu = u[0] * cfg[K_GIN]"), ("gu = u_seen[c - 2]", "gu = u[c - 2]")]),
-    "noise on only with position noise (kernel)": ("simulation/kernel.py", [
-        ("    for i in range(N_NOISE):\n        if sigma[i]", "    for i in range(3):\n        if sigma[i]")]),
-    "noise on only with position noise (stepped loop)": ("simulation/stepped.py", [
-        ("np.any(spec.noise != 0.0)", "np.any(spec.noise[:3] != 0.0)")]),
-    "inertia draws leave Iz unscaled": ("montecarlo.py", [
-        ('zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale"))',
-         'zip((L.P_IX, L.P_IY), ("ix_scale", "iy_scale"))')]),
+    "observer fed the commanded input": (
+        "control/cascade.py",
+        [("gu = u_seen[0] * cfg[K_GIN]", "gu = u[0] * cfg[K_GIN]"), ("gu = u_seen[c - 2]", "gu = u[c - 2]")],
+    ),
+    "noise on only with position noise (kernel)": (
+        "simulation/kernel.py",
+        [("    for i in range(N_NOISE):\n        if sigma[i]", "    for i in range(3):\n        if sigma[i]")],
+    ),
+    "noise on only with position noise (stepped loop)": (
+        "simulation/stepped.py",
+        [("np.any(spec.noise != 0.0)", "np.any(spec.noise[:3] != 0.0)")],
+    ),
+    "inertia draws leave Iz unscaled": (
+        "montecarlo.py",
+        [
+            (
+                'zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale"))',
+                'zip((L.P_IX, L.P_IY), ("ix_scale", "iy_scale"))',
+            )
+        ],
+    ),
 }
 """The three mutants of issue 14 as text edits (file, [(old, new)])."""
 
@@ -157,25 +223,38 @@ def _mutable_lines(path: Path, only=None) -> set:
 
 def _config(work: Path, name: str, tests: str, timeout: float) -> Path:
     modules = [f"{PKG}/{m}" for ms in GROUPS.values() for m in ms]
-    text = "\n".join([
-        "[cosmic-ray]", f"module-path = {json.dumps(modules)}", f"timeout = {timeout}", "excluded-modules = []",
-        f"test-command = {json.dumps(_pytest(tests))}", "", "[cosmic-ray.distributor]", 'name = "local"', "",
-    ])
+    text = "\n".join(
+        [
+            "[cosmic-ray]",
+            f"module-path = {json.dumps(modules)}",
+            f"timeout = {timeout}",
+            "excluded-modules = []",
+            f"test-command = {json.dumps(_pytest(tests))}",
+            "",
+            "[cosmic-ray.distributor]",
+            'name = "local"',
+            "",
+        ]
+    )
     path = work / f"{name}.toml"
     path.write_text(text)
     return path
 
 
 def _cosmic_ray(work: Path, *args) -> None:
-    subprocess.run([str(Path(PYTHON).with_name("cosmic-ray")), *map(str, args)], cwd=work, env=_environment(work),
-                   check=True)
+    subprocess.run(
+        [str(Path(PYTHON).with_name("cosmic-ray")), *map(str, args)], cwd=work, env=_environment(work), check=True
+    )
 
 
 def _jobs(db: Path) -> list:
     """(job_id, module path, operator, start line, occurrence) of every mutation in the session."""
     with use_db(str(db), WorkDB.Mode.open) as wdb:
-        return [(item.job_id, m.module_path.as_posix(), m.operator_name, m.start_pos[0], m.occurrence)
-                for item in wdb.work_items for m in item.mutations]
+        return [
+            (item.job_id, m.module_path.as_posix(), m.operator_name, m.start_pos[0], m.occurrence)
+            for item in wdb.work_items
+            for m in item.mutations
+        ]
 
 
 def _skip(db: Path, keep: set) -> None:
@@ -188,8 +267,11 @@ def _skip(db: Path, keep: set) -> None:
 def _results(db: Path) -> dict:
     """job_id -> (killed, diff) of the mutants that ran (a timeout or an error counts as killed)."""
     with use_db(str(db), WorkDB.Mode.open) as wdb:
-        return {j: (r.test_outcome != TestOutcome.SURVIVED, r.diff) for j, r in wdb.results
-                if r.worker_outcome != WorkerOutcome.SKIPPED}
+        return {
+            j: (r.test_outcome != TestOutcome.SURVIVED, r.diff)
+            for j, r in wdb.results
+            if r.worker_outcome != WorkerOutcome.SKIPPED
+        }
 
 
 def _sample(work: Path, db: Path, per_group: int, seed: int) -> dict:
@@ -219,8 +301,13 @@ def _run_session(work: Path, config: Path, db: Path, keep: set, jobs: int) -> di
         shutil.copytree(work, copy)
         part_db = copy / db.name
         _skip(part_db, set(part))
-        procs.append(subprocess.Popen([str(Path(PYTHON).with_name("cosmic-ray")), "exec", config.name, db.name],
-                                      cwd=copy, env=_environment(copy)))
+        procs.append(
+            subprocess.Popen(
+                [str(Path(PYTHON).with_name("cosmic-ray")), "exec", config.name, db.name],
+                cwd=copy,
+                env=_environment(copy),
+            )
+        )
         dbs.append(part_db)
     for p in procs:
         p.wait()
@@ -247,14 +334,24 @@ def _issue_mutants(work: Path, timeout: float) -> dict:
         verdict = []
         for tests in (BEFORE, AFTER):
             try:
-                run = subprocess.run(_pytest(tests).split(), cwd=copy, env=_environment(copy), capture_output=True,
-                                     text=True, timeout=timeout, check=False)
+                run = subprocess.run(
+                    _pytest(tests).split(),
+                    cwd=copy,
+                    env=_environment(copy),
+                    capture_output=True,
+                    text=True,
+                    timeout=timeout,
+                    check=False,
+                )
                 failed = [line.split()[1] for line in run.stdout.splitlines() if line.startswith("FAILED")]
                 verdict.append((run.returncode != 0, failed[:1]))
             except subprocess.TimeoutExpired:
                 verdict.append((True, ["timeout"]))
-        out[name] = {"killed_before": verdict[0][0], "killed_after": verdict[0][0] or verdict[1][0],
-                     "caught_by": verdict[0][1] if verdict[0][0] else verdict[1][1]}
+        out[name] = {
+            "killed_before": verdict[0][0],
+            "killed_after": verdict[0][0] or verdict[1][0],
+            "caught_by": verdict[0][1] if verdict[0][0] else verdict[1][1],
+        }
     return out
 
 
@@ -272,13 +369,24 @@ def _study(work: Path, args) -> dict:
     for g in GROUPS:
         mine = [j for j, c in chosen.items() if c[0] == g]
         killed_before = sum(before[j][0] for j in mine)
-        report["groups"][g] = {"mutants": len(mine), "killed_before": killed_before,
-                               "killed_after": killed_before + sum(after[j][0] for j in mine if j in after)}
+        report["groups"][g] = {
+            "mutants": len(mine),
+            "killed_before": killed_before,
+            "killed_after": killed_before + sum(after[j][0] for j in mine if j in after),
+        }
     for j in sorted(survivors, key=lambda j: chosen[j]):
         if not after[j][0]:
             g, module, operator, row, occurrence = chosen[j]
-            report["survivors"].append({"group": g, "module": module, "operator": operator, "line": row,
-                                        "occurrence": occurrence, "diff": before[j][1]})
+            report["survivors"].append(
+                {
+                    "group": g,
+                    "module": module,
+                    "operator": operator,
+                    "line": row,
+                    "occurrence": occurrence,
+                    "diff": before[j][1],
+                }
+            )
     return report
 
 
@@ -288,8 +396,11 @@ def _recheck(work: Path, args, report: dict) -> dict:
     after_cfg = _config(work, "after", AFTER, args.timeout)
     _cosmic_ray(work, "init", after_cfg.name, "after.sqlite")
     wanted = {(s["module"], s["operator"], s["occurrence"]): s for s in report["survivors"]}
-    jobs = {job: wanted[(module, operator, occurrence)] for job, module, operator, _, occurrence
-            in _jobs(work / "after.sqlite") if (module, operator, occurrence) in wanted}
+    jobs = {
+        job: wanted[(module, operator, occurrence)]
+        for job, module, operator, _, occurrence in _jobs(work / "after.sqlite")
+        if (module, operator, occurrence) in wanted
+    }
     after = _run_session(work, after_cfg, work / "after.sqlite", set(jobs), args.jobs)
     for job, survivor in jobs.items():
         if after[job][0]:
@@ -329,8 +440,10 @@ def main(argv=None) -> int:
     for s in report["survivors"]:
         print(f"\nsurvived: {s['module']}:{s['line']} {s['operator']}\n{s['diff']}")
     for name, v in report.get("issue_mutants", {}).items():
-        print(f"issue mutant '{name}': killed before {v['killed_before']}, after {v['killed_after']}, "
-              f"by {', '.join(v['caught_by']) or '-'}")
+        print(
+            f"issue mutant '{name}': killed before {v['killed_before']}, after {v['killed_after']}, "
+            f"by {', '.join(v['caught_by']) or '-'}"
+        )
     report["all"] = total
     (work / "report.json").write_text(json.dumps(report, indent=1))
     print(f"\nreport: {work / 'report.json'}")
