@@ -158,6 +158,30 @@ def workspace():
 
 
 @jit
+def _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, fun, fm, diag):
+    """Channel c's input for the error e, its rate ed and the reference acceleration xdd under the loop's
+    transform and law (``channel.control``), with the observer's estimate; its s and d_hat into ``diag``
+    and its reaching-law state stepped by Euler. Returns ``(u, ok)``."""
+    d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
+    u, s, z_rate, ok = control(
+        transform,
+        law,
+        e,
+        ed,
+        xdd,
+        (fun[c, 0], fun[c, 1], fun[c, 2]),
+        fm[c],
+        cfg[K_GIN + c],
+        d_hat,
+        gains[c],
+        state[CS_ZLAW + c],
+    )
+    diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
+    state[CS_ZLAW + c] += cfg[K_DT] * z_rate
+    return u, ok
+
+
+@jit
 def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
@@ -172,23 +196,22 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     # --- outer loop: x, y, z -> virtual inputs (controller-math sections 3-6) ---
     ok = True
     for c in range(3):
-        d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
         e_seen[c] = meas[c] - r[c, 0]
-        v[c], s, z_rate, ok_c = control(
+        v[c], ok_c = _channel(
+            c,
             outer_tr,
             outer_law,
             e_seen[c],
             meas[MS_VEL + c] - r[c, 1],
             r[c, 2],
-            (fun[c, 0], fun[c, 1], fun[c, 2]),
-            fm[c],
-            cfg[K_GIN + c],
-            d_hat,
-            gains[c],
-            state[CS_ZLAW + c],
+            gains,
+            cfg,
+            state,
+            meas,
+            fun,
+            fm,
+            diag,
         )
-        diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
-        state[CS_ZLAW + c] += dt * z_rate
         ok = ok and ok_c
     phi_cmd, theta_cmd, u[0], limited = extract(v[0], v[1], v[2], r[3, 0], cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT])
     u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, r[3, 0], meas)
@@ -206,23 +229,10 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     attitude_errors(att_code, meas, att, att_work, att_err)
     for j in range(3):
         c = 3 + j
-        d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
         e_seen[c] = att_err[j, 0]
-        u[1 + j], s, z_rate, ok_c = control(
-            inner_tr,
-            inner_law,
-            att_err[j, 0],
-            att_err[j, 1],
-            att_err[j, 2],
-            (fun[c, 0], fun[c, 1], fun[c, 2]),
-            fm[c],
-            cfg[K_GIN + c],
-            d_hat,
-            gains[c],
-            state[CS_ZLAW + c],
+        u[1 + j], ok_c = _channel(
+            c, inner_tr, inner_law, att_err[j, 0], att_err[j, 1], att_err[j, 2], gains, cfg, state, meas, fun, fm, diag
         )
-        diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
-        state[CS_ZLAW + c] += dt * z_rate
         ok = ok and ok_c
     for c in range(6):
         diag[DG_RHO + c] = fun[c, 0]

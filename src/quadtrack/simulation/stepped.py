@@ -34,7 +34,7 @@ from ..layout import (
     ST_OK,
 )
 from . import entry
-from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
+from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE, noisy
 from .run import BatchResult, RunSpec, SimSettings
 
 
@@ -67,7 +67,7 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
     m, status = np.zeros((1, N_METRIC)), np.zeros(1, dtype=np.int64)
     records = np.zeros((1 if record else 0, nstep // every + 1, N_REC))
     ps, meas = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS)
-    with_noise = bool(np.any(spec.noise != 0.0))
+    with_noise = noisy(spec.noise)
     seen = np.zeros(N_MEAS) if with_noise else meas
     r, d = np.zeros((4, 3)), np.zeros(6)
     f, u, u_prev = np.zeros(4), np.zeros(4), np.zeros(4)
