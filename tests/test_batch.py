@@ -10,9 +10,9 @@ from scipy import stats
 
 from quadtrack import layout as L
 from quadtrack.config import build_spec
+from quadtrack.counter_rng import normal_pair, philox
 from quadtrack.metrics import run_metrics
 from quadtrack.scenarios import scenario_config
-from quadtrack.simulation.noise import normal_pair, philox
 from quadtrack.simulation.run import SimSettings, simulate_batch
 
 SHORT = SimSettings(duration=2.0)

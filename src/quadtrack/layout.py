@@ -13,7 +13,19 @@ STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "dphi", "
 
 # --- seed plant's state: the 12 states above, then the sines and cosines of its attitude ------
 PS_TRIG = N_STATE  # (cos phi, sin phi, cos theta, sin theta, cos psi, sin psi) of the state's attitude
-N_PLANT_STATE = PS_TRIG + 6
+
+# --- rigid-body plant's state (model/rigid_body.py): the integrated part first, then the held parts ----
+PS_POS, PS_VEL, PS_QUAT, PS_OMEGA = 0, 3, 6, 10  # world position, world velocity, unit quaternion (w, x, y, z)
+# body -> world, body rates
+N_RIGID = PS_OMEGA + 3  # the slots RK4 integrates
+PS_ROTOR = N_RIGID  # rotor speeds (rad/s)
+PS_ROTOR_TARGET = PS_ROTOR + 4  # the speeds the rotors are commanded over the current period
+PS_GUST = PS_ROTOR_TARGET + 4  # Dryden filter states: two per world axis (model/wind.py)
+PS_WIND = PS_GUST + 6  # the wind velocity held over the current period (world, m/s)
+PS_PSI = PS_WIND + 3  # the unwrapped yaw of the last measurement
+N_PLANT_STATE = max(PS_TRIG + 6, PS_PSI + 1)
+N_WORK = max(N_STATE, N_RIGID)
+"""Length of each of the integrators' scratch arrays (``seed_plant.workspace``), the longest plant's."""
 
 # --- measurement: what a plant hands out and every controller reads (never plant slots) ----------
 # The first 12 slots are the observables in the seed state's order, so noise acts on them alike.
@@ -30,6 +42,20 @@ N_CHANNEL = 6
 # --- physical parameters (the plant's truth and the controller's belief share this layout) ----
 P_MASS, P_GRAV, P_IX, P_IY, P_IZ, P_ARM, P_KYAW, P_FMIN, P_FMAX = range(9)
 N_PLANT = 9
+
+# --- the truth's further parameters: the first N_PLANT slots as above, then rotors, aerodynamics, wind
+# and sensors (model/rigid_body.py reads them; the seed plant reads the first N_PLANT only) -------------
+P_KETA = N_PLANT  # rotor thrust coefficient k_eta (N/(rad/s)^2): thrust k_eta w^2, reaction torque k_yaw k_eta w^2
+P_TAU_M = P_KETA + 1  # rotor speed time constant (s); 0: instant rotors
+P_EFF = P_TAU_M + 1  # the four rotors' efficiencies: the fraction of k_eta w^2 (and k_m w^2) each gives
+P_CD = P_EFF + 4  # parasitic drag c_Dx, c_Dy, c_Dz (N/(m/s)^2)
+P_KD, P_KZ, P_KFLAP, P_KH = P_CD + 3, P_CD + 4, P_CD + 5, P_CD + 6  # rotor drag, inflow, flapping, lift
+P_WIND = P_KH + 1  # mean wind (world, m/s)
+P_GUST_SIGMA = P_WIND + 3  # Dryden intensities sigma_u, sigma_v, sigma_w (m/s; along world x, y, z)
+P_GUST_LENGTH = P_GUST_SIGMA + 3  # Dryden scale lengths L_u, L_v, L_w (m)
+P_AIRSPEED = P_GUST_LENGTH + 3  # the airspeed V of Dryden's frozen field (m/s)
+P_DELAY = P_AIRSPEED + 1  # measurement delay in whole control periods (any plant)
+N_TRUTH = P_DELAY + 1
 
 # --- per-channel controller gains: one row per channel ---------------------------------------
 G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS = 0, 1, 2, 3, 4  # funnel, section 3

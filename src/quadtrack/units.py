@@ -151,17 +151,17 @@ class Plant:
         returns the measurement at t + dt. The rotors clip the commands to the plant's limits
         (``thrusts`` and ``inputs`` say what they gave)."""
         s = self._spec
-        t = self.t
         code = s.structure[CODE_PLANT]
         entry.plant_actuate(code, s.plant, _vector(thrusts, (4,), "thrusts"), self.thrusts, self.inputs)
         entry.plant_advance(
             code,
             self.state,
             self.inputs,
-            t,
+            self.k,
             self.dt,
             self.substeps,
             s.plant,
+            s.seed,
             s.structure[CODE_DISTURBANCE],
             s.dist,
             self.disturbance,

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import layout as L
 from ..disturbances import DISTURBANCES
+from ..model.plants import PLANTS
 from ..references import REFERENCES
 from ..registry import check_structure
 from ..simulation.entry import reference_at
@@ -56,17 +57,19 @@ def build_spec(config: Config) -> RunSpec:
         **d.codes(),
         reference=REFERENCES.by_name(config.reference.kind).code,
         disturbance=DISTURBANCES.by_name("harmonic").code,
+        plant=PLANTS.by_name(config.plant.kind).code,
     )
     check_structure(structure)
     return RunSpec(
         structure=structure,
         plant=config.plant.array(),
-        model=config.model.resolve(config.plant).array(),
+        model=config.model.resolve(config.plant).belief(),
         gains=d.gain_rows(),
         ctrl=config.controller.array(),
         ref=config.reference.array(),
         dist=config.disturbance.array(),
         x0=config.initial.array(),
+        noise=config.plant.sensors.sigma(),
     )
 
 

@@ -17,8 +17,8 @@ from ..model.dynamics import rigid_body
 from ..model.seed_plant import workspace
 from ..references import reference
 from ..simulation import monitor
-from ..simulation.kernel import noisy
 from ..simulation.noise import measure_noisy
+from ..simulation.sensors import sensed
 from . import task as T
 
 
@@ -83,8 +83,10 @@ def _entries(compiled_from):
             plants.advance(
                 plant_code,
                 ps[j],
+                plant[j],
                 u,
-                k[j] * dt,
+                k[j],
+                seeds[j],
                 dt,
                 nsub,
                 rigid_body(plant[j]),
@@ -98,8 +100,8 @@ def _entries(compiled_from):
             k[j] += 1
             t = k[j] * dt
             status[j] = monitor.state_status(meas[j])
-            if noisy(noise[j]):
-                measure_noisy(meas[j], noise[j], seeds[j], k[j], scratch, seen[j])
+            if sensed(noise[j], 0):
+                measure_noisy(plant_code, meas[j], noise[j], seeds[j], k[j], scratch, seen[j])
             else:
                 seen[j, :] = meas[j]
             reference(ref_code, t, refp, r[j])

@@ -12,7 +12,19 @@ import numpy as np
 
 from ..config import Config, build_spec, read
 from ..control.presets import ROTOR_BUDGET
-from ..layout import N_DIST, N_MEAS, N_NOISE, N_PLANT, N_PLANT_STATE, P_FMAX, P_FMIN, P_GRAV, P_MASS, ST_OK
+from ..layout import (
+    N_DIST,
+    N_MEAS,
+    N_NOISE,
+    N_OBSERVABLE,
+    N_PLANT_STATE,
+    N_TRUTH,
+    P_FMAX,
+    P_FMIN,
+    P_GRAV,
+    P_MASS,
+    ST_OK,
+)
 from ..montecarlo import StudyConfig, draw, perturbed
 from ..simulation import entry
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
@@ -86,7 +98,7 @@ class Scenario:
 
 
 ROWS = {
-    "plant": (N_PLANT,),
+    "plant": (N_TRUTH,),
     "dist": (6, N_DIST),
     "noise": (N_NOISE,),
     "ps": (N_PLANT_STATE,),
@@ -139,6 +151,7 @@ class Vehicle:
             setattr(self, name, a)
         self.preview = np.zeros((N_PREVIEW, 4, 3))
         self.f_cmd, self.u = np.zeros(4), np.zeros(4)
+        self._history = np.zeros((1, N_OBSERVABLE))  # the sensors' history without a delay
         self.k, self.seed, self.noisy = 0, 0, False
 
     @property
@@ -166,10 +179,11 @@ class Vehicle:
             codes[0],
             self.ps,
             self.u,
-            self.k * dt,
+            self.k,
             dt,
             s.settings.n_sub,
             self.plant,
+            self.seed,
             codes[2],
             self.dist,
             self.d,
@@ -184,7 +198,8 @@ class Vehicle:
     def _sense(self) -> None:
         """The sensed measurement, the reference and its preview at the vehicle's time, the observation."""
         if self.noisy:
-            entry.noisy_measurement(self.meas, self.noise, self.seed, self.k, self.seen)
+            code = self.scenario.codes[0]
+            entry.sensed_measurement(code, self.meas, self.noise, self.seed, self.k, 0, self._history, self.seen)
         else:
             self.seen[:] = self.meas
         code, refp, t = self.scenario.codes[1], self.scenario.spec.ref, self.t

@@ -4,6 +4,7 @@ import math
 
 from ..disturbances import disturbance
 from ..jit import jit
+from ..layout import N_STATE
 from .dynamics import derivative_at
 
 SMALL_ANGLE = 0.03
@@ -12,7 +13,7 @@ SMALL_ANGLE = 0.03
 
 @jit
 def _stage(x, k, a, out):
-    for i in range(k.shape[0]):
+    for i in range(N_STATE):
         out[i] = x[i] + a * k[i]
 
 
@@ -48,7 +49,7 @@ def rk4(x, u, t, h, body, dist_code, dist, src, d, w, trig):
     cosines per stage, equal to round-off.
     ``d`` holds the channel disturbances at t on entry and at t + h on return, so consecutive steps
     evaluate each stage time once (the end of one step is the start of the next). ``w`` is a tuple of
-    six scratch arrays of length 12 (four stage slopes, one stage state, the disturbances at t + h/2);
+    six scratch arrays of length at least 12 (four stage slopes, one stage state, the disturbances at t + h/2);
     separate arrays rather than rows of one keep the step free of reference counting, and loops instead
     of array expressions keep it free of allocations.
     """
@@ -62,5 +63,5 @@ def rk4(x, u, t, h, body, dist_code, dist, src, d, w, trig):
     _stage(x, k3, h, xs)
     disturbance(dist_code, t + h, dist, src, d)
     derivative_at(xs, _stage_trig(trig, k3, h), u, d, body, k4)
-    for i in range(k1.shape[0]):
+    for i in range(N_STATE):
         x[i] += (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])

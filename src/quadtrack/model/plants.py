@@ -1,8 +1,8 @@
 """The plants, chosen by code: one dispatch per unit function (``model/seed_plant.py`` documents them).
 
 Every plant keeps its state in an array of length ``layout.N_PLANT_STATE`` (its own slots) and hands
-out the measurement (layout MS_*). A plant is one module with the four unit functions ``reset``,
-``actuate``, ``advance`` and ``measure_state``, and one record in ``PLANTS`` that names the module: the
+out the measurement (layout MS_*). A plant is one module with the five unit functions ``reset``,
+``actuate``, ``advance``, ``measure_state`` and ``measurement_of``, and one record in ``PLANTS`` that names the module: the
 dispatches below are derived from the records (docs/architecture.md). An unknown code gives NaN, so a
 run with it ends as non-finite.
 """
@@ -11,9 +11,9 @@ import math
 
 from ..jit import jit
 from ..piece import Piece, Table, dispatcher
-from . import seed_plant
+from . import rigid_body, seed_plant
 
-PL_SEED = 0
+PL_SEED, PL_RIGID_BODY = 0, 1
 
 
 @jit
@@ -29,13 +29,18 @@ def _unknown_actuate(p, f_cmd, f, u):
 
 
 @jit
-def _unknown_advance(ps, u, t, dt, nsub, body, dist_code, dist, src, d, work):
+def _unknown_advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work):
     ps[:] = math.nan
     d[:] = math.nan
 
 
 @jit
 def _unknown_measure(ps, out):
+    out[:] = math.nan
+
+
+@jit
+def _unknown_measurement_of(obs, out):
     out[:] = math.nan
 
 
@@ -50,6 +55,15 @@ PLANTS = Table(
             seed_plant.advance,
             "the seed's Newton-Euler model: Euler-angle kinematics, instant rotors clipped to their limits",
             module=seed_plant,
+        ),
+        Piece(
+            PLANT,
+            "rigid_body",
+            PL_RIGID_BODY,
+            rigid_body.advance,
+            "a rigid body (quaternion, body rates) with rotor lag, speed limits, RotorPy's aerodynamics and "
+            "Dryden wind",
+            module=rigid_body,
         ),
     ),
     _unknown_advance,
@@ -71,7 +85,10 @@ actuate = dispatcher(_units("actuate"), _unknown_actuate)
 """``actuate(code, p, f_cmd, f, u)``: the rotor thrusts ``f`` and inputs ``u`` that plant ``code``
 (parameters ``p``) gives for the commands ``f_cmd``; returns whether a rotor was at a limit."""
 advance = PLANTS.dispatch
-"""``advance(code, ps, u, t, dt, nsub, body, dist_code, dist, src, d, work)``: one control period of plant
-``code`` from t with ``u`` held."""
+"""``advance(code, ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work)``: control period k of
+plant ``code`` (parameters ``p``, the run's ``seed``) with ``u`` held."""
 measure = dispatcher(_units("measure_state"), _unknown_measure)
 """``measure(code, ps, out)``: the true measurement (layout MS_*) of plant ``code`` in state ``ps``."""
+observe = dispatcher(_units("measurement_of"), _unknown_measurement_of)
+"""``observe(code, obs, out)``: the measurement (layout MS_*) plant ``code`` hands out for the 12 observables
+``obs`` (a noisy or delayed copy of its true ones)."""

@@ -8,9 +8,12 @@ reads it: it reads the measurement (layout MS_*), which any plant can fill.
 - ``reset(x0, ps)``: the state at t = 0 from the 12 seed states.
 - ``actuate(p, f_cmd, f, u)``: the rotor thrusts the rotors give for the commanded ones (clipped to the
   plant's limits) and the inputs U = A F they produce; returns whether a rotor was clipped.
-- ``advance(ps, u, t, dt, nsub, body, dist_code, dist, src, d, work)``: ``nsub`` RK4 steps over one
-  control period with U held (zero-order hold).
-- ``observe(x, trig, out)``: the measurement of the 12 observables x with their ``attitude_trig``.
+- ``advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work)``: ``nsub`` RK4 steps over
+  control period k (from t = k dt) with U held (zero-order hold); ``p`` is the parameter row and ``seed``
+  the run's seed (for plants with wind; the seed plant uses neither).
+- ``measure_state(ps, out)``: the true measurement of the state.
+- ``measurement_of(obs, out)``: the measurement of 12 observables (a noisy or delayed copy of the true
+  ones), the rest derived from them as the plant does.
 
 ``model/plants.py`` dispatches to them by the plant's code.
 """
@@ -24,6 +27,7 @@ from ..layout import (
     MS_R,
     N_OBSERVABLE,
     N_STATE,
+    N_WORK,
     P_ARM,
     P_FMAX,
     P_FMIN,
@@ -90,9 +94,10 @@ def actuate(p, f_cmd, f, u):
 
 
 @jit
-def advance(ps, u, t, dt, nsub, body, dist_code, dist, src, d, work):
-    """One control period from t: ``nsub`` RK4 steps with ``u`` held; ``d`` carries the disturbances
-    from step to step (integrator.rk4)."""
+def advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work):
+    """Control period k, from t = k dt: ``nsub`` RK4 steps with ``u`` held; ``d`` carries the
+    disturbances from step to step (integrator.rk4)."""
+    t = k * dt
     h = dt / nsub
     trig = trig_of(ps)
     for i in range(nsub):
@@ -109,13 +114,19 @@ def measure_state(ps, out):
 
 
 @jit
+def measurement_of(obs, out):
+    """The measurement of the 12 observables ``obs``: ``observe`` with their ``attitude_trig``."""
+    observe(obs, attitude_trig(obs[3], obs[4], obs[5]), out)
+
+
+@jit
 def workspace():
-    """Scratch arrays of ``advance``: integrator.rk4's six."""
+    """Scratch arrays of every plant's ``advance``: six of length N_WORK (integrator.rk4's six)."""
     return (
-        np.zeros(N_STATE),
-        np.zeros(N_STATE),
-        np.zeros(N_STATE),
-        np.zeros(N_STATE),
-        np.zeros(N_STATE),
-        np.zeros(N_STATE),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
     )

@@ -18,8 +18,8 @@ from ..model.dynamics import rigid_body
 from ..model.seed_plant import workspace
 from ..references import reference
 from . import monitor
-from .noise import measure_noisy
 from .recorder import record
+from .sensors import sense
 
 
 def _entries(compiled_from):
@@ -73,17 +73,17 @@ def _entries(compiled_from):
         return plants.actuate(code, p, f_cmd, f, u)
 
     @cached_jit
-    def plant_advance(code, ps, u, t, dt, nsub, p, dist_code, dist, d, meas):
-        """``plants.advance`` over one control period, then the true measurement."""
+    def plant_advance(code, ps, u, k, dt, nsub, p, seed, dist_code, dist, d, meas):
+        """``plants.advance`` over control period k, then the true measurement."""
         _ = compiled_from
-        plants.advance(code, ps, u, t, dt, nsub, rigid_body(p), dist_code, dist, sources(dist), d, workspace())
+        plants.advance(code, ps, p, u, k, seed, dt, nsub, rigid_body(p), dist_code, dist, sources(dist), d, workspace())
         plants.measure(code, ps, meas)
 
     @cached_jit
-    def noisy_measurement(meas, sigma, seed, k, out):
-        """``kernel.measure_noisy``: what a controller sees at step k."""
+    def sensed_measurement(code, meas, sigma, seed, k, delay, history, out):
+        """``sensors.sense``: what a controller sees at step k."""
         _ = compiled_from
-        measure_noisy(meas, sigma, seed, k, np.zeros(N_OBSERVABLE), out)
+        sense(code, meas, sigma, seed, k, delay, history, np.zeros(N_OBSERVABLE), out)
 
     @cached_jit
     def monitor_status(meas):
@@ -134,7 +134,7 @@ def _entries(compiled_from):
         plant_reset,
         plant_actuate,
         plant_advance,
-        noisy_measurement,
+        sensed_measurement,
         monitor_status,
         monitor_sample,
         monitor_actuation,
@@ -154,7 +154,7 @@ def _entries(compiled_from):
     plant_reset,
     plant_actuate,
     plant_advance,
-    noisy_measurement,
+    sensed_measurement,
     monitor_status,
     monitor_sample,
     monitor_actuation,

@@ -8,7 +8,7 @@ batch can vary all of it, controllers included.
 
 One control step at t_k = k dt, each line a unit over explicit arrays:
 
-  plant measurement (true; + noise: what the controller sees)     model/plants.measure, noise.measure
+  plant measurement (true; delayed + noise: what it sees)         model/plants.measure, sensors.sense
   -> status check on the true measurement                         monitor.state_status
   -> reference                                                    references.reference
   -> controller: rotor thrust commands, diagnostics, its state    control/cascade.step
@@ -35,9 +35,9 @@ from ..layout import (
     N_DIAG,
     N_KCFG,
     N_MEAS,
-    N_NOISE,
     N_OBSERVABLE,
     N_PLANT_STATE,
+    P_DELAY,
     S_DT,
     S_NSTEP,
     S_NSUB,
@@ -50,8 +50,8 @@ from ..model.dynamics import rigid_body
 from ..model.seed_plant import workspace
 from ..references import reference
 from . import monitor
-from .noise import measure_noisy
 from .recorder import record
+from .sensors import sense, sensed
 
 # Codes of a run's Structure the kernel reads itself (the controller reads its own, cascade.CODE_*).
 CODE_REFERENCE, CODE_DISTURBANCE, CODE_PLANT = 4, 5, 7
@@ -75,8 +75,8 @@ def _batch_kernel(sources):
     def run_batch(codes, plant, model, gains, ctrl, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics, status):
         """Simulate a batch of N runs in parallel (compiled once, then loaded from numba's cache).
 
-        ``codes`` (N, 8) int: each run's ``Structure``; ``plant``, ``model`` (N, N_PLANT) truth and
-        belief; ``gains`` (N, 6, N_GAIN); ``ctrl`` (N, N_CTRL); ``ref`` (N, N_REF); ``dist`` (N, 6, N_DIST);
+        ``codes`` (N, 8) int: each run's ``Structure``; ``plant`` (N, N_TRUTH) the truth and ``model``
+        (N, N_PLANT) the belief; ``gains`` (N, 6, N_GAIN); ``ctrl`` (N, N_CTRL); ``ref`` (N, N_REF); ``dist`` (N, 6, N_DIST);
         ``sim`` (N_SIM,) shared; ``x0`` (N, 12); ``noise`` (N, N_NOISE) the standard deviations of the
         measurement noise on the observables and ``seeds`` (N,) int its seeds; ``rec_slot`` (N,) int,
         the row of ``rec`` (n_rec, n_samples, N_REC) a run records into, or -1. Outputs: ``metrics``
@@ -131,26 +131,19 @@ def _spread(n):
 
 
 @jit
-def noisy(sigma):
-    """Whether any standard deviation of the measurement noise ``sigma`` is non-zero."""
-    for i in range(N_NOISE):
-        if sigma[i] != 0.0:
-            return True
-    return False
-
-
-@jit
 def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot, rec, m):
     """One run; returns its status code and fills its metrics row ``m`` (layout M_*).
 
-    The controller sees the measured state (``measure_noisy``); the monitor, the recorder and the plant
-    use the true one. Without noise both are the same array."""
+    The controller sees the sensed state (``sensors.sense``: delayed, noisy); the monitor, the recorder
+    and the plant use the true one. Without noise and delay both are the same array."""
     plant_code, ref_code, dist_code = codes[CODE_PLANT], codes[CODE_REFERENCE], codes[CODE_DISTURBANCE]
     ps = np.zeros(N_PLANT_STATE)
     meas = np.zeros(N_MEAS)  # the true measurement
-    with_noise = noisy(sigma)
-    seen = np.zeros(N_MEAS) if with_noise else meas  # what the controller measures
+    delay = int(plant[P_DELAY])
+    with_sensors = sensed(sigma, delay)
+    seen = np.zeros(N_MEAS) if with_sensors else meas  # what the controller measures
     obs = np.zeros(N_OBSERVABLE)
+    history = np.zeros((delay + 1, N_OBSERVABLE))
     r = np.zeros((4, 3))  # reference: rows x, y, z, psi; columns value, rate, acceleration
     cfg = np.zeros(N_KCFG)
     cstate = np.zeros(N_CSTATE)
@@ -165,8 +158,8 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
     body = rigid_body(plant)
     plants.reset(plant_code, x0, ps)
     plants.measure(plant_code, ps, meas)
-    if with_noise:
-        measure_noisy(meas, sigma, seed, 0, obs, seen)
+    if with_sensors:
+        sense(plant_code, meas, sigma, seed, 0, delay, history, obs, seen)
     cascade.setup(ctrl, model, dt, cfg)
     cascade.reset(gains, cstate, seen, 0.0)
     monitor.init_metrics(m)
@@ -176,8 +169,8 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
         code = monitor.state_status(meas)
         if code != ST_OK:
             break
-        if with_noise and k > 0:
-            measure_noisy(meas, sigma, seed, k, obs, seen)
+        if with_sensors and k > 0:
+            sense(plant_code, meas, sigma, seed, k, delay, history, obs, seen)
         reference(ref_code, t, refp, r)
         code = cascade.step(codes, gains, cfg, cstate, t, seen, r, f_cmd, diag, cwork)
         monitor.sample(m, k, t, meas, r, diag, gains, out)
@@ -192,7 +185,7 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
             record(rec[slot, k // rec_every], t, meas, r, diag, u, f, d)
         if k == nstep:
             break
-        plants.advance(plant_code, ps, u, t, dt, nsub, body, dist_code, dist, src, d, pwork)
+        plants.advance(plant_code, ps, plant, u, k, seed, dt, nsub, body, dist_code, dist, src, d, pwork)
         plants.measure(plant_code, ps, meas)
     monitor.finish(m, code, k * dt)
     return code

@@ -22,6 +22,7 @@ from ..layout import (
     N_REF,
     N_SIM,
     N_STATE,
+    N_TRUTH,
     REC_COLUMNS,
     S_DT,
     S_NSTEP,
@@ -63,7 +64,7 @@ class RunSpec:
     """One run in the kernel's terms: structure codes and the numeric arrays (layout.py)."""
 
     structure: Structure
-    plant: np.ndarray  # (N_PLANT,) truth
+    plant: np.ndarray  # (N_TRUTH,) truth
     model: np.ndarray  # (N_PLANT,) the controller's belief
     gains: np.ndarray  # (6, N_GAIN)
     ctrl: np.ndarray  # (N_CTRL,)
@@ -71,14 +72,14 @@ class RunSpec:
     dist: np.ndarray  # (6, N_DIST)
     x0: np.ndarray  # (12,)
     noise: np.ndarray = field(default_factory=lambda: np.zeros(N_NOISE))  # (N_NOISE,) std of the measured state
-    seed: int = 0  # seed of the measurement noise, 0 <= seed < 2**63
+    seed: int = 0  # seed of the measurement noise and the wind, 0 <= seed < 2**63
 
     def __post_init__(self):
         check_structure(self.structure)
         if not 0 <= self.seed < 2**63:
             raise ValueError(f"RunSpec.seed must be in [0, 2**63), got {self.seed}")
         shapes = {
-            "plant": (N_PLANT,),
+            "plant": (N_TRUTH,),
             "model": (N_PLANT,),
             "gains": (6, N_GAIN),
             "ctrl": (N_CTRL,),

@@ -28,14 +28,17 @@ from ..layout import (
     N_DIAG,
     N_MEAS,
     N_METRIC,
+    N_OBSERVABLE,
     N_PLANT_STATE,
     N_REC,
+    P_DELAY,
     ST_NONFINITE,
     ST_OK,
 )
 from . import entry
-from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE, noisy
+from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from .run import BatchResult, RunSpec, SimSettings
+from .sensors import sensed
 
 
 class _Prescribed:
@@ -67,16 +70,18 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
     m, status = np.zeros((1, N_METRIC)), np.zeros(1, dtype=np.int64)
     records = np.zeros((1 if record else 0, nstep // every + 1, N_REC))
     ps, meas = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS)
-    with_noise = noisy(spec.noise)
-    seen = np.zeros(N_MEAS) if with_noise else meas
+    delay = int(spec.plant[P_DELAY])
+    with_sensors = sensed(spec.noise, delay)
+    seen = np.zeros(N_MEAS) if with_sensors else meas
+    history = np.zeros((delay + 1, N_OBSERVABLE))
     r, d = np.zeros((4, 3)), np.zeros(6)
     f, u, u_prev = np.zeros(4), np.zeros(4), np.zeros(4)
     out = np.zeros(6, dtype=np.bool_)
     prescribed = None if hasattr(controller, "diagnostics") else _Prescribed(spec.gains)
     entry.disturbance_at(dist_code, 0.0, spec.dist, d)
     entry.plant_reset(plant_code, spec.x0, ps, meas)
-    if with_noise:
-        entry.noisy_measurement(meas, spec.noise, spec.seed, 0, seen)
+    if with_sensors:
+        entry.sensed_measurement(plant_code, meas, spec.noise, spec.seed, 0, delay, history, seen)
     controller.reset(seen, 0.0)
     entry.monitor_start(m[0])
     code, k = ST_OK, 0
@@ -85,8 +90,8 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
         code = entry.monitor_status(meas)
         if code != ST_OK:
             break
-        if with_noise and k > 0:
-            entry.noisy_measurement(meas, spec.noise, spec.seed, k, seen)
+        if with_sensors and k > 0:
+            entry.sensed_measurement(plant_code, meas, spec.noise, spec.seed, k, delay, history, seen)
         entry.reference_at(ref_code, t, spec.ref, r)
         f_cmd = thrusts(controller.step(t, seen, r))
         diag = controller.diagnostics if prescribed is None else prescribed.at(t)
@@ -102,7 +107,7 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
             entry.record_row(records[0, k // every], t, meas, r, diag, u, f, d)
         if k == nstep:
             break
-        entry.plant_advance(plant_code, ps, u, t, dt, nsub, spec.plant, dist_code, spec.dist, d, meas)
+        entry.plant_advance(plant_code, ps, u, k, dt, nsub, spec.plant, spec.seed, dist_code, spec.dist, d, meas)
     entry.monitor_finish(m[0], code, k * dt)
     status[0] = code
     return BatchResult(m, status, records, (0,) if record else (), settings)

@@ -1,0 +1,60 @@
+"""Vehicle presets: the physical parameters of a named vehicle, with their sources.
+
+Each preset gives the ``[plant]`` fields it sets (mass, inertia, arm) and its ``rotors`` and ``aero``
+tables; a configuration's own values override them. Wind and sensors are not the vehicle's and have no
+preset. RotorPy's vehicles are X frames; here every vehicle flies in the seed's + layout with the same arm
+(the same vehicle with its body axes turned 45 degrees about z; their inertias are symmetric in x and y to
+1 %), so every controller's allocation fits every vehicle.
+"""
+
+SEED = {
+    "mass": 2.0,
+    "ix": 0.0021,
+    "iy": 0.0021,
+    "iz": 0.0036,
+    "arm": 0.2,
+    "rotors": {
+        "k_eta": 1e-5,  # hover at 700 rad/s for 2 kg
+        "k_m": 2e-6,  # the seed's yaw-row coefficient k = L: k_m = L k_eta
+        "speed_min": 0.0,
+        "speed_max": 1224.7,  # 15 N per rotor
+        "tau_m": 0.015,  # between RotorPy's hummingbird (5 ms, 0.5 kg) and PX4's iris (12.5 ms up, 25 ms down, 1.5 kg)
+    },
+    "aero": {
+        # RotorPy's hummingbird scaled to 2 kg: the airframe's drag by its area (mass ratio 4 to the 2/3, 2.52),
+        # the rotors' forces by their thrust at hover (k w_hover x 4, w_hover 469 -> 700 rad/s)
+        "c_d": (0.0126, 0.0126, 0.0252),
+        "k_d": 3.19e-4,
+        "k_z": 6.22e-4,
+        "k_flap": 0.0,
+        "k_h": 1.36e-2,
+    },
+}
+"""The seed's vehicle (its mass, inertia, arm and allocation) on the full plant; its rotor lag and
+aerodynamic coefficients are stated here, not the seed's (docs/vehicles.md gives the reasoning)."""
+
+HUMMINGBIRD = {
+    "mass": 0.5,
+    "ix": 3.65e-3,
+    "iy": 3.68e-3,
+    "iz": 7.03e-3,
+    "arm": 0.17,
+    "rotors": {"k_eta": 5.57e-6, "k_m": 1.36e-7, "speed_min": 0.0, "speed_max": 1500.0, "tau_m": 0.005},
+    "aero": {"c_d": (0.005, 0.005, 0.01), "k_d": 1.19e-4, "k_z": 2.32e-4, "k_flap": 0.0, "k_h": 3.39e-3},
+}
+"""The AscTec Hummingbird: RotorPy 3.0.0, ``rotorpy/vehicles/hummingbird_params.py``."""
+
+CRAZYFLIE = {
+    "mass": 0.03,
+    "ix": 1.43e-5,
+    "iy": 1.43e-5,
+    "iz": 2.89e-5,
+    "arm": 0.043,
+    "rotors": {"k_eta": 2.3e-8, "k_m": 7.8e-10, "speed_min": 0.0, "speed_max": 2500.0, "tau_m": 0.072},
+    "aero": {"c_d": (0.0, 0.0, 0.0), "k_d": 10.2506e-7, "k_z": 7.553e-7, "k_flap": 0.0, "k_h": 0.0},
+}
+"""The Bitcraze Crazyflie 2.0: RotorPy 3.0.0, ``rotorpy/vehicles/crazyflie_params.py`` (Forster 2015;
+Eschmann et al. 2024 for tau_m)."""
+
+VEHICLES = {"seed": SEED, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE}
+"""The presets by name."""
