@@ -56,5 +56,5 @@ def test_a_plant_is_one_module_and_one_record(monkeypatch):
     assert f.tolist() == [4.0, 5.0, 5.0, 5.0] and u[0] == 19.0
     actuate(0, p, np.full(4, 5.0), f, u)
     assert f.tolist() == [5.0] * 4  # the seed plant unchanged
-    for name in ("reset", "advance", "measure_state"):
+    for name in ("reset", "advance", "measure_state", "measurement_of"):
         assert getattr(weak_rotor, name) is getattr(plants.seed_plant, name)

@@ -226,6 +226,7 @@ DERIVED = {
     10: (MS_OMEGA + 1,),
     11: (MS_OMEGA + 2,),
 }
+HISTORY = np.zeros((1, N_OBSERVABLE))  # the sensors' history without a delay
 MOVING = quadtrack.measurement(
     position=(0.3, -0.4, 1.2), attitude=(0.1, -0.2, 0.6), velocity=(0.5, 0.2, -0.1), rates=(0.3, -0.1, 0.2)
 )
@@ -238,7 +239,7 @@ def test_every_noise_slot_alone_moves_its_channel_only(slot):
     allowed = {slot, *DERIVED.get(slot, ())}
     out = np.full(N_MEAS, np.nan)  # every slot is written
     for k in range(50):
-        entry.noisy_measurement(MOVING, sigma, 12345, k, out)
+        entry.sensed_measurement(0, MOVING, sigma, 12345, k, 0, HISTORY, out)
         moved = set(np.flatnonzero(out != MOVING))
         assert slot in moved and moved <= allowed, (k, moved)
         np.testing.assert_allclose(out, quadtrack.measurement(out[0:3], out[3:6], out[6:9], out[9:12]), atol=1e-15)
@@ -251,7 +252,7 @@ def test_every_noise_slot_has_its_deviation_and_is_uncorrelated_with_the_others(
     sigma, out, zero = 0.01 * np.arange(1, N_NOISE + 1), np.zeros(N_MEAS), np.zeros(N_MEAS)
     n = []
     for k in range(1500):
-        entry.noisy_measurement(zero, sigma, 99, k, out)
+        entry.sensed_measurement(0, zero, sigma, 99, k, 0, HISTORY, out)
         n.append(out[:N_OBSERVABLE] / sigma)
     n = np.array(n)
     assert np.all(np.abs(n.mean(axis=0)) < 0.12) and np.all(np.abs(n.std(axis=0) - 1.0) < 0.1)
@@ -415,7 +416,7 @@ def _advance(x0, u, dist, p, t, dt, nsub):
     ps, meas, d = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS), np.zeros(6)
     entry.plant_reset(0, x0, ps, meas)
     entry.disturbance_at(0, t, dist, d)
-    entry.plant_advance(0, ps, u, t, dt, nsub, p, 0, dist, d, meas)
+    entry.plant_advance(0, ps, u, t, dt, nsub, p, 0, 0, dist, d, meas)
     return ps[:12].copy()
 
 

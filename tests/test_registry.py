@@ -115,8 +115,22 @@ def _attitude(fn, values):
 def _plant(fn, values):
     ps, dist, d = np.zeros(N_PLANT_STATE), np.full((6, N_DIST), 0.1), np.full(6, 0.2)
     seed_plant.reset(_frozen_state(), ps)
-    body = rigid_body(np.array([2.0, 9.8, 0.0021, 0.0021, 0.0036, 0.2, 0.2, 0.0, 15.0]))
-    fn(ps, np.array([20.0, 0.01, -0.02, 0.005]), 0.3, 1e-3, 2, body, 0, dist, sources(dist), d, workspace())
+    p = C.build_spec(C.Config.model_validate({"plant": {"rotor_max": 15.0}})).plant
+    fn(
+        ps,
+        p,
+        np.array([20.0, 0.01, -0.02, 0.005]),
+        0.3,
+        7,
+        1e-3,
+        2,
+        rigid_body(p),
+        0,
+        dist,
+        sources(dist),
+        d,
+        workspace(),
+    )
     return np.concatenate([ps, d])
 
 
@@ -160,7 +174,8 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
         "attitude error",
         "plant",
     ]
-    assert len(RECORDS) == 15
+    assert len(RECORDS) == 16
+    assert PLANTS.names == ("seed", "rigid_body")
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
     assert reaching.REACHING_NAMES == ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")
     assert reaching.PARAMETERS[1] == ("k", "delta0", "alpha", "p", "e_floor")

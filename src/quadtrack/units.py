@@ -157,7 +157,7 @@ class Plant:
             code,
             self.state,
             self.inputs,
-            self.k,
+            self.t,
             self.dt,
             self.substeps,
             s.plant,

@@ -560,7 +560,7 @@ class SimulationConfig(_Section):
 class Config(_Section):
     """One configured run."""
 
-    plant: PlantConfig = Field(default_factory=PlantConfig)
+    plant: PlantConfig = Field(default_factory=lambda: PlantConfig.model_validate({}))
     model: ModelConfig = Field(default_factory=ModelConfig)
     controller: ControllerConfig = Field(default_factory=ControllerConfig)
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)

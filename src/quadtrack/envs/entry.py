@@ -85,7 +85,7 @@ def _entries(compiled_from):
                 ps[j],
                 plant[j],
                 u,
-                k[j],
+                k[j] * dt,
                 seeds[j],
                 dt,
                 nsub,

@@ -179,7 +179,7 @@ class Vehicle:
             codes[0],
             self.ps,
             self.u,
-            self.k,
+            self.k * dt,
             dt,
             s.settings.n_sub,
             self.plant,

@@ -2,8 +2,8 @@
 
 Every plant keeps its state in an array of length ``layout.N_PLANT_STATE`` (its own slots) and hands
 out the measurement (layout MS_*). A plant is one module with the five unit functions ``reset``,
-``actuate``, ``advance``, ``measure_state`` and ``measurement_of``, and one record in ``PLANTS`` that names the module: the
-dispatches below are derived from the records (docs/architecture.md). An unknown code gives NaN, so a
+``actuate``, ``advance``, ``measure_state`` and ``measurement_of``, and one record in ``PLANTS`` that names
+the module: the dispatches below are derived from the records (docs/architecture.md). An unknown code gives NaN, so a
 run with it ends as non-finite.
 """
 
@@ -29,7 +29,7 @@ def _unknown_actuate(p, f_cmd, f, u):
 
 
 @jit
-def _unknown_advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work):
+def _unknown_advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work):
     ps[:] = math.nan
     d[:] = math.nan
 
@@ -61,8 +61,7 @@ PLANTS = Table(
             "rigid_body",
             PL_RIGID_BODY,
             rigid_body.advance,
-            "a rigid body (quaternion, body rates) with rotor lag, speed limits, RotorPy's aerodynamics and "
-            "Dryden wind",
+            "a rigid body with rotor lag and speed limits, RotorPy's aerodynamics and Dryden wind",
             module=rigid_body,
         ),
     ),
@@ -85,8 +84,8 @@ actuate = dispatcher(_units("actuate"), _unknown_actuate)
 """``actuate(code, p, f_cmd, f, u)``: the rotor thrusts ``f`` and inputs ``u`` that plant ``code``
 (parameters ``p``) gives for the commands ``f_cmd``; returns whether a rotor was at a limit."""
 advance = PLANTS.dispatch
-"""``advance(code, ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work)``: control period k of
-plant ``code`` (parameters ``p``, the run's ``seed``) with ``u`` held."""
+"""``advance(code, ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work)``: the control period
+from t = k dt of plant ``code`` (parameters ``p``, the run's ``seed``) with ``u`` held."""
 measure = dispatcher(_units("measure_state"), _unknown_measure)
 """``measure(code, ps, out)``: the true measurement (layout MS_*) of plant ``code`` in state ``ps``."""
 observe = dispatcher(_units("measurement_of"), _unknown_measurement_of)

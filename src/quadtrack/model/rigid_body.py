@@ -122,14 +122,13 @@ def _normalise(ps):
 
 
 @jit
-def advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work):
-    """Control period k (from t = k dt): the rotors' targets from ``u``, the period's wind, then ``nsub``
+def advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work):
+    """The control period from t = k dt: the rotors' targets from ``u``, the period's wind, then ``nsub``
     RK4 steps; ``d`` carries the channel disturbances from step to step (as in ``integrator.rk4``)."""
     k1, k2, k3, k4, ys, d_mid = work
     rotors.command(ps, p, u, k4)
-    wind.hold(ps, p, seed, k, dt)
+    wind.hold(ps, p, seed, round(t / dt), dt)
     h = dt / nsub
-    t = k * dt
     for j in range(nsub):
         tj = t + j * h
         w0, w_mid, w_end = rotors.speeds(ps, p, 0.0), rotors.speeds(ps, p, 0.5 * h), rotors.speeds(ps, p, h)

@@ -8,8 +8,8 @@ reads it: it reads the measurement (layout MS_*), which any plant can fill.
 - ``reset(x0, ps)``: the state at t = 0 from the 12 seed states.
 - ``actuate(p, f_cmd, f, u)``: the rotor thrusts the rotors give for the commanded ones (clipped to the
   plant's limits) and the inputs U = A F they produce; returns whether a rotor was clipped.
-- ``advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work)``: ``nsub`` RK4 steps over
-  control period k (from t = k dt) with U held (zero-order hold); ``p`` is the parameter row and ``seed``
+- ``advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work)``: ``nsub`` RK4 steps over
+  the control period from t = k dt with U held (zero-order hold); ``p`` is the parameter row and ``seed``
   the run's seed (for plants with wind; the seed plant uses neither).
 - ``measure_state(ps, out)``: the true measurement of the state.
 - ``measurement_of(obs, out)``: the measurement of 12 observables (a noisy or delayed copy of the true
@@ -94,10 +94,9 @@ def actuate(p, f_cmd, f, u):
 
 
 @jit
-def advance(ps, p, u, k, seed, dt, nsub, body, dist_code, dist, src, d, work):
-    """Control period k, from t = k dt: ``nsub`` RK4 steps with ``u`` held; ``d`` carries the
-    disturbances from step to step (integrator.rk4)."""
-    t = k * dt
+def advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work):
+    """One control period from t: ``nsub`` RK4 steps with ``u`` held; ``d`` carries the disturbances
+    from step to step (integrator.rk4)."""
     h = dt / nsub
     trig = trig_of(ps)
     for i in range(nsub):

@@ -30,7 +30,8 @@ def shaping(axis, sigma, length, airspeed):
 
 @jit
 def tustin(k, c, tc, dt):
-    """Coefficients (b0, b1, b2, a1, a2) of K (1 + c s) / (1 + T s)^2 by Tustin's rule s = (2/dt)(1 - z^-1)/(1 + z^-1)."""
+    """Coefficients (b0, b1, b2, a1, a2) of K (1 + c s) / (1 + T s)^2 (T = ``tc``) by Tustin's rule,
+    s = (2 / dt) (1 - z^-1) / (1 + z^-1)."""
     g = 2.0 / dt
     p0, p1, q0, q1 = 1.0 + c * g, 1.0 - c * g, 1.0 + tc * g, 1.0 - tc * g
     d0 = q0 * q0

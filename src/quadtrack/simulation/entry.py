@@ -73,10 +73,10 @@ def _entries(compiled_from):
         return plants.actuate(code, p, f_cmd, f, u)
 
     @cached_jit
-    def plant_advance(code, ps, u, k, dt, nsub, p, seed, dist_code, dist, d, meas):
-        """``plants.advance`` over control period k, then the true measurement."""
+    def plant_advance(code, ps, u, t, dt, nsub, p, seed, dist_code, dist, d, meas):
+        """``plants.advance`` over the control period from t, then the true measurement."""
         _ = compiled_from
-        plants.advance(code, ps, p, u, k, seed, dt, nsub, rigid_body(p), dist_code, dist, sources(dist), d, workspace())
+        plants.advance(code, ps, p, u, t, seed, dt, nsub, rigid_body(p), dist_code, dist, sources(dist), d, workspace())
         plants.measure(code, ps, meas)
 
     @cached_jit

@@ -76,7 +76,8 @@ def _batch_kernel(sources):
         """Simulate a batch of N runs in parallel (compiled once, then loaded from numba's cache).
 
         ``codes`` (N, 8) int: each run's ``Structure``; ``plant`` (N, N_TRUTH) the truth and ``model``
-        (N, N_PLANT) the belief; ``gains`` (N, 6, N_GAIN); ``ctrl`` (N, N_CTRL); ``ref`` (N, N_REF); ``dist`` (N, 6, N_DIST);
+        (N, N_PLANT) the belief; ``gains`` (N, 6, N_GAIN); ``ctrl`` (N, N_CTRL); ``ref`` (N, N_REF);
+        ``dist`` (N, 6, N_DIST);
         ``sim`` (N_SIM,) shared; ``x0`` (N, 12); ``noise`` (N, N_NOISE) the standard deviations of the
         measurement noise on the observables and ``seeds`` (N,) int its seeds; ``rec_slot`` (N,) int,
         the row of ``rec`` (n_rec, n_samples, N_REC) a run records into, or -1. Outputs: ``metrics``
@@ -185,7 +186,7 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
             record(rec[slot, k // rec_every], t, meas, r, diag, u, f, d)
         if k == nstep:
             break
-        plants.advance(plant_code, ps, plant, u, k, seed, dt, nsub, body, dist_code, dist, src, d, pwork)
+        plants.advance(plant_code, ps, plant, u, t, seed, dt, nsub, body, dist_code, dist, src, d, pwork)
         plants.measure(plant_code, ps, meas)
     monitor.finish(m, code, k * dt)
     return code

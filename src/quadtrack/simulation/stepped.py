@@ -107,7 +107,7 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
             entry.record_row(records[0, k // every], t, meas, r, diag, u, f, d)
         if k == nstep:
             break
-        entry.plant_advance(plant_code, ps, u, k, dt, nsub, spec.plant, spec.seed, dist_code, spec.dist, d, meas)
+        entry.plant_advance(plant_code, ps, u, t, dt, nsub, spec.plant, spec.seed, dist_code, spec.dist, d, meas)
     entry.monitor_finish(m[0], code, k * dt)
     status[0] = code
     return BatchResult(m, status, records, (0,) if record else (), settings)
