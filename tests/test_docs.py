@@ -10,6 +10,8 @@ from annotated_types import Ge, Gt, Le, Lt
 from quadtrack import config as C
 from quadtrack import output
 from quadtrack.control.presets import PRESETS, design
+from quadtrack.model import vehicles
+from quadtrack.model.vehicles import VEHICLES
 from quadtrack.montecarlo import UncertaintyConfig
 from quadtrack.references import REFERENCE_NAMES, REFERENCES
 from quadtrack.registry import TABLES
@@ -72,10 +74,13 @@ def _doc() -> str:
         "",
     ]
     sections = [(name, info.annotation) for name, info in C.Config.model_fields.items()]
+    skips = {"controller": ("outer", "inner"), "reference": ("params",), "plant": C.PLANT_TABLES}
     for name, model in sections:
         out += [f"## `[{name}]`", "", _doc_of(model), ""]
-        out += _fields(model, skip=("outer", "inner", "params") if name in ("controller", "reference") else ())
+        out += _fields(model, skip=skips.get(name, ()))
         out.append("")
+        if name == "plant":
+            out += _plant()
         if name == "controller":
             out += _controller()
         if name == "reference":
@@ -86,6 +91,25 @@ def _doc() -> str:
     return "\n".join(out).rstrip("\n") + "\n"
 
 
+def _plant() -> list:
+    """The plant's tables and the vehicle presets."""
+    out = []
+    for table in C.PLANT_TABLES:
+        model = C.PlantConfig.model_fields[table].annotation
+        out += [f"### `[plant.{table}]`", "", _doc_of(model), ""] + _fields(model) + [""]
+    names = list(VEHICLES)
+    out += ["### Vehicle presets (`vehicle`)", "", _doc_of(vehicles), ""]
+    out += ["| key | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---:|" * len(names)]
+    for key in ("mass", "ix", "iy", "iz", "arm"):
+        out.append(f"| `{key}` | " + " | ".join(f"{VEHICLES[n][key]:g}" for n in names) + " |")
+    for table in ("rotors", "aero"):
+        for key in VEHICLES["seed"][table]:
+            cells = [VEHICLES[n][table][key] for n in names]
+            text = [", ".join(f"{v:g}" for v in c) if isinstance(c, tuple) else f"{c:g}" for c in cells]
+            out.append(f"| `{table}.{key}` | " + " | ".join(text) + " |")
+    return out + [""]
+
+
 # Where the configuration chooses a piece of each kind.
 CHOSEN_BY = {
     "error transform": "`transform` of `[controller.outer]` and `[controller.inner]`",
@@ -94,7 +118,7 @@ CHOSEN_BY = {
     "disturbance": '`kind = "harmonic"` of `[disturbance]` (`"seed"` and `"none"` are rows of it), its '
     "parameters as keys of `[disturbance]`",
     "attitude error": "the preset (`attitude` of its design)",
-    "plant": "nothing yet: the seed plant is the only one, its parameters in `[plant]`",
+    "plant": "`kind` of `[plant]`, its parameters in `[plant]` and its tables",
 }
 
 

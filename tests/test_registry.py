@@ -359,7 +359,7 @@ def _choose(piece, values) -> dict:
     if piece.kind == DISTURBANCES.kind:
         return {"disturbance": {"kind": piece.name, **values}}
     if piece.kind == PLANTS.kind:
-        return {}  # the one plant is the default
+        return {"plant": {"kind": piece.name}}
     preset = next(n for n in PRESETS if design(n).attitude == piece.name)  # attitude errors: by the preset
     return {"controller": {"name": preset}}
 

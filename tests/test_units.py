@@ -47,9 +47,32 @@ def test_the_stepped_loop_is_the_kernel_bit_for_bit(preset, noise):
     assert np.array_equal(kernel.records, stepped.records, equal_nan=True)
 
 
-@pytest.mark.parametrize("preset", list(PRESETS))
-def test_a_hand_loop_of_plant_and_controller_reproduces_simulate(preset):
-    cfg = _config(preset, plant={})
+RIGID = {
+    "kind": "rigid_body",
+    "rotors": {"efficiency": [0.8, 1.0, 1.0, 1.0]},
+    "wind": {"mean": [1.0, 0.0, 0.0], "w20": 7.7},
+}
+"""The realistic seed vehicle with a weakened rotor in Dryden wind."""
+
+
+@pytest.mark.parametrize("preset", ["ppstsmc", "pid", "se3"])
+def test_the_stepped_loop_is_the_kernel_bit_for_bit_on_the_rigid_body(preset):
+    """The rigid body with wind (seeded), measurement noise and a delay of 2 periods."""
+    cfg = _config(preset, plant={**RIGID, "sensors": {"delay": 2, "noise_position": 1e-3, "noise_rates": 1e-3}})
+    spec, settings = replace(build_spec(cfg), seed=7), cfg.simulation.settings()
+    kernel = simulate_batch([spec], settings, record=(0,))
+    stepped = fly(spec, settings, quadtrack.Controller(cfg), record=True)
+    assert kernel.status[0] == stepped.status[0]
+    assert np.array_equal(kernel.metrics, stepped.metrics, equal_nan=True)
+    assert np.array_equal(kernel.records, stepped.records, equal_nan=True)
+
+
+HAND_LOOPS = [(p, {}) for p in PRESETS] + [(p, RIGID) for p in ("pid", "se3", "sta")]  # those complete on RIGID
+
+
+@pytest.mark.parametrize(("preset", "plant"), HAND_LOOPS, ids=[f"{p}-{q.get('kind', 'seed')}" for p, q in HAND_LOOPS])
+def test_a_hand_loop_of_plant_and_controller_reproduces_simulate(preset, plant):
+    cfg = _config(preset, plant=plant)
     run = quadtrack.simulate(cfg)
     assert run.status == "ok"
     plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)

@@ -14,6 +14,17 @@ SCENARIOS = {
 }
 """Scenario name -> configuration sections that differ from the defaults."""
 
+REALISTIC_PLANT = {
+    "kind": "rigid_body",
+    "vehicle": "seed",
+    "sensors": {"noise_position": 0.002, "noise_attitude": 0.001, "noise_velocity": 0.01, "noise_rates": 0.004},
+}
+"""The realistic seed vehicle: the seed's vehicle as a rigid body with its rotor lag (15 ms), speed limits
+(15 N a rotor) and aerodynamics (``model/vehicles.py``), and the noise of a state estimate (2 mm, 1 mrad,
+1 cm/s; 0.004 rad/s, PX4's iris gyro density 1.9e-4 rad/s/sqrt(Hz) over the 500 Hz band of 1 kHz)."""
+REALISTIC = "realistic"
+"""The suffix of a seed scenario flown on the realistic vehicle: ``normal-realistic``, ``disturbed-realistic``."""
+
 SEED_TABLES = {
     "normal": {
         "eerl": {"x": 0.0036, "y": 0.0039, "z": 0.0201, "psi": 0.0236, "min": 0.64, "max": 1.95},
@@ -27,6 +38,11 @@ SEED_TABLES = {
     },
 }
 """The seed's two tables: average |e| (m, rad) per channel and min/max rise time (s), per method."""
+
+
+def realistic_config(name: str, controller: str = "ppstsmc") -> Config:
+    """A seed scenario flown by a named controller on the realistic seed vehicle (``REALISTIC_PLANT``)."""
+    return scenario_config(name, controller, Config.model_validate({"plant": REALISTIC_PLANT}))
 
 
 def scenario_config(name: str, controller: str = "ppstsmc", base: Config | None = None) -> Config:

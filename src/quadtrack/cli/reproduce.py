@@ -1,9 +1,10 @@
-"""``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's."""
+"""``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's, then
+the same on the realistic seed vehicle (``scenarios.REALISTIC_PLANT``)."""
 
 from ..output import claim, write_json
 from ..reports import bundle
 from ..reports.tables import print_study, study_claims
-from ..scenarios import SCENARIOS, scenario_config
+from ..scenarios import REALISTIC, SCENARIOS, realistic_config, scenario_config
 from ..study import run_study
 from . import results
 from .progress import Phases
@@ -37,14 +38,19 @@ def register(sub):
 
 
 def reproduced() -> dict:
-    """What ``reproduce`` flies: {scenario: {controller: Config}} for the seed's scenarios."""
+    """What ``reproduce`` flies on the seed's model: {scenario: {controller: Config}} for the seed's scenarios."""
     return {s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
+
+
+def realistic() -> dict:
+    """The seed's scenarios on the realistic seed vehicle: {"<scenario>-realistic": {controller: Config}}."""
+    return {f"{s}-{REALISTIC}": {c: realistic_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
 
 
 def run(args):
     results.check(args)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
-    configs = reproduced()
+    configs = {**reproduced(), **realistic()}
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
         phases.step(f"simulating {sum(map(len, configs.values()))} runs")

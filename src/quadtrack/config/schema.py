@@ -121,6 +121,8 @@ class SensorsConfig(_Section):
 
 
 PLANT_KINDS = tuple(PLANTS.names)
+PLANT_TABLES = ("rotors", "aero", "wind", "sensors")
+"""The tables of ``[plant]``."""
 SEED_ONLY = ("yaw_coefficient", "rotor_min", "rotor_max")
 """Fields of the seed plant's instant rotors; the rigid body's rotors are set in ``rotors``."""
 

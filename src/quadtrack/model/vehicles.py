@@ -31,7 +31,7 @@ SEED = {
     },
 }
 """The seed's vehicle (its mass, inertia, arm and allocation) on the full plant; its rotor lag and
-aerodynamic coefficients are stated here, not the seed's (docs/vehicles.md gives the reasoning)."""
+aerodynamic coefficients are stated here, not the seed's (the comments give the reasoning)."""
 
 HUMMINGBIRD = {
     "mass": 0.5,

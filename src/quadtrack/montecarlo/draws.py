@@ -46,7 +46,9 @@ _A, _B, _OMEGA, _PHASE, _OFFSET = (DIST_PARAMETERS[0].index(n) for n in ("a", "b
 
 
 def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
-    """``spec`` with the plant, disturbance, initial state and noise of row j of ``draws``."""
+    """``spec`` with the plant, disturbance, initial state and noise of row j of ``draws`` (the noise
+    ``sigma`` of the uncertainty where it is set, else the plant's sensors'; the run's seed draws its
+    noise and its wind)."""
     plant = spec.plant.copy()
     plant[L.P_MASS] *= draws["mass_scale"][j]
     for p, c in zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale")):
@@ -61,4 +63,11 @@ def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
     x0 = spec.x0.copy()
     for s, c in zip((L.X, L.Y, L.Z, L.PHI, L.THETA, L.PSI), ("dx0", "dy0", "dz0", "dphi0", "dtheta0", "dpsi0")):
         x0[s] += draws[c][j]
-    return replace(spec, plant=plant, dist=dist, x0=x0, noise=sigma, seed=int(draws["noise_seed"][j]))
+    return replace(
+        spec,
+        plant=plant,
+        dist=dist,
+        x0=x0,
+        noise=np.where(sigma > 0.0, sigma, spec.noise),
+        seed=int(draws["noise_seed"][j]),
+    )
