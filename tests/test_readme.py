@@ -5,14 +5,20 @@ import re
 from pathlib import Path
 
 from quadtrack import output
-from quadtrack.cli.reproduce import CONTROLLERS, reproduced
+from quadtrack.cli.reproduce import CONTROLLERS, realistic, reproduced
 from quadtrack.metrics import DEFINITIONS
 from quadtrack.reports.tables import markdown_claims, markdown_table, study_claims
 from quadtrack.scenarios import scenario_config
 from quadtrack.study import run_study
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-BLOCK = re.compile(r"(<!-- results:start[^>]*-->\n)(.*?)(<!-- results:end -->)", re.S)
+
+
+def _block(name: str) -> re.Pattern:
+    return re.compile(rf"(<!-- {name}:start[^>]*-->\n)(.*?)(<!-- {name}:end -->)", re.S)
+
+
+BLOCK, REALISTIC_BLOCK = _block("results"), _block("realistic")
 
 
 def _results_block() -> str:
@@ -27,17 +33,30 @@ def _results_block() -> str:
     return "\n\n".join(parts) + "\n"
 
 
-def test_readme_results_are_those_of_quadtrack_reproduce():
+def _realistic_block() -> str:
+    results = run_study(realistic(), record=False).results()
+    return "\n\n".join(f"**{s}**:\n\n{markdown_table(s, r)}" for s, r in results.items()) + "\n"
+
+
+def _check(pattern: re.Pattern, block: str) -> None:
+    """README's block of ``pattern`` is ``block`` (written there with QUADTRACK_WRITE_DOCS=1)."""
     text = README.read_text(encoding="utf-8")
-    match = BLOCK.search(text)
-    assert match, "README.md has no <!-- results:start --> ... <!-- results:end --> block"
-    block = _results_block()
+    match = pattern.search(text)
+    assert match, f"README.md has no {pattern.pattern} block"
     if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
         output.write_text(README, text[: match.start(2)] + block + text[match.end(2) :], force=True)
         text = README.read_text(encoding="utf-8")
-    assert BLOCK.search(text).group(2) == block, (
+    assert pattern.search(text).group(2) == block, (
         "README.md's results are out of date: regenerate them with QUADTRACK_WRITE_DOCS=1 pytest tests/test_readme.py"
     )
+
+
+def test_readme_results_are_those_of_quadtrack_reproduce():
+    _check(BLOCK, _results_block())
+
+
+def test_readme_realistic_results_are_those_of_quadtrack_reproduce():
+    _check(REALISTIC_BLOCK, _realistic_block())
 
 
 def test_reproduce_flies_every_preset():
