@@ -63,6 +63,21 @@ BAD_INPUTS = [
         "controller.outer.law_params.k",
     ),
     ("misspelled key", "[plant]\nmas = 2.0", ["simulate", CONFIG], "plant.mas: unknown key; did you mean 'mass'?"),
+    ("unknown vehicle", '[plant]\nvehicle = "hummingbrd"', ["simulate", CONFIG], "plant.vehicle"),
+    (
+        "rotor efficiency above 1",
+        '[plant]\nkind = "rigid_body"\n[plant.rotors]\nefficiency = [1.2, 1.0, 1.0, 1.0]',
+        ["simulate", CONFIG],
+        "plant.rotors.efficiency[0]: out of range",
+    ),
+    (
+        "thrust limits on the rigid body",
+        '[plant]\nkind = "rigid_body"\nrotor_max = 15.0',
+        ["simulate", CONFIG],
+        "plant.rotor_max: is not used by kind = 'rigid_body'",
+    ),
+    ("negative rotor lag", "[plant.rotors]\ntau_m = -0.01", ["simulate", CONFIG], "plant.rotors.tau_m"),
+    ("negative sensor delay", "[plant.sensors]\ndelay = -1", ["simulate", CONFIG], "plant.sensors.delay"),
     ("misspelled section", "[plnt]\nmass = 2.0", ["simulate", CONFIG], "plnt: unknown key; did you mean 'plant'?"),
     (
         "misspelled override key",

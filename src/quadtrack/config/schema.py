@@ -123,7 +123,7 @@ class SensorsConfig(_Section):
 PLANT_KINDS = tuple(PLANTS.names)
 PLANT_TABLES = ("rotors", "aero", "wind", "sensors")
 """The tables of ``[plant]``."""
-SEED_ONLY = ("yaw_coefficient", "rotor_min", "rotor_max")
+SEED_ONLY = ("yaw_coefficient", "rotor_max", "rotor_min")
 """Fields of the seed plant's instant rotors; the rigid body's rotors are set in ``rotors``."""
 
 
@@ -182,7 +182,10 @@ class PlantConfig(_Section):
             for name in SEED_ONLY:
                 if getattr(self, name) is not None:
                     raise FieldError(
-                        (name,), f"is not used by kind = {self.kind!r}", getattr(self, name), "set plant.rotors"
+                        (name,),
+                        f"is not used by kind = {self.kind!r}",
+                        getattr(self, name),
+                        "only with kind = 'seed'; the rigid body's come from plant.rotors",
                     )
         if self.rotor_min is not None and self.rotor_max is not None and self.rotor_min >= self.rotor_max:
             raise FieldError(

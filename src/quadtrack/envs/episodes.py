@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..config import Config, build_spec, read
+from ..config import Config, FieldError, build_spec, read
 from ..control.presets import ROTOR_BUDGET
 from ..layout import (
     N_DIST,
@@ -73,6 +73,10 @@ class Scenario:
 
     def __init__(self, config, yaw_weight: float, effort_weight: float, divergence_penalty: float):
         self.config = study_config(config)
+        if self.config.plant.sensors.delay:
+            raise FieldError(
+                ("plant", "sensors", "delay"), "not supported by the environments", self.config.plant.sensors.delay, "0"
+            )
         self.spec = build_spec(self.config)
         self.settings = self.config.simulation.settings()
         self.sigma = self.config.uncertainty.sigma()
