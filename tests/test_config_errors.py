@@ -56,12 +56,13 @@ class Leaf(BaseModel):
     bounds: dict
     base: dict = {}
     integer: bool = False
+    length: int = 3  # of the tuple an element belongs to
 
     def config(self, value) -> dict:
-        if isinstance(self.path[-1], int):  # an element of a triple
-            triple = [0.0, 0.0, 0.0]
-            triple[self.path[-1]] = value
-            return C._merge(self.base, nested(self.path[:-1], triple))
+        if isinstance(self.path[-1], int):  # an element of a tuple, the others at 0 (inside every tuple's range)
+            elements = [0.0] * self.length
+            elements[self.path[-1]] = value
+            return C._merge(self.base, nested(self.path[:-1], elements))
         return C._merge(self.base, nested(self.path, value))
 
     @property
@@ -78,8 +79,10 @@ def _walk(model, prefix, base=None):
         elif ann in (float, int):
             yield Leaf(path=path, bounds=_bounds(info), base=base or {}, integer=ann is int)
         elif get_origin(ann) is tuple:
-            for i in range(len(get_args(ann))):
-                yield Leaf(path=path + (i,), bounds={}, base=base or {})
+            elements = get_args(ann)
+            for i, element in enumerate(elements):
+                bounds = {k: v for f in get_args(element)[1:] for k, v in _bounds(f).items()}
+                yield Leaf(path=path + (i,), bounds=bounds, base=base or {}, length=len(elements))
 
 
 def leaves() -> list:
@@ -148,7 +151,11 @@ def test_every_reaching_law_has_parameter_ranges_named_as_the_law():
 # Numbers deliberately free: the rotor floors, the disturbance parameters its registry record declares free
 # (phases, offsets and amplitudes, any sign), the psi of the initial attitude (any angle; its funnel bounds
 # it), positions and rates bounded only by sanity limits.
-FREE = {"plant.rotor_min", "model.rotor_min"} | {f"disturbance.{p.name}" for p in HARMONIC.parameters if p.free}
+FREE = (
+    {"plant.rotor_min", "model.rotor_min"}
+    | {f"plant.wind.mean[{i}]" for i in range(3)}
+    | {f"disturbance.{p.name}" for p in HARMONIC.parameters if p.free}
+)
 
 
 def test_every_number_has_a_range_or_is_declared_free():

@@ -7,7 +7,7 @@ that the kernel can run it (``build.check_rates``, ``build.check_initial_funnel`
 
 import math
 from dataclasses import asdict, replace
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, create_model, field_validator, model_validator
@@ -39,6 +39,8 @@ MAX_PLANT_STEPS it still admits runs of 100 s."""
 
 
 Triple = tuple[Real, Real, Real]
+Fraction = Annotated[Real, Field(ge=0, le=1)]
+NonNegative = Annotated[Real, Field(ge=0)]
 FEET = 0.3048
 """m per foot: MIL-F-8785C gives its turbulence scales in feet."""
 
@@ -52,7 +54,7 @@ class RotorsConfig(_Section):
     speed_min: Real = Field(ge=0, description="rad/s")
     speed_max: Real = Field(gt=0, description="rad/s")
     tau_m: Real = Field(ge=0, le=1, description="rotor speed time constant (s); 0: instant rotors")
-    efficiency: tuple[Real, Real, Real, Real] = Field(
+    efficiency: tuple[Fraction, Fraction, Fraction, Fraction] = Field(
         (1.0, 1.0, 1.0, 1.0), description="fraction of its thrust and torque each rotor gives (0 failed, 1 nominal)"
     )
 
@@ -62,27 +64,17 @@ class RotorsConfig(_Section):
             raise FieldError(
                 ("speed_min",), "must be below speed_max", self.speed_min, f"speed_min < {_num(self.speed_max)}"
             )
-        for i, e in enumerate(self.efficiency):
-            if not 0.0 <= e <= 1.0:
-                raise FieldError(("efficiency", i), "out of range", e, "0 <= efficiency <= 1")
         return self
 
 
 class AeroConfig(_Section):
     """Aerodynamics in RotorPy's form (``model/wrench.py``); each coefficient may be zero."""
 
-    c_d: Triple = Field(description="parasitic drag c_Dx, c_Dy, c_Dz (N/(m/s)^2)")
+    c_d: tuple[NonNegative, NonNegative, NonNegative] = Field(description="parasitic drag c_Dx, c_Dy, c_Dz (N/(m/s)^2)")
     k_d: Real = Field(ge=0, description="rotor drag in the rotor plane (N/(rad/s)/(m/s))")
     k_z: Real = Field(ge=0, description="rotor drag along its axis (induced inflow; N/(rad/s)/(m/s))")
     k_flap: Real = Field(ge=0, description="flapping moment (N m/(rad/s)/(m/s))")
     k_h: Real = Field(ge=0, description="translational lift (N/(m/s)^2)")
-
-    @model_validator(mode="after")
-    def _drag(self):
-        for i, c in enumerate(self.c_d):
-            if c < 0:
-                raise FieldError(("c_d", i), "must not be negative", c, ">= 0")
-        return self
 
 
 class WindConfig(_Section):
