@@ -21,7 +21,7 @@ import pytest
 from quadtrack import saved
 from quadtrack.cli import main
 from quadtrack.cli.progress import Phases
-from quadtrack.cli.reproduce import CONTROLLERS
+from quadtrack.cli.reproduce import CONTROLLERS, realistic
 from quadtrack.config import with_overrides
 from quadtrack.control.presets import PRESETS
 from quadtrack.layout import CHANNELS, REC_COLUMNS
@@ -32,6 +32,9 @@ from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.study import run_study
 
 PNG = b"\x89PNG\r\n\x1a\n"
+
+REPRODUCED = (*SCENARIOS, *realistic())
+"""The scenarios of ``quadtrack reproduce``: the seed's, then the same on the realistic vehicle."""
 
 
 class Named:
@@ -75,7 +78,7 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
         "errors_ppstsmc",
         "errors_ppstsmc-variants",
     } <= set(names)
-    for scenario in SCENARIOS:
+    for scenario in REPRODUCED:
         _check_figure_files(reproduced, scenario, names)
         assert sorted(p.name for p in (reproduced / "figures" / scenario).iterdir()) == sorted(
             f"{n}.{k}" for n in names for k in ("png", "svg")
@@ -92,21 +95,21 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
     results = json.loads(
         (reproduced / "results.json").read_text(), parse_constant=lambda c: pytest.fail(f"{c} in results.json")
     )
-    assert {s: sorted(r) for s, r in results["scenarios"].items()} == {s: sorted(CONTROLLERS) for s in SCENARIOS}
+    assert {s: sorted(r) for s, r in results["scenarios"].items()} == {s: sorted(CONTROLLERS) for s in REPRODUCED}
     tables = (reproduced / "tables.md").read_text()
-    assert tables.count("| Proposed |") == len(SCENARIOS) and "(0.0018)" in tables  # the seed's figure
+    assert tables.count("| Proposed |") == len(REPRODUCED) and "(0.0018)" in tables  # the seed's figure
 
 
 def test_the_html_report_is_self_contained_and_names_everything(reproduced):
     html = (reproduced / "report.html").read_text()
-    for scenario in SCENARIOS:
+    for scenario in REPRODUCED:
         assert f'<h2 id="scenario-{scenario}">Scenario: {scenario}</h2>' in html
     for c in CONTROLLERS:
         assert c in html, c
     assert "quadtrack 0.1.0" in html and "mean_abs_error" in html and "record_every" in html
     images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([A-Za-z0-9+/=]+)">', html)
     names = _expected_figures(CONTROLLERS)
-    assert len(images) == len(SCENARIOS) * len(names)
+    assert len(images) == len(REPRODUCED) * len(names)
     embedded = {base64.b64decode(i) for i in images}
     files = {p.read_bytes() for p in reproduced.glob("figures/*/*.png")}
     assert embedded == files
@@ -114,7 +117,7 @@ def test_the_html_report_is_self_contained_and_names_everything(reproduced):
     md = (reproduced / "report.md").read_text()
     for target in re.findall(r"\]\(([^)#]+)\)", md):
         assert (reproduced / target).is_file(), target
-    assert all(c in md for c in CONTROLLERS) and all(f"## Scenario: {s}" in md for s in SCENARIOS)
+    assert all(c in md for c in CONTROLLERS) and all(f"## Scenario: {s}" in md for s in REPRODUCED)
 
 
 @pytest.mark.skipif(
@@ -337,6 +340,6 @@ def test_the_reports_name_every_controller_and_build_no_table_of_their_own(repro
     html = (reproduced / "report.html").read_text()
     results = json.loads((reproduced / "results.json").read_text())["scenarios"]
     found = re.findall(r"^\|.*\|$(?:\n^\|.*\|$)*", md, flags=re.M)
-    assert found == [markdown_table(s, results[s]) for s in SCENARIOS]
+    assert found == [markdown_table(s, results[s]) for s in REPRODUCED]
     for c in CONTROLLERS:
         assert labels.described(c) in md and html_escape(labels.described(c)) in html, c
