@@ -1,0 +1,132 @@
+"""Every tuned quadtrack controller and RotorPy's own SE3Control on RotorPy's vehicle matched to the seed's,
+on one figure-eight, aerodynamics off and on: the RMS position error of each, measured alike.
+
+    python benchmarks/rotorpy_comparison.py [--duration 20] [--controllers ppstsmc pid SE3Control ...]
+
+Needs ``pip install 'quadtrack[crosscheck]'`` (rotorpy 3.0.0). The vehicle is
+``quadtrack.adapters.rotorpy.seed_vehicle_params()`` flown by RotorPy's ``Multirotor`` (rotor lag always;
+``aero`` switches parasitic drag, rotor drag and translational lift) in RotorPy's ``Environment`` at
+1 kHz, the control rate of the presets. The reference is RotorPy's ``TwoDLissajous``: x = sin 0.8t,
+y = 0.5 sin 1.6t, z = 0.5 m, yaw 0; every run starts on it (its position and velocity, level, rotors at
+hover speed). The quadtrack presets fly with their tuned gains through ``adapters.rotorpy.Controller``,
+which gives them the vehicle's mass, inertia, allocation, rotor limits and RotorPy's g = 9.81 as their
+model. RotorPy's SE3Control reads the same parameters: its gains are accelerations per unit error (force
+m (-kp e_x - kd e_v + ...), moment J (-kp_att e_R - kd_att e_w)), so its hummingbird gains carried over
+unchanged are scaled by the mass and inertia ratios and give the seed vehicle the hummingbird's
+closed-loop error dynamics. Nothing is retuned for RotorPy.
+
+The metric (``rms_position_error``): sqrt of the mean of |p - p_d|^2 over RotorPy's samples, one per
+simulator step from t = 0 to the duration. A run that RotorPy stops early (the law gave up: NaN
+commands; or RotorPy's own limits) has no figure; the table says when and why it stopped.
+"""
+
+import argparse
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadtrack.adapters import rotorpy as adapter
+from quadtrack.control.presets import KINDS
+
+SIM_RATE = 1000
+"""RotorPy's simulator rate (Hz): the presets' control rate (dt = 1 ms)."""
+FIGURE_EIGHT = {"A": 1.0, "B": 0.5, "a": 0.8, "b": 1.6, "height": 0.5}
+"""RotorPy's TwoDLissajous parameters of the figure-eight."""
+ROTORPY_SE3 = "SE3Control"
+"""The name of RotorPy's own geometric controller in the table."""
+CONTROLLERS = (*KINDS, ROTORPY_SE3)
+
+
+@dataclass
+class Flight:
+    """One run: the controller, aerodynamics on or off, RotorPy's exit, the time flown and the metric."""
+
+    controller: str
+    aero: bool
+    exit: str
+    t_end: float
+    rms: float  # m; NaN when the run stopped early
+    peak: float  # largest |p - p_d| over the flown part (m)
+    why: str  # why the law gave up ("" when it did not)
+
+
+def figure_eight():
+    """RotorPy's trajectory object of the figure-eight."""
+    from rotorpy.trajectories.lissajous_traj import TwoDLissajous
+
+    return TwoDLissajous(**FIGURE_EIGHT)
+
+
+def start_on(trajectory, quad_params: dict, gravity: float = adapter.ROTORPY_GRAVITY) -> dict:
+    """RotorPy's initial state on ``trajectory`` at t = 0: its position and velocity, level, at rest in
+    rotation, every rotor at hover speed sqrt(m g / (4 k_eta))."""
+    flat = trajectory.update(0.0)
+    hover = np.sqrt(quad_params["mass"] * gravity / (4.0 * quad_params["k_eta"]))
+    return {
+        "x": np.array(flat["x"], dtype=np.float64),
+        "v": np.array(flat["x_dot"], dtype=np.float64),
+        "q": np.array([0.0, 0.0, 0.0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, hover),
+    }
+
+
+def controller_for(name: str, quad_params: dict):
+    """RotorPy's SE3Control for ``ROTORPY_SE3``, else the quadtrack preset ``name`` through the adapter."""
+    if name == ROTORPY_SE3:
+        from rotorpy.controllers.quadrotor_control import SE3Control
+
+        return SE3Control(quad_params)
+    return adapter.Controller(quad_params, name)
+
+
+def rms_position_error(result: dict, duration: float) -> tuple:
+    """(RMS, peak) of |p - p_d| (m) over RotorPy's samples from t = 0 to ``duration``: sqrt(mean |e|^2)
+    and max |e|; the RMS is NaN when the run stopped before ``duration``."""
+    n = int(round(duration * SIM_RATE)) + 1  # the samples at k / SIM_RATE, k = 0..n-1
+    e = np.linalg.norm(result["state"]["x"][:n] - result["flat"]["x"][:n], axis=1)
+    rms = float(np.sqrt(np.mean(e**2))) if len(e) == n else float("nan")
+    return rms, float(e.max())
+
+
+def fly(name: str, aero: bool, duration: float, quad_params: dict | None = None) -> Flight:
+    """Fly controller ``name`` on RotorPy's Multirotor of ``quad_params`` (the seed vehicle by default)
+    along the figure-eight for ``duration`` s."""
+    from rotorpy.environments import Environment
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    params = adapter.seed_vehicle_params() if quad_params is None else quad_params
+    trajectory = figure_eight()
+    vehicle = Multirotor(params, initial_state=start_on(trajectory, params), aero=aero)
+    controller = controller_for(name, params)
+    env = Environment(vehicle, controller, trajectory, sim_rate=SIM_RATE)
+    result = env.run(t_final=duration, terminate=getattr(controller, "terminate", False))
+    rms, peak = rms_position_error(result, duration)
+    why = controller.controller.status_name if isinstance(controller, adapter.Controller) else ""
+    return Flight(name, aero, result["exit"].name, float(result["time"][-1]), rms, peak, "" if why == "ok" else why)
+
+
+def cell(f: Flight) -> str:
+    """A table cell: the RMS in mm, or when and why the run stopped."""
+    if np.isfinite(f.rms):
+        return f"{1e3 * f.rms:.2f}"
+    why = f.why or f.exit.lower()
+    return f"stops at {f.t_end:.2f} s ({why})"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--duration", type=float, default=20.0)
+    p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
+    args = p.parse_args()
+    print(f"figure-eight, {args.duration:g} s, RotorPy {SIM_RATE} Hz; RMS position error (mm)")
+    print("| controller | aerodynamics off | aerodynamics on |")
+    print("|---|---|---|")
+    for name in args.controllers:
+        off, on = (fly(name, aero, args.duration) for aero in (False, True))
+        print(f"| {name} | {cell(off)} | {cell(on)} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,148 @@
+"""quadtrack's controllers in RotorPy (``quadtrack.adapters.rotorpy``): the seed vehicle as RotorPy's
+parameters, the conversions of state and flat outputs, the rate at which the adapter steps, and flights
+of the presets on RotorPy's own Multirotor and Environment. Skipped without rotorpy
+(``pip install -e '.[test,crosscheck]'``)."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import quadtrack
+from quadtrack.adapters import rotorpy as adapter
+from quadtrack.layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL
+from quadtrack.model.allocation import mixer
+
+rotorpy = pytest.importorskip("rotorpy")
+from rotorpy.controllers.quadrotor_control import SE3Control  # noqa: E402
+from rotorpy.vehicles.multirotor import Multirotor  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import rotorpy_comparison as comparison  # noqa: E402
+
+PARAMS = adapter.seed_vehicle_params()
+RNG = np.random.default_rng(7)
+
+
+def _state(q, w=(0.0, 0.0, 0.0), x=(0.1, -0.2, 0.3), v=(0.4, 0.5, -0.6)):
+    return {"x": np.array(x), "v": np.array(v), "q": np.asarray(q, dtype=float), "w": np.array(w)}
+
+
+def test_rotorpy_flies_the_seed_allocation_with_the_seed_rotor_limits():
+    """RotorPy's allocation of the seed vehicle is the seed's U = A F exactly (rotor r_i is F_i), and the
+    rotor speeds 0..1224.7 rad/s are the thrusts 0..15 N; quadtrack's plant section says the same."""
+    vehicle = Multirotor(PARAMS)
+    assert np.array_equal(vehicle.f_to_TM, mixer(0.2, 0.2))
+    assert np.array_equal(adapter.allocation(PARAMS), vehicle.f_to_TM)
+    assert PARAMS["k_eta"] * PARAMS["rotor_speed_max"] ** 2 == pytest.approx(15.0, rel=1e-12)
+    plant = quadtrack.load_config({"plant": adapter.plant_section(PARAMS)}).plant
+    assert (plant.mass, plant.ix, plant.iy, plant.iz, plant.arm) == (2.0, 0.0021, 0.0021, 0.0036, 0.2)
+    assert plant.yaw_coefficient == pytest.approx(0.2, rel=1e-15) and plant.gravity == vehicle.g == 9.81
+    assert (plant.rotor_min, plant.rotor_max) == (0.0, pytest.approx(15.0, rel=1e-12))
+
+
+def test_the_measurement_of_a_rotorpy_state_is_its_rotation_euler_angles_and_rates():
+    """R is scipy's rotation of the quaternion; the ZYX angles rebuild R through quadtrack's own
+    ``measurement``; the Euler rates are the finite-difference rates of the angles along the body's
+    rotation at the body rates omega (to 1e-6); position, velocity and omega are copied."""
+    for _ in range(20):
+        q = RNG.normal(size=4)
+        q *= np.sign(q[3]) / np.linalg.norm(q)
+        r = Rotation.from_quat(q)
+        if abs(r.as_euler("ZYX")[1]) > 1.3:  # keep away from theta = +-pi/2, where ZYX angles are singular
+            continue
+        w = RNG.normal(size=3)
+        meas = adapter.measurement_of(_state(q, w))
+        assert np.allclose(meas[MS_R : MS_R + 9], r.as_matrix().ravel(), atol=1e-14)
+        again = quadtrack.measurement(attitude=meas[MS_EULER : MS_EULER + 3])
+        assert np.allclose(again[MS_R : MS_R + 9], meas[MS_R : MS_R + 9], atol=1e-14)
+        h = 1e-6
+        ahead, back = (
+            adapter.measurement_of(_state((r * Rotation.from_rotvec(s * h * w)).as_quat(), w)) for s in (1.0, -1.0)
+        )
+        rates = (ahead[MS_EULER : MS_EULER + 3] - back[MS_EULER : MS_EULER + 3]) / (2 * h)
+        assert np.allclose(meas[MS_EULER_RATE : MS_EULER_RATE + 3], rates, atol=1e-6)
+        assert np.array_equal(meas[MS_OMEGA : MS_OMEGA + 3], w)
+        assert np.array_equal(meas[MS_POS : MS_POS + 3], (0.1, -0.2, 0.3))
+        assert np.array_equal(meas[MS_VEL : MS_VEL + 3], (0.4, 0.5, -0.6))
+
+
+def test_yaw_is_unwrapped_against_the_previous_one_and_the_quaternion_of_the_angles_is_their_rotation():
+    """A yaw of 3 pi + 0.1 read one step after 3 pi is 3 pi + 0.1, not 0.1 - pi; quaternion_of_euler is
+    the quaternion of R = Rz Ry Rx (scipy's intrinsic ZYX)."""
+    q = Rotation.from_euler("ZYX", (0.1 - math.pi, 0.2, -0.3)).as_quat()
+    meas = adapter.measurement_of(_state(q), psi_prev=3 * math.pi)
+    assert meas[MS_EULER : MS_EULER + 3] == pytest.approx((-0.3, 0.2, 3 * math.pi + 0.1), abs=1e-12)
+    for phi, theta, psi in RNG.uniform(-1.2, 1.2, size=(10, 3)):
+        ours = Rotation.from_quat(adapter.quaternion_of_euler(phi, theta, psi))
+        assert np.allclose(ours.as_matrix(), Rotation.from_euler("ZYX", (psi, theta, phi)).as_matrix(), atol=1e-15)
+
+
+def test_the_reference_of_a_flat_output_is_value_rate_and_acceleration_per_axis():
+    """Rows x, y, z, psi of value, rate, acceleration; RotorPy's figure-eight is quadtrack's."""
+    flat = comparison.figure_eight().update(1.3)
+    ref = adapter.reference_of({**flat, "yaw": 0.4, "yaw_dot": -0.1})
+    assert np.array_equal(ref[:3], np.column_stack((flat["x"], flat["x_dot"], flat["x_ddot"])))
+    assert np.array_equal(ref[3], (0.4, -0.1, 0.0))
+    assert np.allclose(ref[:3], quadtrack.Reference(_figure_eight_config())(1.3)[:3], atol=1e-15)
+
+
+def _figure_eight_config():
+    return {"reference": {"kind": "figure_eight", "params": {"ax": 1.0, "by": 0.5, "omega": 0.8, "z0": 0.5}}}
+
+
+def _hover_calls(controller, rate, n):
+    """``n`` calls of ``controller.update`` from a simulator at ``rate`` Hz at hover, RotorPy's way
+    (the time a running sum of the period); the commands."""
+    flat = {"x": np.zeros(3), "x_dot": np.zeros(3), "x_ddot": np.zeros(3), "yaw": 0.0, "yaw_dot": 0.0}
+    t, out = 0.0, []
+    for _ in range(n):
+        out.append(controller.update(t, _state((0.0, 0.0, 0.0, 1.0), x=(0.01, 0, 0), v=(0, 0, 0)), flat))
+        t += 1.0 / rate
+    return out
+
+
+def test_the_adapter_steps_at_the_controllers_rate_and_holds_the_command_in_between():
+    """At 2 kHz the command changes every other call and is the controller's at 1 kHz, in RotorPy's
+    rotor order and units (w = sqrt(f / k_eta)); at 1.5 kHz or 500 Hz the adapter refuses; a call back
+    at t = 0 starts a new run."""
+    fast = _hover_calls(adapter.Controller(PARAMS, "pid"), 2000, 8)
+    assert all(fast[k] is fast[k + 1] for k in range(0, 8, 2))
+    plain = _hover_calls(adapter.Controller(PARAMS, "pid"), 1000, 4)
+    for held, stepped in zip(fast[::2], plain):
+        assert np.array_equal(held["cmd_motor_thrusts"], stepped["cmd_motor_thrusts"])
+    f = plain[-1]["cmd_motor_thrusts"]
+    assert np.array_equal(plain[-1]["cmd_motor_speeds"], np.sqrt(f / PARAMS["k_eta"]))
+    assert np.allclose(mixer(0.2, 0.2) @ f, (plain[-1]["cmd_thrust"], *plain[-1]["cmd_moment"]), atol=1e-12)
+    for rate in (1500, 500):
+        with pytest.raises(ValueError, match="whole multiple of 1000 Hz"):
+            _hover_calls(adapter.Controller(PARAMS, "pid"), rate, 4)
+    again = adapter.Controller(PARAMS, "pid")
+    first = _hover_calls(again, 1000, 4)
+    assert np.array_equal(_hover_calls(again, 1000, 4)[-1]["cmd_motor_thrusts"], first[-1]["cmd_motor_thrusts"])
+
+
+def test_the_adapter_gives_the_controller_the_vehicle_as_its_model_and_reports_its_attitude_command():
+    """A preset's name is flown with the vehicle's parameters and RotorPy's g as its model; a
+    ``quadtrack.Controller`` is flown as it is. ``cmd_q`` is the inner loop's attitude reference."""
+    wrapped = adapter.Controller(PARAMS, "pid")
+    assert wrapped.controller.config.plant.gravity == 9.81
+    own = quadtrack.Controller("pid")
+    assert adapter.Controller(PARAMS, own).controller is own and own.config.plant.gravity == 9.8
+    command = _hover_calls(wrapped, 1000, 3)[-1]
+    att = wrapped.diagnostics[DG_ATT : DG_ATT + 3]
+    assert abs(att[1]) > 0  # the 1 cm offset in x asks for a pitch
+    assert np.allclose(Rotation.from_quat(command["cmd_q"]).as_euler("ZYX")[::-1], att, atol=1e-14)
+
+
+def test_the_rms_position_error_is_taken_over_the_samples_up_to_the_duration():
+    t = np.arange(0, 2001) / 1000
+    e = np.column_stack((0.003 * np.ones_like(t), 0.004 * np.ones_like(t), np.zeros_like(t)))
+    result = {"state": {"x": e + 1.0}, "flat": {"x": np.ones((len(t), 3))}}
+    assert comparison.rms_position_error(result, 2.0) == pytest.approx((0.005, 0.005), rel=1e-12)
+    short = {"state": {"x": e[:1500] + 1.0}, "flat": {"x": np.ones((1500, 3))}}
+    rms, peak = comparison.rms_position_error(short, 2.0)
+    assert math.isnan(rms) and peak == pytest.approx(0.005)
