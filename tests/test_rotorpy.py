@@ -17,7 +17,6 @@ from quadtrack.layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, 
 from quadtrack.model.allocation import mixer
 
 rotorpy = pytest.importorskip("rotorpy")
-from rotorpy.controllers.quadrotor_control import SE3Control  # noqa: E402
 from rotorpy.vehicles.multirotor import Multirotor  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
