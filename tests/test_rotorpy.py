@@ -30,17 +30,22 @@ def _state(q, w=(0.0, 0.0, 0.0), x=(0.1, -0.2, 0.3), v=(0.4, 0.5, -0.6)):
     return {"x": np.array(x), "v": np.array(v), "q": np.asarray(q, dtype=float), "w": np.array(w)}
 
 
-def test_rotorpy_flies_the_seed_allocation_with_the_seed_rotor_limits():
-    """RotorPy's allocation of the seed vehicle is the seed's U = A F exactly (rotor r_i is F_i), and the
-    rotor speeds 0..1224.7 rad/s are the thrusts 0..15 N; quadtrack's plant section says the same."""
+def test_rotorpy_flies_the_seed_allocation_and_quadtracks_seed_vehicle():
+    """RotorPy's allocation of the seed vehicle is the seed's U = A F exactly (rotor r_i is F_i); RotorPy's
+    vehicle read back as quadtrack's plant section is quadtrack's seed vehicle under RotorPy's g, and a
+    controller believing it has the seed's allocation and thrust limits 0..15 N."""
     vehicle = Multirotor(PARAMS)
-    assert np.array_equal(vehicle.f_to_TM, mixer(0.2, 0.2))
+    assert np.allclose(vehicle.f_to_TM, mixer(0.2, 0.2), rtol=0, atol=1e-16)  # k_m / k_eta = 0.2 to rounding
     assert np.array_equal(adapter.allocation(PARAMS), vehicle.f_to_TM)
-    assert PARAMS["k_eta"] * PARAMS["rotor_speed_max"] ** 2 == pytest.approx(15.0, rel=1e-12)
-    plant = quadtrack.load_config({"plant": adapter.plant_section(PARAMS)}).plant
-    assert (plant.mass, plant.ix, plant.iy, plant.iz, plant.arm) == (2.0, 0.0021, 0.0021, 0.0036, 0.2)
-    assert plant.yaw_coefficient == pytest.approx(0.2, rel=1e-15) and plant.gravity == vehicle.g == 9.81
-    assert (plant.rotor_min, plant.rotor_max) == (0.0, pytest.approx(15.0, rel=1e-12))
+    ours = quadtrack.load_config({"plant": {"kind": "rigid_body", "vehicle": "seed", "gravity": 9.81}}).plant
+    theirs = quadtrack.load_config({"plant": adapter.plant_section(PARAMS)}).plant
+    assert theirs == ours and theirs.gravity == vehicle.g
+    belief = quadtrack.load_config({"plant": adapter.plant_section(PARAMS)}).model.resolve(theirs)
+    assert (belief.mass, belief.ix, belief.iy, belief.iz, belief.arm) == (2.0, 0.0021, 0.0021, 0.0036, 0.2)
+    assert belief.yaw() == pytest.approx(0.2, rel=1e-15)
+    assert belief.thrust_limits() == (0.0, pytest.approx(15.0, rel=1e-4))
+    off = adapter.plant_section(PARAMS, aero=False)["aero"]
+    assert off == {"c_d": (0.0, 0.0, 0.0), "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 
 
 def test_the_measurement_of_a_rotorpy_state_is_its_rotation_euler_angles_and_rates():

@@ -4,9 +4,9 @@ RotorPy (``pip install 'quadtrack[crosscheck]'``) is a Python quadrotor simulato
 body with rotor lag, rotor drag, parasitic drag and translational lift. This module joins it to
 quadtrack without importing it (it only speaks RotorPy's dictionaries):
 
-- ``seed_vehicle_params()``: RotorPy's ``quad_params`` of the seed vehicle (m = 2 kg, L = 0.2 m, the
-  seed's inertia and allocation: rotor r1..r4 of RotorPy is the seed's F1..F4, ``SEED_ROTORS``);
-- ``plant_section(quad_params)``: the same vehicle as quadtrack's ``[plant]`` section;
+- ``seed_vehicle_params()`` (``vehicle_params(name)``): RotorPy's ``quad_params`` of the seed vehicle
+  (quadtrack's vehicle presets, ``model/vehicles.py``), rotor r1..r4 of RotorPy the seed's F1..F4;
+- ``plant_section(quad_params)``: RotorPy's vehicle as quadtrack's ``[plant]`` section (the rigid body);
 - ``measurement_of(state, psi_prev)`` and ``reference_of(flat_output)``: RotorPy's state and flat outputs
   as quadtrack's measurement (layout MS_*) and reference rows;
 - ``Controller(quad_params, controller)``: any quadtrack controller as a RotorPy controller,
@@ -19,89 +19,91 @@ import numpy as np
 
 from .. import units
 from ..layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_MEAS, ST_OK
+from ..model import rotation
 from ..model.allocation import mixer
+from ..model.vehicles import VEHICLES
+from ..model.wrench import ROTOR_DIR, ROTOR_X, ROTOR_Y
 
-# The seed vehicle (seed paper; quadtrack's [plant] defaults) and how RotorPy writes it.
-_ARM = 0.2
-K_ETA = 1e-5
-"""Rotor thrust coefficient (N/(rad/s)^2): hover of 2 kg at about 700 rad/s."""
-ROTOR_SPEED_MAX = math.sqrt(15.0 / K_ETA)
-"""Top rotor speed (rad/s): the shared rotor budget's 15 N (control.presets.ROTOR_BUDGET)."""
-SEED_ROTORS = {
-    # seed rotor F1..F4 -> RotorPy rotor r1..r4: position (body frame: x forward, z up) and direction
-    # (sign of the reaction torque about body z); RotorPy's f_to_TM is then the seed's allocation.
-    "r1": ((_ARM, 0.0, 0.0), -1.0),
-    "r2": ((0.0, -_ARM, 0.0), 1.0),
-    "r3": ((-_ARM, 0.0, 0.0), -1.0),
-    "r4": ((0.0, _ARM, 0.0), 1.0),
-}
-SEED_ROTOR_AERO = {
-    # PLACEHOLDER until /work/notes/seed-vehicle.md: RotorPy's hummingbird values
-    "tau_m": 0.005,
-    "c_Dx": 0.5e-2,
-    "c_Dy": 0.5e-2,
-    "c_Dz": 1e-2,
-    "k_d": 1.19e-4,
-    "k_z": 2.32e-4,
-    "k_h": 3.39e-3,
-    "k_flap": 0.0,
-}
-"""Rotor lag (s) and aerodynamic coefficients of the seed vehicle, RotorPy's names and units; the same
-numbers as quadtrack's rigid-body plant of the seed vehicle."""
+ROTORPY_GRAVITY = 9.81
+"""RotorPy's gravity (m/s^2), hard-coded in its Multirotor and SE3Control (the seed uses 9.8)."""
 HUMMINGBIRD_ATTITUDE_GAINS = {"kp_att": 544.0, "kd_att": 46.64, "k_w": 1.0, "k_v": 10.0}
-"""RotorPy's hummingbird gains for its attitude loops (SE3Control, and the Multirotor's own loops of the
-higher control abstractions). RotorPy multiplies them by the inertia (moment = J (-kp_att e_R -
-kd_att e_w)), so carried over unchanged they give the seed vehicle the hummingbird's closed-loop attitude
-error dynamics: the gains as torques are scaled by the inertia ratio."""
+"""RotorPy's hummingbird gains of its attitude loops (SE3Control's, and the Multirotor's own loops of the
+higher control abstractions). RotorPy multiplies them by the inertia (moment = J (-kp_att e_R - kd_att
+e_w)), so carried over unchanged to another vehicle they are scaled by the inertia ratio and give it the
+hummingbird's closed-loop attitude error dynamics."""
 
 
-def seed_vehicle_params() -> dict:
-    """RotorPy's ``quad_params`` of the seed vehicle: mass, inertia, the seed's rotor layout and
-    directions (``SEED_ROTORS``), k_eta = 1e-5, k_m = L k_eta (the seed's yaw row), rotor speeds
-    0..1224.7 rad/s (0..15 N a rotor), rotor lag and aerodynamics (``SEED_ROTOR_AERO``)."""
-    p = units.as_config("ppstsmc").plant
+def vehicle_params(vehicle: str = "seed") -> dict:
+    """RotorPy's ``quad_params`` of quadtrack's vehicle preset ``vehicle`` (``model/vehicles.py``): its
+    mass, inertia, rotors (k_eta, k_m, speed limits, lag tau_m) and aerodynamics, in the seed's + layout
+    of quadtrack's rigid body (``model/wrench.py``): RotorPy's rotor r_i is quadtrack's F_i, at (+L, 0, 0),
+    (0, -L, 0), (-L, 0, 0), (0, +L, 0) (body frame, x forward, z up) with reaction torques of sign -1, +1,
+    -1, +1 about body z, so RotorPy's
+    allocation f_to_TM is quadtrack's U = A F with k = k_m / k_eta. RotorPy's attitude gains are the
+    hummingbird's (``HUMMINGBIRD_ATTITUDE_GAINS``)."""
+    v = VEHICLES[vehicle]
+    arm, rotors, aero = v["arm"], v["rotors"], v["aero"]
+    c_dx, c_dy, c_dz = aero["c_d"]
     return {
-        "mass": p.mass,
-        "Ixx": p.ix,
-        "Iyy": p.iy,
-        "Izz": p.iz,
+        "mass": v["mass"],
+        "Ixx": v["ix"],
+        "Iyy": v["iy"],
+        "Izz": v["iz"],
         "Ixy": 0.0,
         "Iyz": 0.0,
         "Ixz": 0.0,
         "num_rotors": 4,
-        "rotor_radius": 0.1,
-        "rotor_pos": {name: np.array(pos) for name, (pos, _) in SEED_ROTORS.items()},
-        "rotor_directions": np.array([d for _, d in SEED_ROTORS.values()]),
+        "rotor_pos": {f"r{i + 1}": np.array([arm * ROTOR_X[i], arm * ROTOR_Y[i], 0.0]) for i in range(4)},
+        "rotor_directions": np.array(ROTOR_DIR),
         "rI": np.zeros(3),
-        "k_eta": K_ETA,
-        "k_m": _ARM * K_ETA,
-        "rotor_speed_min": 0.0,
-        "rotor_speed_max": ROTOR_SPEED_MAX,
+        "k_eta": rotors["k_eta"],
+        "k_m": rotors["k_m"],
+        "rotor_speed_min": rotors["speed_min"],
+        "rotor_speed_max": rotors["speed_max"],
+        "tau_m": rotors["tau_m"],
         "motor_noise_std": 0.0,
-        **SEED_ROTOR_AERO,
+        "c_Dx": c_dx,
+        "c_Dy": c_dy,
+        "c_Dz": c_dz,
+        "k_d": aero["k_d"],
+        "k_z": aero["k_z"],
+        "k_flap": aero["k_flap"],
+        "k_h": aero["k_h"],
         **HUMMINGBIRD_ATTITUDE_GAINS,
     }
 
 
-ROTORPY_GRAVITY = 9.81
-"""RotorPy's gravity (m/s^2), hard-coded in its Multirotor and SE3Control (the seed uses 9.8)."""
+def seed_vehicle_params() -> dict:
+    """RotorPy's ``quad_params`` of the seed vehicle (``vehicle_params("seed")``): m = 2 kg, the seed's
+    inertia, arm 0.2 m and allocation, k_eta = 1e-5, k_m = 2e-6, rotor speeds 0..1224.7 rad/s (0..15 N a
+    rotor), quadtrack's stated rotor lag and aerodynamics of the seed vehicle."""
+    return vehicle_params("seed")
 
 
-def plant_section(quad_params: dict, gravity: float = ROTORPY_GRAVITY) -> dict:
-    """quadtrack's ``[plant]`` section of the four-rotor vehicle ``quad_params``: mass, the principal
-    inertia, the arm (distance of rotor r1 to the centre of mass), the yaw coefficient k_m / k_eta, rotor
-    thrust limits k_eta w^2 at RotorPy's speed limits, and RotorPy's gravity."""
-    k_eta = quad_params["k_eta"]
+def plant_section(quad_params: dict, gravity: float = ROTORPY_GRAVITY, aero: bool = True) -> dict:
+    """quadtrack's ``[plant]`` section of RotorPy's four-rotor vehicle ``quad_params``: the rigid body
+    with its mass, principal inertia, arm (the distance of rotor r1 to the centre of mass), rotors and,
+    with ``aero``, aerodynamics (without: every coefficient 0, as RotorPy's ``aero=False``), under
+    RotorPy's gravity unless given. For quadtrack's rigid-body plant of the same vehicle, and for a
+    controller's model of it."""
+    coefficients = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_flap", "k_h")
+    c_dx, c_dy, c_dz, k_d, k_z, k_flap, k_h = (quad_params[c] if aero else 0.0 for c in coefficients)
     return {
+        "kind": "rigid_body",
         "mass": quad_params["mass"],
         "gravity": gravity,
         "ix": quad_params["Ixx"],
         "iy": quad_params["Iyy"],
         "iz": quad_params["Izz"],
         "arm": float(np.linalg.norm(quad_params["rotor_pos"]["r1"])),
-        "yaw_coefficient": quad_params["k_m"] / k_eta,
-        "rotor_min": k_eta * quad_params["rotor_speed_min"] ** 2,
-        "rotor_max": k_eta * quad_params["rotor_speed_max"] ** 2,
+        "rotors": {
+            "k_eta": quad_params["k_eta"],
+            "k_m": quad_params["k_m"],
+            "speed_min": quad_params["rotor_speed_min"],
+            "speed_max": quad_params["rotor_speed_max"],
+            "tau_m": quad_params["tau_m"],
+        },
+        "aero": {"c_d": (c_dx, c_dy, c_dz), "k_d": k_d, "k_z": k_z, "k_flap": k_flap, "k_h": k_h},
     }
 
 
@@ -114,55 +116,28 @@ def allocation(quad_params: dict) -> np.ndarray:
     return np.vstack((np.ones(len(pos)), moments, k * np.asarray(quad_params["rotor_directions"], dtype=np.float64)))
 
 
-def rotation_of_quaternion(q) -> np.ndarray:
-    """The rotation matrix (body to world) of the unit quaternion ``q`` = (i, j, k, w), scalar last as
-    in RotorPy (normalised first)."""
-    x, y, z, w = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
-    return np.array(
-        [
-            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)],
-            [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)],
-            [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)],
-        ]
-    )
-
-
 def quaternion_of_euler(phi: float, theta: float, psi: float) -> np.ndarray:
     """The unit quaternion (i, j, k, w), scalar last as in RotorPy, of R = Rz(psi) Ry(theta) Rx(phi)."""
-    cx, sx = math.cos(0.5 * phi), math.sin(0.5 * phi)
-    cy, sy = math.cos(0.5 * theta), math.sin(0.5 * theta)
-    cz, sz = math.cos(0.5 * psi), math.sin(0.5 * psi)
-    return np.array(
-        [
-            sx * cy * cz - cx * sy * sz,
-            cx * sy * cz + sx * cy * sz,
-            cx * cy * sz - sx * sy * cz,
-            cx * cy * cz + sx * sy * sz,
-        ]
-    )
+    w, x, y, z = rotation.quaternion_from_euler(phi, theta, psi)
+    return np.array([x, y, z, w])
 
 
 def measurement_of(state: dict, psi_prev: float = 0.0) -> np.ndarray:
-    """quadtrack's measurement (layout MS_*) of RotorPy's ``state`` (x, v, q scalar last, w body rates).
-
-    The ZYX Euler angles of R = Rz(psi) Ry(theta) Rx(phi) are phi = atan2(R21, R22),
-    theta = -asin(R20), psi = atan2(R10, R00), with psi unwrapped to within pi of ``psi_prev``; their
-    rates are W(eta)^-1 omega (omega = W(eta) eta' for body rates omega)."""
-    r = rotation_of_quaternion(state["q"])
-    phi = math.atan2(r[2, 1], r[2, 2])
-    theta = -math.asin(min(1.0, max(-1.0, r[2, 0])))
-    psi = math.atan2(r[1, 0], r[0, 0])
-    psi += 2.0 * math.pi * round((psi_prev - psi) / (2.0 * math.pi))
-    p, q, w = (float(v) for v in state["w"])
-    cf, sf, ct = math.cos(phi), math.sin(phi), math.cos(theta)
-    spin = (q * sf + w * cf) / ct  # psi' from omega = W(eta) eta'
+    """quadtrack's measurement (layout MS_*) of RotorPy's ``state`` (x, v, q scalar last, w body rates),
+    as quadtrack's rigid body hands it out (``model/rotation.py``): R of the quaternion (normalised), its
+    ZYX Euler angles with psi unwrapped to within pi of ``psi_prev``, the Euler-angle rates
+    W(eta)^-1 omega, the body rates omega."""
+    x, y, z, w = (float(c) for c in np.asarray(state["q"], dtype=np.float64) / np.linalg.norm(state["q"]))
+    r = rotation.rotation_from_quaternion(w, x, y, z)
+    phi, theta, psi = rotation.euler_from_rotation(r)
+    p, q, rz = (float(c) for c in state["w"])
     out = np.zeros(N_MEAS)
     out[MS_POS : MS_POS + 3] = state["x"]
-    out[MS_EULER : MS_EULER + 3] = phi, theta, psi
+    out[MS_EULER : MS_EULER + 3] = phi, theta, rotation.unwrap(psi_prev, psi)
     out[MS_VEL : MS_VEL + 3] = state["v"]
-    out[MS_EULER_RATE : MS_EULER_RATE + 3] = p + spin * math.sin(theta), q * cf - w * sf, spin
-    out[MS_OMEGA : MS_OMEGA + 3] = p, q, w
-    out[MS_R : MS_R + 9] = r.ravel()
+    out[MS_EULER_RATE : MS_EULER_RATE + 3] = rotation.euler_rates(phi, theta, p, q, rz)
+    out[MS_OMEGA : MS_OMEGA + 3] = p, q, rz
+    out[MS_R : MS_R + 9] = r
     return out
 
 
@@ -205,8 +180,7 @@ class Controller:
         self.controller = controller
         self.dt = controller.dt
         model = controller.config.model.resolve(controller.config.plant)
-        kyaw = model.arm if model.yaw_coefficient is None else model.yaw_coefficient
-        self._wrench = mixer(model.arm, kyaw)  # U from the controller's rotor thrusts
+        self._wrench = mixer(model.arm, model.yaw())  # U from the controller's rotor thrusts
         self._to_rotors = np.linalg.inv(allocation(quad_params))  # RotorPy's rotor thrusts from U
         self.k_eta = quad_params["k_eta"]
         self._t_step = math.nan  # time of the last controller step (NaN: none yet)
