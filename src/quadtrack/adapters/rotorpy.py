@@ -8,7 +8,8 @@ quadtrack without importing it (it only speaks RotorPy's dictionaries):
   (quadtrack's vehicle presets, ``model/vehicles.py``), rotor r1..r4 of RotorPy the seed's F1..F4;
 - ``plant_section(quad_params)``: RotorPy's vehicle as quadtrack's ``[plant]`` section (the rigid body);
 - ``measurement_of(state, psi_prev)`` and ``reference_of(flat_output)``: RotorPy's state and flat outputs
-  as quadtrack's measurement (layout MS_*) and reference rows;
+  as quadtrack's measurement (layout MS_*) and reference rows; ``state_of(measurement, rotor_speeds)``
+  the other way;
 - ``Controller(quad_params, controller)``: any quadtrack controller as a RotorPy controller,
   ``update(t, state, flat_output) -> control dict``.
 """
@@ -139,6 +140,20 @@ def measurement_of(state: dict, psi_prev: float = 0.0) -> np.ndarray:
     out[MS_OMEGA : MS_OMEGA + 3] = p, q, rz
     out[MS_R : MS_R + 9] = r
     return out
+
+
+def state_of(measurement, rotor_speeds) -> dict:
+    """RotorPy's state of a vehicle measured ``measurement`` (layout MS_*) with ``rotor_speeds`` (rad/s):
+    position, velocity, the quaternion of its Euler angles, its body rates, no wind."""
+    m = np.asarray(measurement, dtype=np.float64)
+    return {
+        "x": m[MS_POS : MS_POS + 3].copy(),
+        "v": m[MS_VEL : MS_VEL + 3].copy(),
+        "q": quaternion_of_euler(*m[MS_EULER : MS_EULER + 3]),
+        "w": m[MS_OMEGA : MS_OMEGA + 3].copy(),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.array(rotor_speeds, dtype=np.float64),
+    }
 
 
 def reference_of(flat_output: dict) -> np.ndarray:
