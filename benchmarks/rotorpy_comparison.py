@@ -27,6 +27,7 @@ import numpy as np
 
 from quadtrack.adapters import rotorpy as adapter
 from quadtrack.control.presets import KINDS
+from quadtrack.layout import CHANNELS, DG_E, DG_RHO, ST_FUNNEL_EXIT, ST_OK
 
 SIM_RATE = 1000
 """RotorPy's simulator rate (Hz): the presets' control rate (dt = 1 ms)."""
@@ -39,9 +40,11 @@ CONTROLLERS = (*KINDS, ROTORPY_SE3)
 
 @dataclass
 class Flight:
-    """One run: the controller, aerodynamics on or off, RotorPy's exit, the time flown and the metric."""
+    """One run: the controller, the plant, aerodynamics on or off, how the run ended, the time flown and
+    the metric."""
 
     controller: str
+    plant: str  # "RotorPy" or "quadtrack" (its rigid body)
     aero: bool
     exit: str
     t_end: float
@@ -81,30 +84,83 @@ def controller_for(name: str, quad_params: dict):
     return adapter.Controller(quad_params, name)
 
 
-def rms_position_error(result: dict, duration: float) -> tuple:
-    """(RMS, peak) of |p - p_d| (m) over RotorPy's samples from t = 0 to ``duration``: sqrt(mean |e|^2)
-    and max |e|; the RMS is NaN when the run stopped before ``duration``."""
+def rms_position_error(p, p_d, duration: float) -> tuple:
+    """(RMS, peak) of |p - p_d| (m) over the samples of positions ``p`` and references ``p_d`` (n, 3),
+    one per 1 / SIM_RATE from t = 0, up to ``duration``: sqrt(mean |e|^2) and max |e|; the RMS is NaN
+    when the run stopped before ``duration``."""
     n = int(round(duration * SIM_RATE)) + 1  # the samples at k / SIM_RATE, k = 0..n-1
-    e = np.linalg.norm(result["state"]["x"][:n] - result["flat"]["x"][:n], axis=1)
+    e = np.linalg.norm(np.asarray(p)[:n] - np.asarray(p_d)[:n], axis=1)
     rms = float(np.sqrt(np.mean(e**2))) if len(e) == n else float("nan")
     return rms, float(e.max())
 
 
-def fly(name: str, aero: bool, duration: float, quad_params: dict | None = None) -> Flight:
-    """Fly controller ``name`` on RotorPy's Multirotor of ``quad_params`` (the seed vehicle by default)
-    along the figure-eight for ``duration`` s."""
+def fly_rotorpy(name: str, aero: bool, duration: float) -> Flight:
+    """Fly controller ``name`` on RotorPy's Multirotor of the seed vehicle along the figure-eight for
+    ``duration`` s, in RotorPy's Environment at SIM_RATE."""
     from rotorpy.environments import Environment
     from rotorpy.vehicles.multirotor import Multirotor
 
-    params = adapter.seed_vehicle_params() if quad_params is None else quad_params
+    params = adapter.seed_vehicle_params()
     trajectory = figure_eight()
     vehicle = Multirotor(params, initial_state=start_on(trajectory, params), aero=aero)
     controller = controller_for(name, params)
     env = Environment(vehicle, controller, trajectory, sim_rate=SIM_RATE)
     result = env.run(t_final=duration, terminate=getattr(controller, "terminate", False))
-    rms, peak = rms_position_error(result, duration)
-    why = controller.controller.status_name if isinstance(controller, adapter.Controller) else ""
-    return Flight(name, aero, result["exit"].name, float(result["time"][-1]), rms, peak, "" if why == "ok" else why)
+    rms, peak = rms_position_error(result["state"]["x"], result["flat"]["x"], duration)
+    t_end = float(result["time"][-1])
+    return Flight(name, "RotorPy", aero, result["exit"].name, t_end, rms, peak, gave_up(controller))
+
+
+def quadtrack_config(name: str, aero: bool, duration: float) -> dict:
+    """quadtrack's configuration of the same flight: the seed vehicle as RotorPy's (``plant_section``,
+    the rigid body under g = 9.81), the figure-eight, started on it, control at SIM_RATE."""
+    flat = figure_eight().update(0.0)
+    return {
+        "controller": {"name": "pid" if name == ROTORPY_SE3 else name},
+        "plant": adapter.plant_section(adapter.seed_vehicle_params(), aero=aero),
+        "reference": {
+            "kind": "figure_eight",
+            "params": {"ax": FIGURE_EIGHT["A"], "by": FIGURE_EIGHT["B"], "omega": FIGURE_EIGHT["a"], "z0": 0.5},
+        },
+        "initial": {"position": tuple(flat["x"]), "attitude": (0.0, 0.0, 0.0), "velocity": tuple(flat["x_dot"])},
+        "simulation": {"dt": 1.0 / SIM_RATE, "duration": duration},
+    }
+
+
+def fly_quadtrack(name: str, aero: bool, duration: float) -> Flight:
+    """Fly controller ``name`` on quadtrack's rigid body of the same vehicle along the same figure-eight:
+    a preset in the compiled kernel, RotorPy's SE3Control through ``adapters.rotorpy.RotorPyController``."""
+    import quadtrack
+
+    config = quadtrack.load_config(quadtrack_config(name, aero, duration))
+    controller = None
+    if name == ROTORPY_SE3:
+        plant = config.model.resolve(config.plant)
+        controller = adapter.RotorPyController(
+            controller_for(name, adapter.seed_vehicle_params()), adapter.seed_vehicle_params(), plant.arm, plant.yaw()
+        )
+    run = quadtrack.simulate(config, controller=controller)
+    s = run.series
+    rms, peak = rms_position_error(
+        np.column_stack((s["x"], s["y"], s["z"])), np.column_stack((s["x_d"], s["y_d"], s["z_d"])), duration
+    )
+    m = run.metrics
+    why = "" if run.status == "ok" else run.status
+    if m["funnel_exits"]:
+        why += ", " + ", ".join(c for c, n in m["funnel_exits_per_channel"].items() if n)
+    return Flight(name, "quadtrack", aero, run.status, float(m["valid_until"]), rms, peak, why)
+
+
+def gave_up(controller) -> str:
+    """Why a quadtrack controller gave up ("" if it did not, or for RotorPy's): its status, and for a funnel
+    exit the channel whose error was furthest out of its funnel."""
+    if not isinstance(controller, adapter.Controller) or controller.status == ST_OK:
+        return ""
+    why = controller.controller.status_name
+    if controller.status == ST_FUNNEL_EXIT:
+        d = controller.diagnostics
+        why += f", {CHANNELS[int(np.argmax(np.abs(d[DG_E : DG_E + 6]) / d[DG_RHO : DG_RHO + 6]))]}"
+    return why
 
 
 def cell(f: Flight) -> str:
@@ -115,17 +171,23 @@ def cell(f: Flight) -> str:
     return f"stops at {f.t_end:.2f} s ({why})"
 
 
+PLANTS = {"RotorPy": fly_rotorpy, "quadtrack": fly_quadtrack}
+"""The simulators of the table, each the seed vehicle (RotorPy's Multirotor, quadtrack's rigid body)."""
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
+    p.add_argument("--plants", nargs="+", default=list(PLANTS), choices=PLANTS)
     args = p.parse_args()
-    print(f"figure-eight, {args.duration:g} s, RotorPy {SIM_RATE} Hz; RMS position error (mm)")
-    print("| controller | aerodynamics off | aerodynamics on |")
-    print("|---|---|---|")
+    print(f"figure-eight, {args.duration:g} s, {SIM_RATE} Hz; RMS position error (mm)")
+    columns = [(plant, aero) for plant in args.plants for aero in (False, True)]
+    print("| controller | " + " | ".join(f"{plant}, aero {'on' if aero else 'off'}" for plant, aero in columns) + " |")
+    print("|---" * (len(columns) + 1) + "|")
     for name in args.controllers:
-        off, on = (fly(name, aero, args.duration) for aero in (False, True))
-        print(f"| {name} | {cell(off)} | {cell(on)} |", flush=True)
+        cells = (cell(PLANTS[plant](name, aero, args.duration)) for plant, aero in columns)
+        print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
 
 
 if __name__ == "__main__":

@@ -8,10 +8,11 @@ quadtrack without importing it (it only speaks RotorPy's dictionaries):
   (quadtrack's vehicle presets, ``model/vehicles.py``), rotor r1..r4 of RotorPy the seed's F1..F4;
 - ``plant_section(quad_params)``: RotorPy's vehicle as quadtrack's ``[plant]`` section (the rigid body);
 - ``measurement_of(state, psi_prev)`` and ``reference_of(flat_output)``: RotorPy's state and flat outputs
-  as quadtrack's measurement (layout MS_*) and reference rows; ``state_of(measurement, rotor_speeds)``
-  the other way;
+  as quadtrack's measurement (layout MS_*) and reference rows; ``state_of`` and ``flat_output_of`` the
+  other way;
 - ``Controller(quad_params, controller)``: any quadtrack controller as a RotorPy controller,
-  ``update(t, state, flat_output) -> control dict``.
+  ``update(t, state, flat_output) -> control dict``; ``RotorPyController(controller, quad_params)`` a
+  RotorPy controller as a quadtrack one (``quadtrack.simulate(config, controller=...)``).
 """
 
 import math
@@ -142,17 +143,34 @@ def measurement_of(state: dict, psi_prev: float = 0.0) -> np.ndarray:
     return out
 
 
-def state_of(measurement, rotor_speeds) -> dict:
-    """RotorPy's state of a vehicle measured ``measurement`` (layout MS_*) with ``rotor_speeds`` (rad/s):
-    position, velocity, the quaternion of its Euler angles, its body rates, no wind."""
+def state_of(measurement, rotor_speeds=None) -> dict:
+    """RotorPy's state of a vehicle measured ``measurement`` (layout MS_*): position, velocity, the
+    quaternion of its Euler angles, its body rates, no wind, and ``rotor_speeds`` (rad/s) when given (a
+    measurement does not hold them; RotorPy's vehicle needs them, its controllers do not)."""
     m = np.asarray(measurement, dtype=np.float64)
-    return {
+    state = {
         "x": m[MS_POS : MS_POS + 3].copy(),
         "v": m[MS_VEL : MS_VEL + 3].copy(),
         "q": quaternion_of_euler(*m[MS_EULER : MS_EULER + 3]),
         "w": m[MS_OMEGA : MS_OMEGA + 3].copy(),
         "wind": np.zeros(3),
-        "rotor_speeds": np.array(rotor_speeds, dtype=np.float64),
+    }
+    if rotor_speeds is not None:
+        state["rotor_speeds"] = np.array(rotor_speeds, dtype=np.float64)
+    return state
+
+
+def flat_output_of(reference) -> dict:
+    """RotorPy's flat outputs of quadtrack's ``reference`` (4, 3): position, velocity, acceleration, yaw
+    and its two rates (a reference has no jerk or snap: ``x_dddot`` and ``x_ddddot`` are left out)."""
+    r = np.asarray(reference, dtype=np.float64)
+    return {
+        "x": r[:3, 0].copy(),
+        "x_dot": r[:3, 1].copy(),
+        "x_ddot": r[:3, 2].copy(),
+        "yaw": float(r[3, 0]),
+        "yaw_dot": float(r[3, 1]),
+        "yaw_ddot": float(r[3, 2]),
     }
 
 
@@ -249,3 +267,28 @@ class Controller:
         from rotorpy.simulate import ExitStatus
 
         return ExitStatus.NAN_VALUE
+
+
+class RotorPyController:
+    """A RotorPy controller (``update(t, state, flat_output) -> control dict``, such as RotorPy's
+    ``SE3Control(quad_params)``) as a quadtrack controller: ``reset(measurement, t)`` and
+    ``step(t, measurement, reference) -> rotor thrusts``, flown by ``quadtrack.simulate(config,
+    controller=...)`` at the configuration's control period.
+
+    The measurement becomes RotorPy's state (``state_of``, no rotor speeds), the reference its flat
+    outputs (``flat_output_of``); the control dict's ``cmd_motor_thrusts`` (RotorPy's rotor order, the
+    allocation of ``quad_params``) become the wrench U they produce and then quadtrack's rotor thrusts
+    F = A^-1 U (the seed's layout at the plant's arm and yaw coefficient ``arm``, ``yaw_coefficient``;
+    for ``seed_vehicle_params()`` the identity)."""
+
+    def __init__(self, controller, quad_params: dict, arm: float, yaw_coefficient: float):
+        self.controller = controller
+        self._to_thrusts = np.linalg.solve(mixer(arm, yaw_coefficient), allocation(quad_params))
+
+    def reset(self, measurement, t: float = 0.0) -> None:
+        """Nothing: RotorPy's controller interface has no reset (a controller object serves one run)."""
+
+    def step(self, t: float, measurement, reference) -> np.ndarray:
+        """Rotor thrusts (N) at time t: the RotorPy controller's ``cmd_motor_thrusts`` in quadtrack's order."""
+        command = self.controller.update(t, state_of(measurement), flat_output_of(reference))
+        return self._to_thrusts @ np.asarray(command["cmd_motor_thrusts"], dtype=np.float64)
