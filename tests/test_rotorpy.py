@@ -143,10 +143,58 @@ def test_the_adapter_gives_the_controller_the_vehicle_as_its_model_and_reports_i
 
 
 def test_the_rms_position_error_is_taken_over_the_samples_up_to_the_duration():
-    t = np.arange(0, 2001) / 1000
-    e = np.column_stack((0.003 * np.ones_like(t), 0.004 * np.ones_like(t), np.zeros_like(t)))
-    result = {"state": {"x": e + 1.0}, "flat": {"x": np.ones((len(t), 3))}}
-    assert comparison.rms_position_error(result, 2.0) == pytest.approx((0.005, 0.005), rel=1e-12)
-    short = {"state": {"x": e[:1500] + 1.0}, "flat": {"x": np.ones((1500, 3))}}
-    rms, peak = comparison.rms_position_error(short, 2.0)
+    """sqrt(mean |e|^2) and max |e| over the 2001 samples of 2 s at 1 kHz (a constant 3-4-5 mm error
+    gives 5 mm); a run of 1.5 s has no RMS for 2 s (NaN), only its peak."""
+    e = np.tile((0.003, 0.004, 0.0), (2001, 1))
+    reference = np.ones((2001, 3))
+    assert comparison.rms_position_error(e + reference, reference, 2.0) == pytest.approx((0.005, 0.005), rel=1e-12)
+    rms, peak = comparison.rms_position_error(e[:1500] + 1.0, reference[:1500], 2.0)
     assert math.isnan(rms) and peak == pytest.approx(0.005)
+    assert comparison.rms_position_error(e + reference, reference, 1.0)[0] == pytest.approx(0.005, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("name", "aero", "bound"),
+    [("pid", False, 2e-3), ("ppstsmc", True, 2e-3), ("SE3Control", True, 0.03)],
+)
+def test_a_controller_flies_the_figure_eight_alike_on_rotorpys_multirotor_and_quadtracks_rigid_body(name, aero, bound):
+    """1 s of the figure-eight on RotorPy's own Multirotor and Environment at 1 kHz (a quadtrack preset
+    through the adapter, or RotorPy's SE3Control) and on quadtrack's rigid body of the same vehicle (the
+    preset in the kernel, SE3Control through ``RotorPyController``): the RMS position errors agree to
+    1e-6 of themselves (measured 1e-10 over 2 s) and are within the bound."""
+    theirs, ours = comparison.fly_rotorpy(name, aero, 1.0), comparison.fly_quadtrack(name, aero, 1.0)
+    assert (theirs.exit, ours.exit) == ("TIMEOUT", "ok")
+    assert theirs.rms == pytest.approx(ours.rms, rel=1e-6) and theirs.peak == pytest.approx(ours.peak, rel=1e-6)
+    assert theirs.rms < bound
+
+
+def test_ppstsmc_loses_its_attitude_loop_to_the_rotor_lag_without_aerodynamic_damping():
+    """The seed vehicle's 15 ms rotor lag without aerodynamics: the proposed controller's roll error leaves
+    its funnel within 1 s on both plants (0.51 s), while its ablation without the exponential gain flies the
+    figure-eight; with instant rotors the proposed controller flies it too (README, RotorPy section)."""
+    for fly in (comparison.fly_rotorpy, comparison.fly_quadtrack):
+        f = fly("ppstsmc", False, 1.0)
+        assert f.t_end < 1.0 and f.why == "funnel_exit, phi"
+    for name, tau_m in (("ppstsmc-expgain", None), ("ppstsmc", 0.0)):
+        config = comparison.quadtrack_config(name, False, 2.0)
+        if tau_m is not None:
+            config["plant"]["rotors"]["tau_m"] = tau_m
+        run = quadtrack.simulate(config)
+        assert run.status == "ok" and run.metrics["mean_abs_error"]["x"] < 1e-3
+
+
+def test_the_comparison_script_prints_its_table(monkeypatch, capsys):
+    """A short run of benchmarks/rotorpy_comparison.py: the header and one row per controller, every cell
+    a number of mm."""
+    monkeypatch.setattr(
+        sys, "argv", ["rotorpy_comparison.py", "--duration", "0.3", "--controllers", "sta", "SE3Control"]
+    )
+    comparison.main()
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert (
+        lines[1] == "| controller | RotorPy, aero off | RotorPy, aero on | quadtrack, aero off | quadtrack, aero on |"
+    )
+    rows = [line.strip("| ").split(" | ") for line in lines[3:]]
+    assert [r[0] for r in rows] == ["sta", "SE3Control"]
+    for row in rows:
+        assert all(float(c) > 0 for c in row[1:])
