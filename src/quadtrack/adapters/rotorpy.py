@@ -16,6 +16,7 @@ quadtrack without importing it (it only speaks RotorPy's dictionaries):
 """
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -43,7 +44,7 @@ def vehicle_params(vehicle: str = "seed") -> dict:
     -1, +1 about body z, so RotorPy's
     allocation f_to_TM is quadtrack's U = A F with k = k_m / k_eta. RotorPy's attitude gains are the
     hummingbird's (``HUMMINGBIRD_ATTITUDE_GAINS``)."""
-    v = VEHICLES[vehicle]
+    v: dict[str, Any] = VEHICLES[vehicle]
     arm, rotors, aero = v["arm"], v["rotors"], v["aero"]
     c_dx, c_dy, c_dz = aero["c_d"]
     return {
