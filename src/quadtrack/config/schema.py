@@ -121,6 +121,8 @@ class SensorsConfig(_Section):
 
 
 PLANT_KINDS = tuple(PLANTS.names)
+PLANT_TABLES = ("rotors", "aero", "wind", "sensors")
+"""The tables of ``[plant]``."""
 SEED_ONLY = ("yaw_coefficient", "rotor_min", "rotor_max")
 """Fields of the seed plant's instant rotors; the rigid body's rotors are set in ``rotors``."""
 
@@ -560,7 +562,7 @@ class SimulationConfig(_Section):
 class Config(_Section):
     """One configured run."""
 
-    plant: PlantConfig = Field(default_factory=PlantConfig)
+    plant: PlantConfig = Field(default_factory=lambda: PlantConfig.model_validate({}))
     model: ModelConfig = Field(default_factory=ModelConfig)
     controller: ControllerConfig = Field(default_factory=ControllerConfig)
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
