@@ -116,6 +116,8 @@ def quadtrack_config(name: str, aero: bool, duration: float) -> dict:
     the rigid body under g = 9.81), the figure-eight, started on it, control at SIM_RATE."""
     flat = figure_eight().update(0.0)
     return {
+        # RotorPy's controller flies in the place of the configured one, which then only gives the funnels
+        # the monitor holds the run to (every preset has the same ones)
         "controller": {"name": "pid" if name == ROTORPY_SE3 else name},
         "plant": adapter.plant_section(adapter.seed_vehicle_params(), aero=aero),
         "reference": {

@@ -4,6 +4,7 @@ of the presets on RotorPy's own Multirotor and Environment. Skipped without roto
 (``pip install -e '.[test,crosscheck]'``)."""
 
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -198,3 +199,11 @@ def test_the_comparison_script_prints_its_table(monkeypatch, capsys):
     assert [r[0] for r in rows] == ["sta", "SE3Control"]
     for row in rows:
         assert all(float(c) > 0 for c in row[1:])
+
+
+def test_the_python_api_documents_a_flight_in_rotorpy(capsys):
+    """The block of docs/python-api.md's "In RotorPy" runs and prints what it says."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "python-api.md").read_text()
+    code = re.search(r"## In RotorPy\n.*?```python\n(.*?)```", text, re.S).group(1)
+    exec(compile(code, "python-api.md", "exec"), {})
+    assert capsys.readouterr().out.split() == ["ExitStatus.TIMEOUT", "0"]
