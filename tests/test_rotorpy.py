@@ -20,8 +20,12 @@ from quadtrack.model.allocation import mixer
 rotorpy = pytest.importorskip("rotorpy")
 from rotorpy.vehicles.multirotor import Multirotor  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import rotorpy_comparison as comparison  # noqa: E402
+BENCHMARKS = str(Path(__file__).resolve().parents[1] / "benchmarks")
+sys.path.insert(0, BENCHMARKS)
+try:
+    import rotorpy_comparison as comparison
+finally:
+    sys.path.remove(BENCHMARKS)
 
 PARAMS = adapter.seed_vehicle_params()
 RNG = np.random.default_rng(7)
