@@ -11,8 +11,8 @@ quadtrack without importing it (it only speaks RotorPy's dictionaries):
   as quadtrack's measurement (layout MS_*) and reference rows; ``state_of`` and ``flat_output_of`` the
   other way;
 - ``Controller(quad_params, controller)``: any quadtrack controller as a RotorPy controller,
-  ``update(t, state, flat_output) -> control dict``; ``RotorPyController(controller, quad_params)`` a
-  RotorPy controller as a quadtrack one (``quadtrack.simulate(config, controller=...)``).
+  ``update(t, state, flat_output) -> control dict``; ``RotorPyController(controller, quad_params, arm,
+  yaw_coefficient)`` a RotorPy controller as a quadtrack one (``quadtrack.simulate(config, controller=...)``).
 """
 
 import math
@@ -203,8 +203,8 @@ class Controller:
     ``cmd_motor_speeds`` (rad/s, sign(f) sqrt(|f| / k_eta), as RotorPy converts thrusts), and
     ``cmd_thrust`` and ``cmd_moment`` (N, N m): the control abstractions cmd_motor_speeds,
     cmd_motor_thrusts and cmd_ctbm; and ``cmd_q``, the attitude the inner loop tracks (phi_d, theta_d,
-    psi_d), which RotorPy's ``Environment`` records. When the law gives up (``status`` not ST_OK) the commands are NaN;
-    ``terminate`` is then the exit status for RotorPy's ``Environment.run(terminate=...)``.
+    psi_d), which RotorPy's ``Environment`` records. When the law gives up (``status`` not ST_OK) the
+    commands are NaN; ``terminate`` is then the exit status for RotorPy's ``Environment.run(terminate=...)``.
     """
 
     def __init__(self, quad_params: dict, controller="ppstsmc"):
