@@ -1,31 +1,34 @@
-"""Tuning a controller's gains with the shared budgeted search, on a tiny budget (a notebook-style script:
-its ``# %%`` cells run one by one in Jupyter or VS Code).
+"""Tuning a controller's gains with the shared CMA-ES procedure, on a tiny budget (a notebook-style
+script: its ``# %%`` cells run one by one in Jupyter or VS Code).
 
     python examples/tune_gains.py [OUT_FOLDER]   (the folder is not used: nothing is written)
 
-``quadtrack.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): a Latin hypercube, then
-Gaussian steps around the best candidate inside the budget (rotor thrust in [0, 15] N, tilt at most
-0.6 rad), every candidate flying both seed scenarios (20 s at 1 kHz) in one parallel batch. Here 24
-candidates instead of the published 3000, so the result falls short of the preset's.
+``quadtrack.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the preset's
+gains, every candidate flying every training scenario in one parallel batch, success inside the budget
+(rotor thrust in [0, 15] N, tilt at most 0.6 rad) as a constraint, mean error + CVaR as the objective.
+Here 24 candidates on 8 scenarios drawn from examples/robust-tune.toml, then a held-out test.
 """
 
-# %% the search: 24 candidates of the PID's 8 gains, seed 0
+# %% the training scenarios: 8 draws of examples/robust-tune.toml; held out: 20 of another distribution
+from pathlib import Path
+
+from quadtrack import config
 from quadtrack.control.presets import GAINS
+from quadtrack.montecarlo import StudyConfig
+from quadtrack.scenario_sets import drawn_set
 from quadtrack.tuning import Evaluator, dimension, tune
 
-result = tune("pid", 24, seed=0, batch=12, report=print)
-print(f"pid: {dimension('pid')} gains, {result.n_feasible}/{result.n_candidates} candidates inside the budget")
+here = Path(__file__).resolve().parent
+train = drawn_set(StudyConfig.model_validate(config.read(here / "robust-tune.toml")), runs=8, seed=0)
+held_out = train.after(StudyConfig.model_validate(config.read(here / "robust-tune-held-out.toml")), 20)
 
-# %% the best candidate's gains and errors, against the preset's (tuned with 3000 candidates)
-for loop, gains in result.best.gains.items():
+# %% the search: 24 candidates of the PID's gains, 12 a generation, seed 0
+result = tune("pid", train, evaluations=24, population=12, seed=0)
+print(f"pid: {dimension('pid')} gains, training scenarios passed {result.score.passed}/{result.score.scenarios}")
+for loop, gains in result.gains.items():
     print(f"  {loop}: " + ", ".join(f"{g}={v:.4g}" for g, v in gains.items()))
-published = Evaluator("pid")([GAINS["pid"]])[0]
-print(
-    f"objective (sum of the seed's mean errors over both scenarios): {result.best.objective:.5f} with 24 "
-    f"candidates, {published.objective:.5f} for the preset"
-)
-for scenario, m in result.best.metrics.items():
-    print(
-        f"  {scenario}: mean |e_z| {m['mean_abs_error']['z']:.4f} m, peak rotor thrust "
-        f"{m['peak_rotor_thrust']:.2f} N, peak tilt {m['peak_tilt']:.3f} rad"
-    )
+
+# %% the held-out test: the tuned gains against the preset's (tuned on the seed's two scenarios)
+tuned, preset = Evaluator("pid", held_out)([result.gains, GAINS["pid"]])
+for label, s in (("tuned", tuned), ("preset", preset)):
+    print(f"  held-out, {label} gains: success {s.passed}/{s.scenarios}, mean error {s.mean_error:.4f}")

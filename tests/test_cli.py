@@ -515,7 +515,7 @@ REFUSED_OUTPUTS = {
         (["simulate", CONFIG, "--json", "taken.json"], "taken.json"),
         (["simulate", CONFIG, "--out", "taken.d"], "taken.d/results.json"),
     ],
-    "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--candidates", "2"], "taken.json")],
+    "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--evaluations", "2", "--population", "2"], "taken.json")],
     "montecarlo": [(["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.d"], "taken.d/summary.json")],
     "plot": [],  # draws saved runs, simulates nothing
 }

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from quadtrack import layout as L
-from quadtrack.cli import main
 from quadtrack.config import Config, build_spec
 from quadtrack.control import presets
 from quadtrack.control.design import Design
@@ -15,7 +14,7 @@ from quadtrack.control.reaching import REACHING_NAMES, reaching_law
 from quadtrack.reports.tables import seed_claim
 from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.study import run_study
-from quadtrack.tuning import judge, tune
+from quadtrack.tuning import failure
 from quadtrack.units import measurement
 
 BASES = tuple(presets.KINDS)
@@ -212,8 +211,8 @@ def test_every_controller_tracks_the_seed_trajectory(seed_runs):
 def test_tuned_defaults_respect_the_shared_budget(seed_runs):
     """Every base controller's default gains meet the budget they were tuned under, in both scenarios."""
     for name in BASES:
-        objective, reason = judge({s: seed_runs[s][name] for s in SCENARIOS})
-        assert math.isfinite(objective), (name, reason)
+        for s in SCENARIOS:
+            assert failure(seed_runs[s][name]) == "", (name, s)
 
 
 def test_seed_claim_ratios(seed_runs):
@@ -290,48 +289,6 @@ def test_baselines_share_the_funnel_used_for_monitoring():
     for name in BASES:
         gains = build_spec(Config(controller={"name": name})).gains
         np.testing.assert_array_equal(gains[:, INGREDIENTS["funnel parameters"]], ref)
-
-
-# --- tuning procedure: a smoke test only (the real run is documented in docs/tuning.md) -------------
-def test_tuning_is_seeded_and_respects_the_budget():
-    lines = []
-    a = tune("pid", n=8, seed=0, batch=4, report=lines.append)
-    b = tune("pid", n=8, seed=0, batch=4)
-    assert a.best.gains == b.best.gains and a.n_feasible == b.n_feasible <= 8
-    assert len(a.progress) == 2 and a.progress[1] <= a.progress[0]  # global phase, one local round
-    assert lines == [
-        f"pid: global phase 4 candidates, best {a.progress[0]:.4g}",  # 4 digits, not 17
-        f"pid: 8/8 candidates, spread 0.2, best {a.progress[1]:.4g}",
-    ]
-    assert judge(a.best.metrics)[0] == a.best.objective
-    assert a.best.objective == pytest.approx(
-        sum(m["mean_abs_error"][c] for m in a.best.metrics.values() for c in ("x", "y", "z", "psi"))
-    )
-
-
-def test_judge_names_the_broken_constraint():
-    ok = {
-        "status": "ok",
-        "min_rotor_thrust": 1.0,
-        "peak_rotor_thrust": 14.0,
-        "peak_tilt": 0.3,
-        "mean_abs_error": {"x": 0.1, "y": 0.2, "z": 0.3, "psi": 0.4},
-    }
-    assert judge({"normal": ok})[0] == pytest.approx(1.0)
-    assert "rotor thrust" in judge({"normal": {**ok, "peak_rotor_thrust": 15.5}})[1]
-    assert "rotor thrust" in judge({"normal": {**ok, "min_rotor_thrust": -0.1}})[1]
-    assert "tilt" in judge({"normal": ok, "disturbed": {**ok, "peak_tilt": 0.61}})[1]
-    assert judge({"normal": {**ok, "status": "funnel_exit"}}) == (math.inf, "normal: funnel_exit")
-
-
-def test_tune_command_rejects_bad_counts(capsys):
-    for bad in ("0", "1", "two"):
-        assert main(["tune", "se3", "--candidates", bad]) == 2
-        assert "--candidates: must be a whole number >= 2" in capsys.readouterr().err
-    for bad in ("-1", "1.5"):  # numpy's generators refuse negative seeds: a user error, not an internal one
-        assert main(["tune", "se3", "--seed", bad]) == 2
-        assert "--seed: must be a whole number in [0, 2**63)" in capsys.readouterr().err
-    assert main(["tune", "nope"]) == 2
 
 
 def test_a_baseline_that_never_rises_loses_that_column_of_the_seed_claim():

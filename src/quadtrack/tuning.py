@@ -1,38 +1,49 @@
-"""Fair tuning: one seeded search procedure, the same for every controller.
+"""Fair tuning: one seeded, resumable CMA-ES procedure, the same for every controller.
 
 For a base controller (presets.KINDS) the search varies the gains listed in ``SPACES`` within their
-ranges (log-uniform for gains that span decades, uniform otherwise). Gains that play the same role get
-the same range in every controller: the surface slope ``c``, the observer gain ``L``, the
-super-twisting gains of ``sta`` and ``ppstsmc``, the reaching-law gains of ``eerl`` and ``ifpprl``.
+ranges, in the coordinates of the unit cube (log-uniform for gains that span decades, linear
+otherwise). Gains that play the same role get the same range in every controller: the surface slope
+``c``, the observer gain ``L``, the super-twisting gains of ``sta`` and ``ppstsmc``, the reaching-law
+gains of ``eerl`` and ``ifpprl``. ``overrides`` turns a point into the configuration's names
+(``surface.c3``, ``observer_gain``, ``law_params``), which is what ``quadtrack tune`` writes.
 
-A candidate flies both seed scenarios (scenarios.py: 20 s at 1 ms). It is feasible when in both
-scenarios the run ends normally (no divergence; no funnel exit for the controllers that stop at one),
-every rotor thrust stays within presets.ROTOR_BUDGET and the peak tilt within presets.TILT_BUDGET.
-Its objective is the sum of the seed's four mean errors (x, y, z in m, psi in rad) over both scenarios.
+A candidate flies every scenario of a ``ScenarioSet`` (scenario_sets.py: the seed's two, or K runs
+drawn from a study file's ``[uncertainty]``) in one parallel batch. A scenario is passed when the run
+is a ``success`` and keeps the shared budget (``presets.budget_breach``); its error E is the sum of
+the seed's four mean errors (x, y, z in m, psi in rad). The objective, minimised, is
 
-Procedure (``tune``), for ``n`` candidates and a seed:
-1. ``n // 2`` candidates on a scrambled Latin hypercube of the search space;
-2. the rest in rounds of ``batch``: Gaussian steps around the best feasible candidate so far, in the
-   unit-cube coordinates of the space (clipped to the ranges), with spread ``SIGMA0`` at first and
-   multiplied by ``SHRINK`` after every round that did not improve the best.
-Every batch is one parallel ``simulate_batch`` call. The result is deterministic for a seed.
+    J = mean(E) + CVaR_a(E)   when every scenario is passed (CVaR_a: mean of the worst 1 - a share),
+    J = FAIL_PENALTY (1 + failed / K) + J(passed ones)   otherwise (FAIL_PENALTY (2 + 1) if none passes),
+
+so success is a constraint: any candidate that passes everything beats any that does not, and among
+those that do not, fewer failures win.
+
+Procedure (``tune``): CMA-ES (Hansen's ``cma``, ask/tell, bounded to the cube) from the preset's
+default gains with spread ``SIGMA0``, ``population`` candidates a generation, its normal draws from
+``numpy.random.default_rng(seed)``, until ``evaluations`` candidates have flown. Every generation is
+appended to a state file when a folder is given; a rerun replays the saved generations (the same asks,
+checked, told the saved objectives) and continues, so it ends where an uninterrupted run ends.
 """
 
+import json
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from .config import build_spec
-from .control.presets import KINDS, ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
+from .control.design import Design
+from .control.presets import GAINS, KINDS, ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
+from .jit import core_digest
 from .metrics import TABLE_CHANNELS, run_metrics
-from .scenarios import SCENARIOS, scenario_config
+from .output import write_json
+from .scenario_sets import ScenarioSet, with_design
 from .simulation.run import simulate_batch
 
 
 @dataclass(frozen=True)
 class Range:
-    """Search range [lo, hi] of one gain; ``log`` samples it log-uniformly."""
+    """Search range [lo, hi] of one gain; ``log`` maps the unit interval to it log-uniformly."""
 
     lo: float
     hi: float
@@ -43,6 +54,14 @@ class Range:
         if self.log:
             return math.exp(math.log(self.lo) + u * (math.log(self.hi) - math.log(self.lo)))
         return self.lo + u * (self.hi - self.lo)
+
+    def unit(self, v: float) -> float:
+        """The unit coordinate of gain v, clipped to [0, 1] (the inverse of ``value`` inside the range)."""
+        if self.log:
+            u = (math.log(v) - math.log(self.lo)) / (math.log(self.hi) - math.log(self.lo))
+        else:
+            u = (v - self.lo) / (self.hi - self.lo)
+        return min(max(u, 0.0), 1.0)
 
 
 # Ranges shared by the gains of the same role (outer loop: m, m/s; inner loop: rad, rad/s).
@@ -90,54 +109,74 @@ def _space(loop: str, name: str) -> dict:
 SPACES = {name: {loop: _space(loop, name) for loop in ("outer", "inner")} for name in KINDS}
 """Controller -> loop -> gain -> search Range."""
 
-CANDIDATES = 3000
-"""Candidates per controller of the published tuning (docs/tuning.md), the same for every controller."""
-SIGMA0, SHRINK = 0.2, 0.7
-"""Spread of the first local round (unit-cube coordinates) and its factor after a round without gain."""
+EVALUATIONS, POPULATION, SCENARIO_RUNS = 240, 12, 16
+"""Default budget of ``quadtrack tune``: candidates per controller, candidates per generation, and
+scenarios drawn from a study file; the same for every controller."""
+SIGMA0 = 0.2
+"""CMA-ES initial spread, in unit-cube coordinates."""
+CVAR_LEVEL = 0.8
+"""a of the tail measure CVaR_a(E): the mean error of the worst 20 % of the scenarios."""
+FAIL_PENALTY = 1000.0
+"""Objective added per failed share of the scenarios: far above any error sum of a run that tracks."""
+FORMAT = "quadtrack-tune/1"
+
+
+def success(m: dict) -> bool:
+    """Whether a run succeeded: it ended normally and, once each funnel had closed, never used more
+    than its prescribed band (``funnel_worst_late`` <= 1 on every channel)."""
+    return m["status"] == "ok" and all(v is None or v <= 1.0 for v in m["funnel_worst_late"].values())
+
+
+def failure(m: dict) -> str:
+    """Why a run does not pass a scenario ("" when it does): no success, or outside the shared budget."""
+    if not success(m):
+        return m["status"] if m["status"] != "ok" else "left the funnel's band once it had closed"
+    return budget_breach(m)
+
+
+def error(m: dict) -> float:
+    """E of a run: the sum of the seed's four mean errors (x, y, z in m, psi in rad)."""
+    return float(sum(m["mean_abs_error"][c] for c in TABLE_CHANNELS))
+
+
+def cvar(values, level: float = CVAR_LEVEL) -> float:
+    """Mean of the largest ceil((1 - level) n) of ``values`` (n of them): the tail beyond the level."""
+    v = np.sort(np.asarray(values, dtype=float))[::-1]
+    return float(v[: max(1, math.ceil((1.0 - level) * v.size - 1e-9))].mean())
 
 
 @dataclass
-class Evaluation:
-    """One candidate: its gains, objective (inf when infeasible), why it is infeasible, and the
-    metrics of each scenario."""
+class Score:
+    """A candidate's outcome over a scenario set: objective J, scenarios passed, and over the passed ones
+    the mean error and CVaR (None when none passed); ``reason``: the first failure."""
 
-    gains: dict
     objective: float
-    reason: str
-    metrics: dict = field(default_factory=dict)
+    passed: int
+    scenarios: int
+    mean_error: float | None
+    cvar_error: float | None
+    reason: str = ""
 
     @property
     def feasible(self) -> bool:
-        return math.isfinite(self.objective)
+        return self.passed == self.scenarios
 
 
-@dataclass
-class TuneResult:
-    """Best candidate of a search and how the search went."""
-
-    name: str
-    best: Evaluation
-    n_candidates: int
-    n_feasible: int
-    seed: int
-    progress: list  # best objective after the global phase and after each local round
-
-    def to_json(self) -> dict:
-        return {
-            "controller": self.name,
-            "gains": self.best.gains,
-            "objective": self.best.objective,
-            "metrics": self.best.metrics,
-            "n_candidates": self.n_candidates,
-            "n_feasible": self.n_feasible,
-            "seed": self.seed,
-            "progress": self.progress,
-            "space": {lp: {g: vars(r) for g, r in sp.items()} for lp, sp in SPACES[self.name].items()},
-            "budget": {"rotor_thrust": list(ROTOR_BUDGET), "peak_tilt": TILT_BUDGET},
-        }
+def score(metrics: list, names: list) -> Score:
+    """The Score of one candidate from its metrics per scenario (``names`` label them)."""
+    reasons = [(n, failure(m)) for n, m in zip(names, metrics)]
+    errors = [error(m) for m, (_, r) in zip(metrics, reasons) if not r]
+    failed = len(metrics) - len(errors)
+    mean = float(np.mean(errors)) if errors else None
+    tail = cvar(errors) if errors else None
+    j = mean + tail if mean is not None and tail is not None else 2.0 * FAIL_PENALTY
+    if failed:
+        j += FAIL_PENALTY * (1.0 + failed / len(metrics))
+    first = next((f"{n}: {r}" for n, r in reasons if r), "")
+    return Score(j, len(errors), len(metrics), mean, tail, first)
 
 
-def _gains(name: str, u: np.ndarray) -> dict:
+def gains_at(name: str, u) -> dict:
     """Unit-cube point -> {"outer": {...}, "inner": {...}} gains of controller ``name``."""
     out: dict = {}
     i = 0
@@ -149,95 +188,194 @@ def _gains(name: str, u: np.ndarray) -> dict:
     return out
 
 
+def unit_of(name: str, gains: dict) -> list:
+    """The unit-cube point of ``gains`` (clipped to the ranges): the inverse of ``gains_at``."""
+    return [rng.unit(gains[loop][g]) for loop, space in SPACES[name].items() for g, rng in space.items()]
+
+
 def dimension(name: str) -> int:
     """Number of gains the search varies for controller ``name``."""
     return sum(len(space) for space in SPACES[name].values())
 
 
-def judge(metrics: dict) -> tuple:
-    """(objective, reason) of one candidate from its metrics per scenario; inf when infeasible."""
-    for scenario, m in metrics.items():
-        if m["status"] != "ok":
-            return math.inf, f"{scenario}: {m['status']}"
-        if breach := budget_breach(m):
-            return math.inf, f"{scenario}: {breach}"
-    total = sum(m["mean_abs_error"][c] for m in metrics.values() for c in TABLE_CHANNELS)
-    return total, ""
+def overrides(d: Design) -> dict:
+    """The ``[controller.outer]`` and ``[controller.inner]`` tables that give a preset the gains of the
+    design ``d`` (the configuration's names: ``law_params``, ``surface``, ``observer_gain``)."""
+    return {
+        loop: {"law_params": dict(lp.law_params), "surface": asdict(lp.surface), "observer_gain": lp.observer_gain}
+        for loop, lp in (("outer", d.outer), ("inner", d.inner))
+    }
 
 
 class Evaluator:
-    """Flies candidates of one controller in both seed scenarios, one parallel batch per call."""
+    """Flies candidate gains of one controller over a scenario set, one parallel batch per call."""
 
-    def __init__(self, name: str):
-        self.name = name
-        self.base = {s: build_spec(scenario_config(s, name)) for s in SCENARIOS}
-        self.settings = scenario_config("normal", name).simulation.settings()
+    def __init__(self, name: str, scenarios: ScenarioSet):
+        scenarios.check(name)
+        self.name, self.names = name, scenarios.names()
+        self.specs = scenarios.specs(name)
+        self.settings = scenarios.settings
+
+    def metrics(self, candidates: list) -> list:
+        """Per candidate (gains), the list of its run metrics per scenario."""
+        batch = [s for gains in candidates for s in with_design(self.specs, build(self.name, gains))]
+        result = simulate_batch(batch, self.settings, record=())
+        n = len(self.specs)
+        return [
+            [run_metrics(result.metrics[n * i + j], int(result.status[n * i + j]), self.settings.dt) for j in range(n)]
+            for i in range(len(candidates))
+        ]
 
     def __call__(self, candidates: list) -> list:
-        specs = []
-        for gains in candidates:
-            d = build(self.name, gains)
-            for spec in self.base.values():
-                specs.append(replace(spec, structure=spec.structure._replace(**d.codes()), gains=d.gain_rows()))
-        result = simulate_batch(specs, self.settings, record=())
-        out, n = [], len(self.base)
-        for i, gains in enumerate(candidates):
-            metrics = {
-                s: run_metrics(result.metrics[n * i + j], int(result.status[n * i + j]), self.settings.dt)
-                for j, s in enumerate(self.base)
-            }
-            objective, reason = judge(metrics)
-            out.append(Evaluation(gains, objective, reason, metrics))
-        return out
+        """The Score of each candidate."""
+        return [score(m, self.names) for m in self.metrics(candidates)]
 
 
-def _best(objective) -> str:
-    """A progress line's best objective: 4 significant digits, or none before a feasible candidate."""
-    return "none inside the budget yet" if objective is None else f"{objective:.4g}"
+@dataclass
+class TuneResult:
+    """The best candidate of a search and how the search went."""
+
+    name: str
+    gains: dict
+    score: Score
+    metrics: dict  # scenario name -> run metrics of the best candidate
+    evaluations: int
+    seed: int
+    history: list = field(default_factory=list)  # best objective after each generation
+
+    def to_json(self) -> dict:
+        return {
+            "controller": self.name,
+            "gains": self.gains,
+            "overrides": overrides(build(self.name, self.gains)),
+            "score": asdict(self.score),
+            "evaluations": self.evaluations,
+            "seed": self.seed,
+            "history": self.history,
+            "space": {lp: {g: vars(r) for g, r in sp.items()} for lp, sp in SPACES[self.name].items()},
+            "budget": {"rotor_thrust": list(ROTOR_BUDGET), "peak_tilt": TILT_BUDGET},
+            "metrics": self.metrics,
+        }
 
 
-def tune(name: str, n: int = CANDIDATES, seed: int = 0, batch: int = 100, report=None) -> TuneResult:
-    """Tune controller ``name`` with ``n`` candidates (module docstring); ``report(text)`` gets progress."""
+class StateMismatch(Exception):
+    """A state file that belongs to another tuning (other controller, scenarios, seed or kernel)."""
+
+
+def manifest(name: str, scenarios: ScenarioSet, population: int, seed: int) -> dict:
+    """What identifies a tuning's generations (a resumed one must match it); the budget is not part of
+    it, so a rerun with more evaluations continues the same search."""
+    import cma
+
+    ident = {
+        "format": FORMAT,
+        "controller": name,
+        "space": {lp: {g: vars(r) for g, r in sp.items()} for lp, sp in SPACES[name].items()},
+        "start": GAINS[name],
+        "scenarios": scenarios.manifest(),
+        "population": population,
+        "sigma0": SIGMA0,
+        "seed": seed,
+        "cma": cma.__version__,
+        "kernel": core_digest(),
+    }
+    return json.loads(json.dumps(ident))  # as a state file reads it back (lists, not tuples)
+
+
+def _strategy(name: str, population: int, seed: int):
+    import cma
+
+    rng = np.random.default_rng(seed)
+    options = {
+        "bounds": [0.0, 1.0],
+        "popsize": population,
+        "seed": 1 + seed % (2**31 - 2),  # cma seeds its own generator too; 0 would mean "from the clock"
+        "randn": lambda *shape: rng.standard_normal(shape),
+        "verbose": -9,
+        "tolfun": 0.0,
+        "tolx": 0.0,
+        "tolflatfitness": 10**9,
+        "tolstagnation": 10**9,
+        "tolfunhist": 0.0,
+    }
+    return cma.CMAEvolutionStrategy(unit_of(name, GAINS[name]), SIGMA0, options)
+
+
+def tune(
+    name: str,
+    scenarios: ScenarioSet,
+    evaluations: int = EVALUATIONS,
+    population: int = POPULATION,
+    seed: int = 0,
+    state=None,
+    on_generation=None,
+) -> TuneResult:
+    """Tune controller ``name`` on ``scenarios`` (module docstring).
+
+    Parameters
+    ----------
+    name : str
+        A base controller (``SPACES``).
+    scenarios : ScenarioSet
+        The training scenarios.
+    evaluations, population : int
+        Candidates in all (a multiple of ``population``) and per generation.
+    seed : int
+        Seed of the search.
+    state : path, optional
+        State file: its saved generations are replayed and every new one is appended, so a rerun
+        continues; StateMismatch when it belongs to another tuning.
+    on_generation : callable, optional
+        Called with the number of candidates of each generation, replayed or flown.
+
+    Returns
+    -------
+    TuneResult
+    """
     if name not in SPACES:
         raise ValueError(f"cannot tune {name!r}; tunable controllers: {', '.join(SPACES)}")
-    if n < 2 or batch < 1:
-        raise ValueError(f"candidates must be at least 2 (got {n}) and batch at least 1 (got {batch})")
-    rng = np.random.default_rng(seed)
-    dim = dimension(name)
-    evaluate = Evaluator(name)
-    n_global = n // 2
-    from scipy.stats import qmc  # here, not at the top: scipy.stats costs every command 0.5 s to import
-
-    points = qmc.LatinHypercube(d=dim, seed=rng).random(n_global)
-    best, best_u, n_feasible = None, None, 0
-
-    def fly(chunk):
-        nonlocal best, best_u, n_feasible
-        for u, ev in zip(chunk, evaluate([_gains(name, u) for u in chunk])):
-            n_feasible += ev.feasible
-            if ev.feasible and (best is None or ev.objective < best.objective):
-                best, best_u = ev, u
-
-    for start in range(0, n_global, batch):
-        fly(points[start : start + batch])
-    progress = [best.objective if best else None]
-    if report:
-        report(f"{name}: global phase {n_global} candidates, best {_best(progress[-1])}")
-    sigma, done = SIGMA0, n_global
-    while done < n:
-        size = min(batch, n - done)
-        if best_u is None:  # nothing feasible yet: keep sampling the whole space
-            chunk = rng.random((size, dim))
+    if population < 2 or evaluations < population or evaluations % population:
+        raise ValueError(
+            f"evaluations ({evaluations}) must be a positive multiple of the population ({population}), which is >= 2"
+        )
+    evaluate = Evaluator(name, scenarios)
+    ident = manifest(name, scenarios, population, seed)
+    saved = _load(state, ident)
+    es = _strategy(name, population, seed)
+    done: list = []
+    best_u, best_j, history = None, math.inf, []
+    for g in range(evaluations // population):
+        x = np.asarray(es.ask())
+        if g < len(saved):
+            if not np.array_equal(x, np.asarray(saved[g]["x"])):
+                raise StateMismatch(f"{state}: generation {g} does not replay (another version of cma or numpy?)")
+            f = saved[g]["f"]
         else:
-            chunk = np.clip(best_u + sigma * rng.standard_normal((size, dim)), 0.0, 1.0)
-        before = best.objective if best else None
-        fly(chunk)
-        done += size
-        progress.append(best.objective if best else None)
-        if report:
-            report(f"{name}: {done}/{n} candidates, spread {sigma:.3g}, best {_best(progress[-1])}")
-        if best_u is not None and progress[-1] == before:
-            sigma *= SHRINK
-    if best is None:
-        raise RuntimeError(f"no candidate of {name!r} stayed inside the budget in {n} tries")
-    return TuneResult(name, best, n, n_feasible, seed, progress)
+            f = [s.objective for s in evaluate([gains_at(name, u) for u in x])]
+        es.tell(list(x), f)
+        done.append({"x": x.tolist(), "f": list(f)})
+        if g >= len(saved) and state is not None:
+            write_json(state, {"manifest": ident, "generations": done}, force=True)
+        k = int(np.argmin(f))
+        if f[k] < best_j:
+            best_u, best_j = x[k], f[k]
+        history.append(best_j)
+        if on_generation:
+            on_generation(population)
+    gains = gains_at(name, best_u)
+    metrics = evaluate.metrics([gains])[0]
+    return TuneResult(
+        name, gains, score(metrics, evaluate.names), dict(zip(evaluate.names, metrics)), evaluations, seed, history
+    )
+
+
+def _load(state, ident: dict) -> list:
+    """The saved generations of the state file ``state`` ([] when there is none)."""
+    if state is None or not Path(state).exists():
+        return []
+    data = json.loads(Path(state).read_text(encoding="utf-8"))
+    if data.get("manifest") != ident:
+        theirs = data.get("manifest", {})
+        differ = sorted(k for k in ident.keys() | theirs.keys() if ident.get(k) != theirs.get(k))
+        raise StateMismatch(f"{state}: holds another tuning (it differs in {', '.join(differ)})")
+    return data["generations"]

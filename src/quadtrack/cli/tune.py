@@ -1,16 +1,38 @@
-"""``quadtrack tune CONTROLLER...``: tune gains by the shared budgeted search (quadtrack.tuning)."""
+"""``quadtrack tune CONTROLLER... [--scenarios FILE.toml]``: tune gains by the shared CMA-ES procedure
+(quadtrack.tuning) on the seed's scenarios or on scenarios drawn from a study file, and test the
+result on held-out scenarios.
+
+With ``--out DIR`` the folder keeps, per controller, the state of its search (``<name>.state.json``:
+a rerun continues it) and a configuration that ``quadtrack simulate`` flies as it is
+(``<name>.toml``: the training file's nominal run with the tuned gains), and for the whole command
+``summary.json`` and ``report.md``.
+"""
 
 import sys
+from pathlib import Path
 
-from ..metrics import TABLE_CHANNELS
-from ..output import STDOUT, claim, write_json
-from ..tuning import CANDIDATES, SPACES, dimension, tune
-from .arguments import at_least, seed
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from .. import config as cfg
+from ..config import Config, build_spec
+from ..control.presets import GAINS, build
+from ..metrics import run_metrics
+from ..montecarlo import StudyConfig
+from ..output import STDOUT, claim, write_json, write_text
+from ..scenario_sets import ScenarioSet, drawn_set, seed_set
+from ..simulation.run import simulate
+from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, Evaluator, StateMismatch, overrides, tune
+from .arguments import at_least, input_file, seed
 from .errors import UserError
+from .progress import console as make_console
+
+HELD_OUT_RUNS = 100
+"""Default number of held-out scenarios."""
+CMA_MISSING = "quadtrack tune needs cma (CMA-ES), which is not installed: pip install 'quadtrack[tune]'"
 
 
 def register(sub):
-    p = sub.add_parser("tune", help="tune controllers' gains by the shared budgeted search (docs/tuning.md)")
+    p = sub.add_parser("tune", help="tune controllers' gains by the shared CMA-ES procedure (docs/tuning.md)")
     p.add_argument(
         "controllers",
         nargs="+",
@@ -19,39 +41,211 @@ def register(sub):
         help=f"one or more of {', '.join(SPACES)}",
     )
     p.add_argument(
-        "--candidates", type=at_least(2), default=CANDIDATES, help=f"candidates per controller (default {CANDIDATES})"
+        "--scenarios",
+        metavar="FILE.toml",
+        type=input_file,
+        help="study file whose [uncertainty] the training scenarios are drawn from (default: the seed's two)",
     )
-    p.add_argument("--seed", type=seed, default=0, help="seed of the search (default 0)")
-    p.add_argument("--batch", type=at_least(1), default=100, help="candidates per parallel batch (default 100)")
-    p.add_argument("--json", metavar="PATH", help="write every controller's result as JSON (- : onto standard output)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing JSON file")
+    p.add_argument(
+        "--runs",
+        type=at_least(1),
+        default=SCENARIO_RUNS,
+        help=f"training scenarios drawn from --scenarios (default {SCENARIO_RUNS})",
+    )
+    p.add_argument(
+        "--evaluations",
+        type=at_least(2),
+        default=EVALUATIONS,
+        help=f"candidates per controller, a multiple of --population (default {EVALUATIONS})",
+    )
+    p.add_argument(
+        "--population", type=at_least(2), default=POPULATION, help=f"candidates per generation (default {POPULATION})"
+    )
+    p.add_argument("--seed", type=seed, default=0, help="seed of the search and of the draws (default 0)")
+    p.add_argument(
+        "--held-out",
+        metavar="FILE.toml",
+        type=input_file,
+        help="study file of the held-out test scenarios (default: --scenarios; drawn at run indices the training "
+        "did not use)",
+    )
+    p.add_argument(
+        "--held-out-runs",
+        type=at_least(1),
+        default=HELD_OUT_RUNS,
+        help=f"held-out scenarios (default {HELD_OUT_RUNS})",
+    )
+    p.add_argument("--out", metavar="DIR", help="keep the searches' state and write the results here (rerun: resume)")
+    p.add_argument("--json", metavar="PATH", help="write the summary as JSON (- : onto standard output)")
+    p.add_argument("--force", action="store_true", help="start over the searches in --out; overwrite --json")
+    p.add_argument("--quiet", action="store_true", help="print neither the results nor a progress bar")
     p.set_defaults(run=run)
 
 
+def _study(path) -> StudyConfig:
+    return StudyConfig.model_validate(cfg.read(path))
+
+
 def run(args):
-    claim([args.json], args.force)
-    out = sys.stderr if args.json == STDOUT else sys.stdout  # --json -: the JSON alone on standard output
-    results = {}
-    for name in args.controllers:
-        try:
-            r = tune(name, args.candidates, args.seed, args.batch, report=lambda text: print(text, file=sys.stderr))
-        except RuntimeError as exc:  # no candidate inside the budget: a result the user can act on
-            raise UserError(f"{exc}; try more --candidates or another --seed") from None
-        results[name] = r.to_json()
-        print(
-            f"{name}: {dimension(name)} gains, {r.n_feasible}/{r.n_candidates} candidates inside the budget, "
-            f"objective {r.best.objective:.5f}",
-            file=out,
+    try:
+        import cma  # noqa: F401
+    except ImportError:
+        raise UserError(CMA_MISSING) from None
+    if args.evaluations % args.population:
+        raise UserError(
+            f"--evaluations ({args.evaluations}) must be a multiple of --population ({args.population}), "
+            f"e.g. {args.evaluations - args.evaluations % args.population or args.population}"
         )
-        for loop, gains in r.best.gains.items():
-            print(f"  {loop}: " + ", ".join(f"{g}={v:.4g}" for g, v in gains.items()), file=out)
-        for scenario, m in r.best.metrics.items():
-            errors = " ".join(f"{c}={m['mean_abs_error'][c]:.4f}" for c in TABLE_CHANNELS)
-            print(
-                f"  {scenario}: mean |e| {errors}; rotor thrust {m['min_rotor_thrust']:.2f}.."
-                f"{m['peak_rotor_thrust']:.2f} N; peak tilt {m['peak_tilt']:.3f} rad",
-                file=out,
-            )
+    claim([args.json], args.force)
+    train = drawn_set(_study(args.scenarios), args.runs, args.seed) if args.scenarios else seed_set()
+    held_file = args.held_out or args.scenarios
+    test = train.after(_study(held_file), args.held_out_runs) if held_file else None
+    for name in args.controllers:  # every draw inside every funnel, before any work
+        train.check(name)
+        if test is not None:
+            test.check(name)
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    console = make_console()
+    if args.json == STDOUT:  # the JSON alone on standard output
+        console.file = sys.stderr
+    bar = Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+        disable=args.quiet or not console.is_terminal,
+    )
+    results = {}
+    with bar:
+        task = bar.add_task(
+            f"tuning {len(args.controllers)} controller(s) on {len(train)} scenario(s)",
+            total=args.evaluations * len(args.controllers),
+        )
+        for name in args.controllers:
+            results[name] = _tune_one(name, train, test, args, out, lambda n: bar.advance(task, n))
+            if not args.quiet:
+                _print(console, results[name])
+    summary = {
+        "controllers": results,
+        "budget": {
+            "evaluations": args.evaluations,
+            "population": args.population,
+            "seed": args.seed,
+            "scenarios": len(train),
+            "held_out": len(test) if test is not None else 0,
+        },
+        "training": train.manifest(),
+        "held_out": test.manifest() if test is not None else None,
+    }
+    if out is not None:
+        write_json(out / "summary.json", summary, force=True)
+        write_text(out / "report.md", markdown(summary), force=True)
     if args.json:
-        write_json(args.json, results, args.force)
+        write_json(args.json, summary, args.force)
     return 0
+
+
+def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out, advance) -> dict:
+    state = out / f"{name}.state.json" if out is not None else None
+    if state is not None and args.force:
+        state.unlink(missing_ok=True)
+    try:
+        r = tune(name, train, args.evaluations, args.population, args.seed, state, advance)
+    except StateMismatch as exc:
+        raise UserError(f"{exc}; --force starts it over") from None
+    result = r.to_json()
+    data = train.parts[0].study.nominal(name).model_dump()
+    data["controller"] = {**data["controller"], **overrides(build(name, r.gains))}
+    config = Config.model_validate(data)  # the run that `quadtrack simulate <name>.toml` flies
+    settings = config.simulation.settings()
+    flown = simulate(build_spec(config), settings, record=False)
+    result["toml_run"] = run_metrics(flown.metrics[0], int(flown.status[0]), settings.dt)
+    if out is not None:
+        write_text(out / f"{name}.toml", _toml_header(name, args) + cfg.dumps(data), force=True)
+    if test is not None:
+        tuned, preset = Evaluator(name, test)([r.gains, GAINS[name]])
+        result["held_out"] = {"tuned": vars(tuned), "preset": vars(preset)}
+    return result
+
+
+def _toml_header(name: str, args) -> str:
+    source = f"--scenarios {args.scenarios} --runs {args.runs}" if args.scenarios else "the seed's two scenarios"
+    return (
+        f"# {name} tuned by quadtrack tune on {source}, {args.evaluations} evaluations "
+        f"(population {args.population}), seed {args.seed}.\n# quadtrack simulate flies it as it is.\n\n"
+    )
+
+
+def _share(s: dict) -> str:
+    return f"{s['passed']}/{s['scenarios']}"
+
+
+def _num(v) -> str:
+    return "-" if v is None else f"{v:.4f}"
+
+
+HEADERS = (
+    "Controller",
+    "train passed",
+    "train J",
+    "held-out success (tuned)",
+    "mean E",
+    "CVaR E",
+    "held-out success (preset)",
+    "mean E",
+    "CVaR E",
+)
+
+
+def _row(r: dict) -> list:
+    row = [r["controller"], _share(r["score"]), f"{r['score']['objective']:.4f}"]
+    for which in ("tuned", "preset"):
+        s = r.get("held_out", {}).get(which)
+        row += [_share(s), _num(s["mean_error"]), _num(s["cvar_error"])] if s else ["-", "-", "-"]
+    return row
+
+
+def markdown(summary: dict) -> str:
+    """The summary as a Markdown table and its definitions."""
+    b = summary["budget"]
+    lines = [
+        "# Robust tuning",
+        "",
+        f"CMA-ES, {b['evaluations']} evaluations (population {b['population']}) per controller, seed {b['seed']}, "
+        f"{b['scenarios']} training scenario(s), {b['held_out']} held-out scenario(s).",
+        "",
+        "| " + " | ".join(HEADERS) + " |",
+        "|" + "---|" * len(HEADERS),
+    ]
+    lines += ["| " + " | ".join(_row(r)) + " |" for r in summary["controllers"].values()]
+    lines += [
+        "",
+        "E: sum of the mean |e| of x, y, z (m) and psi (rad) of a run; mean and CVaR (mean of the worst 20 %) "
+        "over the scenarios passed (a success inside the rotor and tilt budget). J: the tuning objective "
+        "(docs/tuning.md). Preset: the default gains, tuned on the seed's scenarios.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _print(console, r: dict) -> None:
+    s = r["score"]
+    console.print(
+        f"{r['controller']}: {r['evaluations']} evaluations, training scenarios passed {_share(s)}, "
+        f"objective {s['objective']:.5f}" + (f" (first failure {s['reason']})" if s["reason"] else "")
+    )
+    for loop, table in r["overrides"].items():
+        flat = {**{f"law_params.{k}": v for k, v in table["law_params"].items()}}
+        flat.update({f"surface.{k}": v for k, v in table["surface"].items()})
+        flat["observer_gain"] = table["observer_gain"]
+        console.print(f"  [controller.{loop}] " + ", ".join(f"{k}={v:.6g}" for k, v in flat.items()), markup=False)
+    if "held_out" in r:
+        for which, h in r["held_out"].items():
+            console.print(
+                f"  held-out ({which} gains): success {_share(h)}, mean E {_num(h['mean_error'])}, "
+                f"CVaR E {_num(h['cvar_error'])}"
+            )

@@ -32,7 +32,7 @@ from .errors import (
     closest,
 )
 from .explain import _is_model, _strip, explain, field_error  # noqa: F401
-from .files import MAX_FILE_BYTES, ConfigFileError, load, read, unreadable
+from .files import MAX_FILE_BYTES, ConfigFileError, dumps, load, read, unreadable
 from .schema import (
     DT_MIN,
     LAW_PARAMS,
@@ -89,6 +89,7 @@ __all__ = [
     "check_initial_funnel",
     "check_rates",
     "closest",
+    "dumps",
     "explain",
     "field_error",
     "load",

@@ -1,6 +1,8 @@
 """Reading a configuration file: at most ``MAX_FILE_BYTES`` of UTF-8 TOML, refused in one line
 (``ConfigFileError``) when it cannot be read as such."""
 
+import json
+import math
 import tomllib
 from pathlib import Path
 
@@ -53,3 +55,38 @@ def unreadable(path, exc: OSError) -> str:
     if isinstance(exc, PermissionError):
         return f"{path}: not readable (permission denied)"
     return f"{path}: cannot be read ({exc.strerror or exc})"
+
+
+def dumps(data: dict) -> str:
+    """TOML text of ``data`` (tables of strings, numbers, booleans and lists of them; None values are
+    left out, a field's default), which ``read`` reads back exactly (floats by repr)."""
+    lines: list = []
+    _table(lines, (), data)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _table(lines: list, path: tuple, table: dict) -> None:
+    scalars = {k: v for k, v in table.items() if v is not None and not isinstance(v, dict)}
+    if scalars or not path:
+        if path:
+            lines += ["", f"[{'.'.join(path)}]"]
+        lines += [f"{k} = {_value(v)}" for k, v in scalars.items()]
+    for k, v in table.items():
+        if isinstance(v, dict):
+            _table(lines, (*path, k), v)
+
+
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    raise TypeError(f"no TOML form for {type(v).__name__}")

@@ -1,0 +1,94 @@
+"""Sets of scenarios a controller is tuned or tested on: the seed's two scenarios, or runs drawn from a
+study file's ``[uncertainty]`` by the Monte-Carlo machinery (``montecarlo.draws``).
+
+A ``ScenarioSet`` is a list of parts, each a study configuration (the nominal run and its
+uncertainty), a draw seed and a range of run indices: run i of a part draws from
+``numpy.random.default_rng([seed, i])`` exactly as run i of ``quadtrack montecarlo`` with that file
+and seed. A held-out set takes the run indices after the training set's (``ScenarioSet.after``), so
+its draws come from other generators and never repeat a training scenario, whichever file it uses.
+"""
+
+from dataclasses import dataclass, replace
+
+from .config import build_spec, shared_settings
+from .control.design import Design
+from .montecarlo import Plan, StudyConfig, draw, perturbed
+from .scenarios import SCENARIOS, scenario_config
+from .simulation.run import SimSettings
+
+
+@dataclass(frozen=True)
+class Part:
+    """Runs ``runs`` of the study ``study`` drawn with ``seed``, named ``label`` (the scenario names are
+    ``label`` for a single run, else ``label[i]``)."""
+
+    label: str
+    study: StudyConfig
+    seed: int
+    runs: range
+
+    def names(self) -> list:
+        return [self.label] if len(self.runs) == 1 else [f"{self.label}[{i}]" for i in self.runs]
+
+
+@dataclass(frozen=True)
+class ScenarioSet:
+    """The scenarios of a tuning or a test, in order; every controller flies the same ones."""
+
+    parts: tuple
+
+    def __post_init__(self):
+        shared_settings(p.study for p in self.parts)
+
+    @property
+    def settings(self) -> SimSettings:
+        return self.parts[0].study.simulation.settings()
+
+    def names(self) -> list:
+        return [n for p in self.parts for n in p.names()]
+
+    def __len__(self) -> int:
+        return sum(len(p.runs) for p in self.parts)
+
+    def check(self, controller: str) -> None:
+        """Refuse (FieldError) draws that can start a run of ``controller`` outside one of its funnels."""
+        for p in self.parts:
+            Plan({controller: p.study.nominal(controller)}, p.study.uncertainty, len(p.runs), p.seed)
+
+    def specs(self, controller: str) -> list:
+        """The RunSpecs of every scenario, flown by the preset ``controller``."""
+        out = []
+        for p in self.parts:
+            spec = build_spec(p.study.nominal(controller))
+            draws = draw(p.study.uncertainty, p.seed, p.runs)
+            sigma = p.study.uncertainty.sigma()
+            out += [perturbed(spec, draws, j, sigma) for j in range(len(p.runs))]
+        return out
+
+    def after(self, study: StudyConfig, runs: int, label: str = "held-out") -> "ScenarioSet":
+        """``runs`` scenarios of ``study`` drawn with the first part's seed at the run indices after
+        every index this set uses: a held-out set that shares no draw with this one."""
+        start = max(p.runs.stop for p in self.parts)
+        return ScenarioSet((Part(label, study, self.parts[0].seed, range(start, start + runs)),))
+
+    def manifest(self) -> list:
+        """What identifies the set (a resumed tuning must fly the same scenarios)."""
+        return [
+            {"label": p.label, "study": p.study.model_dump(), "seed": p.seed, "runs": [p.runs.start, p.runs.stop]}
+            for p in self.parts
+        ]
+
+
+def seed_set() -> ScenarioSet:
+    """The seed's two scenarios (scenarios.py), each one run without uncertainty."""
+    return ScenarioSet(tuple(Part(s, StudyConfig(**scenario_config(s).model_dump()), 0, range(1)) for s in SCENARIOS))
+
+
+def drawn_set(study: StudyConfig, runs: int, seed: int, label: str = "train") -> ScenarioSet:
+    """Runs 0..runs-1 of ``study`` drawn with ``seed``."""
+    return ScenarioSet((Part(label, study, seed, range(runs)),))
+
+
+def with_design(specs: list, d: Design) -> list:
+    """``specs`` flown by the design ``d`` (its structure codes and gain rows) instead of their own."""
+    return [replace(s, structure=s.structure._replace(**d.codes()), gains=d.gain_rows()) for s in specs]

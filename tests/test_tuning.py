@@ -1,0 +1,164 @@
+"""The robust tuning procedure (issue 11 item 7): objective, search space, determinism, resumption, and
+the configuration ``quadtrack tune`` writes, flown by ``quadtrack simulate``."""
+
+import json
+
+import numpy as np
+import pytest
+
+from quadtrack import config as cfg
+from quadtrack.cli import main
+from quadtrack.control.presets import GAINS, KINDS
+from quadtrack.metrics import run_metrics
+from quadtrack.montecarlo import StudyConfig
+from quadtrack.scenario_sets import drawn_set, with_design
+from quadtrack.simulation.run import simulate_batch
+from quadtrack.tuning import (
+    FAIL_PENALTY,
+    SPACES,
+    StateMismatch,
+    cvar,
+    gains_at,
+    score,
+    tune,
+    unit_of,
+)
+
+STUDY = """
+[plant]
+rotor_min = 0.0
+rotor_max = 15.0
+[disturbance]
+kind = "seed"
+[simulation]
+duration = 1.0
+[uncertainty]
+mass_scale = [0.75, 1.25]
+inertia_scale = [0.75, 1.25]
+disturbance_phase = [0.0, 6.283185307179586]
+initial_position = [-0.3, 0.3]
+initial_attitude = [-0.2, 0.2]
+"""
+
+
+@pytest.fixture
+def study_file(tmp_path):
+    path = tmp_path / "train.toml"
+    path.write_text(STUDY)
+    return path
+
+
+def _train(path, runs=2, seed=0):
+    return drawn_set(StudyConfig.model_validate(cfg.read(path)), runs, seed)
+
+
+def _run(status="ok", late=0.5, errors=(0.1, 0.2, 0.3, 0.4), tilt=0.3):
+    return {
+        "status": status,
+        "funnel_worst_late": {"x": late, "psi": None},
+        "mean_abs_error": dict(zip(("x", "y", "z", "psi"), errors)),
+        "min_rotor_thrust": 1.0,
+        "peak_rotor_thrust": 14.0,
+        "peak_tilt": tilt,
+    }
+
+
+def test_cvar_is_the_mean_of_the_worst_share():
+    assert cvar([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0], 0.8) == pytest.approx(9.5)  # worst 2 of 10
+    assert cvar([3.0, 1.0, 2.0], 0.8) == 3.0  # ceil(0.2 x 3) = 1
+    assert cvar([2.0], 0.8) == 2.0
+
+
+def test_the_objective_keeps_success_as_a_constraint():
+    ok = _run()
+    s = score([ok, _run(errors=(0.2, 0.2, 0.2, 0.2))], ["a", "b"])
+    assert s.feasible and s.mean_error == pytest.approx(0.9) and s.cvar_error == pytest.approx(1.0)
+    assert s.objective == pytest.approx(1.9)
+    late = score([ok, _run(late=1.01)], ["a", "b"])  # left the band once the funnel had closed
+    tilted = score([ok, _run(tilt=0.61)], ["a", "b"])  # outside the shared budget
+    stopped = score([_run(status="funnel_exit"), _run(status="funnel_exit")], ["a", "b"])
+    for bad in (late, tilted):
+        assert not bad.feasible and bad.passed == 1 and bad.objective == pytest.approx(1.5 * FAIL_PENALTY + 2.0)
+    assert "b: " in late.reason and "tilt" in tilted.reason and stopped.reason == "a: funnel_exit"
+    assert stopped.objective == 4.0 * FAIL_PENALTY and stopped.mean_error is None
+    assert s.objective < late.objective < stopped.objective  # any pass beats any failure; fewer failures win
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_unit_coordinates_invert_the_ranges(name):
+    u = np.linspace(0.0, 1.0, sum(len(sp) for sp in SPACES[name].values()))
+    np.testing.assert_allclose(unit_of(name, gains_at(name, u)), u, atol=1e-12)
+    start = unit_of(name, GAINS[name])  # the search starts at the preset, inside the cube
+    assert all(0.0 <= v <= 1.0 for v in start)
+
+
+def test_toml_dumps_reads_back_exactly(tmp_path):
+    data = {"a": 1, "b": {"x": 0.1 + 0.2, "y": [1.0, -2.5e-07], "s": 'q"uote', "t": True, "n": None, "c": {"z": 3.0}}}
+    (tmp_path / "x.toml").write_text(cfg.dumps(data))
+    back = cfg.read(tmp_path / "x.toml")
+    assert back == {
+        "a": 1,
+        "b": {"x": 0.30000000000000004, "y": [1.0, -2.5e-07], "s": 'q"uote', "t": True, "c": {"z": 3.0}},
+    }
+
+
+def test_the_held_out_set_shares_no_draw_with_training(study_file):
+    train = _train(study_file, runs=3)
+    test = train.after(StudyConfig.model_validate(cfg.read(study_file)), 4)
+    assert test.parts[0].runs == range(3, 7) and test.names()[0] == "held-out[3]"
+    x0 = {tuple(s.x0) for s in train.specs("pid")}
+    assert x0.isdisjoint(tuple(s.x0) for s in test.specs("pid"))
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_tuning_is_seeded_and_resumes_where_it_stopped(name, study_file, tmp_path):
+    train = _train(study_file)
+    whole = tune(name, train, evaluations=6, population=2, seed=3)
+    again = tune(name, train, evaluations=6, population=2, seed=3)
+    assert whole.gains == again.gains and whole.history == again.history and len(whole.history) == 3
+    assert all(b <= a for a, b in zip(whole.history, whole.history[1:]))  # the best so far
+    state = tmp_path / f"{name}.state.json"
+    first = tune(name, train, evaluations=2, population=2, seed=3, state=state)  # "interrupted" after one
+    assert first.history == whole.history[:1] and len(json.loads(state.read_text())["generations"]) == 1
+    resumed = tune(name, train, evaluations=6, population=2, seed=3, state=state)
+    assert resumed.gains == whole.gains and resumed.history == whole.history and resumed.metrics == whole.metrics
+    with pytest.raises(StateMismatch, match="seed"):
+        tune(name, train, evaluations=6, population=2, seed=4, state=state)
+    other = tune(name, train, evaluations=6, population=2, seed=4)
+    assert other.history != whole.history  # the seed matters
+
+
+def test_tune_writes_a_configuration_simulate_flies_as_it_is(study_file, tmp_path):
+    out, flown = tmp_path / "tuned", tmp_path / "flown.json"
+    argv = ["tune", "sta", "--scenarios", str(study_file), "--runs", "2", "--evaluations", "4", "--population", "2"]
+    assert main([*argv, "--held-out-runs", "3", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    result = summary["controllers"]["sta"]
+    assert main(["simulate", str(out / "sta.toml"), "--json", str(flown), "--quiet"]) == 0
+    assert json.loads(flown.read_text())["metrics"] == result["toml_run"]
+    # the written gains, flown over the training scenarios, give the tuned metrics exactly
+    design = cfg.load(out / "sta.toml").controller.design()
+    train = _train(study_file)
+    batch = simulate_batch(with_design(train.specs("sta"), design), train.settings)
+    again = [run_metrics(batch.metrics[j], int(batch.status[j]), train.settings.dt) for j in range(len(train))]
+    assert dict(zip(train.names(), again)) == result["metrics"]
+    assert result["held_out"]["tuned"]["scenarios"] == 3 and "| sta | " in (out / "report.md").read_text()
+    # a rerun continues from the state (here: nothing left to do) and gives the same summary
+    assert main([*argv, "--held-out-runs", "3", "--out", str(out), "--quiet"]) == 0
+    assert json.loads((out / "summary.json").read_text()) == summary
+
+
+def test_tune_command_refuses_bad_budgets(capsys, study_file):
+    for bad in ("1", "two"):
+        assert main(["tune", "se3", "--evaluations", bad]) == 2
+        assert "--evaluations: must be a whole number >= 2" in capsys.readouterr().err
+    assert main(["tune", "se3", "--evaluations", "5", "--population", "2"]) == 2
+    assert "--evaluations (5) must be a multiple of --population (2), e.g. 4" in capsys.readouterr().err
+    for bad in ("-1", "1.5"):
+        assert main(["tune", "se3", "--seed", bad]) == 2
+        assert "--seed: must be a whole number in [0, 2**63)" in capsys.readouterr().err
+    assert main(["tune", "nope"]) == 2
+    wide = study_file.read_text().replace("[-0.3, 0.3]", "[-0.9, 0.9]")
+    study_file.write_text(wide)
+    assert main(["tune", "pid", "--scenarios", str(study_file)]) == 2
+    assert "initial_position" in capsys.readouterr().err
