@@ -1,0 +1,157 @@
+"""The envelope of a controller: success and error over a grid of start offsets and mass scales.
+
+One ``Axis`` moves one part of the start (an offset added to x0, y0, z0, the yaw psi0, or the tilt:
+phi0 and theta0 together) over ``points`` values in [-span, span]; every value is flown at every mass
+scale of the grid, everything else nominal. A grid point is applied to a controller's nominal run by
+the Monte-Carlo machinery (``montecarlo.draws.perturbed``), so it is the same run a study with those
+draws makes; all points of all controllers fly in one parallel ``simulate_batch``. A start outside
+one of the controller's funnels at t = 0 is not flown (the configuration would refuse it): its cell
+is empty.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import Config, FieldError, build_spec, check_initial_funnel
+from .metrics import run_metrics
+from .montecarlo import DRAW_COLUMNS, perturbed
+from .simulation.run import simulate_batch
+from .tuning import error, success
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A start offset of the grid: its name, the draw columns it sets, its half-width and unit."""
+
+    name: str
+    columns: tuple
+    span: float
+    unit: str
+
+    def values(self, points: int) -> np.ndarray:
+        return np.linspace(-self.span, self.span, points)
+
+
+AXES = (
+    Axis("x", ("dx0",), 0.45, "m"),
+    Axis("y", ("dy0",), 0.45, "m"),
+    Axis("z", ("dz0",), 0.5, "m"),
+    Axis("yaw", ("dpsi0",), 0.25, "rad"),
+    Axis("tilt", ("dphi0", "dtheta0"), 0.3, "rad"),
+)
+"""The default axes: each offset up to about what keeps the seed's start inside the seed's funnels."""
+MASS_SCALES = (0.75, 1.25)
+"""Default range of the mass scale."""
+
+
+@dataclass
+class Envelope:
+    """Per controller and axis: ``success`` (mass points x offset points; NaN where not flown) and
+    ``error`` (E of ``tuning.error``; NaN where not flown or not a success), the grid's values."""
+
+    controllers: tuple
+    axes: tuple
+    offsets: dict  # axis name -> offset values
+    masses: np.ndarray
+    success: dict  # controller -> axis name -> array
+    error: dict
+
+    def rate(self, name: str, axis: str | None = None) -> float:
+        """Share of the flown cells of ``name`` (on one axis, or all) that succeeded."""
+        cells = [self.success[name][a.name] for a in self.axes if axis in (None, a.name)]
+        values = np.concatenate([c.ravel() for c in cells])
+        values = values[np.isfinite(values)]
+        return float(values.mean()) if values.size else float("nan")
+
+    def to_json(self) -> dict:
+        def plain(a):
+            return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
+
+        return {
+            "controllers": list(self.controllers),
+            "axes": [{"name": a.name, "unit": a.unit, "offsets": self.offsets[a.name].tolist()} for a in self.axes],
+            "mass_scales": self.masses.tolist(),
+            "success": {n: {a: plain(v) for a, v in d.items()} for n, d in self.success.items()},
+            "error": {n: {a: plain(v) for a, v in d.items()} for n, d in self.error.items()},
+            "rates": {n: {a.name: self.rate(n, a.name) for a in self.axes} | {"all": self.rate(n)} for n in self.success},
+        }
+
+
+def _draws(axis: Axis, offset: float, mass: float) -> dict:
+    """One grid point as a row of draws (every other draw nominal)."""
+    d = {c: np.zeros(1) for c in DRAW_COLUMNS}
+    for c in ("mass_scale", "ix_scale", "iy_scale", "iz_scale"):
+        d[c] = np.ones(1)
+    d["disturbance_amplitude_scale"] = np.ones(1)
+    d["disturbance_frequency_scale"] = np.ones(1)
+    d["mass_scale"] = np.array([mass])
+    for c in axis.columns:
+        d[c] = np.array([offset])
+    d["noise_seed"] = np.zeros(1, dtype=np.int64)
+    return d
+
+
+def envelope(configs: dict, axes=AXES, points: int = 13, masses=MASS_SCALES, mass_points: int = 5) -> Envelope:
+    """Fly the grid for every controller of ``configs`` (name -> nominal Config, sharing [simulation]).
+
+    Parameters
+    ----------
+    configs : dict
+        Controller name -> its nominal configuration.
+    axes : sequence of Axis
+        The start offsets, each varied alone.
+    points, mass_points : int
+        Grid values per offset axis and of the mass scale.
+    masses : (float, float)
+        Range of the mass scale.
+
+    Returns
+    -------
+    Envelope
+    """
+    first: Config = next(iter(configs.values()))
+    settings = first.simulation.settings()
+    mass_values = np.linspace(masses[0], masses[1], mass_points)
+    offsets = {a.name: a.values(points) for a in axes}
+    batch, where = [], []
+    for name, config in configs.items():
+        spec = build_spec(config)
+        for a in axes:
+            for i, mass in enumerate(mass_values):
+                for j, offset in enumerate(offsets[a.name]):
+                    run = perturbed(spec, _draws(a, offset, mass), 0, np.zeros_like(spec.noise))
+                    try:
+                        check_initial_funnel(run)
+                    except FieldError:
+                        continue
+                    batch.append(run)
+                    where.append((name, a.name, i, j))
+    shape = (mass_points, points)
+    ok = {n: {a.name: np.full(shape, np.nan) for a in axes} for n in configs}
+    err = {n: {a.name: np.full(shape, np.nan) for a in axes} for n in configs}
+    if batch:
+        result = simulate_batch(batch, settings)
+        for k, (name, axis, i, j) in enumerate(where):
+            m = run_metrics(result.metrics[k], int(result.status[k]), settings.dt)
+            ok[name][axis][i, j] = float(success(m))
+            if success(m):
+                err[name][axis][i, j] = error(m)
+    return Envelope(tuple(configs), tuple(axes), offsets, mass_values, ok, err)
+
+
+def markdown(env: Envelope) -> str:
+    """Success rate per controller and axis, and the median E of the successful cells."""
+    head = ["Controller", *(f"{a.name} +-{a.span:g} {a.unit}" for a in env.axes), "all", "median E"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for n in env.controllers:
+        errors = np.concatenate([v.ravel() for v in env.error[n].values()])
+        errors = errors[np.isfinite(errors)]
+        median = f"{np.median(errors):.4f}" if errors.size else "-"
+        cells = [_pct(env.rate(n, a.name)) for a in env.axes]
+        lines.append("| " + " | ".join([n, *cells, _pct(env.rate(n)), median]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _pct(v: float) -> str:
+    return "-" if not np.isfinite(v) else f"{100 * v:.0f} %"
