@@ -74,7 +74,7 @@ class Envelope:
             "mass_scales": self.masses.tolist(),
             "success": {n: {a: plain(v) for a, v in d.items()} for n, d in self.success.items()},
             "error": {n: {a: plain(v) for a, v in d.items()} for n, d in self.error.items()},
-            "rates": {n: {a.name: self.rate(n, a.name) for a in self.axes} | {"all": self.rate(n)} for n in self.success},
+            "rates": {n: {**{a.name: self.rate(n, a.name) for a in self.axes}, "all": self.rate(n)} for n in self.success},
         }
 
 
