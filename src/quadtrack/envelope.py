@@ -64,6 +64,10 @@ class Envelope:
         values = values[np.isfinite(values)]
         return float(values.mean()) if values.size else float("nan")
 
+    def rates(self, name: str) -> dict:
+        """``rate`` of ``name`` per axis and over all of them ("all")."""
+        return {**{a.name: self.rate(name, a.name) for a in self.axes}, "all": self.rate(name)}
+
     def to_json(self) -> dict:
         def plain(a):
             return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
@@ -74,7 +78,7 @@ class Envelope:
             "mass_scales": self.masses.tolist(),
             "success": {n: {a: plain(v) for a, v in d.items()} for n, d in self.success.items()},
             "error": {n: {a: plain(v) for a, v in d.items()} for n, d in self.error.items()},
-            "rates": {n: {**{a.name: self.rate(n, a.name) for a in self.axes}, "all": self.rate(n)} for n in self.success},
+            "rates": {n: self.rates(n) for n in self.controllers},
         }
 
 

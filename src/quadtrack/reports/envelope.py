@@ -22,7 +22,8 @@ def heat_maps(env, which: str) -> Figure:
     if which == "error" and finite.size:
         norm = LogNorm(vmin=float(finite.min()), vmax=max(float(finite.max()), float(finite.min()) * 1.01))
     rows, cols = len(env.controllers), len(env.axes)
-    with matplotlib.rc_context(STYLE):
+    with matplotlib.rc_context():
+        matplotlib.rcParams.update(STYLE)  # type: ignore[arg-type]  # values of several types
         fig = Figure(figsize=(2.2 * cols + 1.2, 1.5 * rows + 0.8), layout="constrained")
         axes = fig.subplots(rows, cols, squeeze=False, sharey=True)
         image = None
