@@ -151,8 +151,8 @@ def _controller() -> list:
         out += [f"| `{law}` | `{k}` | {_range(info)} |" for k, info in model.model_fields.items()]
     out += [
         "",
-        "`quadtrack tune` reports `c` (= `surface.c3`, or the slope of the conventional surface), `L`",
-        "(= `observer_gain`) and the law's parameters by these names.",
+        "`quadtrack tune --out DIR` writes each tuned controller as `DIR/<controller>.toml` in these names",
+        "(its search's `c` is `surface.c3`, its `L` is `observer_gain`), which `quadtrack simulate` flies.",
         "",
     ]
     return out
