@@ -74,7 +74,7 @@ def test_the_objective_keeps_success_as_a_constraint():
     s = score([ok, _run(errors=(0.2, 0.2, 0.2, 0.2))], ["a", "b"])
     assert s.feasible and s.mean_error == pytest.approx(0.9) and s.cvar_error == pytest.approx(1.0)
     assert s.objective == pytest.approx(1.9)
-    late = score([ok, _run(late=1.01)], ["a", "b"])  # left the band once the funnel had closed
+    late = score([ok, _run(late=1.0)], ["a", "b"])  # reached the band's edge once the funnel had closed
     tilted = score([ok, _run(tilt=0.61)], ["a", "b"])  # outside the shared budget
     stopped = score([_run(status="funnel_exit"), _run(status="funnel_exit")], ["a", "b"])
     for bad in (late, tilted):

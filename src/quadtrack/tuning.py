@@ -122,9 +122,9 @@ FORMAT = "quadtrack-tune/1"
 
 
 def success(m: dict) -> bool:
-    """Whether a run succeeded: it ended normally and, once each funnel had closed, never used more
-    than its prescribed band (``funnel_worst_late`` <= 1 on every channel)."""
-    return m["status"] == "ok" and all(v is None or v <= 1.0 for v in m["funnel_worst_late"].values())
+    """Whether a run succeeded: it ended normally and, once each funnel had closed, every error stayed
+    inside it (``funnel_worst_late`` < 1 on every channel whose funnel closed)."""
+    return m["status"] == "ok" and all(v is None or v < 1.0 for v in m["funnel_worst_late"].values())
 
 
 def failure(m: dict) -> str:
