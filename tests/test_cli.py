@@ -518,6 +518,7 @@ REFUSED_OUTPUTS = {
     "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--evaluations", "2", "--population", "2"], "taken.json")],
     "montecarlo": [(["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.d"], "taken.d/summary.json")],
     "plot": [],  # draws saved runs, simulates nothing
+    "envelope": [(["envelope", CONFIG, "--out", "taken.d", "--points", "2"], "taken.d/envelope.json")],
 }
 
 
@@ -530,7 +531,7 @@ def test_every_command_refuses_an_existing_result_before_simulating(tmp_path, mo
     monkeypatch.chdir(tmp_path)
     _setup(tmp_path, "")
     (tmp_path / "taken.d").mkdir()
-    for name in ("results.json", "summary.json"):
+    for name in ("results.json", "summary.json", "envelope.json"):
         (tmp_path / "taken.d" / name).write_text("{}\n")
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
     for name, p in _subcommands().items():
