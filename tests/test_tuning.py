@@ -2,17 +2,19 @@
 the configuration ``quadtrack tune`` writes, flown by ``quadtrack simulate``."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from quadtrack import config as cfg
 from quadtrack.cli import main
+from quadtrack.config import build_spec
 from quadtrack.control.presets import GAINS, KINDS
 from quadtrack.metrics import run_metrics
 from quadtrack.montecarlo import StudyConfig
 from quadtrack.scenario_sets import drawn_set, with_design
-from quadtrack.simulation.run import simulate_batch
+from quadtrack.simulation.run import simulate, simulate_batch
 from quadtrack.tuning import (
     FAIL_PENALTY,
     SPACES,
@@ -20,6 +22,7 @@ from quadtrack.tuning import (
     cvar,
     gains_at,
     score,
+    success,
     tune,
     unit_of,
 )
@@ -162,3 +165,14 @@ def test_tune_command_refuses_bad_budgets(capsys, study_file):
     study_file.write_text(wide)
     assert main(["tune", "pid", "--scenarios", str(study_file)]) == 2
     assert "initial_position" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_the_published_robust_gains_fly_as_they_are(name):
+    """examples/robust-tuned/<controller>.toml (docs/tuning.md): a configuration of that controller on
+    the [0, 15] N rotors, whose nominal run succeeds."""
+    config = cfg.load(Path(__file__).resolve().parents[1] / "examples" / "robust-tuned" / f"{name}.toml")
+    assert config.controller.name == name and (config.plant.rotor_min, config.plant.rotor_max) == (0.0, 15.0)
+    settings = config.simulation.settings()
+    run = simulate(build_spec(config), settings, record=False)
+    assert success(run_metrics(run.metrics[0], int(run.status[0]), settings.dt))
