@@ -19,12 +19,13 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
 
 Every controller runs the observer with its own tuned gain L; ``-observer`` measures its share.
 
-Tuning (docs/tuning.md, quadtrack.tuning): every base controller's gains come from the same seeded
-search with the same number of candidates, under one shared budget in both seed scenarios: rotor
-thrust within ``ROTOR_BUDGET`` (thrust-to-weight about 3; hover is 4.9 N a rotor), peak tilt at most
-``TILT_BUDGET``, no divergence, and no funnel exit for the controllers that stop at one. Among the
-candidates inside the budget, the one with the smallest sum of the seed's four mean errors (x, y, z,
-psi) over both scenarios is kept in ``GAINS``. Ablations keep the proposed controller's gains.
+Tuning (docs/tuning.md): every base controller's gains come from the same seeded search (the one
+before quadtrack.tuning's CMA-ES) with the same number of candidates, under one shared budget in
+both seed scenarios: rotor thrust within ``ROTOR_BUDGET`` (thrust-to-weight about 3; hover is 4.9 N
+a rotor), peak tilt at most ``TILT_BUDGET``, no divergence, and no funnel exit for the controllers
+that stop at one. Among the candidates inside the budget, the one with the smallest sum of the
+seed's four mean errors (x, y, z, psi) over both scenarios is kept in ``GAINS``. Ablations keep the
+proposed controller's gains.
 
 The funnel of every preset is the same performance specification (``SEED_FUNNELS_*``): controllers
 that do not transform their error are monitored against it.
