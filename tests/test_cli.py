@@ -338,9 +338,24 @@ BAD_INPUTS = [
         ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--scheduler", "tcp://127.0.0.1:8786"],
         "pip install 'quadtrack[distributed]'",
     ),
+    (
+        "tune: evaluations not a multiple of the population",
+        "",
+        ["tune", "pid", "--evaluations", "5", "--population", "2"],
+        "--evaluations (5) must be a multiple of --population (2), e.g. 4",
+    ),
+    (
+        "tune: training starts outside a funnel",
+        '[disturbance]\nkind = "seed"\n[uncertainty]\ninitial_position = [-0.9, 0.9]',
+        ["tune", "pid", "--scenarios", CONFIG],
+        "uncertainty.initial_position",
+    ),
+    ("tune without cma installed", "", ["tune", "pid"], "pip install 'quadtrack[tune]'"),
+    ("envelope: one point per axis", "", ["envelope", "--out", "env", "--points", "1"], "--points: must be"),
 ]
 
 SETUPS = {
+    "tune without cma installed": lambda m: m.setitem(sys.modules, "cma", None),
     "recorded series beyond the memory": lambda m: m.setattr(study_module, "_available_memory", lambda: 16 * 2**30),
     "--runs beyond the free disk": lambda m: m.setattr(
         storage.shutil, "disk_usage", lambda path: SimpleNamespace(free=2**30)
