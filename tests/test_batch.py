@@ -32,12 +32,13 @@ def _with(spec, **changes):
 @pytest.fixture(scope="module")
 def specs():
     ppstsmc = build_spec(scenario_config("disturbed"))
+    seed_funnel = build_spec(scenario_config("disturbed", "ppstsmc-robust"))
     pid = build_spec(scenario_config("disturbed", "pid"))
     return {
         "ppstsmc": ppstsmc,
         "pid": pid,
         "noisy": dataclasses.replace(ppstsmc, noise=SIGMA, seed=12345),
-        "fast_start": _with(ppstsmc, x0=(L.VX, 5.0)),  # runs out of its x funnel
+        "fast_start": _with(seed_funnel, x0=(L.VX, 5.0)),  # runs out of its x funnel
         "observer_unstable": _with(ppstsmc, gains=((3, L.G_LOBS), 3000.0)),  # L dt = 3: Euler blows up
         "negative_gain": _with(pid, gains=((3, L.G_R0), -50.0)),  # a roll loop that pushes away
         "spinning": _with(pid, x0=(L.DPHI, 900.0)),  # starts just below the rate sanity limit

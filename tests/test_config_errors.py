@@ -298,7 +298,9 @@ def test_the_initial_error_must_start_inside_its_funnel(channel, field, index):
     loop = "inner" if channel == "psi" else "outer"
     funnel = {"rho0": 1.0, "rhoinf": 0.02, "kappa": 1.0, "delta_plus": 0.5, "delta_minus": 2.0}
     ref = 0.5 if channel == "z" else 0.0
-    base = {"controller": {loop: {"funnel": {channel: funnel}}}}
+    # the seed's funnel: one that opens from the error (free_start) admits every start, and so does a
+    # loop on the raw error, which is only monitored against its funnel
+    base = {"controller": {"name": "ppstsmc-robust", loop: {"funnel": {channel: funnel}}}}
     start = list(C.InitialConfig().model_dump()[field])
 
     def with_error(e):
@@ -315,6 +317,8 @@ def test_the_initial_error_must_start_inside_its_funnel(channel, field, index):
             f"{ref + 2.0:.6g}"
         )
         assert f"controller.{loop}.funnel.{channel}" in message
+        for name in ("ppstsmc", "pid"):
+            C.Config.model_validate(C._merge(with_error(e), {"controller": {"name": name}}))
 
 
 def test_tables_and_arrays_of_the_wrong_kind_are_refused():

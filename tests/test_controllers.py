@@ -233,6 +233,8 @@ INGREDIENTS = {
     "surface": slice(L.G_C1, L.G_A + 1),
     "reaching law": slice(L.G_R0, L.G_R0 + L.N_REACH),
     "observer": slice(L.G_LOBS, L.G_LOBS + 1),
+    "funnel options": slice(L.G_START, L.G_WDECAY + 1),
+    "antiwindup": slice(L.G_HOLD, L.G_HOLD + 1),
 }
 
 
@@ -264,6 +266,10 @@ def _differences(a: str, b: str) -> set:
         ("ppstsmc-surface", "surface"),
         ("ppstsmc-expgain", "reaching law"),
         ("ppstsmc-observer", "observer"),
+        ("ppstsmc-freestart", "funnel options"),
+        ("ppstsmc-satwiden", "funnel options"),
+        ("ppstsmc-recovery", "funnel options"),
+        ("ppstsmc-antiwindup", "antiwindup"),
         ("eerl-observer", "observer"),
         ("ifpprl-observer", "observer"),
         ("pid-observer", "observer"),

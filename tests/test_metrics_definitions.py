@@ -78,10 +78,16 @@ def test_every_metric_is_its_definition_over_the_recorded_run(preset, rotor_max)
 
 
 def test_a_stopped_run_reports_when_and_why():
-    """Rotors limited to 5.5 N cannot follow the seed's climb: the run leaves its funnel; the metrics say
-    when, and the series ends one step before (the last step was measured, not flown)."""
+    """Rotors limited to 5.5 N cannot follow the seed's climb: the run leaves its funnel (the seed's,
+    which neither widens nor re-opens); the metrics say when, and the series ends one step before (the
+    last step was measured, not flown)."""
     cfg = quadtrack.load_config(
-        {"disturbance": {"kind": "seed"}, "plant": {"rotor_max": 5.5}, "simulation": {"duration": 2.0}}
+        {
+            "controller": {"name": "ppstsmc-robust"},
+            "disturbance": {"kind": "seed"},
+            "plant": {"rotor_max": 5.5},
+            "simulation": {"duration": 2.0},
+        }
     )
     run = quadtrack.simulate(cfg)
     m, t = run.metrics, run.series["t"]

@@ -170,9 +170,10 @@ def test_summary_statistics_and_success_rate(tmp_path):
 
 def test_divergent_runs_count_as_failures(tmp_path):
     study = {**STUDY, "uncertainty": {"disturbance_amplitude_scale": [1.0, 60.0]}}  # up to 60 m/s^2
-    rows, summary = _rows(_plan(runs=8, controllers=("ppstsmc",), study=study), tmp_path)
+    # the seed's funnel, which an exit ends (the robust options fly these runs to the end)
+    rows, summary = _rows(_plan(runs=8, controllers=("ppstsmc-robust",), study=study), tmp_path)
     diverged = [r for r in rows if r["diverged"]]
-    s = summary["controllers"]["ppstsmc"]
+    s = summary["controllers"]["ppstsmc-robust"]
     assert 0 < len(diverged) < 8 and s["diverged"] == len(diverged)
     assert s["success_rate"] == 1 - len(diverged) / 8
     assert all(r["status"] == "funnel_exit" and r["success"] is False for r in diverged)
@@ -224,7 +225,9 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
     bad = _toml(tmp_path, "[uncertainty]\nmass_scale = [1.2, 0.8]\n", "bad")
     assert main(["montecarlo", bad, "--runs", "4", "--seed", "1"]) == 2
     assert "uncertainty.mass_scale" in capsys.readouterr().err
-    far = _toml(tmp_path, "[uncertainty]\ninitial_position = [-1.0, 1.0]\n", "far")
+    far = _toml(  # the seed's funnel cannot open from the error (the default controller's can: accepted)
+        tmp_path, '[controller]\nname = "ppstsmc-robust"\n[uncertainty]\ninitial_position = [-1.0, 1.0]\n', "far"
+    )
     assert main(["montecarlo", far, "--runs", "4", "--seed", "1"]) == 2
     assert "uncertainty.initial_position" in capsys.readouterr().err
     none = _toml(tmp_path, "[uncertainty]\ndisturbance_phase = [0.0, 1.0]\n", "none")

@@ -250,11 +250,13 @@ def test_progress_shows_on_a_terminal_only(monkeypatch, capsys):
 
 def _stopped_runs():
     """A run that stops at its first step (beta = 1000: the gain would overflow at once; no sample
-    recorded), one that leaves its funnel at 75 ms, and a one-sample prefix of it, all 0.2 s long."""
+    recorded), one that leaves its funnel (the seed's, which an exit ends) at 75 ms, and a one-sample
+    prefix of it, all 0.2 s long."""
     base = with_overrides(scenario_config("disturbed"), simulation={"duration": 0.2})
     controller = base.model_dump()["controller"]
     at_once = with_overrides(base, controller={**controller, "outer": {"law_params": {"beta": 1000.0}}})
-    pushed = with_overrides(base, disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]})
+    seed_funnel = with_overrides(scenario_config("disturbed", "ppstsmc-robust"), simulation={"duration": 0.2})
+    pushed = with_overrides(seed_funnel, disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]})
     study = run_study({"disturbed": {"ppstsmc": at_once, "eerl": pushed}}).runs["disturbed"]
     empty, early = (saved.from_outcome("disturbed", c, study[c]) for c in ("ppstsmc", "eerl"))
     one = saved.RecordedRun({k: v[:1] for k, v in early.series.items()}, {**early.metadata, "controller": "sta"})

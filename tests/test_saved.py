@@ -124,7 +124,7 @@ def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
     sample for it (its inputs were never computed): the series ends one step earlier, and the metadata
     says so in ``recorded_until`` rather than leaving readers to take valid_until for the last sample."""
     config = with_overrides(
-        scenario_config("disturbed"),
+        scenario_config("disturbed", "ppstsmc-robust"),  # the seed's funnel: an exit ends the run
         simulation={**SHORT, "duration": 0.2},
         disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
     )

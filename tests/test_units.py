@@ -104,7 +104,7 @@ def test_every_preset_holds_hover_on_the_exact_model(preset):
 
 
 def test_a_controller_that_gives_up_returns_no_thrust():
-    controller = quadtrack.Controller("ppstsmc")
+    controller = quadtrack.Controller({"controller": {"name": "ppstsmc-robust"}})  # the seed's funnel
     far = quadtrack.measurement(position=(5.0, 0.0, 0.0))  # outside the x funnel (rho0 = 0.7 m)
     controller.reset(far)
     f = controller.step(0.0, far, quadtrack.Reference()(0.0))

@@ -37,7 +37,14 @@ G_C1, G_C2, G_C3, G_C4, G_A = 5, 6, 7, 8, 9  # sliding surface, section 4
 G_R0 = 10  # first of the reaching law's slots, section 5 (meaning per law: control/reaching.py)
 N_REACH = 6
 G_LOBS = G_R0 + N_REACH  # observer gain L, section 7 (0 switches the observer off exactly)
-N_GAIN = G_LOBS + 1
+# funnel options (control/funnel.py, docs/controller-math.md section 9); 0 switches each off exactly
+G_START = G_LOBS + 1  # share |e(0)| / rho(0) of a funnel opened from the first error (0: rho(0) = rho0)
+G_KCHI = G_START + 1  # rate k of the saturation-aware widening's auxiliary system (1/s)
+G_RECOVER = G_KCHI + 1  # share |e| / bound at which the funnel is re-opened from the error
+G_REOPEN = G_RECOVER + 1  # share |e| / bound of a funnel re-opened from the error
+G_WDECAY = G_REOPEN + 1  # decay rate of the width added at the start or at a recovery (1/s)
+G_HOLD = G_WDECAY + 1  # 1: the law's integral holds while it would push further into saturation (anti-windup)
+N_GAIN = G_HOLD + 1
 
 # --- loop-level controller settings ----------------------------------------------------------
 C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
@@ -59,7 +66,12 @@ CS_ZLAW = 0  # reaching-law states of the six channels (super-twisting integral,
 CS_ZOBS = CS_ZLAW + N_CHANNEL  # disturbance-observer states z of the six channels
 CS_FILTER = CS_ZOBS + N_CHANNEL  # command filter: phi_d, phi_d', theta_d, theta_d'
 CS_T0 = CS_FILTER + 4  # time of the reset: the funnels run on t - t0
-N_CSTATE = CS_T0 + 1
+CS_WIDE = CS_T0 + 1  # width added to each funnel when it was opened from the error, at time CS_TWIDE
+CS_TWIDE = CS_WIDE + N_CHANNEL  # time (on the funnels' clock t - t0) at which each width CS_WIDE was added
+CS_CHI = CS_TWIDE + N_CHANNEL  # saturation-aware widening: chi1 of the six channels, then chi2
+CS_DU = CS_CHI + 2 * N_CHANNEL  # the last step's G (u_realised - u_commanded) of the six channels
+CS_OPENED = CS_DU + N_CHANNEL  # 1 once the first step has opened the funnels, else 0
+N_CSTATE = CS_OPENED + 1
 
 # --- a controller's diagnostics of one step (for the monitor, the metrics and the recorder) -------
 DG_S = 0  # sliding variables s of the six channels
@@ -69,7 +81,9 @@ DG_E = DG_RHO + N_CHANNEL  # the errors the controller acted on (from the measur
 DG_ATT = DG_E + N_CHANNEL  # the inner loop's references phi_d, theta_d, psi_d at this step
 DG_U = DG_ATT + 3  # commanded U1..U4
 DG_LIMITED = DG_U + 4  # 1 when the thrust extraction was limited (u_z floor, tilt bound), else 0
-N_DIAG = DG_LIMITED + 1
+DG_BOUND = DG_LIMITED + 1  # the funnel bound each channel's law used: rho(t) and its widening
+DG_REOPEN = DG_BOUND + N_CHANNEL  # 1 for a channel whose funnel was re-opened at this step, else 0
+N_DIAG = DG_REOPEN + N_CHANNEL
 
 # --- reference parameters (meaning per kind: references.py) -----------------------------------
 N_REF = 8
@@ -133,7 +147,11 @@ M_N_SAMPLES = M_SAT_STEPS + 1
 M_T_END = M_N_SAMPLES + 1  # time of the last valid sample
 M_T_STATUS = M_T_END + 1  # time the status was raised (NaN when the run ended normally)
 M_T_LIMITED = M_T_STATUS + 1  # first time the thrust extraction was limited (NaN if never)
-N_METRIC = M_T_LIMITED + 1
+M_RECOVERIES = M_T_LIMITED + 1  # funnel re-openings (recoveries) per channel
+M_T_RECOVER_FIRST = M_RECOVERIES + N_CHANNEL  # first and last time of a recovery (NaN if none)
+M_T_RECOVER_LAST = M_T_RECOVER_FIRST + 1
+M_WIDENED_STEPS = M_T_RECOVER_LAST + 1  # control steps at which a law's bound was wider than the prescribed funnel
+N_METRIC = M_WIDENED_STEPS + 1
 
 # --- run status -------------------------------------------------------------------------------
 ST_OK, ST_NONFINITE, ST_STATE_LIMIT, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW = 0, 1, 2, 3, 4

@@ -12,6 +12,14 @@ The seed names its table columns but defines none of them; the definitions used 
 - funnel_exits: number of times an error left its prescribed-performance funnel (every controller
   is monitored with the same funnel); funnel_worst: max over the run of |e| / bound (< 1 inside);
   funnel_worst_late: the same once the funnel has closed, rho(t) <= 1.5 rhoinf (null before).
+- success (one definition for every controller, with or without a funnel): the run did not diverge
+  (status ok) and, once each prescribed funnel has closed, every error stayed inside it:
+  funnel_worst_late < 1 on every channel (a channel whose funnel has not closed by the end of the run
+  has nothing to break). The prescribed funnel is the configuration's, never a widened or re-opened one.
+- funnel_recoveries: times a law re-opened its funnel from the error (the ``recovery`` option), with
+  the first and last time; funnel_widened_time: time during which a law's bound was wider than the
+  prescribed funnel (``free_start``, ``saturation_widening``, ``recovery``). Reported beside success,
+  never counted as it.
 - peak_rotor_thrust / min_rotor_thrust: extremes over the run and the four rotors (N), as produced.
 - peak_tilt: max over the run of acos(cos phi cos theta) (rad).
 - chattering: total variation of each U_i divided by the run's length, sum |U_i(k+1) - U_i(k)| / T
@@ -37,15 +45,19 @@ from .layout import (
     M_N_SAMPLES,
     M_PEAK_F,
     M_PEAK_TILT,
+    M_RECOVERIES,
     M_SAT_STEPS,
     M_SUM_ABS_E,
     M_T10,
     M_T90,
     M_T_END,
     M_T_LIMITED,
+    M_T_RECOVER_FIRST,
+    M_T_RECOVER_LAST,
     M_T_STATUS,
     M_TSETTLE,
     M_TV_U,
+    M_WIDENED_STEPS,
     STATUS_NAMES,
     STATUS_TEXT,
 )
@@ -61,6 +73,9 @@ DEFINITIONS = {
     "funnel_exits": "times an error left the prescribed-performance funnel",
     "funnel_worst_late": f"largest |e| / funnel bound once the funnel has closed (rho <= {FUNNEL_CLOSED:g} "
     "rhoinf), over the channels: the share of the prescribed steady-state band used",
+    "success": f"did not diverge, and every error stayed inside its prescribed funnel once it had closed "
+    f"(rho <= {FUNNEL_CLOSED:g} rhoinf)",
+    "funnel_recoveries": "times a law re-opened its funnel from the error instead of ending the run",
     "peak_rotor_thrust": "largest rotor thrust over the run (N)",
     "peak_tilt": "largest acos(cos phi cos theta) (rad)",
     "chattering": "total variation of U_i per second, sum |dU_i| / T",
@@ -81,6 +96,13 @@ def worst_channel(metrics: dict, key: str):
     return max(values) if values else None
 
 
+def succeeded(status: int, late) -> bool:
+    """Success, defined once for every controller: status ``status`` is ok (the run did not diverge)
+    and no channel's ``late`` figure (funnel_worst_late: |e| / prescribed bound once the funnel has
+    closed; NaN or None where it has not closed) reached 1."""
+    return status == 0 and not any(v is not None and v >= 1.0 for v in late)
+
+
 def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
     """The JSON-ready metrics of one run from its kernel metrics row ``m``."""
     n = max(m[M_N_SAMPLES], 1.0)
@@ -99,9 +121,11 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
     rise_time["min"] = min(table_rises) if table_rises else None
     rise_time["max"] = max(table_rises) if table_rises and not never else None
     rise_time["never"] = never
+    late = {c: _finite(m[M_FUNNEL_LATE + i]) for i, c in enumerate(CHANNELS)}
     return {
         "status": STATUS_NAMES[status],
         "diverged": status != 0,
+        "success": succeeded(status, late.values()),
         "status_time": _finite(m[M_T_STATUS]),
         "status_text": STATUS_TEXT[status],
         "valid_until": _finite(m[M_T_END]),
@@ -113,7 +137,12 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         "funnel_exits": int(m[M_FUNNEL_EXITS : M_FUNNEL_EXITS + 6].sum()),
         "funnel_exits_per_channel": {c: int(m[M_FUNNEL_EXITS + i]) for i, c in enumerate(CHANNELS)},
         "funnel_worst": {c: _finite(m[M_FUNNEL_WORST + i]) for i, c in enumerate(CHANNELS)},
-        "funnel_worst_late": {c: _finite(m[M_FUNNEL_LATE + i]) for i, c in enumerate(CHANNELS)},
+        "funnel_worst_late": late,
+        "funnel_recoveries": int(m[M_RECOVERIES : M_RECOVERIES + 6].sum()),
+        "funnel_recoveries_per_channel": {c: int(m[M_RECOVERIES + i]) for i, c in enumerate(CHANNELS)},
+        "funnel_recovery_first": _finite(m[M_T_RECOVER_FIRST]),
+        "funnel_recovery_last": _finite(m[M_T_RECOVER_LAST]),
+        "funnel_widened_time": float(m[M_WIDENED_STEPS] * dt),
         "peak_rotor_thrust": _finite(m[M_PEAK_F]),
         "min_rotor_thrust": _finite(m[M_MIN_F]),
         "peak_tilt": _finite(m[M_PEAK_TILT]),

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import layout as L
+from ..control.funnel import TR_FUNNEL
 from ..disturbances import DISTURBANCES
 from ..references import REFERENCES
 from ..registry import check_structure
@@ -29,7 +30,8 @@ so wn dt < 0.5 keeps both positive (no ringing at the control rate, like the con
 
 def check_rates(controller: ControllerConfig, dt: float) -> None:
     """Refuse controller states that the control period dt cannot step stably by Euler: the observer
-    needs L dt < 1, the command filter wn dt < 0.5 (``OBSERVER_STEP_LIMIT``, ``FILTER_STEP_LIMIT``)."""
+    needs L dt < 1, the saturation-aware widening k dt < 1, the command filter wn dt < 0.5
+    (``OBSERVER_STEP_LIMIT``, ``FILTER_STEP_LIMIT``)."""
     d = controller.design()
     for where, loop in (("outer", d.outer), ("inner", d.inner)):
         if not loop.observer_gain * dt < OBSERVER_STEP_LIMIT:
@@ -38,6 +40,14 @@ def check_rates(controller: ControllerConfig, dt: float) -> None:
                 "too large for the control period",
                 loop.observer_gain,
                 f"L dt < {_num(OBSERVER_STEP_LIMIT)}, so L < {_num(OBSERVER_STEP_LIMIT / dt)} at dt = {_num(dt)}",
+            )
+        options = loop.funnel_options
+        if options.saturation_widening and not options.saturation_rate * dt < OBSERVER_STEP_LIMIT:
+            raise FieldError(
+                ("controller", where, "funnel_options", "saturation_rate"),
+                "too large for the control period",
+                options.saturation_rate,
+                f"k dt < {_num(OBSERVER_STEP_LIMIT)}, so k < {_num(OBSERVER_STEP_LIMIT / dt)} at dt = {_num(dt)}",
             )
     if not controller.filter_wn * dt < FILTER_STEP_LIMIT:
         raise FieldError(
@@ -80,12 +90,17 @@ def shared_settings(configs) -> SimSettings:
 
 
 def check_initial_funnel(spec: RunSpec) -> None:
-    """Refuse a start outside a funnel: -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi
-    (phi and theta start on their command by construction of the command filter)."""
+    """Refuse a start outside a funnel that the law needs and that cannot open from the error:
+    -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi of a loop on the funnel transform without
+    the ``free_start`` option (phi and theta start on their command by construction of the command
+    filter; a loop on the raw error is only monitored against its funnel)."""
     r = np.zeros((4, 3))
     reference_at(spec.structure.reference, 0.0, spec.ref, r)
+    transforms = (spec.structure.outer_transform,) * 3 + (spec.structure.inner_transform,) * 3
     for c, row in zip((0, 1, 2, 5), (0, 1, 2, 3)):
         g = spec.gains[c]
+        if transforms[c] != TR_FUNNEL or g[L.G_START] > 0.0:
+            continue
         x0, x_d = spec.x0[c], r[row, 0]
         lo, hi = -g[L.G_DPLUS] * g[L.G_RHO0], g[L.G_DMINUS] * g[L.G_RHO0]
         if not lo < x0 - x_d < hi:

@@ -14,7 +14,7 @@ from pydantic import Field, create_model, field_validator, model_validator
 from pydantic_core import PydanticUndefined
 
 from .. import layout as L
-from ..control.design import Design, Funnel, Loop, Surface
+from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
@@ -136,6 +136,48 @@ class SurfaceConfig(_Section):
     a: Real = Field(gt=1, lt=2, description="1 < a < 2 keeps |lam|^(a-1) bounded at 0")
 
 
+_OPTIONS = FunnelOptions()
+
+
+class FunnelOptionsConfig(_Section):
+    """Options of the funnel transform, each off unless the preset sets it (docs/controller-math.md
+    section 9); a loop on the raw error ignores them."""
+
+    free_start: bool = Field(
+        _OPTIONS.free_start,
+        description="open the funnel from the first error (roll, pitch: against the first attitude command), "
+        "so every start is admitted",
+    )
+    saturation_widening: bool = Field(
+        _OPTIONS.saturation_widening,
+        description="widen the bound while the realised input differs from the commanded one",
+    )
+    recovery: bool = Field(
+        _OPTIONS.recovery, description="re-open a bound the error has used up instead of ending the run"
+    )
+    margin: Real = Field(_OPTIONS.margin, gt=0, lt=1, description="share |e| / bound of a funnel opened from the error")
+    saturation_rate: Real = Field(
+        _OPTIONS.saturation_rate, gt=0, description="rate k of the widening's auxiliary system (1/s)"
+    )
+    recovery_share: Real = Field(
+        _OPTIONS.recovery_share, gt=0, lt=1, description="share |e| / bound at which the funnel is re-opened"
+    )
+    width_decay: Real = Field(
+        _OPTIONS.width_decay, gt=0, description="the width added at an opening decays at width_decay x kappa"
+    )
+
+    @model_validator(mode="after")
+    def _shares(self):
+        if not self.recovery_share > self.margin:
+            raise FieldError(
+                ("recovery_share",),
+                "must be above margin (a re-opened funnel would be used up at once)",
+                self.recovery_share,
+                f"margin = {_num(self.margin)} < recovery_share < 1",
+            )
+        return self
+
+
 def parameter_field(p: Parameter):
     """The pydantic field of a piece's parameter: its bounds, its default (none: it must be given), its unit."""
     return Field(PydanticUndefined if p.default is None else p.default, description=p.unit or None, **p.bounds)
@@ -164,6 +206,12 @@ class LoopConfig(_Section):
     surface: SurfaceConfig
     funnel: dict[str, FunnelConfig]
     observer_gain: Real = Field(ge=0, description="L of the observer; 0 switches it off")
+    funnel_options: FunnelOptionsConfig = Field(default_factory=FunnelOptionsConfig)
+    antiwindup: bool = Field(
+        False,
+        description="the reaching law's integral holds while it would push the command further beyond "
+        "what the rotors, the tilt bound or the u_z floor let through (conditional integration)",
+    )
 
     @model_validator(mode="after")
     def _law_params(self):
@@ -243,6 +291,8 @@ def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
         surface=Surface(**merged.surface.model_dump()),
         funnels=tuple(Funnel(**merged.funnel[c].model_dump()) for c in channels),
         observer_gain=merged.observer_gain,
+        funnel_options=FunnelOptions(**merged.funnel_options.model_dump()),
+        antiwindup=merged.antiwindup,
     )
 
 

@@ -26,23 +26,36 @@ from ..layout import (
     C_FILTER_WN,
     C_TILT_MAX,
     C_UZ_MIN,
+    CS_CHI,
+    CS_DU,
     CS_FILTER,
+    CS_OPENED,
     CS_T0,
+    CS_TWIDE,
+    CS_WIDE,
     CS_ZLAW,
     CS_ZOBS,
     DG_ATT,
+    DG_BOUND,
     DG_DHAT,
     DG_E,
     DG_LIMITED,
+    DG_REOPEN,
     DG_RHO,
     DG_S,
     DG_U,
     G_DMINUS,
     G_DPLUS,
+    G_HOLD,
     G_KAPPA,
+    G_KCHI,
     G_LOBS,
+    G_RECOVER,
+    G_REOPEN,
     G_RHO0,
     G_RHOINF,
+    G_START,
+    G_WDECAY,
     K_BODY,
     K_CTRL,
     K_DT,
@@ -64,12 +77,13 @@ from ..layout import (
     ST_OK,
 )
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
-from ..model.attitude import extract
+from ..model.attitude import extract, virtual_inputs
 from ..model.dynamics import drift, input_gain, rigid_body
 from . import command_filter, observer
 from .channel import control
-from .funnel import TR_FUNNEL, bound_ratio, performance_from_decay
+from .funnel import TR_FUNNEL, bound_ratio, opening_width, performance_from_decay, widened
 from .geometric import attitude_errors, collective_thrust
+from .reaching import reaching_law
 
 # Slots of ``codes`` the cascade reads (simulation.kernel.Structure).
 CODE_OUTER_TRANSFORM, CODE_OUTER_LAW, CODE_INNER_TRANSFORM, CODE_INNER_LAW, CODE_ATTITUDE = 0, 1, 2, 3, 6
@@ -125,7 +139,7 @@ def funnels(t, gains, out):
 
 
 @jit
-def _failure(codes, e_seen, fun, gains):
+def _failure(codes, e_seen, bnd, gains):
     """Why a control law gave up: an error it saw was not a number (a non-finite measurement or
     reference), or left the funnel of a funnel-transformed loop, or else a gain was about to overflow."""
     for c in range(6):
@@ -133,17 +147,18 @@ def _failure(codes, e_seen, fun, gains):
             return ST_NONFINITE
     for c in range(6):
         if codes[CODE_OUTER_TRANSFORM if c < 3 else CODE_INNER_TRANSFORM] == TR_FUNNEL:
-            if bound_ratio(e_seen[c], fun[c, 0], gains[c, G_DPLUS], gains[c, G_DMINUS]) >= 1.0:
+            if bound_ratio(e_seen[c], bnd[c, 0], gains[c, G_DPLUS], gains[c, G_DMINUS]) >= 1.0:
                 return ST_FUNNEL_EXIT
     return ST_GAIN_OVERFLOW
 
 
 @jit
 def workspace():
-    """Scratch arrays of ``step``: funnels (6, 3), drift (6), errors (6), attitude references and errors
-    (3, 3) each, the geometric errors' rotations (18), virtual inputs (3), U (4), the believed rotor
-    thrusts (4) and U (4)."""
+    """Scratch arrays of ``step``: prescribed funnels and the laws' bounds (6, 3) each, drift (6), errors
+    (6), attitude references and errors (3, 3) each, the geometric errors' rotations (18), virtual
+    inputs (3), U (4), the believed rotor thrusts (4) and U (4)."""
     return (
+        np.zeros((6, 3)),
         np.zeros((6, 3)),
         np.zeros(6),
         np.zeros(6),
@@ -155,6 +170,80 @@ def workspace():
         np.zeros(4),
         np.zeros(4),
     )
+
+
+@jit
+def _set_bound(c, tau, gains, state, fun, bnd):
+    """Channel c's bound at funnel time tau into ``bnd``: its prescribed funnel widened by its state
+    (``funnel.widened``); a leading saturation widening becomes the width that decays once it falls
+    behind."""
+    g = gains[c]
+    width = state[CS_WIDE + c]
+    if width != 0.0:
+        width *= math.exp(-g[G_WDECAY] * (tau - state[CS_TWIDE + c]))
+    chi1 = state[CS_CHI + c]
+    fn = (fun[c, 0], fun[c, 1], fun[c, 2])
+    bnd[c, 0], bnd[c, 1], bnd[c, 2], leads = widened(fn, width, g[G_WDECAY], chi1, state[CS_CHI + 6 + c], g[G_KCHI])
+    if leads:
+        state[CS_WIDE + c], state[CS_TWIDE + c] = abs(chi1), tau
+
+
+@jit
+def _reopen(c, tau, e, gains, state, fun, bnd, diag):
+    """Re-open channel c's funnel from the error e (section 9): the width that gives e the share
+    G_REOPEN of the bound, from tau on, with the saturation widening folded into it; reported in
+    ``diag`` (DG_REOPEN)."""
+    g = gains[c]
+    state[CS_WIDE + c] = opening_width(e, fun[c, 0], g[G_REOPEN], g[G_DPLUS], g[G_DMINUS])
+    state[CS_TWIDE + c] = tau
+    state[CS_CHI + c], state[CS_CHI + 6 + c] = 0.0, 0.0
+    _set_bound(c, tau, gains, state, fun, bnd)
+    diag[DG_REOPEN + c] = 1.0
+
+
+@jit
+def _robust_channel(c, transform, law, e, ed, xdd, e_start, tau, gains, cfg, state, meas, fun, bnd, fm, diag):
+    """Channel c's input (``_channel``) against its bound (section 9). Under the funnel transform: at
+    the first step a funnel of the option G_START is opened so that e_start takes that share of it;
+    with the option G_RECOVER, a bound that e has used up to that share is re-opened from e, and so is
+    one at which the law cannot be evaluated (its exponential gain about to overflow), with the law's
+    state restarted. A loop on the raw error has no funnel to open: its bound is the prescribed
+    funnel. The bound goes into ``diag`` (DG_BOUND). Returns ``(u, ok)``."""
+    g = gains[c]
+    dp, dm = g[G_DPLUS], g[G_DMINUS]
+    funnel = transform == TR_FUNNEL
+    if funnel and state[CS_OPENED] == 0.0 and g[G_START] > 0.0:
+        state[CS_WIDE + c] = opening_width(e_start, fun[c, 0], g[G_START], dp, dm)
+        state[CS_TWIDE + c] = tau
+    if funnel:
+        _set_bound(c, tau, gains, state, fun, bnd)
+    else:
+        bnd[c, 0], bnd[c, 1], bnd[c, 2] = fun[c, 0], fun[c, 1], fun[c, 2]
+    diag[DG_REOPEN + c] = 0.0
+    recover = funnel and g[G_RECOVER] > 0.0
+    if recover and bound_ratio(e, bnd[c, 0], dp, dm) >= g[G_RECOVER]:
+        _reopen(c, tau, e, gains, state, fun, bnd, diag)
+    u, ok = _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, bnd, fm, diag)
+    if not ok and recover and math.isfinite(e):
+        _reopen(c, tau, e, gains, state, fun, bnd, diag)
+        state[CS_ZLAW + c] = 0.0
+        u, ok = _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, bnd, fm, diag)
+    diag[DG_BOUND + c] = bnd[c, 0]
+    return u, ok
+
+
+@jit
+def _saturation_step(c, delta, gains, state, dt):
+    """Channel c's input shortfall delta = G (u_realised - u_commanded) (section 9): kept for the
+    anti-windup (G_HOLD), and the auxiliary system of the saturation-aware widening stepped by Euler
+    over dt, chi1' = chi2 - k chi1, chi2' = -k chi2 + delta; k = 0 switches it off (chi stays 0)."""
+    if gains[c, G_HOLD] != 0.0:
+        state[CS_DU + c] = delta
+    k = gains[c, G_KCHI]
+    if k > 0.0:
+        chi1, chi2 = state[CS_CHI + c], state[CS_CHI + 6 + c]
+        state[CS_CHI + c] = chi1 + dt * (chi2 - k * chi1)
+        state[CS_CHI + 6 + c] = chi2 + dt * (delta - k * chi2)
 
 
 @jit
@@ -177,8 +266,22 @@ def _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, fun, fm, di
         state[CS_ZLAW + c],
     )
     diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
-    state[CS_ZLAW + c] += cfg[K_DT] * z_rate
+    z, dz = state[CS_ZLAW + c], cfg[K_DT] * z_rate
+    if state[CS_DU + c] != 0.0 and dz != 0.0 and _winds_up(law, s, e, gains[c], z, dz, state[CS_DU + c]):
+        dz = 0.0
+    state[CS_ZLAW + c] = z + dz
     return u, ok
+
+
+@jit
+def _winds_up(law, s, e, g, z, dz, shortfall):
+    """Whether the law's integral step z -> z + dz would push its command further the way the realised
+    input fell short of it at the last step (``shortfall`` = G (u_realised - u_commanded), kept only
+    with the anti-windup option G_HOLD): u grows with the law's s' target (G r > 0), so the step winds
+    up when it moves that target against the shortfall (conditional integration)."""
+    now = reaching_law(law, s, e, g, z)[0]
+    then = reaching_law(law, s, e, g, z + dz)[0]
+    return (then - now) * shortfall < 0.0
 
 
 @jit
@@ -186,29 +289,33 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace()``."""
-    fun, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
+    fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
     outer_tr, outer_law = codes[CODE_OUTER_TRANSFORM], codes[CODE_OUTER_LAW]
     inner_tr, inner_law = codes[CODE_INNER_TRANSFORM], codes[CODE_INNER_LAW]
     att_code = codes[CODE_ATTITUDE]
     wn, dt = cfg[K_CTRL + C_FILTER_WN], cfg[K_DT]
     drift(meas, _belief(cfg), fm)
-    funnels(t - state[CS_T0], gains, fun)
-    # --- outer loop: x, y, z -> virtual inputs (controller-math sections 3-6) ---
+    tau = t - state[CS_T0]
+    funnels(tau, gains, fun)
+    # --- outer loop: x, y, z -> virtual inputs (controller-math sections 3-6, 9) ---
     ok = True
     for c in range(3):
         e_seen[c] = meas[c] - r[c, 0]
-        v[c], ok_c = _channel(
+        v[c], ok_c = _robust_channel(
             c,
             outer_tr,
             outer_law,
             e_seen[c],
             meas[MS_VEL + c] - r[c, 1],
             r[c, 2],
+            e_seen[c],
+            tau,
             gains,
             cfg,
             state,
             meas,
             fun,
+            bnd,
             fm,
             diag,
         )
@@ -230,10 +337,29 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     for j in range(3):
         c = 3 + j
         e_seen[c] = att_err[j, 0]
-        u[1 + j], ok_c = _channel(
-            c, inner_tr, inner_law, att_err[j, 0], att_err[j, 1], att_err[j, 2], gains, cfg, state, meas, fun, fm, diag
+        # a funnel opened from the error: roll and pitch against the first attitude command, which the
+        # filtered command (their error's reference) moves to
+        e_start = e_seen[c] if j == 2 else meas[MS_EULER + j] - (phi_cmd if j == 0 else theta_cmd)
+        u[1 + j], ok_c = _robust_channel(
+            c,
+            inner_tr,
+            inner_law,
+            att_err[j, 0],
+            att_err[j, 1],
+            att_err[j, 2],
+            e_start,
+            tau,
+            gains,
+            cfg,
+            state,
+            meas,
+            fun,
+            bnd,
+            fm,
+            diag,
         )
         ok = ok and ok_c
+    state[CS_OPENED] = 1.0
     for c in range(6):
         diag[DG_RHO + c] = fun[c, 0]
         diag[DG_E + c] = e_seen[c]
@@ -249,6 +375,20 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
         f_seen[i] = f_cmd[i]
     limit_thrusts(f_seen, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX])
     inputs_from_thrusts(f_seen, arm, kyaw, u_seen)
+    clipped = False
+    for i in range(4):
+        clipped = clipped or f_seen[i] != f_cmd[i]
+    # --- saturation-aware widening: the realised input against the commanded one (section 9) ---
+    if limited or clipped:
+        vr = virtual_inputs(u[0], phi_cmd, theta_cmd, r[3, 0]) if limited else (v[0], v[1], v[2])
+        scale = u_seen[0] / u[0] if clipped and u[0] != 0.0 else 1.0
+        for c in range(3):
+            _saturation_step(c, cfg[K_GIN + c] * (scale * vr[c] - v[c]), gains, state, dt)
+        for c in range(3, 6):
+            _saturation_step(c, cfg[K_GIN + c] * (u_seen[c - 2] - u[c - 2]), gains, state, dt)
+    else:
+        for c in range(6):
+            _saturation_step(c, 0.0, gains, state, dt)
     # --- observers see the input the controller believes acted (controller-math section 7) ---
     for c in range(6):
         if c < 3:
@@ -260,5 +400,5 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     state[CS_FILTER], state[CS_FILTER + 1] = command_filter.step(phi_f, phi_fd, phi_cmd, wn, dt)
     state[CS_FILTER + 2], state[CS_FILTER + 3] = command_filter.step(theta_f, theta_fd, theta_cmd, wn, dt)
     if not ok:
-        return _failure(codes, e_seen, fun, gains)
+        return _failure(codes, e_seen, bnd, gains)
     return ST_OK

@@ -18,11 +18,17 @@ from ..layout import (
     G_C4,
     G_DMINUS,
     G_DPLUS,
+    G_HOLD,
     G_KAPPA,
+    G_KCHI,
     G_LOBS,
     G_R0,
+    G_RECOVER,
+    G_REOPEN,
     G_RHO0,
     G_RHOINF,
+    G_START,
+    G_WDECAY,
     N_GAIN,
 )
 from .funnel import TRANSFORM_NAMES
@@ -39,6 +45,41 @@ class Funnel:
     kappa: float
     delta_plus: float = 1.0
     delta_minus: float = 1.0
+
+
+@dataclass(frozen=True)
+class FunnelOptions:
+    """Options of the funnel transform (docs/controller-math.md section 9), each off by default; a loop
+    on the raw error has no funnel to open or widen and ignores them.
+
+    - ``free_start``: the funnel admits every start: at the first step it is widened so that the error
+      takes the share ``margin`` of it (roll and pitch: their error against the first attitude command),
+      the added width decaying at ``width_decay`` kappa.
+    - ``saturation_widening``: the bound widens by |chi1| of chi1' = chi2 - k chi1,
+      chi2' = -k chi2 + G (u_realised - u_commanded), k = ``saturation_rate``, while the realised input
+      differs from the commanded one (rotor limits, tilt bound, u_z floor), and returns after.
+    - ``recovery``: a bound the error has used up to the share ``recovery_share`` is re-opened from the
+      error (to the share ``margin``) instead of ending the run; each re-opening is counted.
+    """
+
+    free_start: bool = False
+    saturation_widening: bool = False
+    recovery: bool = False
+    margin: float = 0.5
+    saturation_rate: float = 2.0
+    recovery_share: float = 0.9
+    width_decay: float = 2.0
+
+    def slots(self, kappa: float) -> tuple:
+        """The values of the gain-row slots G_START, G_KCHI, G_RECOVER, G_REOPEN, G_WDECAY for a funnel
+        of rate kappa (0 in the first three switches an option off)."""
+        return (
+            self.margin if self.free_start else 0.0,
+            self.saturation_rate if self.saturation_widening else 0.0,
+            self.recovery_share if self.recovery else 0.0,
+            self.margin,
+            self.width_decay * kappa,
+        )
 
 
 @dataclass(frozen=True)
@@ -62,6 +103,8 @@ class Loop:
     surface: Surface
     funnels: tuple  # three Funnel, one per channel
     observer_gain: float = 0.0  # L; 0 switches the observer off
+    funnel_options: FunnelOptions = FunnelOptions()  # the kernel uses them with the funnel transform only
+    antiwindup: bool = False  # the law's integral holds while it would push further into saturation
 
     def codes(self):
         return TRANSFORM_NAMES.index(self.transform), REACHING_NAMES.index(self.law)
@@ -88,6 +131,8 @@ class Loop:
             for i, name in enumerate(names):
                 rows[c, G_R0 + i] = self.law_params[name]
             rows[c, G_LOBS] = self.observer_gain
+            rows[c, G_HOLD] = 1.0 if self.antiwindup else 0.0
+            rows[c, [G_START, G_KCHI, G_RECOVER, G_REOPEN, G_WDECAY]] = self.funnel_options.slots(fn.kappa)
         return rows
 
 

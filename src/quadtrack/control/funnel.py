@@ -41,6 +41,35 @@ def bound_ratio(e, rho, dplus, dminus):
 
 
 @jit
+def opening_width(e, rho, share, dplus, dminus):
+    """The width w to add to the bound rho so that e takes the share ``share`` of it,
+    |e| = share delta (rho + w) with the delta of e's side; 0 when e takes no more than that already
+    (section 9: the funnel opened from the error)."""
+    delta = dminus if e >= 0.0 else dplus
+    return max(0.0, abs(e) / (delta * share) - rho)
+
+
+@jit
+def widened(funnel, width, decay, chi1, chi2, kchi):
+    """The bound (b, b', b'') a law uses (section 9): the prescribed ``funnel`` (rho, rho', rho'')
+    widened by the larger of ``width``, the width added when the funnel was last opened or widened
+    (decaying as exp(-decay t)), and |chi1| of the saturation-aware widening. While |chi1| leads, the
+    bound follows it (chi1' = chi2 - k chi1 exactly; chi1'' leaves out the input difference of the step,
+    unknown before the law); once it falls behind, the width it reached decays smoothly, so the bound
+    never shrinks faster than ``decay`` allows. Returns ``(b, b', b'', leads)``; ``funnel`` itself
+    when nothing is added, so the options cost nothing while they are idle."""
+    rho, rhod, rhodd = funnel
+    chi = abs(chi1)
+    if chi != 0.0 and chi >= width:
+        sgn = math.copysign(1.0, chi1)
+        chi1d = chi2 - kchi * chi1
+        return rho + chi, rhod + sgn * chi1d, rhodd - sgn * kchi * (chi2 + chi1d), True
+    if width == 0.0:
+        return rho, rhod, rhodd, False
+    return rho + width, rhod - decay * width, rhodd + decay * decay * width, False
+
+
+@jit
 def funnel_error_at(e, ed, xdd, funnel, g):
     """Transformed error of one channel against the funnel value ``funnel = (rho, rho', rho'')``
     (section 3); the deltas come from the gain row ``g``.

@@ -33,7 +33,7 @@ that do not transform their error are monitored against it.
 from dataclasses import replace
 from functools import partial
 
-from .design import Design, Funnel, Loop, Surface
+from .design import Design, Funnel, FunnelOptions, Loop, Surface
 
 ROTOR_BUDGET = (0.0, 15.0)
 """Rotor thrust budget (N) shared by every tuned controller."""
@@ -58,6 +58,10 @@ SEED_FUNNELS_INNER = (Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.05, 0.9), Funnel(0.5
 COMMAND_FILTER_WN = 57.0
 """Bandwidth (rad/s) of the attitude command filter, part of the cascade every controller shares (not tuned)."""
 
+ROBUST_FUNNEL = FunnelOptions(free_start=True, saturation_widening=True, recovery=True)
+"""The funnel options of the proposed controller (docs/controller-math.md section 9; chosen by
+measurement on issue 11's envelope, docs/robust-funnel.md)."""
+
 EERL_E_FLOOR = 1e-6
 """Floor on |e| in EERL's 1/|e| (m or rad): a numerical guard at e = 0, not a tuned gain."""
 
@@ -71,6 +75,8 @@ def _ppstsmc_loop(g, funnels):
         Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
         funnels,
         g["L"],
+        ROBUST_FUNNEL,
+        antiwindup=True,
     )
 
 
@@ -194,6 +200,23 @@ ABLATIONS = {
         lambda lp: replace(lp, law_params={**lp.law_params, "beta": 0.0}),
     ),
     "observer": ("no disturbance observer (L = 0)", lambda lp: replace(lp, observer_gain=0.0)),
+    "freestart": (
+        "the funnel starts at rho0 (no opening from the first error)",
+        lambda lp: replace(lp, funnel_options=replace(lp.funnel_options, free_start=False)),
+    ),
+    "satwiden": (
+        "no saturation-aware widening of the funnel",
+        lambda lp: replace(lp, funnel_options=replace(lp.funnel_options, saturation_widening=False)),
+    ),
+    "recovery": (
+        "no recovery: a funnel exit ends the run",
+        lambda lp: replace(lp, funnel_options=replace(lp.funnel_options, recovery=False)),
+    ),
+    "antiwindup": ("the law's integral runs on under saturation", lambda lp: replace(lp, antiwindup=False)),
+    "robust": (
+        "the seed's funnel: fixed start, no widening, no recovery, no anti-windup",
+        lambda lp: replace(lp, funnel_options=FunnelOptions(), antiwindup=False),
+    ),
 }
 """Ingredient -> (what replaces it, the change of one loop). ``ablate`` applies it to both loops."""
 

@@ -25,11 +25,11 @@ def flatten(d: dict, prefix: str = "") -> dict:
 
 
 def run_row(metrics: dict) -> dict:
-    """The table columns of one run's metrics: flattened, the worst funnel use and the success flag."""
+    """The table columns of one run's metrics: flattened (with the success flag, ``metrics.succeeded``),
+    the worst funnel use and the budget flag."""
     row = flatten({k: v for k, v in metrics.items() if k != "status_text"})
     for key in ("funnel_worst", "funnel_worst_late"):
         row[f"{key}_max"] = worst_channel(metrics, key)
-    row["success"] = not metrics["diverged"] and metrics["funnel_exits"] == 0
     row["within_budget"] = not metrics["diverged"] and not budget_breach(metrics)
     return row
 

@@ -17,7 +17,7 @@ SUMMARY_SKIP = {"run", "noise_seed", "success", "within_budget", "diverged", "st
 
 
 def summarize(schema: pa.Schema, column, plan) -> dict:
-    """Per controller of ``plan``: the success rate (neither divergence nor funnel exit), the divergence
+    """Per controller of ``plan``: the success rate (``metrics.succeeded``), the divergence
     count, and for every numeric column its mean, median and 5th / 95th percentile (numpy's linear
     interpolation) over the runs that did not diverge and have a value.
 
@@ -91,7 +91,8 @@ def _count(flags, mask) -> int:
 
 
 SUMMARY_DEFINITIONS = {
-    "success_rate": "share of runs that neither diverged nor left a funnel",
+    "success_rate": "share of runs that did not diverge and kept every error inside its prescribed funnel once "
+    f"it had closed (rho <= {L.FUNNEL_CLOSED:g} rhoinf); re-opened or widened funnels do not count",
     "within_budget_rate": f"share of runs that did not diverge and kept every rotor thrust in {list(ROTOR_BUDGET)} N "
     f"and the peak tilt at most {TILT_BUDGET} rad (the tuning budget)",
     "statistics": "mean, median, 5th and 95th percentile over the runs that did not diverge and have the "

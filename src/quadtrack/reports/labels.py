@@ -22,7 +22,20 @@ BASE_LABELS = {
 
 LABELS = {
     **BASE_LABELS,
-    **{f"ppstsmc-{i}": f"Proposed{VARIANT_SEPARATOR}{i}" for i in ("funnel", "surface", "expgain", "observer")},
+    **{
+        f"ppstsmc-{i}": f"Proposed{VARIANT_SEPARATOR}{i}"
+        for i in (
+            "funnel",
+            "surface",
+            "expgain",
+            "observer",
+            "freestart",
+            "satwiden",
+            "recovery",
+            "antiwindup",
+            "robust",
+        )
+    },
     **{
         f"{b}-observer": f"{BASE_LABELS[b]}{VARIANT_SEPARATOR}observer" for b in ("eerl", "ifpprl", "sta", "pid", "se3")
     },

@@ -15,7 +15,9 @@ from ..control.funnel import bound_ratio
 from ..jit import jit
 from ..layout import (
     DG_ATT,
+    DG_BOUND,
     DG_LIMITED,
+    DG_REOPEN,
     DG_RHO,
     FUNNEL_CLOSED,
     G_DMINUS,
@@ -30,15 +32,19 @@ from ..layout import (
     M_N_SAMPLES,
     M_PEAK_F,
     M_PEAK_TILT,
+    M_RECOVERIES,
     M_SAT_STEPS,
     M_SUM_ABS_E,
     M_T10,
     M_T90,
     M_T_END,
     M_T_LIMITED,
+    M_T_RECOVER_FIRST,
+    M_T_RECOVER_LAST,
     M_T_STATUS,
     M_TSETTLE,
     M_TV_U,
+    M_WIDENED_STEPS,
     MS_EULER,
     MS_EULER_RATE,
     MS_R,
@@ -89,6 +95,8 @@ def init_metrics(m):
     m[M_PEAK_TILT] = 1.0  # the cosine of the peak tilt while the run goes on
     m[M_T_STATUS] = np.nan
     m[M_T_LIMITED] = np.nan
+    m[M_T_RECOVER_FIRST] = np.nan
+    m[M_T_RECOVER_LAST] = np.nan
 
 
 @jit
@@ -129,8 +137,9 @@ def true_error(meas, r, diag, c):
 @jit
 def sample(m, k, t, meas, r, diag, gains, out):
     """Fold the sample of control step k (time t) into ``m``: every channel's true error against the
-    funnel ``diag`` reports (``out`` (6,) bool: which channel is outside, updated), the thrust
-    extraction's limit and the tilt."""
+    funnel ``diag`` reports (``out`` (6,) bool: which channel is outside, updated), the re-opened and
+    widened funnels of the laws (DG_REOPEN, DG_BOUND against DG_RHO), the thrust extraction's limit and
+    the tilt."""
     for c in range(6):
         out[c] = track_error(
             m,
@@ -144,6 +153,16 @@ def sample(m, k, t, meas, r, diag, gains, out):
             gains[c, G_DMINUS],
             out[c],
         )
+    widened = False
+    for c in range(6):
+        widened = widened or diag[DG_BOUND + c] > diag[DG_RHO + c]  # False for NaN: a law without the slot
+        if diag[DG_REOPEN + c] > 0.0:
+            m[M_RECOVERIES + c] += 1.0
+            if math.isnan(m[M_T_RECOVER_FIRST]):
+                m[M_T_RECOVER_FIRST] = t
+            m[M_T_RECOVER_LAST] = t
+    if widened:
+        m[M_WIDENED_STEPS] += 1.0
     if diag[DG_LIMITED] != 0.0:
         m[M_LIMITED_STEPS] += 1.0
         if math.isnan(m[M_T_LIMITED]):
