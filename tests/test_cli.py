@@ -347,7 +347,7 @@ BAD_INPUTS = [
     (
         "tune: training starts outside a funnel",
         '[disturbance]\nkind = "seed"\n[uncertainty]\ninitial_position = [-0.9, 0.9]',
-        ["tune", "pid", "--scenarios", CONFIG],
+        ["tune", "ppstsmc", "--scenarios", CONFIG],
         "uncertainty.initial_position",
     ),
     ("tune without cma installed", "", ["tune", "pid"], "pip install 'quadtrack[tune]'"),

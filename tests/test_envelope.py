@@ -8,11 +8,11 @@ import pytest
 
 from quadtrack.cli import main
 from quadtrack.config import Config, build_spec
-from quadtrack.control.presets import KINDS
+from quadtrack.control.presets import KINDS, design
 from quadtrack.envelope import AXES, Axis, envelope, markdown
 from quadtrack.metrics import run_metrics
 from quadtrack.simulation.run import simulate
-from quadtrack.tuning import error, success
+from quadtrack.tuning import error
 
 SHORT = {"simulation": {"duration": 0.5}, "plant": {"rotor_max": 15.0}, "disturbance": {"kind": "seed"}}
 
@@ -29,8 +29,10 @@ def test_a_cell_is_the_run_of_its_start_and_mass(name):
     axes = (Axis("x", ("dx0",), 0.95, "m"), Axis("tilt", ("dphi0", "dtheta0"), 0.2, "rad"))
     env = envelope({name: _config(name)}, axes, points=3, masses=(0.8, 1.2), mass_points=2)
     ok = env.success[name]
-    # x0 = 0.2 -+ 0.95 starts outside the x funnel (rho0 = 0.7): not flown; the middle is
-    assert np.isnan(ok["x"][:, 0]).all() and np.isnan(ok["x"][:, 2]).all() and np.isfinite(ok["x"][:, 1]).all()
+    # x0 = 0.2 -+ 0.95 starts outside the x funnel (rho0 = 0.7): not flown when the law needs the funnel
+    # (a loop on the funnel transform); a law on the raw error is only monitored against it
+    needs = design(name).outer.transform == "funnel"  # the base presets open no funnel from the error
+    assert np.isnan(ok["x"][:, [0, 2]]).all() == needs and np.isfinite(ok["x"][:, 1]).all()
     plant = _config(name).plant.model_dump()
     for i, mass in enumerate((0.8, 1.2)):
         for j, offset in enumerate((-0.2, 0.0, 0.2)):
@@ -43,9 +45,9 @@ def test_a_cell_is_the_run_of_its_start_and_mass(name):
             spec = build_spec(config)
             run = simulate(spec, config.simulation.settings(), record=False)
             m = run_metrics(run.metrics[0], int(run.status[0]), 1e-3)
-            assert ok["tilt"][i, j] == float(success(m))
+            assert ok["tilt"][i, j] == float(m["success"])
             e = env.error[name]["tilt"][i, j]
-            assert e == error(m) if success(m) else np.isnan(e)
+            assert e == error(m) if m["success"] else np.isnan(e)
     assert env.rate(name, "x") == np.nanmean(ok["x"])
 
 

@@ -11,7 +11,7 @@ from quadtrack import config as cfg
 from quadtrack.cli import main
 from quadtrack.config import build_spec
 from quadtrack.control.presets import GAINS, KINDS
-from quadtrack.metrics import run_metrics
+from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo import StudyConfig
 from quadtrack.scenario_sets import drawn_set, with_design
 from quadtrack.simulation.run import simulate, simulate_batch
@@ -22,7 +22,6 @@ from quadtrack.tuning import (
     cvar,
     gains_at,
     score,
-    success,
     tune,
     unit_of,
 )
@@ -58,6 +57,7 @@ def _train(path, runs=2, seed=0):
 def _run(status="ok", late=0.5, errors=(0.1, 0.2, 0.3, 0.4), tilt=0.3):
     return {
         "status": status,
+        "success": succeeded(0 if status == "ok" else 1, (late, None)),
         "funnel_worst_late": {"x": late, "psi": None},
         "mean_abs_error": dict(zip(("x", "y", "z", "psi"), errors)),
         "min_rotor_thrust": 1.0,
@@ -163,7 +163,7 @@ def test_tune_command_refuses_bad_budgets(capsys, study_file):
     assert main(["tune", "nope"]) == 2
     wide = study_file.read_text().replace("[-0.3, 0.3]", "[-0.9, 0.9]")
     study_file.write_text(wide)
-    assert main(["tune", "pid", "--scenarios", str(study_file)]) == 2
+    assert main(["tune", "ppstsmc", "--scenarios", str(study_file)]) == 2  # its law needs the funnel
     assert "initial_position" in capsys.readouterr().err
 
 
@@ -175,4 +175,4 @@ def test_the_published_robust_gains_fly_as_they_are(name):
     assert config.controller.name == name and (config.plant.rotor_min, config.plant.rotor_max) == (0.0, 15.0)
     settings = config.simulation.settings()
     run = simulate(build_spec(config), settings, record=False)
-    assert success(run_metrics(run.metrics[0], int(run.status[0]), settings.dt))
+    assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]

@@ -17,7 +17,7 @@ from .config import Config, FieldError, build_spec, check_initial_funnel
 from .metrics import run_metrics
 from .montecarlo import DRAW_COLUMNS, perturbed
 from .simulation.run import simulate_batch
-from .tuning import error, success
+from .tuning import error
 
 
 @dataclass(frozen=True)
@@ -138,8 +138,8 @@ def envelope(configs: dict, axes=AXES, points: int = 13, masses=MASS_SCALES, mas
         result = simulate_batch(batch, settings)
         for k, (name, axis, i, j) in enumerate(where):
             m = run_metrics(result.metrics[k], int(result.status[k]), settings.dt)
-            ok[name][axis][i, j] = float(success(m))
-            if success(m):
+            ok[name][axis][i, j] = float(m["success"])
+            if m["success"]:
                 err[name][axis][i, j] = error(m)
     return Envelope(tuple(configs), tuple(axes), offsets, mass_values, ok, err)
 

@@ -9,8 +9,9 @@ gains of ``eerl`` and ``ifpprl``. ``overrides`` turns a point into the configura
 
 A candidate flies every scenario of a ``ScenarioSet`` (scenario_sets.py: the seed's two, or K runs
 drawn from a study file's ``[uncertainty]``) in one parallel batch. A scenario is passed when the run
-is a ``success`` and keeps the shared budget (``presets.budget_breach``); its error E is the sum of
-the seed's four mean errors (x, y, z in m, psi in rad). The objective, minimised, is
+is a success (``metrics.succeeded``, the same for every controller) and keeps the shared budget
+(``presets.budget_breach``); its error E is the sum of the seed's four mean errors (x, y, z in m, psi
+in rad). The objective, minimised, is
 
     J = mean(E) + CVaR_a(E)   when every scenario is passed (CVaR_a: mean of the worst 1 - a share),
     J = FAIL_PENALTY (1 + failed / K) + J(passed ones)   otherwise (FAIL_PENALTY (2 + 1) if none passes),
@@ -121,15 +122,11 @@ FAIL_PENALTY = 1000.0
 FORMAT = "quadtrack-tune/1"
 
 
-def success(m: dict) -> bool:
-    """Whether a run succeeded: it ended normally and, once each funnel had closed, every error stayed
-    inside it (``funnel_worst_late`` < 1 on every channel whose funnel closed)."""
-    return m["status"] == "ok" and all(v is None or v < 1.0 for v in m["funnel_worst_late"].values())
-
-
 def failure(m: dict) -> str:
-    """Why a run does not pass a scenario ("" when it does): no success, or outside the shared budget."""
-    if not success(m):
+    """Why a run does not pass a scenario ("" when it does): no ``success`` (metrics.succeeded: it
+    diverged, or an error left its prescribed funnel once the funnel had closed), or outside the shared
+    budget."""
+    if not m["success"]:
         return m["status"] if m["status"] != "ok" else "left the funnel's band once it had closed"
     return budget_breach(m)
 
