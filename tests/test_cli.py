@@ -344,12 +344,6 @@ BAD_INPUTS = [
         ["tune", "pid", "--evaluations", "5", "--population", "2"],
         "--evaluations (5) must be a multiple of --population (2), e.g. 4",
     ),
-    (
-        "tune: training starts outside a funnel",
-        '[disturbance]\nkind = "seed"\n[uncertainty]\ninitial_position = [-0.9, 0.9]',
-        ["tune", "ppstsmc", "--scenarios", CONFIG],
-        "uncertainty.initial_position",
-    ),
     ("tune without cma installed", "", ["tune", "pid"], "pip install 'quadtrack[tune]'"),
     ("envelope: one point per axis", "", ["envelope", "--out", "env", "--points", "1"], "--points: must be"),
 ]

@@ -8,7 +8,7 @@ import pytest
 
 from quadtrack.cli import main
 from quadtrack.config import Config, build_spec
-from quadtrack.control.presets import KINDS, design
+from quadtrack.control.presets import KINDS
 from quadtrack.envelope import AXES, Axis, envelope, markdown
 from quadtrack.metrics import run_metrics
 from quadtrack.simulation.run import simulate
@@ -29,10 +29,7 @@ def test_a_cell_is_the_run_of_its_start_and_mass(name):
     axes = (Axis("x", ("dx0",), 0.95, "m"), Axis("tilt", ("dphi0", "dtheta0"), 0.2, "rad"))
     env = envelope({name: _config(name)}, axes, points=3, masses=(0.8, 1.2), mass_points=2)
     ok = env.success[name]
-    # x0 = 0.2 -+ 0.95 starts outside the x funnel (rho0 = 0.7): not flown when the law needs the funnel
-    # (a loop on the funnel transform); a law on the raw error is only monitored against it
-    needs = design(name).outer.transform == "funnel"  # the base presets open no funnel from the error
-    assert np.isnan(ok["x"][:, [0, 2]]).all() == needs and np.isfinite(ok["x"][:, 1]).all()
+    assert np.isfinite(ok["x"]).all()  # every base preset flies any start (a funnel opened or monitored)
     plant = _config(name).plant.model_dump()
     for i, mass in enumerate((0.8, 1.2)):
         for j, offset in enumerate((-0.2, 0.0, 0.2)):
@@ -68,7 +65,11 @@ def test_the_envelope_command_writes_heat_maps_and_a_table(tmp_path):
     assert main([*argv, "--out", str(out), "--quiet", "--force"]) == 0
 
 
-def test_the_table_counts_the_flown_cells_only():
-    env = envelope({"pid": _config("pid")}, (Axis("x", ("dx0",), 0.95, "m"),), points=3, mass_points=2)
-    rate = env.rate("pid")
-    assert markdown(env).splitlines()[2].startswith(f"| pid | {100 * rate:.0f} % | {100 * rate:.0f} % |")
+def test_starts_outside_a_funnel_the_law_needs_are_not_flown_nor_counted():
+    name = "ppstsmc-robust"  # the seed's funnel: x0 = 0.2 -+ 0.95 starts outside rho0 = 0.7
+    env = envelope({name: _config(name)}, (Axis("x", ("dx0",), 0.95, "m"),), points=3, mass_points=2)
+    ok = env.success[name]["x"]
+    assert np.isnan(ok[:, [0, 2]]).all() and np.isfinite(ok[:, 1]).all()
+    rate = env.rate(name)
+    assert rate == ok[:, 1].mean()
+    assert markdown(env).splitlines()[2].startswith(f"| {name} | {100 * rate:.0f} % | {100 * rate:.0f} % |")

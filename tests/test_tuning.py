@@ -9,7 +9,7 @@ import pytest
 
 from quadtrack import config as cfg
 from quadtrack.cli import main
-from quadtrack.config import build_spec
+from quadtrack.config import FieldError, build_spec
 from quadtrack.control.presets import GAINS, KINDS
 from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo import StudyConfig
@@ -161,10 +161,14 @@ def test_tune_command_refuses_bad_budgets(capsys, study_file):
         assert main(["tune", "se3", "--seed", bad]) == 2
         assert "--seed: must be a whole number in [0, 2**63)" in capsys.readouterr().err
     assert main(["tune", "nope"]) == 2
-    wide = study_file.read_text().replace("[-0.3, 0.3]", "[-0.9, 0.9]")
-    study_file.write_text(wide)
-    assert main(["tune", "ppstsmc", "--scenarios", str(study_file)]) == 2  # its law needs the funnel
-    assert "initial_position" in capsys.readouterr().err
+
+
+def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file):
+    study_file.write_text(study_file.read_text().replace("[-0.3, 0.3]", "[-0.9, 0.9]"))
+    train = _train(study_file)
+    with pytest.raises(FieldError, match="initial_position"):
+        train.check("ppstsmc-robust")  # the seed's funnel: it starts at rho0 = 0.7 m on x
+    train.check("ppstsmc")  # its funnel opens from the first error
 
 
 @pytest.mark.parametrize("name", KINDS)
