@@ -205,13 +205,13 @@ BAD_INPUTS = [
     ),
     (
         "initial x outside its funnel",
-        "[initial]\nposition = [1.0, 0.0, 0.0]",
+        '[controller]\nname = "ppstsmc-robust"\n[initial]\nposition = [1.0, 0.0, 0.0]',
         ["simulate", CONFIG],
         "initial.position[0]",
     ),
     (
         "initial yaw outside its funnel",
-        "[initial]\nattitude = [0.0, 0.0, 0.6]",
+        '[controller]\nname = "ppstsmc-robust"\n[initial]\nattitude = [0.0, 0.0, 0.6]',
         ["simulate", CONFIG],
         "initial.attitude[2]",
     ),
@@ -620,7 +620,10 @@ def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, ca
     """rotor_max = 5 N without rotor_min: the floor is 0 N (it was none: the rotors pushed at -2e5 N
     and the state left its sanity limits at 0.3 s)."""
     monkeypatch.chdir(tmp_path)
-    (tmp_path / CONFIG).write_text("[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n")
+    # the seed's funnel (ppstsmc-robust): the robust one widens under saturation and keeps all four at 5 N
+    (tmp_path / CONFIG).write_text(
+        '[controller]\nname = "ppstsmc-robust"\n[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n'
+    )
     assert cli(capsys, "simulate", CONFIG, "--json", "run.json", "--quiet")[0] == 0
     m = _strict_json("run.json")["metrics"]
     assert m["status"] == "ok" and m["min_rotor_thrust"] == 0.0 and m["peak_rotor_thrust"] == 5.0
@@ -642,8 +645,16 @@ FAULTS = {
         0.004,
         0.003,
     ),
-    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel
-    "funnel_exit": ({"disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}}, 0.075, 0.075),
+    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel (the seed's funnel,
+    # ppstsmc-robust: the robust one re-opens instead of ending the run)
+    "funnel_exit": (
+        {
+            "controller": {"name": "ppstsmc-robust"},
+            "disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
+        },
+        0.075,
+        0.075,
+    ),
     # beta = 1000: exp(beta sqrt|s|) would overflow at the initial error already
     "gain_overflow": ({"controller": {"outer": {"law_params": {"beta": 1000.0}}}}, 0.0, 0.0),
 }
