@@ -220,13 +220,13 @@ BAD_INPUTS = [
     ),
     (
         "initial x outside its funnel",
-        "[initial]\nposition = [1.0, 0.0, 0.0]",
+        '[controller]\nname = "ppstsmc-robust"\n[initial]\nposition = [1.0, 0.0, 0.0]',
         ["simulate", CONFIG],
         "initial.position[0]",
     ),
     (
         "initial yaw outside its funnel",
-        "[initial]\nattitude = [0.0, 0.0, 0.6]",
+        '[controller]\nname = "ppstsmc-robust"\n[initial]\nattitude = [0.0, 0.0, 0.6]',
         ["simulate", CONFIG],
         "initial.attitude[2]",
     ),
@@ -353,9 +353,18 @@ BAD_INPUTS = [
         ["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--scheduler", "tcp://127.0.0.1:8786"],
         "pip install 'quadtrack[distributed]'",
     ),
+    (
+        "tune: evaluations not a multiple of the population",
+        "",
+        ["tune", "pid", "--evaluations", "5", "--population", "2"],
+        "--evaluations (5) must be a multiple of --population (2), e.g. 4",
+    ),
+    ("tune without cma installed", "", ["tune", "pid"], "pip install 'quadtrack[tune]'"),
+    ("envelope: one point per axis", "", ["envelope", "--out", "env", "--points", "1"], "--points: must be"),
 ]
 
 SETUPS = {
+    "tune without cma installed": lambda m: m.setitem(sys.modules, "cma", None),
     "recorded series beyond the memory": lambda m: m.setattr(study_module, "_available_memory", lambda: 16 * 2**30),
     "--runs beyond the free disk": lambda m: m.setattr(
         storage.shutil, "disk_usage", lambda path: SimpleNamespace(free=2**30)
@@ -530,9 +539,10 @@ REFUSED_OUTPUTS = {
         (["simulate", CONFIG, "--json", "taken.json"], "taken.json"),
         (["simulate", CONFIG, "--out", "taken.d"], "taken.d/results.json"),
     ],
-    "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--candidates", "2"], "taken.json")],
+    "tune": [(["tune", "ppstsmc", "--json", "taken.json", "--evaluations", "2", "--population", "2"], "taken.json")],
     "montecarlo": [(["montecarlo", CONFIG, "--runs", "2", "--seed", "0", "--out", "taken.d"], "taken.d/summary.json")],
     "plot": [],  # draws saved runs, simulates nothing
+    "envelope": [(["envelope", CONFIG, "--out", "taken.d", "--points", "2"], "taken.d/envelope.json")],
 }
 
 
@@ -545,7 +555,7 @@ def test_every_command_refuses_an_existing_result_before_simulating(tmp_path, mo
     monkeypatch.chdir(tmp_path)
     _setup(tmp_path, "")
     (tmp_path / "taken.d").mkdir()
-    for name in ("results.json", "summary.json"):
+    for name in ("results.json", "summary.json", "envelope.json"):
         (tmp_path / "taken.d" / name).write_text("{}\n")
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
     for name, p in _subcommands().items():
@@ -625,7 +635,10 @@ def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, ca
     """rotor_max = 5 N without rotor_min: the floor is 0 N (it was none: the rotors pushed at -2e5 N
     and the state left its sanity limits at 0.3 s)."""
     monkeypatch.chdir(tmp_path)
-    (tmp_path / CONFIG).write_text("[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n")
+    # the seed's funnel (ppstsmc-robust): the robust one widens under saturation and keeps all four at 5 N
+    (tmp_path / CONFIG).write_text(
+        '[controller]\nname = "ppstsmc-robust"\n[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n'
+    )
     assert cli(capsys, "simulate", CONFIG, "--json", "run.json", "--quiet")[0] == 0
     m = _strict_json("run.json")["metrics"]
     assert m["status"] == "ok" and m["min_rotor_thrust"] == 0.0 and m["peak_rotor_thrust"] == 5.0
@@ -647,8 +660,16 @@ FAULTS = {
         0.004,
         0.003,
     ),
-    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel
-    "funnel_exit": ({"disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}}, 0.075, 0.075),
+    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel (the seed's funnel,
+    # ppstsmc-robust: the robust one re-opens instead of ending the run)
+    "funnel_exit": (
+        {
+            "controller": {"name": "ppstsmc-robust"},
+            "disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
+        },
+        0.075,
+        0.075,
+    ),
     # beta = 1000: exp(beta sqrt|s|) would overflow at the initial error already
     "gain_overflow": ({"controller": {"outer": {"law_params": {"beta": 1000.0}}}}, 0.0, 0.0),
 }
