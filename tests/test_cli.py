@@ -8,6 +8,7 @@ file and says what was kept. ``test_bad_inputs_table`` also writes docs/bad-inpu
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -24,7 +25,7 @@ from test_untrusted import FOREIGN, made, run_case  # noqa: F401 - made is the f
 import quadtrack.simulation.run as run_module
 from quadtrack import __version__, output
 from quadtrack import study as study_module
-from quadtrack.cli import main, parser
+from quadtrack.cli import main, parser, progress
 from quadtrack.config import Config, FieldError
 from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
 from quadtrack.metrics import DEFINITIONS
@@ -297,7 +298,7 @@ BAD_INPUTS = [
         "--runs beyond what a study can hold",
         "",
         ["montecarlo", CONFIG, "--runs", "1000000000000", "--seed", "0"],
-        "runs: too many runs for one study of 1 controller(s)",
+        "runs: too many runs for one study of 1 controller",
     ),
     (
         "--runs x controllers beyond what a study can hold",
@@ -312,7 +313,7 @@ BAD_INPUTS = [
             "--controllers",
             "ppstsmc,eerl,ifpprl,sta,pid,se3,ppstsmc-funnel,ppstsmc-surface,ppstsmc-expgain,ppstsmc-observer,eerl-observer",
         ],
-        "runs: too many runs for one study of 11 controller(s)",
+        "runs: too many runs for one study of 11 controllers",
     ),
     (
         "--runs beyond the free disk",
@@ -851,3 +852,60 @@ def test_the_drawing_workers_end_with_the_command(tmp_path, signum):
         assert proc.returncode == 130
         assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
         assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
+
+
+def test_the_reproduce_tables_break_no_number_at_80_columns(monkeypatch, capsys):
+    """At 80 columns (COLUMNS=80, which rich reads) the tables split into parts and wrap headers
+    between words, but print every figure whole: the same decimal numbers as at 200 columns, and no
+    line wider than 80."""
+    printed = {}
+    for width in (80, 200):
+        monkeypatch.setenv("COLUMNS", str(width))
+        status, out, _ = cli(capsys, "reproduce")
+        assert status == 0
+        printed[width] = out
+    assert max(map(len, printed[80].splitlines())) <= 80 < max(map(len, printed[200].splitlines()))
+    numbers = {w: sorted(re.findall(r"-?\d+\.\d+", text)) for w, text in printed.items()}
+    assert len(numbers[200]) > 300 and numbers[80] == numbers[200]
+    assert "(0.0036)" not in printed[80] and "seed's figure" in printed[80]  # the seed's figures: a row of their own
+
+
+def test_a_cold_kernel_cache_is_announced_on_stderr(tmp_path, monkeypatch, capsys):
+    """The first run compiles the kernel (about 20 s): one line on stderr says so, also with --json -
+    (standard output stays the JSON alone); --quiet and a warm cache print nothing."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    assert progress.kernel_cached()  # the kernel ran in this process: it is in the cache
+    monkeypatch.setattr(progress, "kernel_cached", lambda: False)
+    for argv, said in (([], True), (["--json", "-"], True), (["--quiet"], False)):
+        status, out, err = cli(capsys, "simulate", CONFIG, *argv)
+        assert status == 0 and (err == progress.COMPILING + "\n") == said and (err == "") != said, argv
+        if "-" in argv:
+            assert json.loads(out)["metrics"]["status"] == "ok"
+
+
+def test_kernel_cached_reads_the_index_of_numbas_cache(tmp_path, monkeypatch):
+    from quadtrack.simulation.kernel import run_batch
+
+    run_study({"s": {"c": Config.model_validate({"simulation": {"duration": 0.01}})}}, record=False)
+    assert progress.kernel_cached()
+    if not hasattr(run_batch, "_cache"):  # NUMBA_DISABLE_JIT=1: nothing to compile, nothing to say
+        return
+    monkeypatch.setattr(run_batch._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    assert not progress.kernel_cached()
+
+
+def test_json_dash_pipes_into_a_json_reader(tmp_path):
+    """quadtrack simulate C.toml --json - | python -c 'json.load(sys.stdin)': through a real pipe."""
+    (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
+    reader = f'{sys.executable} -c \'import json, sys; print(json.load(sys.stdin)["metrics"]["status"])\''
+    done = subprocess.run(
+        f"{sys.executable} -m quadtrack simulate {CONFIG} --json - | {reader}",
+        shell=True,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")},
+    )
+    assert done.returncode == 0 and done.stdout == "ok\n", done.stderr

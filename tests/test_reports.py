@@ -27,7 +27,7 @@ from quadtrack.control.presets import PRESETS
 from quadtrack.layout import CHANNELS, REC_COLUMNS
 from quadtrack.output import OutputExists, atomic_folder
 from quadtrack.reports import bundle, figures, labels, report
-from quadtrack.reports.tables import markdown_table
+from quadtrack.reports.tables import claim_rows, claim_verdict, markdown_claim_table, markdown_table, study_claims
 from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.study import run_study
 
@@ -322,7 +322,7 @@ def test_every_preset_has_a_display_name_used_by_figures_and_report():
         "t",
         "c",
         {"s": {"results": {"sta": _ok(), "ppstsmc": _ok()}, "figures": [], "runs": {}}},
-        {"simulation": {}, "configs": {}},
+        {"simulation": {}, "configs": {}, "designs": {}},
         False,
     )
     text = report.markdown([b for b in blocks if not isinstance(b, report.Table)])
@@ -331,12 +331,42 @@ def test_every_preset_has_a_display_name_used_by_figures_and_report():
 
 
 def test_the_reports_name_every_controller_and_build_no_table_of_their_own(reproduced):
-    """Every table of report.md is tables.markdown_table's (which escapes the pipes in the headers),
-    and both reports name every controller by its display name and its key."""
+    """Every table of report.md is tables.markdown_claim_table's (the seed's claim, first) or
+    markdown_table's (which escape the pipes in the headers), and both reports name every controller by
+    its display name and its key."""
     md = (reproduced / "report.md").read_text()
     html = (reproduced / "report.html").read_text()
     results = json.loads((reproduced / "results.json").read_text())["scenarios"]
     found = re.findall(r"^\|.*\|$(?:\n^\|.*\|$)*", md, flags=re.M)
-    assert found == [markdown_table(s, results[s]) for s in SCENARIOS]
+    assert found == [markdown_claim_table(study_claims(results))] + [markdown_table(s, results[s]) for s in SCENARIOS]
     for c in CONTROLLERS:
         assert labels.described(c) in md and html_escape(labels.described(c)) in html, c
+
+
+def test_the_report_carries_the_seed_claim_and_the_gains_flown(reproduced):
+    """report.html, report.md and tables.md hold the seed claim's ratios and verdict (the README's, from
+    tables.claim_verdict) and the gains each controller flew (the design, not the empty overrides)."""
+    results = json.loads((reproduced / "results.json").read_text())
+    claims = study_claims(results["scenarios"])
+    verdict = claim_verdict(claims)
+    assert verdict.startswith("Seed's claim (") and ("HOLDS" in verdict or "DOES NOT HOLD" in verdict)
+    texts = {name: (reproduced / name).read_text() for name in ("report.html", "report.md", "tables.md")}
+    for name, text in texts.items():
+        assert (html_escape(verdict) if name.endswith(".html") else verdict) in text, name
+        for scenario in claims:  # every ratio, as printed in the seed claim's rows
+            for s, baseline, cells in claim_rows(claims):
+                row = (scenario, baseline, *cells)
+                if s == scenario and name.endswith(".html"):
+                    assert "".join(f"<td>{html_escape(c)}</td>" for c in row) in text, (name, row)
+                elif s == scenario:
+                    assert "| " + " | ".join(row) + " |" in text, (name, row)
+    designs = results["settings"]["designs"]
+    for key in ("normal/ppstsmc", "disturbed/eerl", "normal/sta"):
+        outer = designs[key]["outer"]
+        shown = f"kp1 = {outer['law_params']['kp1']:.6g}" if "kp1" in outer["law_params"] else None
+        line = report.flown(designs[key])
+        assert line.startswith("outer: ") and "; inner: " in line
+        assert f"observer_gain {outer['observer_gain']:.6g}" in line
+        assert shown is None or shown in line
+        assert f"<dt>{html_escape(key)}</dt><dd>{html_escape(line)}</dd>" in texts["report.html"], key
+        assert f"- **{key}**: {line}" in texts["report.md"], key

@@ -11,10 +11,12 @@ from .. import config as cfg
 from ..control.presets import PRESETS
 from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, run_study
 from ..output import write_text
+from ..reports.labels import counted
 from ..reports.montecarlo import markdown_summary, print_summary
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
+from .progress import say_if_compiling
 
 
 def _controllers(text: str) -> list:
@@ -79,6 +81,8 @@ def run(args):
     study = StudyConfig.model_validate(cfg.read(args.config))
     names = args.controllers or [study.controller.name]
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
+    if not args.scheduler:  # a cluster's workers compile (or load) the kernel themselves
+        say_if_compiling(args.quiet)
     console = make_console()
     bar = Progress(
         TextColumn("{task.description}"),
@@ -90,9 +94,7 @@ def run(args):
         transient=True,
         disable=args.quiet or not console.is_terminal,
     )
-    task = bar.add_task(
-        f"{args.runs} run{'s' * (args.runs != 1)} x {len(names)} controller{'s' * (len(names) != 1)}", total=args.runs
-    )
+    task = bar.add_task(f"{counted(args.runs, 'run')} x {counted(len(names), 'controller')}", total=args.runs)
     try:
         with bar:
             summary = run_study(

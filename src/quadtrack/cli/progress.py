@@ -4,17 +4,49 @@ It is drawn only when stdout is a terminal and --quiet is not given; the tables 
 go through its console, so they appear above the bar.
 """
 
+import os
+import sys
+
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 PIPED_WIDTH = 160
-"""Characters a line when stdout is not a terminal: rich would assume 80 and wrap the tables."""
+"""Characters a line when stdout is not a terminal and COLUMNS is not set: rich would assume 80 and
+split the tables in more parts than a file needs."""
 
 
 def console() -> Console:
-    """A console for tables and bars: the terminal's width, or ``PIPED_WIDTH`` into a file or pipe."""
+    """A console for tables and bars: the terminal's width (or COLUMNS, which rich reads), else
+    ``PIPED_WIDTH`` into a file or pipe."""
     c = Console()
-    return c if c.is_terminal else Console(width=PIPED_WIDTH)
+    return c if c.is_terminal or os.environ.get("COLUMNS", "").isdigit() else Console(width=PIPED_WIDTH)
+
+
+COMPILING = (
+    "quadtrack: compiling the simulation kernel, once (about 20 s on a laptop); later runs load it from numba's cache"
+)
+"""What a command says on stderr before a run that compiles the kernel (``kernel_cached``)."""
+
+
+def kernel_cached() -> bool:
+    """Whether numba's cache holds the batch kernel of these sources for this machine: its index lists
+    the kernel's bytecode and closure (the sources' digest, ``jit.core_digest``). Reads the small index
+    file and compiles nothing; True when it cannot tell (NUMBA_DISABLE_JIT: nothing is compiled)."""
+    from ..simulation.kernel import run_batch
+
+    try:  # numba's cache internals (numba.core.caching): if they change, say nothing rather than fail
+        cache = run_batch._cache
+        _, machine, code = cache._index_key(None, run_batch.targetctx.codegen())
+        return any(key[1:] == (machine, code) for key in cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001
+        return True
+
+
+def say_if_compiling(quiet: bool) -> None:
+    """Print ``COMPILING`` on stderr unless ``quiet`` or the kernel is in numba's cache: a first run
+    otherwise sits silent (and at 0 on its progress bar) while it compiles."""
+    if not quiet and not kernel_cached():
+        print(COMPILING, file=sys.stderr, flush=True)
 
 
 class Phases:

@@ -2,11 +2,12 @@
 
 from ..output import claim, write_json
 from ..reports import bundle
+from ..reports.labels import counted
 from ..reports.tables import print_study, study_claims
 from ..scenarios import SCENARIOS, scenario_config
 from ..study import run_study
 from . import results
-from .progress import Phases
+from .progress import Phases, say_if_compiling
 
 CONTROLLERS = (
     "eerl",
@@ -42,12 +43,14 @@ def reproduced() -> dict:
 
 
 def run(args):
+    quiet = args.quiet  # as given: results.check makes --json - quiet, but stderr may still speak
     results.check(args)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
+    say_if_compiling(quiet)
     configs = reproduced()
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
-        phases.step(f"simulating {sum(map(len, configs.values()))} runs")
+        phases.step(f"simulating {counted(sum(map(len, configs.values())), 'run')}")
         study = run_study(configs, record=stage is not None)
         if not args.quiet:
             print_study(study, phases.console)

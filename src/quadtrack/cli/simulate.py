@@ -10,7 +10,7 @@ from ..study import run_study
 from . import results
 from .arguments import input_file
 from .errors import UserError
-from .progress import Phases
+from .progress import Phases, say_if_compiling
 
 
 def register(sub):
@@ -24,6 +24,7 @@ def register(sub):
 
 
 def run(args):
+    quiet = args.quiet  # as given: results.check makes --json - quiet, but stderr may still speak
     results.check(args)
     data = cfg.read(args.config)
     if "uncertainty" in data:  # a study file: not one run
@@ -33,6 +34,7 @@ def run(args):
         )
     config = cfg.Config.model_validate(data)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
+    say_if_compiling(quiet)
     name, scenario = config.controller.name, Path(args.config).stem
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)

@@ -6,6 +6,7 @@ from dataclasses import dataclass, replace
 from .. import layout as L
 from ..config import Config, FieldError, build_spec, shared_settings
 from ..jit import core_digest
+from ..reports.labels import counted
 from ..simulation.monitor import TILT_LIMIT
 from ..simulation.run import SimSettings
 from .uncertainty import UncertaintyConfig
@@ -32,7 +33,7 @@ class Plan:
         if self.runs * len(self.configs) > MAX_ROWS:
             raise FieldError(
                 ("runs",),
-                f"too many runs for one study of {len(self.configs)} controller(s)",
+                f"too many runs for one study of {counted(len(self.configs), 'controller')}",
                 self.runs,
                 f"runs x controllers <= {MAX_ROWS:,}; split the study over seeds",
             )

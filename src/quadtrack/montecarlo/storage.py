@@ -21,6 +21,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..output import OutputExists, atomic_path, check_folder_free, claim, write_json
+from ..reports.labels import counted
 from .plan import FORMAT, Chunks
 from .rows import csv_text, table
 
@@ -180,7 +181,8 @@ class Folder:
                     continue
                 c = int(match.group(1))
                 if c >= len(chunks) or path != self.chunk_path(c):
-                    raise StudyFolderError(f"{path}: not a chunk of this study of {len(chunks)} chunks; {REDO}")
+                    of = counted(len(chunks), "chunk")
+                    raise StudyFolderError(f"{path}: not a chunk of this study of {of}; {REDO}")
                 self.read_chunk(c, chunks[c], controllers)
                 found.append(c)
         return sorted(found)

@@ -30,7 +30,7 @@ from .. import saved
 from ..metrics import DEFINITIONS
 from ..output import atomic_folder, write_json, write_text
 from . import figures, report
-from .tables import markdown_table
+from .tables import CLAIM_NOTE, markdown_claims, markdown_table, study_claims
 
 ENTRIES = ("results.json", "tables.md", "report.html", "report.md", "figures", "runs")
 """Top-level names a results folder holds."""
@@ -166,6 +166,9 @@ def write(
     write_json(folder / "results.json", results)
     metrics = {s: {r.controller: r.metadata["metrics"] for r in group} for s, group in runs.items()}
     tables = [f"## {s}\n\n{markdown_table(s if seed_tables else '', m)}" for s, m in metrics.items()]
+    claims = study_claims(metrics) if seed_tables else {}
+    if claims:
+        tables.insert(0, f"## The seed's claim\n\n{CLAIM_NOTE}\n\n{markdown_claims(claims)}")
     definitions = "\n".join(f"- **{k}**: {v}" for k, v in DEFINITIONS.items())
     write_text(
         folder / "tables.md", f"# {title}: tables\n\n" + "\n\n".join(tables) + f"\n\n## Definitions\n\n{definitions}\n"
@@ -178,6 +181,6 @@ def write(
         }
         for s in runs
     }
-    blocks = report.contents(title, command, scenarios, results["settings"], seed_tables)
+    blocks = report.contents(title, command, scenarios, results["settings"], seed_tables, claims)
     write_text(folder / "report.html", report.html(blocks, folder))
     write_text(folder / "report.md", report.markdown(blocks))

@@ -3,7 +3,7 @@
 from rich.console import Console
 from rich.table import Table
 
-from .labels import label
+from .labels import counted, label
 
 FIGURES = (
     ("mean_abs_error_x", "avg |e_x| m", 4),
@@ -61,7 +61,7 @@ FIGURE_HEADERS = ("Figure", "Controller") + STATISTICS
 
 
 def _title(summary: dict) -> str:
-    return f"Monte-Carlo: {summary['runs']} runs, seed {summary['seed']}"
+    return f"Monte-Carlo: {counted(summary['runs'], 'run')}, seed {summary['seed']}"
 
 
 def print_summary(summary: dict, console: Console | None = None) -> None:

@@ -14,7 +14,17 @@ from pathlib import Path
 from .. import __version__
 from ..metrics import DEFINITIONS
 from .labels import described, label
-from .tables import EXTRA_HEADERS, HEADERS, markdown_table, table_rows
+from .tables import (
+    CLAIM_HEADERS,
+    CLAIM_NOTE,
+    EXTRA_HEADERS,
+    HEADERS,
+    claim_rows,
+    claim_verdict,
+    markdown_claim_table,
+    markdown_table,
+    table_rows,
+)
 
 
 @dataclass(frozen=True)
@@ -39,6 +49,14 @@ class Table:
 
 
 @dataclass(frozen=True)
+class Claims:
+    """The seed's claim: per seed scenario and baseline, the ratios baseline / proposed
+    ({scenario: tables.seed_claim(...)})."""
+
+    claims: dict
+
+
+@dataclass(frozen=True)
 class Picture:
     path: str  # relative to the folder
     caption: str
@@ -58,10 +76,11 @@ class Code:
     text: str
 
 
-def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tables: bool) -> list:
+def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tables: bool, claims=None) -> list:
     """The blocks of a report. ``scenarios``: {scenario: {"results": {controller: metrics},
     "figures": [(name, caption, paths)], "runs": {controller: [paths]}}} with paths relative to the
-    folder; ``settings``: the study's settings (simulation, and each run's configuration)."""
+    folder; ``settings``: the study's settings (simulation, each run's configuration and its design as
+    flown); ``claims``: the seed's claim ({scenario: tables.seed_claim(...)}), shown first when given."""
     blocks = [
         Heading(1, title),
         Text(f"quadtrack {__version__}. Command: {command}"),
@@ -70,6 +89,13 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
             links=True,
         ),
     ]
+    if claims:
+        blocks += [
+            Heading(2, "The seed's claim", "seed-claim"),
+            Text(CLAIM_NOTE),
+            Claims(claims),
+            Text(claim_verdict(claims)),
+        ]
     for scenario, part in scenarios.items():
         names = ", ".join(described(c) for c in part["results"])
         blocks += [
@@ -101,12 +127,33 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
             "dt: control period (s); duration (s); substeps: RK4 plant steps per control period; "
             "record_every: control steps per recorded sample."
         ),
+        Heading(3, "Gains flown"),
+        Items({key: flown(design) for key, design in settings["designs"].items()}),
     ]
     blocks += [
-        Code(f"configuration of {key}", json.dumps(cfg, indent=2, sort_keys=True))
+        Code(
+            f"configuration and design as flown of {key}",
+            json.dumps({"configuration": cfg, "design": settings["designs"][key]}, indent=2, sort_keys=True),
+        )
         for key, cfg in settings["configs"].items()
     ]
     return blocks
+
+
+def flown(design: dict) -> str:
+    """The gains of a controller's design as flown (``ControllerDesign`` as a dict), one line: per loop,
+    each setting and table of gains (law parameters, surface coefficients, observer gain); the funnels
+    are in the design's JSON."""
+
+    def value(v) -> str:
+        if isinstance(v, dict):
+            return "(" + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + ")"
+        return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+    return "; ".join(
+        f"{loop}: " + ", ".join(f"{k} {value(v)}" for k, v in design[loop].items() if not isinstance(v, (list, tuple)))
+        for loop in ("outer", "inner")
+    )
 
 
 def _png(paths) -> str:
@@ -147,6 +194,13 @@ def html(blocks, folder) -> str:
                 for label, cells in table_rows(b.seed, b.results)
             )
             out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        elif isinstance(b, Claims):
+            head = "".join(f"<th>{esc(h)}</th>" for h in ("Scenario", "Baseline") + CLAIM_HEADERS)
+            rows = "".join(
+                "<tr>" + "".join(f"<td>{esc(c)}</td>" for c in (s, name, *cells)) + "</tr>"
+                for s, name, cells in claim_rows(b.claims)
+            )
+            out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
         elif isinstance(b, Picture):
             data = base64.b64encode((Path(folder) / b.path).read_bytes()).decode("ascii")
             out.append(
@@ -175,6 +229,8 @@ def markdown(blocks) -> str:
             out.append(b.text)
         elif isinstance(b, Table):
             out.append(markdown_table(b.seed, b.results))
+        elif isinstance(b, Claims):
+            out.append(markdown_claim_table(b.claims))
         elif isinstance(b, Picture):
             out.append(f"![{b.caption}]({b.path})\n\n*{b.caption}*")
         elif isinstance(b, Items):

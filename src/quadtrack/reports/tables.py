@@ -23,51 +23,103 @@ def _seed_columns(m: dict) -> list:
     return [m["mean_abs_error"][c] for c in TABLE_CHANNELS] + [m["rise_time"]["min"], m["rise_time"]["max"]]
 
 
+def _seed_cells(values) -> list:
+    """Figures in the seed's columns (COLUMNS): errors with 4 decimals, rise times with 2."""
+    return [_fmt(v, 2 if col in ("min", "max") else 4) for col, v in zip(COLUMNS, values)]
+
+
+def _order(results: dict) -> list:
+    return [c for c in SEED_METHODS if c in results] + [c for c in results if c not in SEED_METHODS]
+
+
+def _extra_cells(m: dict) -> list:
+    """One run's figures in the fairness columns (EXTRA_HEADERS)."""
+    return [
+        _fmt(m["peak_rotor_thrust"], 2),
+        _fmt(m["min_rotor_thrust"], 2),
+        _fmt(m["peak_tilt"], 3),
+        _fmt(m["chattering"]["U1"], 1),
+        _fmt(worst_channel(m, "funnel_worst_late"), 3),
+        str(m["funnel_exits"]),
+        m["status"] if not m["diverged"] else f"{m['status']} at {_fmt(m['status_time'], 3)} s",
+    ]
+
+
+def _seed_figures(scenario: str, name: str):
+    """The seed's published figures of ``name`` in ``scenario`` (COLUMNS), or None."""
+    seed = SEED_TABLES.get(scenario, {}).get(name)
+    return None if seed is None else [seed[col] for col in COLUMNS]
+
+
 def table_rows(scenario: str, results: dict):
     """Rows (label, cells) for one scenario: ours with the seed's in brackets, then the fairness columns."""
     rows = []
-    order = [c for c in SEED_METHODS if c in results] + [c for c in results if c not in SEED_METHODS]
-    for name in order:
+    for name in _order(results):
         m = results[name]
-        seed = SEED_TABLES.get(scenario, {}).get(name)
-        ours = _seed_columns(m)
-        cells = []
-        for col, v in zip(COLUMNS, ours):
-            digits = 2 if col in ("min", "max") else 4
-            cells.append(_fmt(v, digits) + (f" ({_fmt(seed[col], digits)})" if seed else ""))
-        cells += [
-            _fmt(m["peak_rotor_thrust"], 2),
-            _fmt(m["min_rotor_thrust"], 2),
-            _fmt(m["peak_tilt"], 3),
-            _fmt(m["chattering"]["U1"], 1),
-            _fmt(worst_channel(m, "funnel_worst_late"), 3),
-            str(m["funnel_exits"]),
-            m["status"] if not m["diverged"] else f"{m['status']} at {_fmt(m['status_time'], 3)} s",
-        ]
-        rows.append((label(name), cells))
+        ours = _seed_cells(_seed_columns(m))
+        seed = _seed_figures(scenario, name)
+        if seed is not None:
+            ours = [f"{o} ({s})" for o, s in zip(ours, _seed_cells(seed))]
+        rows.append((label(name), ours + _extra_cells(m)))
     return rows
 
 
 EXTRA_HEADERS = ("peak F N", "min F N", "peak tilt rad", "TV U1 N/s", "late |e|/funnel", "funnel exits", "status")
 
 
-def _print_tables(title: str, scenario: str, results: dict, console: Console) -> None:
-    """Two tables: the seed's columns (ours, with the seed's in brackets for a seed scenario), then
-    budget, chattering and status, under ``title`` and "``title``: budget, chattering, status"."""
-    rows = table_rows(scenario, results)
-    n = len(HEADERS)
-    seed = " (seed's figure in brackets)" if scenario in SEED_TABLES else ""
-    for part, headers, cut in (
-        (title + seed, HEADERS, slice(0, n)),
-        (f"{title}: budget, chattering, status", EXTRA_HEADERS, slice(n, None)),
-    ):
-        t = Table(title=part)
-        t.add_column("Method", no_wrap=True)
-        for h in headers:
-            t.add_column(h, justify="right", overflow="fold")  # a narrow terminal wraps a figure, never cuts it
-        for name, cells in rows:
-            t.add_row(name, *cells[cut])
+def _words(text: str) -> int:
+    """Length of the longest word of ``text``: the narrowest a column can be without breaking a word."""
+    return max(map(len, text.split()), default=0)
+
+
+def _print_fitted(console: Console, title: str, headers, rows) -> None:
+    """A table of rows (label, cells, style) under ``title``, split into as many tables of consecutive
+    columns as it takes for every column to fit the console's width with no word broken (headers wrap
+    between words when a table is tight), each table repeating the label column."""
+    first = max([len(r[0]) for r in rows] + [len(headers[0])])
+    tight = [max([_words(h)] + [_words(r[1][j]) for r in rows]) for j, h in enumerate(headers[1:])]
+    loose = [max([len(h)] + [len(r[1][j]) for r in rows]) for j, h in enumerate(headers[1:])]
+    groups: list[list[int]] = [[]]
+    for j in range(len(tight)):
+        if groups[-1] and _width(first, [tight[i] for i in groups[-1] + [j]]) > console.width:
+            groups.append([])
+        groups[-1].append(j)
+    for k, group in enumerate(groups):
+        fits = _width(first, [loose[j] for j in group]) <= console.width
+        t = Table(title=title + (f" ({k + 1}/{len(groups)})" if len(groups) > 1 else ""))
+        t.add_column(headers[0], no_wrap=True)
+        for j in group:
+            t.add_column(headers[1 + j], justify="right", width=None if fits else tight[j])
+        for name, cells, style in rows:
+            t.add_row(name, *(cells[j] for j in group), style=style)
         console.print(t)
+
+
+def _width(first: int, widths) -> int:
+    """Characters of a rich table whose label column is ``first`` wide and the others ``widths``: each
+    column adds a rule and a space either side."""
+    return first + 4 + sum(w + 3 for w in widths)
+
+
+SEED_ROW = "  seed's figure"
+"""Label of the row under a seed method that holds the seed's published figures, in the terminal."""
+
+
+def _print_tables(title: str, scenario: str, results: dict, console: Console) -> None:
+    """Two tables: the seed's columns (ours, with the seed's figures in a dimmed row below for a seed
+    scenario), then budget, chattering and status, under ``title`` and "``title``: budget, chattering,
+    status"; each split to fit the terminal (``_print_fitted``)."""
+    seed_rows: list[tuple[str, list, str | None]] = []
+    extra_rows: list[tuple[str, list, str | None]] = []
+    for name in _order(results):
+        seed_rows.append((label(name), _seed_cells(_seed_columns(results[name])), None))
+        extra_rows.append((label(name), _extra_cells(results[name]), None))
+        seed = _seed_figures(scenario, name)
+        if seed is not None:
+            seed_rows.append((SEED_ROW, _seed_cells(seed), "dim"))
+    below = " (the seed's figures in the row below ours)" if scenario in SEED_TABLES else ""
+    _print_fitted(console, title + below, ("Method",) + HEADERS, seed_rows)
+    _print_fitted(console, f"{title}: budget, chattering, status", ("Method",) + EXTRA_HEADERS, extra_rows)
 
 
 def seed_claim(results: dict) -> dict:
@@ -93,21 +145,30 @@ def seed_claim(results: dict) -> dict:
     return out
 
 
+def claim_rows(claims: dict) -> list:
+    """(scenario, baseline's label, cells) per scenario and baseline: the ratios baseline / proposed
+    of each seed column (COLUMNS), then "yes" or "no" for better in every column."""
+    return [
+        (
+            scenario,
+            label(name),
+            [_fmt(c["ratios"][col], 2) for col in COLUMNS] + ["yes" if c["proposed_better_in_every_column"] else "no"],
+        )
+        for scenario, claim in claims.items()
+        for name, c in claim.items()
+    ]
+
+
+CLAIM_HEADERS = HEADERS + ("proposed better in all",)
+CLAIM_NOTE = "Ratio baseline / proposed per column (> 1: the proposed controller is better)."
+
+
 def _print_claims(claims: dict, console: Console) -> None:
     """Per scenario, the ratios baseline / proposed, then whether the seed's claim holds overall."""
-    for scenario, claim in claims.items():
-        t = Table(title=f"{scenario}: baseline / proposed (> 1: proposed better)")
-        t.add_column("Baseline", no_wrap=True)
-        for h in HEADERS:
-            t.add_column(h, justify="right", overflow="fold")
-        t.add_column("proposed better in all", justify="right", overflow="fold")
-        for name, c in claim.items():
-            t.add_row(
-                label(name),
-                *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
-                "yes" if c["proposed_better_in_every_column"] else "no",
-            )
-        console.print(t)
+    for scenario in claims:
+        rows = [(name, cells, None) for s, name, cells in claim_rows(claims) if s == scenario]
+        title = f"{scenario}: baseline / proposed (> 1: proposed better)"
+        _print_fitted(console, title, ("Baseline",) + CLAIM_HEADERS, rows)
     if verdict := claim_verdict(claims):
         console.print(verdict)
 
@@ -156,25 +217,15 @@ def _md(cells) -> str:
     return "| " + " | ".join(c.replace("|", r"\|") for c in cells) + " |"  # "|e_x|" would split a cell
 
 
+def markdown_claim_table(claims: dict) -> str:
+    """Per scenario and baseline, the ratios baseline / proposed as a Markdown table."""
+    lines = [_md(("Scenario", "Baseline") + CLAIM_HEADERS), "|---|---|" + "---:|" * len(CLAIM_HEADERS)]
+    return "\n".join(lines + [_md((scenario, name, *cells)) for scenario, name, cells in claim_rows(claims)])
+
+
 def markdown_claims(claims: dict) -> str:
     """Per scenario, the ratios baseline / proposed in Markdown, then the verdict."""
-    lines = [
-        _md(("Scenario", "Baseline") + HEADERS + ("proposed better in all",)),
-        "|---|---|" + "---:|" * (len(HEADERS) + 1),
-    ]
-    for scenario, claim in claims.items():
-        for name, c in claim.items():
-            lines.append(
-                _md(
-                    (
-                        scenario,
-                        label(name),
-                        *(_fmt(c["ratios"][col], 2) for col in COLUMNS),
-                        "yes" if c["proposed_better_in_every_column"] else "no",
-                    )
-                )
-            )
-    return "\n".join(lines + ["", claim_verdict(claims)])
+    return f"{markdown_claim_table(claims)}\n\n{claim_verdict(claims)}"
 
 
 def markdown_table(scenario: str, results: dict) -> str:
