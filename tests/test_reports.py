@@ -50,12 +50,13 @@ def reproduced(tmp_path_factory):
     return out
 
 
-def _check_figure_files(folder, scenario, names):
+def _check_figure_files(folder, scenario, names, svg=True):
     for name in names:
         png = folder / "figures" / scenario / f"{name}.png"
-        svg = folder / "figures" / scenario / f"{name}.svg"
         assert png.read_bytes()[:8] == PNG, png
-        assert ET.parse(svg).getroot().tag.endswith("svg"), svg
+        if svg:
+            svg_file = folder / "figures" / scenario / f"{name}.svg"
+            assert ET.parse(svg_file).getroot().tag.endswith("svg"), svg_file
         height, width = matplotlib.image.imread(png).shape[:2]
         assert width >= 900 and height >= 600, (png, width, height)
 
@@ -75,16 +76,21 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
         "errors_ppstsmc",
         "errors_ppstsmc-variants",
     } <= set(names)
-    for scenario in SCENARIOS:
-        _check_figure_files(reproduced, scenario, names)
+    for scenario in SCENARIOS:  # PNG only unless --formats asks for SVG
+        _check_figure_files(reproduced, scenario, names, svg=False)
         assert sorted(p.name for p in (reproduced / "figures" / scenario).iterdir()) == sorted(
-            f"{n}.{k}" for n in names for k in ("png", "svg")
+            f"{n}.png" for n in names
         )
         for c in CONTROLLERS:
             run = saved.load(reproduced / "runs" / scenario / f"{c}.npz")
             assert (run.scenario, run.controller) == (scenario, c)
             m = run.metadata["metrics"]  # a run that stopped early ends at its last valid sample
             assert run.metadata["recorded_until"] == run.series["t"][-1], c
+            # decimated to about saved.SAVED_POINTS samples (20 001 recorded: every 10th), unless --full-series
+            assert run.metadata["decimation"] == (
+                10 if m["status"] == "ok" else saved.decimation(round(m["valid_until"] / 1e-3), saved.SAVED_POINTS)
+            ), c
+            assert len(run.series["t"]) <= saved.SAVED_POINTS + 1, c
             if m["status"] == "ok":
                 assert run.series["t"][-1] == m["valid_until"] == 20.0, c
             else:  # the sample of the failing step is in the metrics but not recorded (saved.from_outcome)
@@ -156,14 +162,16 @@ def test_simulate_out_and_plot_give_the_same_figures(tmp_path, monkeypatch):
     Path("hover.toml").write_text(
         '[controller]\nname = "eerl"\n[simulation]\nduration = 2.0\n[disturbance]\nkind = "seed"\n'
     )
-    assert main(["simulate", "hover.toml", "--out", "one", "--export", "csv,mat", "--quiet"]) == 0
+    assert (
+        main(["simulate", "hover.toml", "--out", "one", "--export", "csv,mat", "--formats", "png,svg", "--quiet"]) == 0
+    )
     names = _expected_figures(["eerl"])
     assert len(names) == 7
     _check_figure_files(Path("one"), "hover", names)
     assert sorted(p.name for p in Path("one/runs/hover").iterdir()) == ["eerl.csv", "eerl.mat", "eerl.npz"]
     html = Path("one/report.html").read_text()
     assert "Scenario: hover" in html and "eerl" in html and "seed&#x27;s published figure" not in html
-    assert main(["plot", "one/runs/hover/eerl.npz", "--out", "again", "--quiet"]) == 0
+    assert main(["plot", "one/runs/hover/eerl.npz", "--out", "again", "--formats", "png,svg", "--quiet"]) == 0
     assert sorted(p.name for p in Path("again").iterdir()) == ["figures"]
     for kind in ("png", "svg"):
         for name in names:
@@ -171,7 +179,7 @@ def test_simulate_out_and_plot_give_the_same_figures(tmp_path, monkeypatch):
             assert a.read_bytes() == b.read_bytes(), (name, kind)
     assert main(["plot", "one/runs/hover/eerl.npz", "--out", "again", "--quiet"]) == 2  # exists: refused
     # drawn in this process instead of the commands' worker processes: the same bytes again
-    (png, svg) = bundle._draw(("one/runs/hover/eerl.npz",), "errors", Path("here") / "errors")
+    (png, svg) = bundle._draw(("one/runs/hover/eerl.npz",), "errors", Path("here") / "errors", ("png", "svg"))
     assert png.read_bytes() == Path("one/figures/hover/errors.png").read_bytes()
     assert svg.read_bytes() == Path("one/figures/hover/errors.svg").read_bytes()
 
@@ -370,3 +378,40 @@ def test_the_report_carries_the_seed_claim_and_the_gains_flown(reproduced):
         assert shown is None or shown in line
         assert f"<dt>{html_escape(key)}</dt><dd>{html_escape(line)}</dd>" in texts["report.html"], key
         assert f"- **{key}**: {line}" in texts["report.md"], key
+
+
+def test_a_chattering_input_is_drawn_as_its_mean_over_a_light_band_under_every_line():
+    """In the inputs and observer figures each run is the mean over 1/BINS of the run (a line) and the
+    range within it (a band below all lines): a run that chatters at +-1 around 0 shows as a line at
+    0 with a band from -1 to 1, and a smooth run's line stays on top of that band."""
+    n = 2001
+    t = np.linspace(0.0, 2.0, n)
+    chatter, smooth = _recorded("sta"), _recorded("pid")
+    chatter.series.update({c: np.where(np.arange(n) % 2 == 0, 1.0, -1.0) for c in REC_COLUMNS}, t=t)
+    smooth.series.update({c: 0.5 * t for c in REC_COLUMNS}, t=t)
+    for run in (chatter, smooth):
+        run.metadata["config"]["plant"] = {"rotor_min": None, "rotor_max": None}
+    for build in (figures.inputs, figures.observer):
+        ax = build([chatter, smooth]).axes[0]
+        lines = {line.get_label(): line for line in ax.get_lines()}
+        bands = ax.collections
+        assert len(bands) == 2 and all(
+            b.get_zorder() < min(line.get_zorder() for line in lines.values()) for b in bands
+        )
+        mean = lines["STA"].get_ydata()
+        assert len(mean) == figures.BINS and np.abs(mean).max() <= 1.0 / 20
+        lo, hi = bands[0].get_paths()[0].vertices[:, 1].min(), bands[0].get_paths()[0].vertices[:, 1].max()
+        assert (lo, hi) == (-1.0, 1.0)
+        assert np.allclose(lines["PID"].get_ydata(), 0.5 * lines["PID"].get_xdata())
+
+
+def test_full_series_saves_every_sample_and_the_default_about_saved_points(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("hover.toml").write_text('[controller]\nname = "pid"\n[simulation]\nduration = 4.5\n')
+    assert main(["simulate", "hover.toml", "--out", "few", "--quiet"]) == 0
+    assert main(["simulate", "hover.toml", "--out", "all", "--full-series", "--quiet"]) == 0
+    few, full = (saved.load(f"{d}/runs/hover/pid.npz") for d in ("few", "all"))
+    assert len(full.series["t"]) == 4501 and full.metadata["decimation"] == 1
+    assert few.metadata["decimation"] == 3 and len(few.series["t"]) == 1501
+    assert few.series["U1"].tobytes() == full.series["U1"][::3].tobytes()
+    assert few.metadata["metrics"] == full.metadata["metrics"]

@@ -154,3 +154,22 @@ def test_a_recorded_run_states_its_samples(run):
     rec, outcome = run
     assert rec.metadata["recorded_until"] == outcome.series["t"][-1] == pytest.approx(0.3)
     assert rec.metadata["recorded_samples"] == 301
+
+
+@pytest.mark.parametrize("points", [1, 7, 100, 299, 300, 301, None])
+def test_a_decimated_run_keeps_every_kth_sample_and_the_last(run, tmp_path, points):
+    """``points`` = 100 of 301 samples keeps samples 0, 3, ..., 300: the recorded values themselves (bit
+    for bit), the last sample always, the decimation in the metadata; None or enough points keep all."""
+    _, outcome = run
+    rec = saved.from_outcome("disturbed", "ppstsmc", outcome, points)
+    every = saved.decimation(301, points)
+    assert every == {1: 300, 7: 43, 100: 3, 299: 2, 300: 1, 301: 1, None: 1}[points]
+    kept = sorted(set(range(0, 301, every)) | {300})
+    assert len(rec.series["t"]) == rec.metadata["recorded_samples"] == len(kept)
+    assert rec.metadata["decimation"] == every and rec.metadata["recorded_until"] == outcome.series["t"][-1]
+    for c in REC_COLUMNS:
+        assert rec.series[c].tobytes() == outcome.series[c][kept].tobytes(), c
+    assert rec.metadata["metrics"] == outcome.metrics  # measured over every step whatever is kept
+    saved.save(rec, tmp_path / "r", ("npz",))
+    back = saved.load(tmp_path / "r.npz")
+    assert back.metadata == rec.metadata and back.series["x"].tobytes() == rec.series["x"].tobytes()

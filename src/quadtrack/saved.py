@@ -5,9 +5,11 @@ column (names of ``layout.REC_COLUMNS``) and ``metadata``, a JSON string: format
 scenario, the validated configuration, the funnel of every channel, the error transform of each loop,
 the run's metrics, the number of recorded samples and the time of the last (``recorded_samples``,
 ``recorded_until``: a run that stopped inside a step ends one step before its metrics' ``valid_until``)
-and the package version. ``np.load`` reads it without pickling. CSV (one header line of column names,
-every value with 17 significant digits so it reads back exactly) and MATLAB ``.mat`` (one variable per
-column, ``columns`` and ``metadata``) are exports of the same data.
+and the package version; ``decimation``, every how many recorded samples were kept (with the last one;
+1: the full series; absent in runs saved before it, which are full). ``np.load`` reads it without
+pickling. CSV (one header line of column names, every value with 17 significant digits so it reads back
+exactly) and MATLAB ``.mat`` (one variable per column, ``columns`` and ``metadata``) are exports of the
+same data.
 
 A saved run is untrusted input: ``load`` validates all of it (``Metadata``, then the shape, dtype and
 length of every column) before anything reads it, and its scenario and controller names, which
@@ -64,10 +66,25 @@ class RecordedRun:
         return json.dumps(self.metadata, allow_nan=False, sort_keys=True)
 
 
-def from_outcome(scenario: str, controller: str, outcome) -> RecordedRun:
-    """The RecordedRun of a study's Outcome (which must have been recorded)."""
+SAVED_POINTS = 2000
+"""Samples a run keeps when decimated (``decimation``): a 20 s run at 1 kHz is kept at 100 Hz, which
+is what a figure can show (its width is about 1500 pixels at 150 dpi)."""
+
+
+def decimation(samples: int, points: int | None = SAVED_POINTS) -> int:
+    """Every how many recorded samples a run of ``samples`` keeps to keep about ``points`` (None: all)."""
+    return 1 if points is None else max(1, -(-(samples - 1) // points))
+
+
+def from_outcome(scenario: str, controller: str, outcome, points: int | None = None) -> RecordedRun:
+    """The RecordedRun of a study's Outcome (which must have been recorded), decimated to about
+    ``points`` samples (every ``decimation``-th and the last one; None: the full series). The metrics
+    are the full run's whatever is kept: the kernel measured every step."""
     if outcome.series is None:
         raise ValueError(f"{scenario}/{controller} was run without recording its time series")
+    n = len(outcome.series["t"])
+    every = decimation(n, points)
+    kept = np.unique(np.r_[np.arange(0, n, every), n - 1]) if n and every > 1 else slice(None)
     design = outcome.config.controller.design()
     funnels = design.outer.funnels + design.inner.funnels
     metadata = {
@@ -81,9 +98,10 @@ def from_outcome(scenario: str, controller: str, outcome) -> RecordedRun:
         "transform": {"outer": design.outer.transform, "inner": design.inner.transform},
         "design": json.loads(json.dumps(asdict(design))),  # its tuples as the lists they reload as
         "metrics": outcome.metrics,
-        **_recorded(outcome.series["t"]),
+        "decimation": every,
+        **_recorded(outcome.series["t"][kept]),
     }
-    return RecordedRun({c: outcome.series[c] for c in REC_COLUMNS}, metadata)
+    return RecordedRun({c: np.ascontiguousarray(outcome.series[c][kept]) for c in REC_COLUMNS}, metadata)
 
 
 def _recorded(t) -> dict:
@@ -186,6 +204,7 @@ class Metadata(_Table):
     transform: _Transforms
     design: dict
     metrics: _Metrics
+    decimation: int = Field(default=1, ge=1)
     recorded_samples: int = Field(ge=0)
     recorded_until: Finite | None
 

@@ -10,6 +10,7 @@ from ..reports import bundle
 from .arguments import input_file
 from .errors import UserError
 from .progress import Phases
+from .results import add_formats
 
 
 def register(sub):
@@ -17,7 +18,8 @@ def register(sub):
     p.add_argument(
         "runs", metavar="RUN.npz", nargs="+", type=input_file, help="saved runs, e.g. DIR/runs/normal/ppstsmc.npz"
     )
-    p.add_argument("--out", metavar="DIR", required=True, help="write DIR/figures/<scenario>/*.png|svg")
+    p.add_argument("--out", metavar="DIR", required=True, help="write DIR/figures/<scenario>/<figure>.<format>")
+    add_formats(p)
     p.add_argument("--force", action="store_true", help="overwrite existing figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
@@ -42,5 +44,5 @@ def run(args):
         files.setdefault(run.scenario, []).append(path)
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force, bundle.FIGURE_ENTRIES) as stage:
         phases.expect(bundle.figure_count(groups))
-        bundle.draw(stage, groups, files, phases.step, bundle.cpus())
+        bundle.draw(stage, groups, files, phases.step, bundle.cpus(), args.formats)
     return 0

@@ -1,5 +1,6 @@
 """``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's."""
 
+from .. import saved
 from ..output import claim, write_json
 from ..reports import bundle
 from ..reports.labels import counted
@@ -58,7 +59,7 @@ def run(args):
         if args.json:
             write_json(args.json, data, args.force)
         if stage is not None:
-            runs = bundle.recorded(study)
+            runs = bundle.recorded(study, None if args.full_series else saved.SAVED_POINTS)
             phases.expect(bundle.steps(runs))
             bundle.write(
                 stage,
@@ -70,5 +71,6 @@ def run(args):
                 exports=args.export,
                 step=phases.step,
                 workers=bundle.cpus(),
+                formats=args.formats,
             )
     return 0

@@ -5,16 +5,24 @@ from pathlib import Path
 
 from ..output import STDOUT
 from ..reports.bundle import ENTRIES
-from ..saved import EXPORTS
+from ..reports.figures import DEFAULT_FORMATS, FORMATS
+from ..saved import EXPORTS, SAVED_POINTS
 from .errors import UserError
 
 
 def add_options(p, what: str) -> None:
-    """--out, --export, --force and --quiet; ``what`` names the runs ("saved runs", "the saved run")."""
+    """--out, --formats, --full-series, --export, --force and --quiet; ``what`` names the runs ("saved
+    runs", "the saved run")."""
     p.add_argument(
         "--out",
         metavar="DIR",
-        help=f"write figures (PNG, SVG), tables, {what}, results.json and the HTML/Markdown report here",
+        help=f"write figures, tables, {what}, results.json and the HTML/Markdown report here",
+    )
+    add_formats(p)
+    p.add_argument(
+        "--full-series",
+        action="store_true",
+        help=f"save every recorded sample (default: about {SAVED_POINTS} per run, what the figures show)",
     )
     p.add_argument(
         "--export",
@@ -46,6 +54,26 @@ def check(args) -> None:
                 f"--json {args.json} and --out {args.out} overlap (the folder holds "
                 f"{', '.join(ENTRIES)}); write the JSON file outside the results folder"
             )
+
+
+def add_formats(p) -> None:
+    """--formats: the files each figure is written as."""
+    p.add_argument(
+        "--formats",
+        metavar="FORMATS",
+        type=figure_formats,
+        default=DEFAULT_FORMATS,
+        help=f"write each figure as {' and/or '.join(FORMATS)} (comma-separated; default {','.join(DEFAULT_FORMATS)})",
+    )
+
+
+def figure_formats(text: str) -> tuple:
+    """``png,svg`` -> ("png", "svg"), each checked against the figure formats, none twice."""
+    kinds = tuple(dict.fromkeys(k.strip() for k in text.split(",") if k.strip()))
+    if not kinds or any(k not in FORMATS for k in kinds):
+        bad = next((k for k in kinds if k not in FORMATS), text)
+        raise argparse.ArgumentTypeError(f"{bad!r} is not a figure format; choose from {', '.join(FORMATS)}")
+    return kinds
 
 
 def export_kinds(text: str) -> tuple:

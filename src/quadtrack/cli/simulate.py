@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from .. import config as cfg
+from .. import saved
 from ..output import claim, write_json
 from ..reports import bundle
 from ..reports.tables import print_run
@@ -48,7 +49,7 @@ def run(args):
             about = {k: v for k, v in study.to_json().items() if k != "scenarios"}
             write_json(args.json, {"metrics": outcome.metrics, **about}, args.force)
         if stage is not None:
-            runs = bundle.recorded(study)
+            runs = bundle.recorded(study, None if args.full_series else saved.SAVED_POINTS)
             phases.expect(bundle.steps(runs))
             bundle.write(
                 stage,
@@ -60,5 +61,6 @@ def run(args):
                 exports=args.export,
                 step=phases.step,
                 workers=bundle.cpus(),
+                formats=args.formats,
             )
     return 0

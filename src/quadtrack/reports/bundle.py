@@ -5,8 +5,9 @@ Layout (every path relative to the folder)::
     results.json                      metrics, settings, definitions, version
     tables.md                         the tables of every scenario
     report.html, report.md            the report (``report.py``)
-    figures/<scenario>/<name>.png|svg the figures of ``figures.plan``
-    runs/<scenario>/<controller>.npz  the saved runs (``saved.py``), with .csv and .mat on request
+    figures/<scenario>/<name>.png     the figures of ``figures.plan`` (and .svg on request)
+    runs/<scenario>/<controller>.npz  the saved runs (``saved.py``), decimated unless asked, with .csv and
+                                      .mat on request
 
 ``write`` fills a folder that the caller stages with ``staged(path, force)``, so a failed command
 leaves nothing half-written and an existing result is not overwritten without ``force``.
@@ -44,9 +45,10 @@ def staged(path, force: bool, entries=ENTRIES):
     return nullcontext(None) if path is None else atomic_folder(path, entries, force)
 
 
-def recorded(study) -> dict:
-    """{scenario: [saved.RecordedRun]} of a recorded study, controllers in the study's order."""
-    return {s: [saved.from_outcome(s, c, o) for c, o in ctrls.items()] for s, ctrls in study.runs.items()}
+def recorded(study, points: int | None = saved.SAVED_POINTS) -> dict:
+    """{scenario: [saved.RecordedRun]} of a recorded study, controllers in the study's order, each
+    decimated to about ``points`` samples (None: the full series; ``saved.from_outcome``)."""
+    return {s: [saved.from_outcome(s, c, o, points) for c, o in ctrls.items()] for s, ctrls in study.runs.items()}
 
 
 def figure_count(runs: dict) -> int:
@@ -64,9 +66,9 @@ def cpus() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
-def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
-    """Every figure of each scenario's runs into ``folder/figures/<scenario>``, in ``workers``
-    processes (1: in this one).
+def draw(folder, runs: dict, files: dict, step=None, workers: int = 1, formats=figures.DEFAULT_FORMATS) -> dict:
+    """Every figure of each scenario's runs into ``folder/figures/<scenario>``, as ``formats``, in
+    ``workers`` processes (1: in this one).
 
     runs: {scenario: [saved.RecordedRun]}; files: {scenario: [path of each run's .npz]}, the same
     order, which the figures are drawn from. Returns {scenario: [(name, caption, [paths relative to
@@ -84,7 +86,7 @@ def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
             workers, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_start, initargs=(os.getpid(),)
         )
         try:  # Ctrl-C reaches the main process only: it cancels what has not started and waits for the rest
-            futures = {pool.submit(_draw, job[3], job[1], job[4]): job for job in jobs}
+            futures = {pool.submit(_draw, job[3], job[1], job[4], formats): job for job in jobs}
             for future in as_completed(futures):
                 job = futures[future]
                 done[job[4]] = future.result()
@@ -96,7 +98,7 @@ def draw(folder, runs: dict, files: dict, step=None, workers: int = 1) -> dict:
         for job in jobs:
             if step is not None:
                 step(f"figure {job[0]}/{job[1]}")
-            done[job[4]] = _draw(job[3], job[1], job[4])
+            done[job[4]] = _draw(job[3], job[1], job[4], formats)
         _load.cache_clear()
     drawn: dict = {s: [] for s in runs}
     for s, name, caption, _, stem in jobs:
@@ -126,11 +128,12 @@ def _load(path: str):
     return saved.load(path)
 
 
-def _draw(paths, name, stem) -> list:
-    """Draw figure ``name`` of the runs saved at ``paths`` and save it at ``stem`` (in a worker)."""
+def _draw(paths, name, stem, formats=figures.DEFAULT_FORMATS) -> list:
+    """Draw figure ``name`` of the runs saved at ``paths`` and save it at ``stem`` as ``formats`` (in a
+    worker)."""
     runs = [_load(p) for p in paths]
     build = next(b for n, _, b in figures.plan(runs) if n == name)
-    return figures.save(build(), stem)
+    return figures.save(build(), stem, formats=formats)
 
 
 def write(
@@ -143,6 +146,7 @@ def write(
     exports=(),
     step=None,
     workers: int = 1,
+    formats=figures.DEFAULT_FORMATS,
 ) -> None:
     """Fill ``folder`` (see the module docstring).
 
@@ -150,7 +154,7 @@ def write(
     command (with "settings"); seed_tables: show the seed's published figures beside ours; exports:
     "csv", "mat" to save each run in those formats too (a 20 s run at 1 kHz is about 7 MB as .npz
     or .mat and 23 MB as CSV, so they are not written by default); workers: processes that draw the
-    figures (``draw``)."""
+    figures (``draw``); formats: the figures' files (``figures.FORMATS``)."""
     folder = Path(folder)
     tick = step or (lambda description: None)
     stored: dict = {}
@@ -161,7 +165,7 @@ def write(
                 r, folder / "runs" / s / r.controller, ("npz", *exports)
             )
     files = {s: [stored[s][r.controller][0] for r in group] for s, group in runs.items()}
-    drawn = draw(folder, runs, files, tick, workers)
+    drawn = draw(folder, runs, files, tick, workers, formats)
     tick("writing the report")
     write_json(folder / "results.json", results)
     metrics = {s: {r.controller: r.metadata["metrics"] for r in group} for s, group in runs.items()}

@@ -1,4 +1,4 @@
-"""Figures of recorded runs, in one style, rendered by Agg (PNG) and the SVG backend.
+"""Figures of recorded runs, in one style, rendered by Agg (PNG) and, on request, the SVG backend.
 
 Every figure function takes the runs of one scenario (``saved.RecordedRun``; one run, or several
 controllers to compare), draws each run in its controller's line style (``style``: the same colour
@@ -15,6 +15,7 @@ scale, where the enclosure can be read at every scale. No pyplot: figures are pl
 objects, so importing this module changes no global backend.
 """
 
+import io
 import math
 import zlib
 from contextlib import contextmanager
@@ -23,6 +24,7 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
+import PIL.Image
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
@@ -178,10 +180,26 @@ def _target(ax, runs, columns, name, t_from=None, t_to=None):
     ax.plot(*empty, label=f"{name} (dotted, each run's colour)", **{**TARGET, "color": VARIES, "linestyle": DOTTED})
 
 
-def _runs(ax, runs, columns, t_from=None, transform=None, t_to=None):
+BINS = 100
+"""Bins of a banded panel (``_runs(band=True)``): each draws its mean as the line, its range as a band."""
+BAND_ALPHA = 0.18
+
+
+def _binned(t, y):
+    """Per bin of BINS bins of consecutive samples (their sizes differ by one at most): the mean time,
+    and the mean, least and largest y."""
+    starts = np.linspace(0, len(t), BINS + 1).astype(int)[:-1]
+    counts = np.diff(np.append(starts, len(t)))
+    mean = np.add.reduceat(y, starts) / counts
+    return np.add.reduceat(t, starts) / counts, mean, np.minimum.reduceat(y, starts), np.maximum.reduceat(y, starts)
+
+
+def _runs(ax, runs, columns, t_from=None, transform=None, t_to=None, band=False):
     """Draw each run's ``columns`` (against t, or against each other in 3-D) in its style, the
     proposed controller on top, then the runs in their order. The last sample of a run that stopped
-    early is marked with a cross; a run of one sample in the window is drawn as a dot."""
+    early is marked with a cross; a run of one sample in the window is drawn as a dot. ``band`` (a
+    series against t): each run's mean over short bins (``BINS``) as its line and the range of the
+    bin as a light band under every line, so a chattering run does not hide the others."""
     for i, run in enumerate(runs):
         data = _data(run, columns, t_from, t_to)
         if transform is not None:
@@ -190,7 +208,12 @@ def _runs(ax, runs, columns, t_from=None, transform=None, t_to=None):
         line = style(run.controller)
         if len(data[0]) == 1:
             line = {**line, "marker": "o", "markersize": 3}
-        ax.plot(*data, label=_legend_label(run), zorder=top, **line)
+        shown = data
+        if band and len(data[0]) > 2 * BINS:
+            t, mean, lo, hi = _binned(*data)
+            ax.fill_between(t, lo, hi, color=line["color"], alpha=BAND_ALPHA, linewidth=0, zorder=1.5)
+            shown = (t, mean)
+        ax.plot(*shown, label=_legend_label(run), zorder=top, **line)
         t = run.series["t"]
         if _stopped(run) and len(data[0]) and _inside(t[-1], t_from, t_to):
             ax.plot(
@@ -442,10 +465,10 @@ def inputs(runs) -> Figure:
     fig, axes = _grid(runs, "control inputs and rotor thrusts", 4, 2, (11.0, 8.5))
     for i in range(4):
         ax = axes[i, 0]
-        _runs(ax, runs, (f"U{i + 1}",))
+        _runs(ax, runs, (f"U{i + 1}",), band=True)
         ax.set_ylabel(_ylabel(f"U_{i + 1}", "N" if i == 0 else "N m"))
         ax = axes[i, 1]
-        _runs(ax, runs, (f"F{i + 1}",))
+        _runs(ax, runs, (f"F{i + 1}",), band=True)
         ax.set_ylabel(_ylabel(f"F_{i + 1}", "N"))
         for key in ("rotor_min", "rotor_max"):
             limits = {r.metadata["config"]["plant"][key] for r in runs}
@@ -463,9 +486,9 @@ def observer(runs) -> Figure:
     for row, c in zip(axes, CHANNELS):
         unit = ACCEL[UNITS[c]]
         _target(row[0], runs, (f"d_{c}",), "true disturbance")
-        _runs(row[0], runs, (f"d_hat_{c}",))
+        _runs(row[0], runs, (f"d_hat_{c}",), band=True)
         row[0].set_ylabel(_ylabel(f"d_{{{SYMBOL[c]}}},\\ \\hat{{d}}_{{{SYMBOL[c]}}}", unit))
-        _runs(row[1], runs, (f"d_{c}",), transform=lambda run, d, c=c: d - run.series[f"d_hat_{c}"])
+        _runs(row[1], runs, (f"d_{c}",), transform=lambda run, d, c=c: d - run.series[f"d_hat_{c}"], band=True)
         row[1].set_ylabel(_ylabel(f"d_{{{SYMBOL[c]}}} - \\hat{{d}}_{{{SYMBOL[c]}}}", unit))
     axes[0, 0].set_title("estimate $\\hat{d}$ (each run) and true disturbance $d$")
     axes[0, 1].set_title("estimation error $d - \\hat{d}$")
@@ -514,8 +537,16 @@ FIGURES = {
         "whole run, late part zoomed to the funnel, |e| against the bound (log scale).",
     ),
     "attitude": (attitude, "Roll and pitch against the filtered attitude command, yaw against its reference."),
-    "inputs": (inputs, "Control inputs U1..U4 and the rotor thrusts F1..F4 the rotors produced."),
-    "observer": (observer, "Disturbance observer: estimate against the true disturbance, and the estimation error."),
+    "inputs": (
+        inputs,
+        "Control inputs U1..U4 and the rotor thrusts F1..F4 the rotors produced: each line is the mean "
+        f"over 1/{BINS} of the run, the light band of its colour the range within it (where a controller chatters).",
+    ),
+    "observer": (
+        observer,
+        "Disturbance observer: estimate against the true disturbance, and the estimation error; each line "
+        f"is the mean over 1/{BINS} of the run, the light band the range within it.",
+    ),
     "sliding": (
         sliding,
         "Sliding variables, whole run and late part (loops on the raw error, in m/s or "
@@ -560,15 +591,38 @@ def plan(runs):
     return items
 
 
-def save(fig: Figure, stem, force: bool = False) -> list:
-    """Write ``stem.png`` and ``stem.svg`` atomically; returns the paths."""
+FORMATS = ("png", "svg")
+"""File formats a figure can be saved as."""
+DEFAULT_FORMATS = ("png",)
+"""What the commands write unless asked (``--formats``): the PNG the report shows."""
+
+
+def save(fig: Figure, stem, force: bool = False, formats=DEFAULT_FORMATS) -> list:
+    """Write ``stem.<format>`` for each of ``formats`` (``FORMATS``) atomically; returns the paths."""
     stem = Path(stem)
     paths = []
     with _style():
-        for fmt in ("png", "svg"):
+        for fmt in formats:
             path = stem.with_name(f"{stem.name}.{fmt}")
             with atomic_path(path, force) as tmp:
-                fig.savefig(tmp, format=fmt, metadata={"Date": None} if fmt == "svg" else None)
+                if fmt == "png":
+                    _save_png(fig, tmp)
+                else:
+                    fig.savefig(tmp, format=fmt, metadata={"Date": None})
             paths.append(path)
-            fig.set_layout_engine("none")  # keep the layout just computed: the SVG is laid out alike, faster
+            fig.set_layout_engine("none")  # keep the layout just computed: the next format is laid out alike, faster
     return paths
+
+
+PNG_COLOURS = 256
+"""Colours of a saved PNG: a figure's few colours and their antialiasing fit in a palette, which makes
+the file (and the report that embeds it) two to three times smaller than matplotlib's RGBA."""
+
+
+def _save_png(fig: Figure, path) -> None:
+    """The figure as a palette PNG (``PNG_COLOURS``): rendered by Agg, quantized by Pillow (median cut,
+    deterministic: the same figure gives the same bytes)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    with PIL.Image.open(buf) as image:
+        image.convert("RGB").quantize(PNG_COLOURS).save(path, format="png")

@@ -113,7 +113,7 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
         ]
         if seed_tables:
             blocks.append(Text("Each cell: ours, the seed's published figure in brackets."))
-        blocks += [Picture(_png(paths), caption) for _, caption, paths in part["figures"]]
+        blocks += [Picture(_shown(paths), caption) for _, caption, paths in part["figures"]]
         blocks += [
             Heading(3, "Saved runs"),
             Items({f"{c}.{Path(p).suffix[1:]}": str(p) for c, ps in part["runs"].items() for p in ps}, links=True),
@@ -156,8 +156,9 @@ def flown(design: dict) -> str:
     )
 
 
-def _png(paths) -> str:
-    return next(str(p) for p in paths if str(p).endswith(".png"))
+def _shown(paths) -> str:
+    """The file of a figure the report shows: its PNG, else its SVG."""
+    return str(next((p for p in paths if str(p).endswith(".png")), paths[0]))
 
 
 _CSS = """
@@ -203,8 +204,9 @@ def html(blocks, folder) -> str:
             out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
         elif isinstance(b, Picture):
             data = base64.b64encode((Path(folder) / b.path).read_bytes()).decode("ascii")
+            mime = "image/png" if b.path.endswith(".png") else "image/svg+xml"
             out.append(
-                f'<figure><img alt="{esc(b.caption)}" src="data:image/png;base64,{data}">'
+                f'<figure><img alt="{esc(b.caption)}" src="data:{mime};base64,{data}">'
                 f"<figcaption>{esc(b.caption)} ({esc(b.path)})</figcaption></figure>"
             )
         elif isinstance(b, Items) and b.links:
