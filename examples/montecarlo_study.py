@@ -6,16 +6,18 @@
 The same steps as ``quadtrack montecarlo examples/montecarlo.toml --runs 16 --seed 1 --controllers
 ppstsmc,pid --out OUT_FOLDER/study``: the study file (a run configuration and its ``[uncertainty]``: the
 plant's mass and inertia +-20 %), one nominal configuration per controller, a ``Plan`` of the runs and
-``run_study``, which flies every controller over the same draws and writes runs.csv, runs.parquet,
-summary.json and summary.md. The runs are 5 s here instead of 20 s.
+``quadtrack.api.montecarlo`` (``montecarlo.run_study``), which flies every controller over the same draws
+and writes runs.csv, runs.parquet and summary.json; its summary shows itself in Jupyter. The runs are 5 s
+here instead of 20 s.
 """
 
 import sys
 import tempfile
 from pathlib import Path
 
+from quadtrack.api import montecarlo
 from quadtrack.config import read
-from quadtrack.montecarlo import Plan, StudyConfig, read_rows, run_study
+from quadtrack.montecarlo import Plan, StudyConfig, read_rows
 
 # %% the study: examples/montecarlo.toml, 5 s runs
 sections = read(Path(__file__).resolve().parent / "montecarlo.toml")
@@ -24,7 +26,7 @@ plan = Plan({name: study.nominal(name) for name in ("ppstsmc", "pid")}, study.un
 
 # %% the runs, kept chunk by chunk in the folder
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp(prefix="quadtrack-"))
-summary = run_study(plan, chunk_size=8, out=out / "study", force=True)
+summary = montecarlo(plan, chunk_size=8, out=out / "study", force=True)  # in Jupyter, `summary` shows itself
 print(f"{len(read_rows(out / 'study'))} rows (runs x controllers) in {out / 'study'}")
 
 # %% the summary: success rate and the mean errors' spread over the draws

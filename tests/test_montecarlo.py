@@ -251,3 +251,27 @@ def test_no_core_module_imports_reports():
                 assert not any(n.split(".")[0] == "reports" for n in names), path
             elif isinstance(node, ast.Import):
                 assert not any(a.name.startswith("quadtrack.reports") for a in node.names), path
+
+
+def test_a_summary_shows_itself_in_a_notebook():
+    """api.montecarlo's Summary is run_study's dict (summary.json) and Jupyter's HTML of it: the runs,
+    each controller's outcomes and headline figures (median and 5-95 %) and a PNG of their spread."""
+    import base64
+    import html
+
+    from quadtrack import api
+    from quadtrack.reports.labels import label
+
+    plan = _plan(runs=4)
+    summary = api.montecarlo(plan, chunk_size=4)
+    assert isinstance(summary, dict) and dict(summary) == mc.run_study(plan, chunk_size=4)
+    page = summary._repr_html_()
+    assert "4 runs of 2 controllers, seed 3" in page
+    for name, c in summary["controllers"].items():
+        z = c["metrics"]["mean_abs_error_z"]
+        row = f"<td>{html.escape(label(name))}</td><td>{c['runs']}</td><td>{100 * c['success_rate']:.1f} %</td>"
+        assert row in page and f"{z['median']:.4f} ({z['p5']:.4f}..{z['p95']:.4f})" in page, name
+    png = page.split("data:image/png;base64,")[1].split("'")[0]
+    assert base64.b64decode(png)[:8] == b"\x89PNG\r\n\x1a\n"
+    one = api.Summary({**summary, "runs": 1, "controllers": {"pid": summary["controllers"]["pid"]}})
+    assert "1 run of 1 controller, seed 3" in one._repr_html_()

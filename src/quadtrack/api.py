@@ -74,9 +74,9 @@ class Run:
 
         return saved.save(self.recorded(Path(stem).name), stem, kinds, force)
 
-    def plot(self, folder, names=None, force: bool = False) -> list:
+    def plot(self, folder, names=None, force: bool = False, formats=("png", "svg")) -> list:
         """Draw the run's figures (those of ``quadtrack plot``; ``names`` a selection of them, such as
-        ``("tracking", "errors")``) as PNG and SVG into ``folder``; returns the paths."""
+        ``("tracking", "errors")``) as ``formats`` (PNG and SVG) into ``folder``; returns the paths."""
         import matplotlib.pyplot as plt
 
         from .reports import figures
@@ -89,7 +89,7 @@ class Run:
             if names is not None and name not in names:
                 continue
             fig = build()
-            paths += figures.save(fig, folder / name, force)
+            paths += figures.save(fig, folder / name, force, formats)
             plt.close(fig)
         return paths
 
@@ -133,3 +133,21 @@ def simulate_many(configs, controller=None, record: bool = False) -> list:
         [build_spec(c) for c in configs], shared_settings(configs), record=range(len(configs)) if record else ()
     )
     return [_run(c, result, i) for i, c in enumerate(configs)]
+
+
+class Summary(dict):
+    """A Monte-Carlo study's summary (the dict of summary.json, ``montecarlo.summarize``), which Jupyter
+    shows as the outcomes and headline figures per controller and a small figure of their spread."""
+
+    def _repr_html_(self) -> str:
+        from .reports.notebook import summary_html
+
+        return summary_html(self)
+
+
+def montecarlo(plan, **options) -> Summary:
+    """Run the Monte-Carlo study ``plan`` (``montecarlo.Plan``) and return its ``Summary``;
+    ``options`` are ``montecarlo.run_study``'s (chunk_size, out, resume, force, scheduler, on_chunk)."""
+    from .montecarlo import run_study
+
+    return Summary(run_study(plan, **options))

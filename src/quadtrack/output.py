@@ -17,6 +17,11 @@ from pathlib import Path
 _written: list = []  # complete results written by this process, in order
 
 
+def counted(n: int, noun: str) -> str:
+    """``n`` and ``noun`` for a message, in the plural unless n is 1: "1 controller", "2 controllers"."""
+    return f"{n} {noun}{'s' * (n != 1)}"
+
+
 class OutputExists(Exception):
     """The target exists and overwriting was not allowed, or it cannot be a result file."""
 

@@ -10,8 +10,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from .. import config as cfg
 from ..control.presets import PRESETS
 from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, run_study
-from ..output import write_text
-from ..reports.labels import counted
+from ..output import counted, write_text
 from ..reports.montecarlo import markdown_summary, print_summary
 from .arguments import at_least, input_file, seed
 from .errors import UserError

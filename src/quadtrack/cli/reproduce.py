@@ -1,9 +1,8 @@
 """``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's."""
 
 from .. import saved
-from ..output import claim, write_json
+from ..output import claim, counted, write_json
 from ..reports import bundle
-from ..reports.labels import counted
 from ..reports.tables import print_study, study_claims
 from ..scenarios import SCENARIOS, scenario_config
 from ..study import run_study

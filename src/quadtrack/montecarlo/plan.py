@@ -6,7 +6,7 @@ from dataclasses import dataclass, replace
 from .. import layout as L
 from ..config import Config, FieldError, build_spec, shared_settings
 from ..jit import core_digest
-from ..reports.labels import counted
+from ..output import counted
 from ..simulation.monitor import TILT_LIMIT
 from ..simulation.run import SimSettings
 from .uncertainty import UncertaintyConfig

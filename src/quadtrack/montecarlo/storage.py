@@ -20,8 +20,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from ..output import OutputExists, atomic_path, check_folder_free, claim, write_json
-from ..reports.labels import counted
+from ..output import OutputExists, atomic_path, check_folder_free, claim, counted, write_json
 from .plan import FORMAT, Chunks
 from .rows import csv_text, table
 

@@ -41,11 +41,6 @@ def label(name: str) -> str:
     return name
 
 
-def counted(n: int, noun: str) -> str:
-    """``n`` and ``noun``, in the plural unless n is 1: "1 controller", "2 controllers"."""
-    return f"{n} {noun}{'s' * (n != 1)}"
-
-
 def described(name: str) -> str:
     """``label(name)`` followed by the key in brackets when they differ: "Proposed (ppstsmc)"."""
     text = label(name)

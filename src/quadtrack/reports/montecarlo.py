@@ -3,7 +3,8 @@
 from rich.console import Console
 from rich.table import Table
 
-from .labels import counted, label
+from ..output import counted
+from .labels import label
 
 FIGURES = (
     ("mean_abs_error_x", "avg |e_x| m", 4),

@@ -1,5 +1,7 @@
-"""A run as Jupyter shows it (``Run._repr_html_``): its status, its headline metrics and, when its
-series were recorded, a small figure of the tracking errors as an inline PNG."""
+"""What Jupyter shows: a run (``Run._repr_html_``): its status, its headline metrics and, when its series
+were recorded, a small figure of the tracking errors as an inline PNG; a Monte-Carlo summary
+(``montecarlo.Summary._repr_html_``): the outcomes and headline figures per controller and a small figure
+of their spread."""
 
 import base64
 import html
@@ -9,7 +11,10 @@ import matplotlib
 from matplotlib.figure import Figure
 
 from ..metrics import TABLE_CHANNELS
-from .figures import STYLE
+from ..output import counted
+from .figures import STYLE, colour
+from .labels import label
+from .montecarlo import FIGURES, OUTCOME_HEADERS, outcome_rows
 
 FIGURE_POINTS = 400
 """Most samples drawn per curve: enough for a 4-inch figure, and the page stays small."""
@@ -18,6 +23,12 @@ UNITS = {"x": "m", "y": "m", "z": "m", "psi": "rad"}
 
 def _number(v, digits: str = ".4f") -> str:
     return "-" if v is None else format(v, digits)
+
+
+def _png(fig: Figure) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 def error_figure(series: dict) -> str:
@@ -33,9 +44,7 @@ def error_figure(series: dict) -> str:
         ax.set_xlabel("t (s)")
         ax.set_ylabel("error (m, rad)")
         ax.legend(ncols=4, loc="upper right", frameon=False)
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png")
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+        return _png(fig)
 
 
 def run_html(controller: str, metrics: dict, series) -> str:
@@ -64,4 +73,60 @@ def run_html(controller: str, metrics: dict, series) -> str:
     return (
         f"<div><b>Run</b> of <code>{html.escape(controller)}</code>: status <b>{html.escape(status)}</b>"
         f"<div style='display:flex;gap:1em;align-items:flex-start'><table>{cells}</table>{figure}</div></div>"
+    )
+
+
+HEADLINE = FIGURES[:5]
+"""The summary figures shown in a notebook: the mean |e| per channel and the max rise time."""
+
+
+def spread_figure(summary: dict) -> str:
+    """Per controller, the median (dot) and 5-95 % range (bar) of the mean |e| of x, y, z (m) and psi
+    (rad) over the runs that did not diverge, one panel per channel (log scale), as a base64 PNG."""
+    names = list(summary["controllers"])
+    with matplotlib.rc_context(STYLE):  # type: ignore[arg-type]
+        fig = Figure(figsize=(7.2, 0.6 + 0.28 * len(names)), dpi=90, layout="constrained")
+        axes = fig.subplots(1, len(TABLE_CHANNELS), sharey=True)
+        for ax, c in zip(axes, TABLE_CHANNELS):
+            for k, name in enumerate(names):
+                s = summary["controllers"][name]["metrics"].get(f"mean_abs_error_{c}", {})
+                if s.get("median") is None:
+                    continue
+                ax.plot([s["p5"], s["p95"]], [k, k], color=colour(name), linewidth=3, alpha=0.5)
+                ax.plot([s["median"]], [k], "o", color=colour(name), markersize=4)
+            ax.set_xscale("log")
+            ax.set_title(f"mean |e_{c}| ({UNITS[c]})")
+        axes[0].set_yticks(range(len(names)), [label(n) for n in names])
+        axes[0].invert_yaxis()
+        return _png(fig)
+
+
+def _table(headers, rows) -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in headers)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows)
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def summary_html(summary: dict) -> str:
+    """A Monte-Carlo summary's HTML: runs and seed, per controller the runs, success and in-budget
+    rates, divergences and statuses, the median (5-95 %) of the headline figures, and ``spread_figure``."""
+    figures = [
+        (
+            label(name),
+            *(
+                "-"
+                if (s := c["metrics"].get(col, {})).get("median") is None
+                else f"{s['median']:.{digits}f} ({s['p5']:.{digits}f}..{s['p95']:.{digits}f})"
+                for col, _, digits in HEADLINE
+            ),
+        )
+        for name, c in summary["controllers"].items()
+    ]
+    return (
+        f"<div><b>Monte-Carlo study</b>: {html.escape(counted(summary['runs'], 'run'))} of "
+        f"{html.escape(counted(len(summary['controllers']), 'controller'))}, seed {summary['seed']}"
+        + _table(OUTCOME_HEADERS, outcome_rows(summary))
+        + "<p>median (5th..95th percentile) over the runs that did not diverge</p>"
+        + _table(("Controller",) + tuple(h for _, h, _ in HEADLINE), figures)
+        + f"<img alt='spread of the mean errors' src='data:image/png;base64,{spread_figure(summary)}'></div>"
     )
