@@ -275,3 +275,20 @@ def test_a_summary_shows_itself_in_a_notebook():
     assert base64.b64decode(png)[:8] == b"\x89PNG\r\n\x1a\n"
     one = api.Summary({**summary, "runs": 1, "controllers": {"pid": summary["controllers"]["pid"]}})
     assert "1 run of 1 controller, seed 3" in one._repr_html_()
+
+
+def test_runs_csv_written_by_arrow_holds_the_numbers_of_the_rows(tmp_path):
+    """runs.csv comes from Arrow's CSV writer: every field reads back to the value of the table's row,
+    as the CSV the study wrote by hand before (rows.csv_text) does: floats exactly, a missing figure
+    empty, flags true/false."""
+    import csv
+    import io
+
+    rows, _ = _rows(_plan(runs=4), tmp_path, chunk_size=2)
+    new = list(csv.reader(io.StringIO((tmp_path / "runs.csv").read_text())))
+    old = list(csv.reader(io.StringIO(mc.rows.csv_text(rows, header=True))))
+    assert new[0] == old[0] == list(rows[0]) and len(new) == len(old) == 1 + len(rows)
+    for a_row, b_row in zip(new[1:], old[1:]):
+        for name, a, b in zip(new[0], a_row, b_row):
+            assert a == b or float(a) == float(b), (name, a, b)
+    assert any("" in r for r in new[1:]) and {"true", "false"} & set(new[1])

@@ -1,5 +1,6 @@
 """The study's table: one row per run and controller (the draws, the flattened metrics, the flags), as
-Arrow tables (the chunks and runs.parquet) and as CSV text (runs.csv)."""
+Arrow tables (the chunks, runs.parquet and, through Arrow's CSV writer, runs.csv) and as the CSV text a
+chunk's digest is taken of."""
 
 import csv
 import io
@@ -66,8 +67,9 @@ def table(rows: list) -> pa.Table:
 
 
 def csv_text(rows: list, header: bool) -> str:
-    """CSV lines of ``rows`` (with the header line first when ``header``); floats with repr (17
-    significant digits, read back exactly), a missing figure as an empty field, flags as true/false."""
+    """CSV lines of ``rows`` (with the header line first when ``header``), the text a chunk's digest is
+    taken of; floats with repr (17 significant digits, read back exactly), a missing figure as an empty
+    field, flags as true/false."""
 
     def cell(v):
         if v is None:

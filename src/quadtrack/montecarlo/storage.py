@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
 from ..output import OutputExists, atomic_path, check_folder_free, claim, counted, write_json
@@ -216,28 +217,36 @@ class Folder:
         return rows
 
     def merge(self, chunks: Chunks, controllers, csv: bool) -> pq.ParquetFile:
-        """Write runs.parquet (and runs.csv when ``csv``) from the chunks, each verified again (so the
-        table holds every run once), one chunk's rows and at most ``ROW_GROUP`` rows of the table in
-        memory at a time; returns runs.parquet opened."""
+        """Write runs.parquet (and runs.csv when ``csv``, by Arrow's CSV writer: a missing figure as an
+        empty field, flags as true/false, floats in the shortest form that reads back exactly) from the
+        chunks, each verified again (so the table holds every run once), one chunk's rows and at most
+        ``ROW_GROUP`` rows of the table in memory at a time; returns runs.parquet opened."""
         target = self.path / "runs.parquet"
         with (
             atomic_path(target, force=True) as tmp,
             open(tmp, "wb") as sink,
-            _text_sink(self.path / "runs.csv" if csv else None) as text,
+            _csv_sink(self.path / "runs.csv" if csv else None) as csv_file,
         ):
-            writer, group = None, []
+            writer = text = None
+            group: list = []
             for c in range(len(chunks)):
                 rows = self.read_chunk(c, chunks[c], controllers)
                 if writer is None:  # every column typed by the first row, as one table of all the rows would be
                     schema = table(rows[:1]).schema
                     writer = pq.ParquetWriter(sink, schema)
+                    if csv_file is not None:
+                        text = pa_csv.CSVWriter(
+                            csv_file, schema, write_options=pa_csv.WriteOptions(quoting_style="needed")
+                        )
                 group.append(pa.Table.from_pylist(rows, schema=schema))
+                if text is not None:
+                    text.write_table(group[-1])
                 if sum(t.num_rows for t in group) >= ROW_GROUP or c == len(chunks) - 1:
                     writer.write_table(pa.concat_tables(group), row_group_size=ROW_GROUP)
                     group = []
-                text(csv_text(rows, header=c == 0))
-            if writer is not None:
-                writer.close()
+            for done in (writer, text):
+                if done is not None:
+                    done.close()
         return pq.ParquetFile(target)
 
     def write_summary(self, summary: dict) -> None:
@@ -245,13 +254,13 @@ class Folder:
 
 
 @contextmanager
-def _text_sink(path):
-    """``write(text)`` appending to a file written atomically at ``path``, or discarding when None."""
+def _csv_sink(path):
+    """A binary file written atomically at ``path``, or None when ``path`` is None."""
     if path is None:
-        yield lambda text: None
+        yield None
         return
-    with atomic_path(path, force=True) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
-        yield f.write
+    with atomic_path(path, force=True) as tmp, open(tmp, "wb") as f:
+        yield f
 
 
 def read_rows(path) -> list:
