@@ -653,7 +653,7 @@ def test_a_damaged_saved_run_is_refused_or_read_correctly(made, tmp_path_factory
     _mutate(case, mutations, list(RUN_FILE))
     drawn = []
 
-    def check(stage, groups, files, step, workers):
+    def check(stage, groups, files, step, workers, formats):
         (run,) = [r for group in groups.values() for r in group]
         assert run.metadata == made.metadata
         assert all(run.series[c].tobytes() == made.arrays[c].tobytes() for c in REC_COLUMNS)
