@@ -1,13 +1,14 @@
 """``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's, then
 the same on the realistic seed vehicle (``scenarios.REALISTIC_PLANT``)."""
 
-from ..output import claim, write_json
+from .. import saved
+from ..output import claim, counted, write_json
 from ..reports import bundle
 from ..reports.tables import print_study, study_claims
 from ..scenarios import REALISTIC, SCENARIOS, realistic_config, scenario_config
 from ..study import run_study
 from . import results
-from .progress import Phases
+from .progress import Phases, say_if_compiling
 
 CONTROLLERS = (
     "eerl",
@@ -53,12 +54,14 @@ def realistic() -> dict:
 
 
 def run(args):
+    quiet = args.quiet  # as given: results.check makes --json - quiet, but stderr may still speak
     results.check(args)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
+    say_if_compiling(quiet)
     configs = {**reproduced(), **realistic()}
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
-        phases.step(f"simulating {sum(map(len, configs.values()))} runs")
+        phases.step(f"simulating {counted(sum(map(len, configs.values())), 'run')}")
         study = run_study(configs, record=stage is not None)
         if not args.quiet:
             print_study(study, phases.console)
@@ -66,7 +69,7 @@ def run(args):
         if args.json:
             write_json(args.json, data, args.force)
         if stage is not None:
-            runs = bundle.recorded(study)
+            runs = bundle.recorded(study, None if args.full_series else saved.SAVED_POINTS)
             phases.expect(bundle.steps(runs))
             bundle.write(
                 stage,
@@ -78,5 +81,6 @@ def run(args):
                 exports=args.export,
                 step=phases.step,
                 workers=bundle.cpus(),
+                formats=args.formats,
             )
     return 0

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from .. import config as cfg
+from .. import saved
 from ..output import claim, write_json
 from ..reports import bundle
 from ..reports.tables import print_run
@@ -10,7 +11,7 @@ from ..study import run_study
 from . import results
 from .arguments import input_file
 from .errors import UserError
-from .progress import Phases
+from .progress import Phases, say_if_compiling
 
 
 def register(sub):
@@ -24,6 +25,7 @@ def register(sub):
 
 
 def run(args):
+    quiet = args.quiet  # as given: results.check makes --json - quiet, but stderr may still speak
     results.check(args)
     data = cfg.read(args.config)
     if "uncertainty" in data:  # a study file: not one run
@@ -33,6 +35,7 @@ def run(args):
         )
     config = cfg.Config.model_validate(data)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
+    say_if_compiling(quiet)
     name, scenario = config.controller.name, Path(args.config).stem
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
@@ -46,7 +49,7 @@ def run(args):
             about = {k: v for k, v in study.to_json().items() if k != "scenarios"}
             write_json(args.json, {"metrics": outcome.metrics, **about}, args.force)
         if stage is not None:
-            runs = bundle.recorded(study)
+            runs = bundle.recorded(study, None if args.full_series else saved.SAVED_POINTS)
             phases.expect(bundle.steps(runs))
             bundle.write(
                 stage,
@@ -58,5 +61,6 @@ def run(args):
                 exports=args.export,
                 step=phases.step,
                 workers=bundle.cpus(),
+                formats=args.formats,
             )
     return 0
