@@ -54,11 +54,14 @@ class Run:
         return run_html(self.controller, self.metrics, self.series)
 
     def to_pandas(self):
-        """The time series as a pandas DataFrame indexed by t (s)."""
+        """The time series as a pandas DataFrame indexed by t (s); its ``attrs`` carry the run's status
+        and ``success`` (``metrics.succeeded``)."""
         import pandas as pd
 
         series = self._series()
-        return pd.DataFrame({k: v for k, v in series.items() if k != "t"}, index=pd.Index(series["t"], name="t"))
+        frame = pd.DataFrame({k: v for k, v in series.items() if k != "t"}, index=pd.Index(series["t"], name="t"))
+        frame.attrs.update(status=self.metrics["status"], success=self.metrics["success"])
+        return frame
 
     def recorded(self, scenario: str = "run"):
         """The run as a ``saved.RecordedRun`` named ``scenario``: what ``save`` writes and ``plot`` draws."""

@@ -79,6 +79,15 @@ def run(args):
     study = StudyConfig.model_validate(cfg.read(args.config))
     names = args.controllers or [study.controller.name]
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
+    u = study.uncertainty
+    worst = cfg.funnel_feasibility(
+        cfg.build_spec(study.nominal()),
+        study.simulation.duration,
+        start_offset=(max(map(abs, u.initial_position)),) * 3,
+        mass_scale=u.mass_scale[1],
+    )
+    if worst:
+        print(f"quadtrack: {worst} (the study's worst start and mass)", file=sys.stderr)
     console = make_console()
     bar = Progress(
         TextColumn("{task.description}"),

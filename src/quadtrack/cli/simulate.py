@@ -1,5 +1,6 @@
 """``quadtrack simulate CONFIG.toml``: one configured run."""
 
+import sys
 from pathlib import Path
 
 from .. import config as cfg
@@ -32,6 +33,9 @@ def run(args):
             f"quadtrack montecarlo {args.config} --runs N"
         )
     config = cfg.Config.model_validate(data)
+    warning = cfg.funnel_feasibility(cfg.build_spec(config), config.simulation.duration)
+    if warning:
+        print(f"quadtrack: {warning}", file=sys.stderr)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     name, scenario = config.controller.name, Path(args.config).stem
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:

@@ -13,7 +13,8 @@ with the closest valid name suggested, at every level, the controller overrides 
 
 The modules, one concern each: ``section`` (the base of every table), ``errors`` (the refusal and its
 words), ``explain`` (pydantic's errors as one line), ``schema`` (the tables), ``build`` (the kernel's
-view and the checks that need it) and ``files`` (reading a TOML file). Their names are re-exported here.
+view and the checks that need it), ``feasibility`` (whether the prescribed funnel can be kept on the
+rotors, a warning) and ``files`` (reading a TOML file). Their names are re-exported here.
 """
 
 from .build import (
@@ -32,6 +33,7 @@ from .errors import (
     closest,
 )
 from .explain import _is_model, _strip, explain, field_error  # noqa: F401
+from .feasibility import funnel_feasibility
 from .files import MAX_FILE_BYTES, ConfigFileError, load, read, unreadable
 from .schema import (
     DT_MIN,

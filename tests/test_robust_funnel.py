@@ -1,0 +1,153 @@
+"""The funnel's robust options (issue 11; docs/controller-math.md section 9) and the one definition of
+success: every start admitted, the bound widened under saturation and returned after, a boundary hit
+re-opened and counted, success computed alike for every controller."""
+
+import math
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+import quadtrack
+from quadtrack import layout as L
+from quadtrack.control.presets import PRESETS, ROBUST_FUNNEL
+from quadtrack.metrics import run_metrics, succeeded
+from quadtrack.montecarlo.rows import run_row
+
+FAR = {"position": (1.6, -1.4, -1.2), "attitude": (0.0, 0.0, 0.9)}  # rho0 = 0.7, 0.7, 1.8 m and 0.5 rad
+
+
+def _fly(cfg, steps):
+    """Fly ``cfg`` for ``steps`` control steps with the units; the controller's bound and prescribed
+    funnel (DG_BOUND, DG_RHO) and whether any rotor command was beyond the plant's limits, per step."""
+    plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)
+    meas = plant.reset()
+    controller.reset(meas)
+    bound, rho, clipped = np.zeros((steps, 6)), np.zeros((steps, 6)), np.zeros(steps, dtype=bool)
+    fmax = cfg["plant"]["rotor_max"]
+    for k in range(steps):
+        f = controller.step(plant.t, meas, reference(plant.t))
+        assert controller.status == L.ST_OK, k
+        bound[k] = controller.diagnostics[L.DG_BOUND : L.DG_BOUND + 6]
+        rho[k] = controller.diagnostics[L.DG_RHO : L.DG_RHO + 6]
+        clipped[k] = np.any(f > fmax) or np.any(f < 0.0)
+        meas = plant.step(f)
+    return bound, rho, clipped
+
+
+def test_a_start_far_outside_the_seed_funnels_is_accepted_and_flown():
+    cfg = {"controller": {"name": "ppstsmc"}, "initial": FAR, "simulation": {"duration": 8.0}}
+    with pytest.raises(ValidationError, match="outside its funnel"):
+        quadtrack.load_config({**cfg, "controller": {"name": "ppstsmc-robust"}})  # the seed's funnel refuses it
+    controller = quadtrack.Controller(cfg)
+    meas = quadtrack.measurement(position=FAR["position"], attitude=FAR["attitude"])
+    controller.reset(meas)
+    controller.step(0.0, meas, quadtrack.Reference(cfg)(0.0))
+    e = [1.6, -1.4, -1.2 - 0.5]  # against the seed reference's start (0, 0, 0.5)
+    np.testing.assert_allclose(controller.diagnostics[L.DG_BOUND : L.DG_BOUND + 3], np.abs(e) / ROBUST_FUNNEL.margin)
+    assert controller.diagnostics[L.DG_BOUND + 5] == pytest.approx((0.9 - 0.0) / ROBUST_FUNNEL.margin)
+    # roll: opened against the first attitude command (a steep one for this start), not against the
+    # filtered command, which starts on the measured roll (an error of 0 at t = 0)
+    assert controller.diagnostics[L.DG_ATT] == 0.0 and controller.diagnostics[L.DG_BOUND + 3] > 0.5
+    run = quadtrack.simulate(cfg, record=False)
+    m = run.metrics
+    assert m["status"] == "ok" and m["success"] and m["funnel_widened_time"] > 0.0
+    assert m["funnel_exits_per_channel"]["x"] >= 1  # monitored against the prescribed funnel: out at t = 0
+
+
+def test_saturation_widens_the_bound_and_it_returns_after():
+    """Rotors of 7 N (28 N against the 19.6 N of hover) saturate the seed's climb at the start: the
+    saturation-aware option widens the bound while they do, and the bound is the prescribed funnel again
+    once they no longer do."""
+    opts = {"free_start": False, "recovery": False}
+    base = {
+        "plant": {"rotor_max": 7.0},
+        "controller": {"name": "ppstsmc", "outer": {"funnel_options": opts}, "inner": {"funnel_options": opts}},
+    }
+    bound, rho, clipped = _fly(base, 4000)
+    assert clipped[:50].any() and not clipped[-1000:].any()
+    widened = bound > rho
+    assert widened[:500, :3].any()  # the outer loop's bound widened while the rotors clipped
+    assert not widened[:, :].any(axis=1)[0]  # not before the first shortfall
+    # once the rotors no longer clip, the width decays towards the prescribed funnel: over the last
+    # second it shrinks at every step, by at least e^-1.5 (the slower of the width's decay, width_decay
+    # kappa = 1.8/s, and the auxiliary system's, k = 2/s, with its double pole)
+    extra = bound[:, :3] - rho[:, :3]
+    assert np.all(np.diff(extra[-1000:], axis=0) < 0.0)
+    assert np.all(extra[-1] < math.exp(-1.5) * extra[-1001]) and np.all(extra[-1] < 0.02 * extra.max(axis=0))
+    off = {**opts, "saturation_widening": False}
+    bound_off, rho_off, _ = _fly(
+        {**base, "controller": {"name": "ppstsmc", "outer": {"funnel_options": off}, "inner": {"funnel_options": off}}},
+        300,
+    )
+    np.testing.assert_array_equal(bound_off, rho_off)  # without the option the bound is the funnel
+
+
+def test_a_forced_boundary_hit_is_recovered_and_counted():
+    """A 200 m/s^2 push on x from t = 0.05 s: the seed's funnel ends the run at the exit; the recovery
+    option re-opens the x funnel, counts it, and the run goes on to the end with status ok."""
+    push = {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}
+    cfg = {"disturbance": push, "simulation": {"duration": 0.5}}
+    seed = quadtrack.simulate({**cfg, "controller": {"name": "ppstsmc-robust"}}, record=False).metrics
+    assert seed["status"] == "funnel_exit" and not seed["success"]
+    m = quadtrack.simulate({**cfg, "controller": {"name": "ppstsmc"}}, record=False).metrics
+    assert m["status"] == "ok" and not m["diverged"]
+    assert m["funnel_recoveries"] == m["funnel_recoveries_per_channel"]["x"] >= 1
+    assert 0.0 < m["funnel_recovery_first"] <= m["funnel_recovery_last"] < 0.5
+    assert m["funnel_widened_time"] > 0.0
+
+
+def test_idle_options_change_nothing():
+    """In the seed scenario nothing saturates and every start is inside: the options leave the run bit
+    for bit as the seed's funnel flies it."""
+    runs = quadtrack.simulate_many([{"controller": {"name": n}} for n in ("ppstsmc", "ppstsmc-robust")])
+    a, b = (r.metrics for r in runs)
+    assert a == b and a["funnel_widened_time"] == 0.0
+
+
+def _row(late, status=0):
+    m = np.zeros(L.N_METRIC)
+    m[L.M_FUNNEL_LATE : L.M_FUNNEL_LATE + 6] = late
+    m[L.M_N_SAMPLES], m[L.M_T_END] = 1.0, 1.0
+    return run_metrics(m, status, 1e-3)
+
+
+def test_success_is_the_band_once_the_funnel_has_closed():
+    assert _row([0.5] * 6)["success"] and _row([math.nan] * 6)["success"]  # nothing broken, or not closed yet
+    assert not _row([0.5] * 5 + [1.0])["success"]  # one channel on its bound after closing
+    assert not _row([0.5] * 6, status=L.ST_STATE_LIMIT)["success"]  # a run that stopped diverged
+    assert succeeded(0, [None, 0.99]) and not succeeded(0, [1.5])
+
+
+def test_success_is_computed_alike_for_every_preset():
+    """One 6 s run of every preset (every funnel has closed by then: z's at 5.8 s): success is
+    ``succeeded`` of its status and late band for each, in the run's metrics and the study's rows alike."""
+    names = sorted(PRESETS)
+    runs = quadtrack.simulate_many(
+        [{"controller": {"name": n}, "disturbance": {"kind": "seed"}, "simulation": {"duration": 6.0}} for n in names]
+    )
+    for name, run in zip(names, runs):
+        m = run.metrics
+        late = list(m["funnel_worst_late"].values())
+        assert all(v is not None for v in late), name  # the prescribed band applies to every controller
+        assert m["success"] == (not m["diverged"] and max(late) < 1.0), name
+        assert run_row(m)["success"] == m["success"], name
+    frame = quadtrack.simulate({"simulation": {"duration": 0.1}}).to_pandas()
+    assert frame.attrs["success"] is True and frame.attrs["status"] == "ok"
+
+
+def test_feasibility_is_stated_from_the_rotors_the_reference_and_the_start():
+    from quadtrack.config import build_spec, funnel_feasibility
+
+    def warning(**sections):
+        cfg = quadtrack.load_config(sections)
+        return funnel_feasibility(build_spec(cfg), cfg.simulation.duration)
+
+    assert warning() == "" and warning(plant={"rotor_max": 15.0}, disturbance={"kind": "seed"}) == ""
+    below_hover = warning(plant={"rotor_max": 4.0})  # 16 N for the 19.6 N of hover
+    assert below_hover.startswith("warning: the prescribed funnel cannot be kept") and "16.0 N" in below_hover
+    assert "\n" not in below_hover
+    far = warning(initial={"position": (12.0, 0.0, 0.0)})  # kappa^2 |e0| = 9.7 m/s^2 sideways
+    assert far == ""  # a tilt of 0.76 rad, within tilt_max = 1.2 rad: feasible
+    steep = warning(initial={"position": (40.0, 0.0, 0.0)})  # 32.8 m/s^2 sideways: a tilt of 1.27 rad
+    assert "a tilt of 1.27 rad, tilt_max is 1.20 rad" in steep
