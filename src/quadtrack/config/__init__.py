@@ -93,6 +93,7 @@ __all__ = [
     "closest",
     "explain",
     "field_error",
+    "funnel_feasibility",
     "load",
     "parameter_field",
     "parameters_model",
