@@ -223,11 +223,13 @@ def _robust_channel(c, transform, law, e, ed, xdd, e_start, tau, gains, cfg, sta
     recover = funnel and g[G_RECOVER] > 0.0
     if recover and bound_ratio(e, bnd[c, 0], dp, dm) >= g[G_RECOVER]:
         _reopen(c, tau, e, gains, state, fun, bnd, diag)
-    u, ok = _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, bnd, fm, diag)
-    if not ok and recover and math.isfinite(e):
+    u, ok = 0.0, False
+    for attempt in range(2):  # one call site of the law: the retry after a re-opening is its second pass
+        u, ok = _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, bnd, fm, diag)
+        if ok or attempt == 1 or not recover or not math.isfinite(e):
+            break
         _reopen(c, tau, e, gains, state, fun, bnd, diag)
         state[CS_ZLAW + c] = 0.0
-        u, ok = _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, bnd, fm, diag)
     diag[DG_BOUND + c] = bnd[c, 0]
     return u, ok
 
@@ -279,9 +281,10 @@ def _winds_up(law, s, e, g, z, dz, shortfall):
     input fell short of it at the last step (``shortfall`` = G (u_realised - u_commanded), kept only
     with the anti-windup option G_HOLD): u grows with the law's s' target (G r > 0), so the step winds
     up when it moves that target against the shortfall (conditional integration)."""
-    now = reaching_law(law, s, e, g, z)[0]
-    then = reaching_law(law, s, e, g, z + dz)[0]
-    return (then - now) * shortfall < 0.0
+    target = np.zeros(2)
+    for i in range(2):  # one call site of the law (its dispatch is large)
+        target[i] = reaching_law(law, s, e, g, z + i * dz)[0]
+    return (target[1] - target[0]) * shortfall < 0.0
 
 
 @jit

@@ -85,8 +85,8 @@ def _notes(summary: dict) -> str:
     """The definitions under the tables, as one paragraph."""
     d = summary["definitions"]
     return (
-        f"Success: {d['success_rate']}; a run of a controller on the raw error that leaves the funnel "
-        f"goes on to the end with status ok and is not a success. In budget: {d['within_budget_rate']}. "
+        f"Success: {d['success_rate']}; the same definition for every controller, with or without a funnel. "
+        f"In budget: {d['within_budget_rate']}. "
         f"Figures: {d['statistics']} (p5, p95: 5th and 95th percentile). Late |e|/funnel: "
         f"{d['funnel_worst_late_max']}. Uncertainty: {_uncertainty_text(summary['uncertainty'])}."
     )
