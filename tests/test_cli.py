@@ -204,14 +204,14 @@ BAD_INPUTS = [
         "simulation.record_every",
     ),
     (
-        "initial x outside its funnel",
-        "[initial]\nposition = [1.0, 0.0, 0.0]",
+        "initial x outside the seed's funnel",
+        '[controller]\nname = "ppstsmc-robust"\n[initial]\nposition = [1.0, 0.0, 0.0]',
         ["simulate", CONFIG],
         "initial.position[0]",
     ),
     (
-        "initial yaw outside its funnel",
-        "[initial]\nattitude = [0.0, 0.0, 0.6]",
+        "initial yaw outside the seed's funnel",
+        '[controller]\nname = "ppstsmc-robust"\n[initial]\nattitude = [0.0, 0.0, 0.6]',
         ["simulate", CONFIG],
         "initial.attitude[2]",
     ),

@@ -150,7 +150,7 @@ M_T_LIMITED = M_T_STATUS + 1  # first time the thrust extraction was limited (Na
 M_RECOVERIES = M_T_LIMITED + 1  # funnel re-openings (recoveries) per channel
 M_T_RECOVER_FIRST = M_RECOVERIES + N_CHANNEL  # first and last time of a recovery (NaN if none)
 M_T_RECOVER_LAST = M_T_RECOVER_FIRST + 1
-M_WIDENED_STEPS = M_T_RECOVER_LAST + 1  # control steps at which a law's bound was wider than the prescribed funnel
+M_WIDENED_STEPS = M_T_RECOVER_LAST + 1  # control steps with a law's bound wider than the prescribed funnel (monitor)
 N_METRIC = M_WIDENED_STEPS + 1
 
 # --- run status -------------------------------------------------------------------------------

@@ -61,6 +61,10 @@ VELOCITY_LIMIT = 1.0e3  # m/s
 TILT_LIMIT = 0.5 * math.pi  # rad, roll or pitch: the thrust no longer points up
 RATE_LIMIT = 1.0e3  # rad/s
 
+WIDENED_SHARE = 0.01
+"""A law's bound counts as widened while it exceeds the prescribed funnel by more than this share of
+rhoinf (an added width decays exponentially and never reaches 0 exactly)."""
+
 # Error fractions behind the rise and settling times (metrics.py states the definitions).
 RISE_START, RISE_END, SETTLE_BAND = 0.9, 0.1, 0.05
 
@@ -155,7 +159,8 @@ def sample(m, k, t, meas, r, diag, gains, out):
         )
     widened = False
     for c in range(6):
-        widened = widened or diag[DG_BOUND + c] > diag[DG_RHO + c]  # False for NaN: a law without the slot
+        # False for NaN: a law without the slot
+        widened = widened or diag[DG_BOUND + c] - diag[DG_RHO + c] > WIDENED_SHARE * gains[c, G_RHOINF]
         if diag[DG_REOPEN + c] > 0.0:
             m[M_RECOVERIES + c] += 1.0
             if math.isnan(m[M_T_RECOVER_FIRST]):
