@@ -18,8 +18,8 @@ The seed names its table columns but defines none of them; the definitions used 
   has nothing to break). The prescribed funnel is the configuration's, never a widened or re-opened one.
 - funnel_recoveries: times a law re-opened its funnel from the error (the ``recovery`` option), with
   the first and last time; funnel_widened_time: time during which a law's bound was wider than the
-  prescribed funnel by more than 1 % of rhoinf (``free_start``, ``saturation_widening``, ``recovery``). Reported beside success,
-  never counted as it.
+  prescribed funnel by more than 1 % of rhoinf (``free_start``, ``saturation_widening``, ``recovery``).
+  Reported beside success, never counted as it.
 - peak_rotor_thrust / min_rotor_thrust: extremes over the run and the four rotors (N), as produced.
 - peak_tilt: max over the run of acos(cos phi cos theta) (rad).
 - chattering: total variation of each U_i divided by the run's length, sum |U_i(k+1) - U_i(k)| / T
