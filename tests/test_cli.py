@@ -610,7 +610,9 @@ def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, ca
     """rotor_max = 5 N without rotor_min: the floor is 0 N (it was none: the rotors pushed at -2e5 N
     and the state left its sanity limits at 0.3 s)."""
     monkeypatch.chdir(tmp_path)
-    (tmp_path / CONFIG).write_text("[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n")
+    (tmp_path / CONFIG).write_text(
+        '[plant]\nrotor_max = 5.0\n[controller]\nname = "ppstsmc-robust"\n[simulation]\nduration = 0.5\n'
+    )
     assert cli(capsys, "simulate", CONFIG, "--json", "run.json", "--quiet")[0] == 0
     m = _strict_json("run.json")["metrics"]
     assert m["status"] == "ok" and m["min_rotor_thrust"] == 0.0 and m["peak_rotor_thrust"] == 5.0
@@ -632,8 +634,16 @@ FAULTS = {
         0.004,
         0.003,
     ),
-    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel
-    "funnel_exit": ({"disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}}, 0.075, 0.075),
+    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel (the seed's, which
+    # neither widens nor re-opens)
+    "funnel_exit": (
+        {
+            "controller": {"name": "ppstsmc-robust"},
+            "disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
+        },
+        0.075,
+        0.075,
+    ),
     # beta = 1000: exp(beta sqrt|s|) would overflow at the initial error already
     "gain_overflow": ({"controller": {"outer": {"law_params": {"beta": 1000.0}}}}, 0.0, 0.0),
 }
@@ -664,7 +674,11 @@ def test_a_faulty_run_reports_its_cause_and_time(status, tmp_path, monkeypatch, 
     monkeypatch.setenv("COLUMNS", "200")
     (tmp_path / CONFIG).write_text(_toml({**data, "simulation": {"duration": 0.5}}) + "\n")
     code, out, err = cli(capsys, "simulate", CONFIG, "--json", "run.json")
-    assert code == 0 and "quadtrack: " not in err  # (plain Python, NUMBA_DISABLE_JIT=1, warns of overflows)
+    # no error (plain Python, NUMBA_DISABLE_JIT=1, warns of overflows); the push is beyond the rotors, as
+    # the one-line feasibility warning says
+    errors = [line for line in err.splitlines() if line.startswith("quadtrack: ")]
+    assert code == 0 and all(line.startswith("quadtrack: warning: ") for line in errors)
+    assert bool(errors) == (status == "funnel_exit")
     m = _strict_json("run.json")["metrics"]
     assert m["status"] == status and m["diverged"] and m["status_text"] == STATUS_TEXT[STATUS_NAMES.index(status)]
     assert m["status_time"] == pytest.approx(t_status) and m["valid_until"] == pytest.approx(t_valid)

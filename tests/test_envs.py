@@ -173,5 +173,8 @@ def test_a_run_shows_its_status_metrics_and_figure_in_a_notebook():
     assert f"{run.metrics['mean_abs_error']['z']:.4f}" in page and f"{run.metrics['peak_tilt']:.3f}" in page
     bare = quadtrack.simulate({"simulation": {"duration": 0.5}}, record=False)._repr_html_()
     assert "<img" not in bare and f"{run.metrics['mean_abs_error']['x']:.4f}" in bare
-    diverged = quadtrack.simulate({"simulation": {"duration": 0.5}, "plant": {"mass": 8.0, "rotor_max": 4.0}})
+    too_heavy = {"mass": 8.0, "rotor_max": 4.0}  # the seed's funnel: an exit ends the run
+    diverged = quadtrack.simulate(
+        {"simulation": {"duration": 0.5}, "plant": too_heavy, "controller": {"name": "ppstsmc-robust"}}
+    )
     assert diverged.status != "ok" and f"status <b>{diverged.status} at t = " in diverged._repr_html_()
