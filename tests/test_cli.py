@@ -220,13 +220,13 @@ BAD_INPUTS = [
         "simulation.record_every",
     ),
     (
-        "initial x outside its funnel",
+        "initial x outside the seed's funnel",
         '[controller]\nname = "ppstsmc-robust"\n[initial]\nposition = [1.0, 0.0, 0.0]',
         ["simulate", CONFIG],
         "initial.position[0]",
     ),
     (
-        "initial yaw outside its funnel",
+        "initial yaw outside the seed's funnel",
         '[controller]\nname = "ppstsmc-robust"\n[initial]\nattitude = [0.0, 0.0, 0.6]',
         ["simulate", CONFIG],
         "initial.attitude[2]",
@@ -701,7 +701,11 @@ def test_a_faulty_run_reports_its_cause_and_time(status, tmp_path, monkeypatch, 
     monkeypatch.setenv("COLUMNS", "200")
     (tmp_path / CONFIG).write_text(_toml({**data, "simulation": {"duration": 0.5}}) + "\n")
     code, out, err = cli(capsys, "simulate", CONFIG, "--json", "run.json")
-    assert code == 0 and "quadtrack: " not in err  # (plain Python, NUMBA_DISABLE_JIT=1, warns of overflows)
+    # no error (plain Python, NUMBA_DISABLE_JIT=1, warns of overflows); the push is beyond the rotors, as
+    # the one-line feasibility warning says
+    errors = [line for line in err.splitlines() if line.startswith("quadtrack: ")]
+    assert code == 0 and all(line.startswith("quadtrack: warning: ") for line in errors)
+    assert bool(errors) == (status == "funnel_exit")
     m = _strict_json("run.json")["metrics"]
     assert m["status"] == status and m["diverged"] and m["status_text"] == STATUS_TEXT[STATUS_NAMES.index(status)]
     assert m["status_time"] == pytest.approx(t_status) and m["valid_until"] == pytest.approx(t_valid)

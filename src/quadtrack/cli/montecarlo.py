@@ -82,6 +82,15 @@ def run(args):
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
     if not args.scheduler:  # a cluster's workers compile (or load) the kernel themselves
         say_if_compiling(args.quiet)
+    u = study.uncertainty
+    worst = cfg.funnel_feasibility(
+        cfg.build_spec(study.nominal()),
+        study.simulation.duration,
+        start_offset=(max(map(abs, u.initial_position)),) * 3,
+        mass_scale=u.mass_scale[1],
+    )
+    if worst:
+        print(f"quadtrack: {worst} (the study's worst start and mass)", file=sys.stderr)
     console = make_console()
     bar = Progress(
         TextColumn("{task.description}"),

@@ -1,5 +1,6 @@
 """``quadtrack simulate CONFIG.toml``: one configured run."""
 
+import sys
 from pathlib import Path
 
 from .. import config as cfg
@@ -34,6 +35,9 @@ def run(args):
             f"quadtrack montecarlo {args.config} --runs N"
         )
     config = cfg.Config.model_validate(data)
+    warning = cfg.funnel_feasibility(cfg.build_spec(config), config.simulation.duration)
+    if warning:
+        print(f"quadtrack: {warning}", file=sys.stderr)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     say_if_compiling(quiet)
     name, scenario = config.controller.name, Path(args.config).stem
