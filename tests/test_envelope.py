@@ -52,7 +52,18 @@ def test_the_envelope_command_writes_heat_maps_and_a_table(tmp_path):
     path = tmp_path / "short.toml"
     path.write_text('[simulation]\nduration = 0.5\n[plant]\nrotor_max = 15.0\n[disturbance]\nkind = "seed"\n')
     out = tmp_path / "env"
-    argv = ["envelope", str(path), "--controllers", "pid,ppstsmc", "--points", "3", "--mass-points", "2"]
+    argv = [
+        "envelope",
+        str(path),
+        "--controllers",
+        "pid,ppstsmc",
+        "--points",
+        "3",
+        "--mass-points",
+        "2",
+        "--formats",
+        "png,svg",
+    ]
     assert main([*argv, "--out", str(out), "--quiet"]) == 0
     data = json.loads((out / "envelope.json").read_text())
     assert [a["name"] for a in data["axes"]] == [a.name for a in AXES] and data["mass_scales"] == [0.75, 1.25]

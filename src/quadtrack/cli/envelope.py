@@ -12,6 +12,7 @@ from ..scenarios import scenario_config
 from .arguments import at_least, input_file
 from .montecarlo import _controllers
 from .progress import Phases
+from .results import add_formats
 
 DEFAULT_CONTROLLERS = "ppstsmc,eerl,ifpprl,sta,pid,se3"
 
@@ -33,6 +34,7 @@ def register(sub):
     p.add_argument("--points", type=at_least(2), default=13, help="values per start offset (default 13)")
     p.add_argument("--mass-points", type=at_least(2), default=5, help="values of the mass scale (default 5)")
     p.add_argument("--out", metavar="DIR", required=True, help="write envelope.json, envelope.md and the heat maps")
+    add_formats(p)
     p.add_argument("--force", action="store_true", help="overwrite the files of an earlier envelope in --out")
     p.add_argument("--quiet", action="store_true", help="print neither the table nor a progress bar")
     p.set_defaults(run=run)
@@ -50,7 +52,8 @@ def _nominal(path, name: str) -> cfg.Config:
 
 def run(args):
     out = Path(args.out)
-    for name in ("envelope.json", "envelope.md", "success.png", "success.svg", "error.png", "error.svg"):
+    figures = [f"{which}.{fmt}" for which in ("success", "error") for fmt in args.formats]
+    for name in ("envelope.json", "envelope.md", *figures):
         check_free(out / name, args.force)
     configs = {n: _nominal(args.config, n) for n in args.controllers}
     cfg.shared_settings(configs.values())
@@ -60,7 +63,7 @@ def run(args):
         phases.step(f"flying up to {runs} runs")
         env = envelope(configs, AXES, args.points, MASS_SCALES, args.mass_points)
         phases.step("drawing the heat maps")
-        write(env, out, args.force)
+        write(env, out, args.force, args.formats)
     table = markdown(env)
     write_json(out / "envelope.json", env.to_json(), args.force)
     write_text(

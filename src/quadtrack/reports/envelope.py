@@ -7,7 +7,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap, LogNorm
 from matplotlib.figure import Figure
 
-from .figures import STYLE, save
+from .figures import DEFAULT_FORMATS, STYLE, save
 from .labels import label
 
 SUCCESS_COLOURS = ListedColormap(["#d62728", "#2ca02c"])
@@ -55,6 +55,6 @@ def heat_maps(env, which: str) -> Figure:
     return fig
 
 
-def write(env, folder, force: bool = False) -> list:
-    """Write ``success.png/.svg`` and ``error.png/.svg`` into ``folder``; returns the paths."""
-    return [p for which in ("success", "error") for p in save(heat_maps(env, which), folder / which, force)]
+def write(env, folder, force: bool = False, formats=DEFAULT_FORMATS) -> list:
+    """Write the heat maps ``success.<format>`` and ``error.<format>`` into ``folder``; returns the paths."""
+    return [p for which in ("success", "error") for p in save(heat_maps(env, which), folder / which, force, formats)]
