@@ -174,12 +174,16 @@ def test_a_controller_flies_the_figure_eight_alike_on_rotorpys_multirotor_and_qu
 
 
 def test_ppstsmc_loses_its_attitude_loop_to_the_rotor_lag_without_aerodynamic_damping():
-    """The seed vehicle's 15 ms rotor lag without aerodynamics: the proposed controller's roll error leaves
-    its funnel within 1 s on both plants (0.51 s), while its ablation without the exponential gain flies the
-    figure-eight; with instant rotors the proposed controller flies it too (README, RotorPy section)."""
+    """The seed vehicle's 15 ms rotor lag without aerodynamics: with the seed's funnel (ppstsmc-robust) the
+    proposed controller's roll error leaves its funnel at 0.51 s on both plants; the robust funnel re-opens
+    it and the attitude diverges within 1 s instead (quadtrack's tilt limit, RotorPy's rotor over-spin).
+    Its ablation without the exponential gain flies the figure-eight; with instant rotors the proposed
+    controller flies it too (README, RotorPy section)."""
     for fly in (comparison.fly_rotorpy, comparison.fly_quadtrack):
-        f = fly("ppstsmc", False, 1.0)
-        assert f.t_end < 1.0 and f.why == "funnel_exit, phi"
+        seed_funnel = fly("ppstsmc-robust", False, 1.0)
+        assert seed_funnel.t_end == pytest.approx(0.513, abs=2e-3) and seed_funnel.why == "funnel_exit, phi"
+        robust = fly("ppstsmc", False, 1.0)
+        assert robust.t_end < 1.0 and robust.exit in ("state_limit", "OVER_SPIN"), robust
     for name, tau_m in (("ppstsmc-expgain", None), ("ppstsmc", 0.0)):
         config = comparison.quadtrack_config(name, False, 2.0)
         if tau_m is not None:
