@@ -5,8 +5,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
 from .. import config as cfg
 from ..control.presets import PRESETS
 from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, run_study
@@ -15,7 +13,7 @@ from ..reports.montecarlo import markdown_summary, print_summary
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
-from .progress import say_if_compiling
+from .progress import counting_bar, say_if_compiling
 
 
 def _controllers(text: str) -> list:
@@ -92,16 +90,7 @@ def run(args):
     if worst:
         print(f"quadtrack: {worst} (the study's worst start and mass)", file=sys.stderr)
     console = make_console()
-    bar = Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        transient=True,
-        disable=args.quiet or not console.is_terminal,
-    )
+    bar = counting_bar(console, args.quiet)
     task = bar.add_task(f"{counted(args.runs, 'run')} x {counted(len(names), 'controller')}", total=args.runs)
     try:
         with bar:

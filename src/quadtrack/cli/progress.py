@@ -8,7 +8,14 @@ import os
 import sys
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 PIPED_WIDTH = 160
 """Characters a line when stdout is not a terminal and COLUMNS is not set: rich would assume 80 and
@@ -47,6 +54,21 @@ def say_if_compiling(quiet: bool) -> None:
     otherwise sits silent (and at 0 on its progress bar) while it compiles."""
     if not quiet and not kernel_cached():
         print(COMPILING, file=sys.stderr, flush=True)
+
+
+def counting_bar(console: Console, quiet: bool) -> Progress:
+    """The bar of a command that counts runs or evaluations: done of total, elapsed and remaining time;
+    off when ``quiet`` or when ``console`` is not a terminal."""
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+        disable=quiet or not console.is_terminal,
+    )
 
 
 class Phases:

@@ -11,8 +11,6 @@ a rerun continues it) and a configuration that ``quadtrack simulate`` flies as i
 import sys
 from pathlib import Path
 
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
 from .. import config as cfg
 from ..config import Config, build_spec
 from ..control.presets import GAINS, build
@@ -25,6 +23,7 @@ from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, Evaluator, 
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
+from .progress import counting_bar
 
 HELD_OUT_RUNS = 100
 """Default number of held-out scenarios."""
@@ -110,16 +109,7 @@ def run(args):
     console = make_console()
     if args.json == STDOUT:  # the JSON alone on standard output
         console.file = sys.stderr
-    bar = Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        transient=True,
-        disable=args.quiet or not console.is_terminal,
-    )
+    bar = counting_bar(console, args.quiet)
     results = {}
     with bar:
         task = bar.add_task(
