@@ -355,6 +355,30 @@ BAD_INPUTS = [
         "pip install 'quadtrack[distributed]'",
     ),
     (
+        "study: a rotor limit scale without rotor limits",
+        "[uncertainty]\nrotor_limit_scale = [0.9, 1.1]",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0"],
+        "uncertainty.rotor_limit_scale: the rotors have no thrust limit to scale",
+    ),
+    (
+        "study: a rotor limit scale that puts the ceiling below the floor",
+        "[plant]\nrotor_min = 14.0\nrotor_max = 15.0\n[uncertainty]\nrotor_limit_scale = [0.9, 1.1]",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0"],
+        "uncertainty.rotor_limit_scale: puts the thrust ceiling at or below the floor",
+    ),
+    (
+        "study: a reference speed scale reaching zero",
+        "[uncertainty]\nreference_speed_scale = [0.0, 1.5]",
+        ["montecarlo", CONFIG, "--runs", "2", "--seed", "0"],
+        "uncertainty.reference_speed_scale: a scale must be positive",
+    ),
+    (
+        "tune: --scenarios files that do not share [simulation]",
+        "[simulation]\nduration = 2.0\n[uncertainty]\nmass_scale = [0.9, 1.1]",
+        ["tune", "pid", "--scenarios", CONFIG, "other.toml", "--evaluations", "2", "--population", "2"],
+        "--scenarios: all runs of a study must share the [simulation] settings",
+    ),
+    (
         "tune: evaluations not a multiple of the population",
         "",
         ["tune", "pid", "--evaluations", "5", "--population", "2"],
@@ -365,6 +389,9 @@ BAD_INPUTS = [
 ]
 
 SETUPS = {
+    "tune: --scenarios files that do not share [simulation]": lambda m: Path("other.toml").write_text(
+        "[uncertainty]\nmass_scale = [0.9, 1.1]\n"
+    ),
     "tune without cma installed": lambda m: m.setitem(sys.modules, "cma", None),
     "recorded series beyond the memory": lambda m: m.setattr(study_module, "_available_memory", lambda: 16 * 2**30),
     "--runs beyond the free disk": lambda m: m.setattr(

@@ -14,7 +14,8 @@ from quadtrack.simulation.monitor import TILT_LIMIT
 A, B, OMEGA, PHASE, OFFSET = (PARAMETERS[0].index(n) for n in ("a", "b", "omega", "phase", "offset"))
 DISTURBED = [0, 2, 4]  # x, z, theta: the channels the studies below disturb
 
-# draw column -> (RunSpec field, the slots it names, how the draw acts: "scale" or "offset")
+# draw column -> (RunSpec field, the slots it names, how the draw acts: "scale", "offset", or "log": its
+# logarithm added, for the reference's scales that references.reference reads as logarithms)
 TARGETS = {
     "mass_scale": ("plant", [L.P_MASS], "scale"),
     "ix_scale": ("plant", [L.P_IX], "scale"),
@@ -24,8 +25,12 @@ TARGETS = {
     "disturbance_frequency_scale": ("dist", [(c, OMEGA) for c in DISTURBED], "scale"),
     "disturbance_phase": ("dist", [(c, PHASE) for c in DISTURBED], "offset"),
     **{f"d{n}0": ("x0", [getattr(L, n.upper())], "offset") for n in ("x", "y", "z", "phi", "theta", "psi")},
+    "rotor_limit_scale": ("plant", [L.P_FMAX], "scale"),
+    "reference_amplitude_scale": ("ref", [L.RP_LOG_AMPLITUDE], "log"),
+    "reference_speed_scale": ("ref", [L.RP_LOG_SPEED], "log"),
 }
 NOMINAL_DRAW = {c: 1.0 if c.endswith("_scale") else 0.0 for c in TARGETS}
+ACT = {"scale": lambda v, d: v * d, "offset": lambda v, d: v + d, "log": lambda v, d: v + np.log(d)}
 # the noise fields and the state slots they name
 NOISE = {
     "noise_position": (L.X, L.Y, L.Z),
@@ -43,7 +48,10 @@ ROWS = {
 
 @pytest.fixture(scope="module", params=list(ROWS))
 def nominal_spec(request):
-    study = {"disturbance": {"kind": "harmonic", "channels": ["x", "z", "theta"], **ROWS[request.param]}}
+    study = {
+        "plant": {"rotor_max": 15.0},
+        "disturbance": {"kind": "harmonic", "channels": ["x", "z", "theta"], **ROWS[request.param]},
+    }
     return build_spec(mc.StudyConfig.model_validate(study).nominal())
 
 
@@ -67,14 +75,14 @@ def test_nominal_draws_give_the_nominal_run(nominal_spec):
 @pytest.mark.parametrize("column", list(TARGETS))
 def test_a_draw_changed_alone_changes_exactly_its_target_by_the_value_drawn(nominal_spec, column):
     field, slots, how = TARGETS[column]
-    value = 1.37 if how == "scale" else 0.043
+    value = 0.043 if how == "offset" else 1.37
     run, base = _perturbed(nominal_spec, **{column: value}), _perturbed(nominal_spec)
     for name in ("plant", "model", "dist", "x0", "gains", "ctrl", "ref"):
         got, nominal = getattr(run, name), getattr(base, name)
         expected = nominal.copy()
         if name == field:
             for s in slots:
-                expected[s] = nominal[s] * value if how == "scale" else nominal[s] + value
+                expected[s] = ACT[how](nominal[s], value)
         np.testing.assert_array_equal(got, expected, err_msg=f"{column}: {name}")
     assert run.seed == base.seed
 
@@ -97,7 +105,7 @@ def test_the_noise_reaches_the_run_as_given(nominal_spec):
 
 
 # the draw columns of each range of the uncertainty
-COLUMNS = {name: (cols,) if n == 1 else cols for name, cols, n in mc.DRAWS}
+COLUMNS = {name: (cols,) if n == 1 else cols for name, cols, n in mc.DRAWS + mc.LATE_DRAWS}
 RANGES = {
     "mass_scale": (0.7, 1.3),
     "inertia_scale": (0.6, 1.4),
@@ -106,6 +114,9 @@ RANGES = {
     "disturbance_phase": (-0.4, 0.4),
     "initial_position": (-0.05, 0.05),
     "initial_attitude": (-0.03, 0.03),
+    "rotor_limit_scale": (0.8, 1.1),
+    "reference_amplitude_scale": (0.5, 1.5),
+    "reference_speed_scale": (0.7, 1.4),
 }
 
 
@@ -158,3 +169,38 @@ def test_an_attitude_offset_that_tips_the_vehicle_over_is_refused():
     with pytest.raises(ValueError, match="tilts the vehicle over"):
         mc.UncertaintyConfig(initial_attitude=(-TILT_LIMIT, 0.1))
     mc.UncertaintyConfig(initial_attitude=(-0.99 * TILT_LIMIT, 0.99 * TILT_LIMIT))
+
+
+@pytest.mark.parametrize("name", [name for name, _, _ in mc.LATE_DRAWS])
+def test_a_range_drawn_after_the_noise_seed_leaves_every_earlier_draw_as_it_was(name):
+    """The draws added after the noise seed do not move a study's other draws, whatever their range: a
+    study written before them draws what it drew."""
+    base = dict(RANGES)
+    del base[name]
+    before = mc.draw(mc.UncertaintyConfig(**base), 9, range(50))
+    after = mc.draw(mc.UncertaintyConfig(**base, **{name: RANGES[name]}), 9, range(50))
+    for column in mc.DRAW_COLUMNS:
+        if column not in COLUMNS[name]:
+            np.testing.assert_array_equal(after[column], before[column], err_msg=column)
+
+
+def test_the_rotor_limit_scale_needs_a_thrust_ceiling_above_the_floor():
+    study = {"uncertainty": {"rotor_limit_scale": (0.9, 1.1)}}
+    with pytest.raises(ValueError, match="no thrust limit to scale"):
+        mc.StudyConfig.model_validate(study)
+    with pytest.raises(ValueError, match="at or below the floor"):
+        mc.StudyConfig.model_validate({**study, "plant": {"rotor_min": 14.0, "rotor_max": 15.0}})
+    mc.StudyConfig.model_validate({**study, "plant": {"rotor_max": 15.0}})
+    mc.StudyConfig.model_validate({**study, "plant": {"kind": "rigid_body"}})
+
+
+def test_the_rotor_limit_scale_scales_the_rigid_body_s_thrust_as_its_speed_limit_squared():
+    """On the rigid body the thrust ceiling is k_eta speed_max^2: a draw s acts as speed_max sqrt(s)."""
+    study = mc.StudyConfig.model_validate({"plant": {"kind": "rigid_body"}})
+    spec = build_spec(study.nominal())
+    draws = {c: np.array([v]) for c, v in NOMINAL_DRAW.items()} | {"noise_seed": np.array([1])}
+    draws["rotor_limit_scale"] = np.array([0.81])
+    r = study.plant.rotors
+    assert mc.perturbed(spec, draws, 0, np.zeros(L.N_NOISE)).plant[L.P_FMAX] == pytest.approx(
+        r.k_eta * (0.9 * r.speed_max) ** 2, rel=1e-14
+    )

@@ -49,6 +49,8 @@ from quadtrack.layout import (
     P_IZ,
     P_KYAW,
     P_MASS,
+    RP_LOG_AMPLITUDE,
+    RP_LOG_SPEED,
     ST_NONFINITE,
     ST_OK,
     ST_STATE_LIMIT,
@@ -123,6 +125,47 @@ def test_every_reference_rate_and_acceleration_match_finite_differences(piece):
         now, ahead, behind = (_reference(piece.code, s, p) for s in (t, t + h, t - h))
         np.testing.assert_allclose(now[:, 1], (ahead[:, 0] - behind[:, 0]) / (2 * h), rtol=1e-6, atol=1e-6)
         np.testing.assert_allclose(now[:, 2], (ahead[:, 1] - behind[:, 1]) / (2 * h), rtol=1e-6, atol=1e-6)
+
+
+def _scaled(p, amplitude, speed):
+    q = p.copy()
+    q[RP_LOG_AMPLITUDE], q[RP_LOG_SPEED] = math.log(amplitude), math.log(speed)
+    return q
+
+
+@pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
+def test_every_reference_scaled_is_its_start_plus_the_scaled_excursion_on_the_scaled_clock(piece):
+    """r_A,k(t) = r(0) + A (r(k t) - r(0)) with the documented positions; the start does not move."""
+    rng = np.random.default_rng(30 + piece.code)
+    for _ in range(20):
+        p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
+        a, k = rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.0)
+        r0, rk = np.array(POSITIONS[piece.name](0.0, p)), np.array(POSITIONS[piece.name](k * t, p))
+        q = _scaled(p, a, k)
+        np.testing.assert_allclose(_reference(piece.code, t, q)[:, 0], r0 + a * (rk - r0), rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(_reference(piece.code, 0.0, q)[:, 0], r0)
+
+
+@pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
+def test_every_reference_scaled_has_its_rate_and_acceleration_by_finite_differences(piece):
+    """Central differences, h = 1e-4 s, of the scaled reference (A, k up to 2: truncation below 1e-5)."""
+    rng, h = np.random.default_rng(40 + piece.code), 1e-4
+    for _ in range(20):
+        p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
+        q = _scaled(p, rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.0))
+        now, ahead, behind = (_reference(piece.code, s, q) for s in (t, t + h, t - h))
+        np.testing.assert_allclose(now[:, 1], (ahead[:, 0] - behind[:, 0]) / (2 * h), rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(now[:, 2], (ahead[:, 1] - behind[:, 1]) / (2 * h), rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
+def test_every_reference_at_unit_scales_is_the_kind_s_own_bit_for_bit(piece):
+    rng = np.random.default_rng(50 + piece.code)
+    for _ in range(5):
+        p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
+        own = np.full((4, 3), np.nan)
+        piece.function(t, p, own)
+        np.testing.assert_array_equal(_reference(piece.code, t, _scaled(p, 1.0, 1.0)), own)
 
 
 # --- disturbances ----------------------------------------------------------------------------------

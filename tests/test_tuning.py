@@ -151,6 +151,33 @@ def test_tune_writes_a_configuration_simulate_flies_as_it_is(study_file, tmp_pat
     assert json.loads((out / "summary.json").read_text()) == summary
 
 
+def test_tune_pools_the_scenarios_of_several_files(study_file, tmp_path, capsys):
+    """--scenarios A B: --runs scenarios of each file, one set; the held-out set pools them alike, at
+    run indices after the training's; files that do not share [simulation] are refused in one line."""
+    circle = tmp_path / "circle.toml"
+    circle.write_text(STUDY + '[reference]\nkind = "circle"\n')
+    out = tmp_path / "tuned"
+    argv = ["tune", "pid", "--scenarios", str(study_file), str(circle), "--runs", "2", "--evaluations", "2"]
+    assert main([*argv, "--population", "2", "--held-out-runs", "1", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [(p["label"], p["runs"]) for p in summary["training"]] == [("train", [0, 2]), ("circle", [0, 2])]
+    assert [(p["label"], p["runs"]) for p in summary["held_out"]] == [
+        ("held-out:train", [2, 3]),
+        ("held-out:circle", [2, 3]),
+    ]
+    assert list(summary["controllers"]["pid"]["metrics"]) == ["train[0]", "train[1]", "circle[0]", "circle[1]"]
+    pooled = _train(study_file).specs("pid") + _train(circle).specs("pid")
+    assert [s.structure.reference for s in pooled] == [0, 0, 2, 2]
+    longer = tmp_path / "longer.toml"
+    longer.write_text(STUDY.replace("duration = 1.0", "duration = 2.0"))
+    assert (
+        main(["tune", "pid", "--scenarios", str(study_file), str(longer), "--evaluations", "2", "--population", "2"])
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert "--scenarios: all runs of a study must share the [simulation] settings" in err and len(err.splitlines()) == 1
+
+
 def test_tune_command_refuses_bad_budgets(capsys, study_file):
     for bad in ("1", "two"):
         assert main(["tune", "se3", "--evaluations", bad]) == 2

@@ -15,7 +15,7 @@ import numpy as np
 
 from .config import Config, FieldError, build_spec, check_initial_funnel
 from .metrics import run_metrics
-from .montecarlo import DRAW_COLUMNS, perturbed
+from .montecarlo import UncertaintyConfig, draw, perturbed
 from .simulation.run import simulate_batch
 from .tuning import error
 
@@ -84,11 +84,7 @@ class Envelope:
 
 def _draws(axis: Axis, offset: float, mass: float) -> dict:
     """One grid point as a row of draws (every other draw nominal)."""
-    d = {c: np.zeros(1) for c in DRAW_COLUMNS}
-    for c in ("mass_scale", "ix_scale", "iy_scale", "iz_scale"):
-        d[c] = np.ones(1)
-    d["disturbance_amplitude_scale"] = np.ones(1)
-    d["disturbance_frequency_scale"] = np.ones(1)
+    d = draw(UncertaintyConfig(), 0, range(1))  # the nominal ranges draw their nominal values exactly
     d["mass_scale"] = np.array([mass])
     for c in axis.columns:
         d[c] = np.array([offset])

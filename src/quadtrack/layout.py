@@ -111,8 +111,10 @@ DG_BOUND = DG_LIMITED + 1  # the funnel bound each channel's law used: rho(t) an
 DG_REOPEN = DG_BOUND + N_CHANNEL  # 1 for a channel whose funnel was re-opened at this step, else 0
 N_DIAG = DG_REOPEN + N_CHANNEL
 
-# --- reference parameters (meaning per kind: references.py) -----------------------------------
-N_REF = 8
+# --- reference parameters (meaning per kind: references.py), then the scaling every kind shares --------
+RP_LOG_AMPLITUDE = 8  # ln of the factor on the reference's excursion from its start (0: as the kind gives it)
+RP_LOG_SPEED = 9  # ln of the factor on the reference's clock (0: as the kind gives it)
+N_REF = 10
 
 # --- disturbance: one row per channel (meaning per kind: disturbances.py) ---------------------
 N_DIST = 7

@@ -2,12 +2,15 @@
 
 Every reference has the signature ``ref(t, p, out)`` and a code in ``reference``: it writes into ``out``
 (4 x 3) the rows x, y, z, psi and the columns value, first and second time derivative. ``p`` holds the
-kind's parameters in the order of its registry record (``REFERENCES``); unused slots are ignored.
+kind's parameters in the order of its registry record (``REFERENCES``); unused slots are ignored. The
+last two slots of ``p`` scale whatever the kind gives (``reference``): the excursion from its start and
+its clock, one function for every kind.
 """
 
 import math
 
 from .jit import jit
+from .layout import RP_LOG_AMPLITUDE, RP_LOG_SPEED
 from .piece import Parameter, Piece, Table
 
 _W5, _W10 = math.pi / 5.0, math.pi / 10.0
@@ -125,8 +128,31 @@ REFERENCES = Table(
 figure-eight lie about the origin and go round at 0.5 rad/s (one lap in 12.6 s); they are small enough that
 the default start, (0.2, -0.2, 0) m, is inside the default funnels (|e_x|, |e_y| < 0.7 m at t = 0)."""
 
-reference = REFERENCES.dispatch
-"""``reference(code, t, p, out)``: the reference with code ``code`` at time t (NaN for an unknown code)."""
+_kind = REFERENCES.dispatch
+
+
+@jit
+def reference(code, t, p, out):
+    """The reference with code ``code`` at time t (NaN for an unknown code), scaled: with
+    A = exp(p[RP_LOG_AMPLITUDE]) and k = exp(p[RP_LOG_SPEED]) and r the kind's reference,
+
+        r_A,k(t) = r(0) + A (r(k t) - r(0)),   r_A,k'(t) = A k r'(k t),   r_A,k''(t) = A k^2 r''(k t)
+
+    on every row (x, y, z, psi): the same start, an excursion A times as large, run k times as fast
+    (accelerations A k^2 times as large). Both slots at 0 give the kind's reference bit for bit."""
+    la, lk = p[RP_LOG_AMPLITUDE], p[RP_LOG_SPEED]
+    if la == 0.0 and lk == 0.0:
+        _kind(code, t, p, out)
+        return
+    a, k = math.exp(la), math.exp(lk)
+    _kind(code, 0.0, p, out)
+    x0, y0, z0, psi0 = out[0, 0], out[1, 0], out[2, 0], out[3, 0]
+    _kind(code, k * t, p, out)
+    for i, r0 in enumerate((x0, y0, z0, psi0)):
+        out[i, 0] = r0 + a * (out[i, 0] - r0)
+        out[i, 1] *= a * k
+        out[i, 2] *= a * k * k
+
 
 REFERENCE_NAMES = REFERENCES.names
 """Names of the references, indexed by their code."""

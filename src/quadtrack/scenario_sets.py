@@ -68,8 +68,12 @@ class ScenarioSet:
     def after(self, study: StudyConfig, runs: int, label: str = "held-out") -> "ScenarioSet":
         """``runs`` scenarios of ``study`` drawn with the first part's seed at the run indices after
         every index this set uses: a held-out set that shares no draw with this one."""
+        return self.after_each({label: study}, runs)
+
+    def after_each(self, studies: dict, runs: int) -> "ScenarioSet":
+        """``after`` for several studies (label -> StudyConfig): ``runs`` scenarios of each, pooled."""
         start = max(p.runs.stop for p in self.parts)
-        return ScenarioSet((Part(label, study, self.parts[0].seed, range(start, start + runs)),))
+        return pooled(studies, runs, self.parts[0].seed, start)
 
     def manifest(self) -> list:
         """What identifies the set (a resumed tuning must fly the same scenarios)."""
@@ -86,7 +90,13 @@ def seed_set() -> ScenarioSet:
 
 def drawn_set(study: StudyConfig, runs: int, seed: int, label: str = "train") -> ScenarioSet:
     """Runs 0..runs-1 of ``study`` drawn with ``seed``."""
-    return ScenarioSet((Part(label, study, seed, range(runs)),))
+    return pooled({label: study}, runs, seed)
+
+
+def pooled(studies: dict, runs: int, seed: int, start: int = 0) -> ScenarioSet:
+    """Runs start..start+runs-1 of each study (label -> StudyConfig, sharing [simulation]) drawn with
+    ``seed``, pooled in that order: e.g. one study per reference, so that the set spans several."""
+    return ScenarioSet(tuple(Part(label, study, seed, range(start, start + runs)) for label, study in studies.items()))
 
 
 def with_design(specs: list, d: Design) -> list:

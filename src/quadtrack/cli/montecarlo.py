@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .. import config as cfg
 from ..control.presets import PRESETS
-from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, run_study
+from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, hardest, run_study
 from ..output import counted, write_text
 from ..reports.montecarlo import markdown_summary, print_summary
 from .arguments import at_least, input_file, seed
@@ -82,13 +82,13 @@ def run(args):
         say_if_compiling(args.quiet)
     u = study.uncertainty
     worst = cfg.funnel_feasibility(
-        cfg.build_spec(study.nominal()),
+        hardest(cfg.build_spec(study.nominal()), u),
         study.simulation.duration,
         start_offset=(max(map(abs, u.initial_position)),) * 3,
         mass_scale=u.mass_scale[1],
     )
     if worst:
-        print(f"quadtrack: {worst} (the study's worst start and mass)", file=sys.stderr)
+        print(f"quadtrack: {worst} (the study's worst start, mass, rotor ceiling and reference)", file=sys.stderr)
     console = make_console()
     bar = counting_bar(console, args.quiet)
     task = bar.add_task(f"{counted(args.runs, 'run')} x {counted(len(names), 'controller')}", total=args.runs)

@@ -17,7 +17,7 @@ from ..control.presets import GAINS, build
 from ..metrics import run_metrics
 from ..montecarlo import StudyConfig
 from ..output import STDOUT, claim, write_json, write_text
-from ..scenario_sets import ScenarioSet, drawn_set, seed_set
+from ..scenario_sets import ScenarioSet, pooled, seed_set
 from ..simulation.run import simulate
 from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, Evaluator, StateMismatch, overrides, tune
 from .arguments import at_least, input_file, seed
@@ -42,14 +42,16 @@ def register(sub):
     p.add_argument(
         "--scenarios",
         metavar="FILE.toml",
+        nargs="+",
         type=input_file,
-        help="study file whose [uncertainty] the training scenarios are drawn from (default: the seed's two)",
+        help="study file(s) whose [uncertainty] the training scenarios are drawn from, pooled (e.g. one file "
+        "per reference; they must share [simulation]; default: the seed's two scenarios)",
     )
     p.add_argument(
         "--runs",
         type=at_least(1),
         default=SCENARIO_RUNS,
-        help=f"training scenarios drawn from --scenarios (default {SCENARIO_RUNS})",
+        help=f"training scenarios drawn from each --scenarios file (default {SCENARIO_RUNS})",
     )
     p.add_argument(
         "--evaluations",
@@ -64,15 +66,16 @@ def register(sub):
     p.add_argument(
         "--held-out",
         metavar="FILE.toml",
+        nargs="+",
         type=input_file,
-        help="study file of the held-out test scenarios (default: --scenarios; drawn at run indices the training "
-        "did not use)",
+        help="study file(s) of the held-out test scenarios, pooled (default: the --scenarios files; drawn at run "
+        "indices the training did not use)",
     )
     p.add_argument(
         "--held-out-runs",
         type=at_least(1),
         default=HELD_OUT_RUNS,
-        help=f"held-out scenarios (default {HELD_OUT_RUNS})",
+        help=f"held-out scenarios from each --held-out file (default {HELD_OUT_RUNS})",
     )
     p.add_argument("--out", metavar="DIR", help="keep the searches' state and write the results here (rerun: resume)")
     p.add_argument("--json", metavar="PATH", help="write the summary as JSON (- : onto standard output)")
@@ -83,6 +86,40 @@ def register(sub):
 
 def _study(path) -> StudyConfig:
     return StudyConfig.model_validate(cfg.read(path))
+
+
+def _studies(paths, single: str, prefix: str = "") -> dict:
+    """Label -> study of the files ``paths``: ``single`` for one file (the names of earlier tunings), else
+    ``prefix`` and each file's stem (made unique by its position)."""
+    if len(paths) == 1:
+        return {single: _study(paths[0])}
+    stems = [Path(p).stem for p in paths]
+    return {
+        prefix + (s if stems.count(s) == 1 else f"{s}.{i}"): _study(p) for i, (s, p) in enumerate(zip(stems, paths))
+    }
+
+
+def _scenario_sets(args) -> tuple:
+    """The training set (the pooled --scenarios files, or the seed's two) and the held-out set (the pooled
+    --held-out files, by default the --scenarios files, at run indices after the training's; None without
+    a file)."""
+    train = seed_set()
+    if args.scenarios:
+        studies = _studies(args.scenarios, "train")
+        train = _sharing("--scenarios", lambda: pooled(studies, args.runs, args.seed))
+    held = args.held_out or args.scenarios
+    if not held:
+        return train, None
+    tests = _studies(held, "held-out", "held-out:")
+    return train, _sharing("--held-out", lambda: train.after_each(tests, args.held_out_runs))
+
+
+def _sharing(option: str, make):
+    """``make()``, refused in one line when the files of ``option`` do not share [simulation]."""
+    try:
+        return make()
+    except ValueError as exc:
+        raise UserError(f"{option}: {exc}") from None
 
 
 def run(args):
@@ -96,9 +133,7 @@ def run(args):
             f"e.g. {args.evaluations - args.evaluations % args.population or args.population}"
         )
     claim([args.json], args.force)
-    train = drawn_set(_study(args.scenarios), args.runs, args.seed) if args.scenarios else seed_set()
-    held_file = args.held_out or args.scenarios
-    test = train.after(_study(held_file), args.held_out_runs) if held_file else None
+    train, test = _scenario_sets(args)
     for name in args.controllers:  # every draw inside every funnel, before any work
         train.check(name)
         if test is not None:
@@ -164,7 +199,9 @@ def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out
 
 
 def _toml_header(name: str, args) -> str:
-    source = f"--scenarios {args.scenarios} --runs {args.runs}" if args.scenarios else "the seed's two scenarios"
+    source = "the seed's two scenarios"
+    if args.scenarios:
+        source = f"--scenarios {' '.join(args.scenarios)} --runs {args.runs}"
     return (
         f"# {name} tuned by quadtrack tune on {source}, {args.evaluations} evaluations "
         f"(population {args.population}), seed {args.seed}.\n# quadtrack simulate flies it as it is.\n\n"

@@ -19,7 +19,7 @@ command line: nothing here imports ``reports``.
 """
 
 from ..output import OutputExists
-from .draws import DRAW_COLUMNS, DRAWS, draw, perturbed
+from .draws import DRAW_COLUMNS, DRAWS, LATE_DRAWS, draw, hardest, perturbed
 from .execution import DASK_MISSING, SCHEDULER_TIMEOUT, run_study, simulate_chunk
 from .plan import FORMAT, MAX_ROWS, Chunks, Plan
 from .rows import chunk_rows, flatten, run_row
@@ -33,6 +33,7 @@ __all__ = [
     "DRAWS",
     "DRAW_COLUMNS",
     "FORMAT",
+    "LATE_DRAWS",
     "MAX_ROWS",
     "PERCENTILES",
     "RANGES",
@@ -50,6 +51,7 @@ __all__ = [
     "chunk_rows",
     "draw",
     "flatten",
+    "hardest",
     "perturbed",
     "read_rows",
     "run_row",

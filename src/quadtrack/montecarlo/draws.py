@@ -2,6 +2,7 @@
 so its draws depend on the study seed and i alone (not on the number of runs, the chunking, the thread
 count or the backend), and ``perturbed`` applies them to a controller's nominal run."""
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -21,9 +22,20 @@ DRAWS = (
     ("initial_attitude", ("dphi0", "dtheta0", "dpsi0"), 3),
 )
 """Per run, in draw order: the uncertainty range, the table column(s) of its draws, how many draws."""
-DRAW_COLUMNS: tuple[str, ...] = tuple(str(c) for _, cols, n in DRAWS for c in ((cols,) if n == 1 else cols)) + (
-    "noise_seed",
+LATE_DRAWS = (
+    ("rotor_limit_scale", "rotor_limit_scale", 1),
+    ("reference_amplitude_scale", "reference_amplitude_scale", 1),
+    ("reference_speed_scale", "reference_speed_scale", 1),
 )
+"""The draws after the noise seed, in order (as ``DRAWS``): added later, they leave every draw of a study
+written before them as it was."""
+
+
+def _columns(draws) -> tuple:
+    return tuple(str(c) for _, cols, n in draws for c in ((cols,) if n == 1 else cols))
+
+
+DRAW_COLUMNS: tuple[str, ...] = _columns(DRAWS) + _columns(LATE_DRAWS) + ("noise_seed",)
 
 
 def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:
@@ -35,7 +47,11 @@ def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:
         for name, _, n in DRAWS:
             lo, hi = getattr(uncertainty, name)
             row.extend(rng.uniform(lo, hi, size=n))
-        rows.append((row, int(rng.integers(0, 2**63))))
+        noise_seed = int(rng.integers(0, 2**63))
+        for name, _, n in LATE_DRAWS:
+            lo, hi = getattr(uncertainty, name)
+            row.extend(rng.uniform(lo, hi, size=n))
+        rows.append((row, noise_seed))
     values = np.array([r for r, _ in rows], dtype=float).reshape(len(rows), len(DRAW_COLUMNS) - 1)
     out = {c: values[:, j].copy() for j, c in enumerate(DRAW_COLUMNS[:-1])}
     out["noise_seed"] = np.array([s for _, s in rows], dtype=np.int64)
@@ -46,11 +62,12 @@ _A, _B, _OMEGA, _PHASE, _OFFSET = (DIST_PARAMETERS[0].index(n) for n in ("a", "b
 
 
 def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
-    """``spec`` with the plant, disturbance, initial state and noise of row j of ``draws`` (the noise
-    ``sigma`` of the uncertainty where it is set, else the plant's sensors'; the run's seed draws its
-    noise and its wind)."""
+    """``spec`` with the plant, rotor ceiling, disturbance, reference, initial state and noise of row j
+    of ``draws`` (the noise ``sigma`` of the uncertainty where it is set, else the plant's sensors'; the
+    run's seed draws its noise and its wind). The controller's belief is not changed."""
     plant = spec.plant.copy()
     plant[L.P_MASS] *= draws["mass_scale"][j]
+    plant[L.P_FMAX] *= draws["rotor_limit_scale"][j]
     for p, c in zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale")):
         plant[p] *= draws[c][j]
     dist = spec.dist.copy()
@@ -60,6 +77,9 @@ def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
     dist[on, _OFFSET] *= draws["disturbance_amplitude_scale"][j]
     dist[on, _OMEGA] *= draws["disturbance_frequency_scale"][j]
     dist[on, _PHASE] += draws["disturbance_phase"][j]
+    ref = spec.ref.copy()
+    ref[L.RP_LOG_AMPLITUDE] += math.log(draws["reference_amplitude_scale"][j])
+    ref[L.RP_LOG_SPEED] += math.log(draws["reference_speed_scale"][j])
     x0 = spec.x0.copy()
     for s, c in zip((L.X, L.Y, L.Z, L.PHI, L.THETA, L.PSI), ("dx0", "dy0", "dz0", "dphi0", "dtheta0", "dpsi0")):
         x0[s] += draws[c][j]
@@ -67,7 +87,19 @@ def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
         spec,
         plant=plant,
         dist=dist,
+        ref=ref,
         x0=x0,
         noise=np.where(sigma > 0.0, sigma, spec.noise),
         seed=int(draws["noise_seed"][j]),
     )
+
+
+def hardest(spec: RunSpec, uncertainty: UncertaintyConfig) -> RunSpec:
+    """``spec`` with the rotor ceiling at the lowest draw of ``uncertainty`` and the reference at its largest
+    and fastest (its accelerations scale with amplitude x speed^2): the draws that make the funnel hardest to
+    keep (config.funnel_feasibility takes the start and the mass on its own)."""
+    d = draw(UncertaintyConfig(), 0, range(1))  # the nominal ranges draw their nominal values exactly
+    d["rotor_limit_scale"][0] = uncertainty.rotor_limit_scale[0]
+    d["reference_amplitude_scale"][0] = uncertainty.reference_amplitude_scale[1]
+    d["reference_speed_scale"][0] = uncertainty.reference_speed_scale[1]
+    return perturbed(spec, d, 0, spec.noise)

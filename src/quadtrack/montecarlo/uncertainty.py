@@ -1,6 +1,8 @@
 """The uncertainty schema of a study file: ``[uncertainty]`` (what varies from run to run and how) and
 ``StudyConfig``, a run configuration with that section."""
 
+import math
+
 import numpy as np
 from pydantic import Field, model_validator
 
@@ -21,7 +23,11 @@ class UncertaintyConfig(_Section):
     offset, disturbance_frequency_scale its omega, and disturbance_phase (rad) is added to its phase,
     one draw per run for every disturbed channel. initial_position (m) and initial_attitude (rad) are
     offsets added to each coordinate of the initial position and of (phi, theta, psi), one draw per
-    coordinate. noise_* are the standard deviations of white Gaussian noise on the state the controller
+    coordinate. rotor_limit_scale multiplies the rotors' thrust ceiling (the seed plant's rotor_max; the
+    rigid body's k_eta speed_max^2, as if speed_max were multiplied by its square root); the controller's
+    belief keeps the nominal limits, as it keeps the nominal mass. reference_amplitude_scale multiplies
+    the reference's excursion from its start and reference_speed_scale its clock, on every reference
+    kind (references.reference). noise_* are the standard deviations of white Gaussian noise on the state the controller
     measures (position m, attitude rad, velocity m/s, Euler rates rad/s), drawn anew at every control step.
     """
 
@@ -32,6 +38,9 @@ class UncertaintyConfig(_Section):
     disturbance_phase: Range = NO_OFFSET
     initial_position: Range = NO_OFFSET
     initial_attitude: Range = NO_OFFSET
+    rotor_limit_scale: Range = NOMINAL
+    reference_amplitude_scale: Range = NOMINAL
+    reference_speed_scale: Range = NOMINAL
     noise_position: Real = Field(0.0, ge=0)
     noise_attitude: Real = Field(0.0, ge=0)
     noise_velocity: Real = Field(0.0, ge=0)
@@ -65,8 +74,19 @@ RANGES = (
     "disturbance_phase",
     "initial_position",
     "initial_attitude",
+    "rotor_limit_scale",
+    "reference_amplitude_scale",
+    "reference_speed_scale",
 )
-SCALES = ("mass_scale", "inertia_scale", "disturbance_amplitude_scale", "disturbance_frequency_scale")
+SCALES = (
+    "mass_scale",
+    "inertia_scale",
+    "disturbance_amplitude_scale",
+    "disturbance_frequency_scale",
+    "rotor_limit_scale",
+    "reference_amplitude_scale",
+    "reference_speed_scale",
+)
 
 
 class StudyConfig(Config):
@@ -86,6 +106,22 @@ class StudyConfig(Config):
                         getattr(u, name),
                         "only with [disturbance] kind = 'seed' or 'harmonic'",
                     )
+        if u.rotor_limit_scale != NOMINAL:
+            floor, ceiling = self.plant.thrust_limits()
+            if not math.isfinite(ceiling):
+                raise FieldError(
+                    ("uncertainty", "rotor_limit_scale"),
+                    "the rotors have no thrust limit to scale",
+                    u.rotor_limit_scale,
+                    "only with [plant] rotor_max or kind = 'rigid_body'",
+                )
+            if not u.rotor_limit_scale[0] * ceiling > floor:
+                raise FieldError(
+                    ("uncertainty", "rotor_limit_scale"),
+                    "puts the thrust ceiling at or below the floor",
+                    u.rotor_limit_scale,
+                    f"low end > {floor / ceiling:.6g} (floor {floor:.6g} N / ceiling {ceiling:.6g} N)",
+                )
         return self
 
     def nominal(self, controller: str | None = None) -> Config:
