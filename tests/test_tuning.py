@@ -12,7 +12,7 @@ from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
 from quadtrack.control.presets import GAINS, KINDS
 from quadtrack.metrics import run_metrics, succeeded
-from quadtrack.montecarlo import StudyConfig
+from quadtrack.montecarlo import StudyConfig, draw
 from quadtrack.scenario_sets import drawn_set, with_design
 from quadtrack.simulation.run import simulate, simulate_batch
 from quadtrack.tuning import (
@@ -207,3 +207,34 @@ def test_the_published_robust_gains_fly_as_they_are(name):
     settings = config.simulation.settings()
     run = simulate(build_spec(config), settings, record=False)
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
+    """examples/realistic-tuned/<controller>.toml (docs/tuning.md): that controller on the realistic seed
+    vehicle (rigid body, 15 ms rotor lag, aerodynamics, sensor noise), whose nominal run succeeds."""
+    config = cfg.load(Path(__file__).resolve().parents[1] / "examples" / "realistic-tuned" / f"{name}.toml")
+    assert config.controller.name == name and (config.plant.kind, config.plant.rotors.tau_m) == ("rigid_body", 0.015)
+    assert config.plant.sensors.noise_position > 0.0
+    settings = config.simulation.settings()
+    run = simulate(build_spec(config), settings, record=False)
+    assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
+
+
+def test_the_example_training_files_draw_the_rotors_and_the_reference():
+    """examples/robust-tune-varied.toml spreads the new draws over their ranges; every tuning example
+    file is a study every controller can be tuned on (its draws inside the funnels the laws need)."""
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    varied = StudyConfig.model_validate(cfg.read(examples / "robust-tune-varied.toml"))
+    draws = drawn_set(varied, 32, 0).parts[0]
+    values = draw(varied.uncertainty, draws.seed, draws.runs)
+    for column, (lo, hi) in (
+        ("rotor_limit_scale", (0.85, 1.15)),
+        ("reference_amplitude_scale", (0.5, 1.5)),
+        ("reference_speed_scale", (0.75, 1.5)),
+    ):
+        assert lo <= values[column].min() < values[column].max() <= hi and np.ptp(values[column]) > 0.5 * (hi - lo)
+    for file in ("robust-tune.toml", "robust-tune-varied.toml", "realistic-tune.toml", "montecarlo-realistic.toml"):
+        study = drawn_set(StudyConfig.model_validate(cfg.read(examples / file)), 32, 0)
+        for name in KINDS:
+            study.check(name)

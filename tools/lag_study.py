@@ -1,0 +1,158 @@
+"""Why the proposed controller diverges on the realistic vehicle (docs/tuning.md, "Tuned on the realistic
+vehicle"): the measurements behind that section, one subcommand each.
+
+    python tools/lag_study.py sweep    # every controller and ablation against the rotor lag alone
+    python tools/lag_study.py pieces   # ppstsmc with one gain of one loop changed at a time
+    python tools/lag_study.py margin   # phase margin of the linearised super-twisting loop against a lag
+
+``sweep`` and ``pieces`` fly the seed's two scenarios (20 s) on the rigid body with the seed vehicle's
+rotors and no aerodynamics, with a rotor lag tau_m, and on the realistic vehicle (scenarios.REALISTIC_PLANT).
+A cell is S (a success), the status of a run that stopped, or ok (it completed outside a funnel's band),
+with E (the sum of the mean |e| of x, y, z in m and psi in rad) for a completed run.
+
+``margin`` is the s-loop of a super-twisting law near a sliding amplitude |s| = sigma, linearised by its
+equivalent gains (x = sqrt(sigma), beta = 1 the seed's exponential gain, beta = 0 Levant's law):
+
+    a = kp1 k e^(beta x) / x,   b = kp2 k^2 e^(2 beta x) (1 + beta x) / x^2,
+    L(p) = (a p + b) e^(-p T) / (p^2 (tau p + 1)),   T = dt / 2 (the zero-order hold of the 1 ms period),
+
+the law's target s' = -kp1 Lambda1 + Lambda2 reached through a first-order input lag tau (a rotor's speed
+lag acts on its thrust with the same time constant, small-signal). It ignores the funnel's gain r (the law
+divides it out), the equivalent-control terms and the observer; the flights of ``sweep`` and ``pieces``
+are the test of what it predicts.
+"""
+
+import argparse
+import math
+
+import numpy as np
+
+import quadtrack
+from quadtrack.config import Config
+from quadtrack.control.presets import GAINS
+from quadtrack.scenarios import REALISTIC_PLANT, SCENARIOS, scenario_config
+
+AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
+LAGS = (0.0, 0.001, 0.002, 0.005, 0.010, 0.015, 0.025)
+SWEPT = (
+    "ppstsmc",
+    "ppstsmc-expgain",
+    "ppstsmc-funnel",
+    "ppstsmc-surface",
+    "ppstsmc-observer",
+    "ppstsmc-satwiden",
+    "ppstsmc-recovery",
+    "ppstsmc-antiwindup",
+    "ppstsmc-robust",
+    "eerl",
+    "ifpprl",
+    "sta",
+    "pid",
+    "se3",
+)
+
+
+def lagged(tau: float) -> dict:
+    """The seed vehicle as a rigid body with rotor lag tau (s) and no aerodynamics or noise."""
+    return {"kind": "rigid_body", "vehicle": "seed", "rotors": {"tau_m": tau}, "aero": AERO_OFF}
+
+
+def cell(run) -> str:
+    m = run.metrics
+    e = sum(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi"))
+    return ("S" if m["success"] else run.status) + (f" E{e:.3f}" if run.status == "ok" else "")
+
+
+def table(plants: dict, columns: dict) -> str:
+    """Rows plant x scenario, one column per (name, controller table of the configuration)."""
+    keys = [(p, s, c) for p in plants for s in SCENARIOS for c in columns]
+    configs = []
+    for p, s, c in keys:
+        base = scenario_config(s, "ppstsmc", Config.model_validate({"plant": plants[p]})).model_dump()
+        base["controller"] = columns[c]
+        configs.append(Config.model_validate(base))
+    cells = dict(zip(keys, map(cell, quadtrack.simulate_many(configs))))
+    lines = ["| plant | scenario | " + " | ".join(columns) + " |", "|---|---|" + "---|" * len(columns)]
+    for p in plants:
+        for s in SCENARIOS:
+            lines.append(f"| {p} | {s} | " + " | ".join(cells[(p, s, c)] for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def plants() -> dict:
+    return {**{f"lag {1000 * t:g} ms": lagged(t) for t in LAGS}, "realistic": REALISTIC_PLANT}
+
+
+def sweep() -> str:
+    return table(plants(), {name: {"name": name} for name in SWEPT})
+
+
+def _law(loop: str, **changed) -> dict:
+    g = {**GAINS["ppstsmc"][loop], **changed}
+    return {"law_params": {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": g.get("beta", 1.0)}}
+
+
+def _surface(**changed) -> dict:
+    g = GAINS["ppstsmc"]["inner"]
+    return {"surface": {"c1": g["c1"], "c2": 1.0, "c3": g["c"], "c4": g["c4"], "a": g["a"], **changed}}
+
+
+PIECES = {
+    "preset": {},
+    "inner beta 0": {"inner": _law("inner", beta=0.0)},
+    "outer beta 0": {"outer": _law("outer", beta=0.0)},
+    "inner kp2 1.045": {"inner": _law("inner", kp2=1.04505)},
+    "inner kp2 10": {"inner": _law("inner", kp2=10.0)},
+    "inner kp1 1": {"inner": _law("inner", kp1=1.0)},
+    "inner c4 0": {"inner": _surface(c4=0.0)},
+    "inner c1 c4 0": {"inner": _surface(c1=0.0, c4=0.0)},
+    "inner L 0": {"inner": {"observer_gain": 0.0}},
+}
+"""ppstsmc with one change of its preset (1.045: the inner kp2 the realistic-vehicle tuning found)."""
+
+
+def pieces() -> str:
+    ps = {"lag 2 ms": lagged(0.002), "lag 15 ms": lagged(0.015), "realistic": REALISTIC_PLANT}
+    return table(ps, {name: {"name": "ppstsmc", **change} for name, change in PIECES.items()})
+
+
+def phase_margin(kp1: float, kp2: float, beta: float, sigma: float, tau: float, dt: float = 1e-3) -> float:
+    """Phase margin (deg) of the linearised loop at |s| = sigma (module docstring); |L| falls with w."""
+    x = math.sqrt(sigma)
+    a = kp1 * math.exp(beta * x) / x
+    b = kp2 * math.exp(2.0 * beta * x) * (1.0 + beta * x) / x**2
+    w = np.logspace(-2, 7, 200001)
+    mag = np.sqrt((a * w) ** 2 + b**2) / (w**2 * np.sqrt(1.0 + (w * tau) ** 2))
+    wc = w[np.argmax(mag < 1.0)]
+    return math.degrees(math.atan2(a * wc, b) - math.atan(wc * tau) - wc * dt / 2.0)
+
+
+SIGMAS = (0.01, 0.1, 0.38, 1.0, 3.0, 7.0, 15.0, 30.0, 60.0)
+_PP, _STA = GAINS["ppstsmc"]["inner"], GAINS["sta"]["inner"]
+LAWS = {
+    "ppstsmc inner, preset (kp1 4.03, kp2 84.0)": (_PP["kp1"], _PP["kp2"], 1),
+    "ppstsmc inner, realistic-tuned (kp1 3.35, kp2 1.045)": (3.35245, 1.04505, 1),
+    "ppstsmc-expgain inner (beta 0)": (_PP["kp1"], _PP["kp2"], 0),
+    "sta inner, preset (k1 96.8, k2 2494)": (_STA["k1"], _STA["k2"], 0),
+}
+
+
+def margin() -> str:
+    lines = []
+    for tau in (0.0, 0.002, 0.015):
+        lines += [
+            "",
+            f"rotor lag {1000 * tau:g} ms: phase margin (deg) at |s| =",
+            "| law | " + " | ".join(f"{s:g}" for s in SIGMAS) + " |",
+            "|---|" + "---:|" * len(SIGMAS),
+        ]
+        for name, (kp1, kp2, beta) in LAWS.items():
+            pm = (phase_margin(kp1, kp2, beta, s, tau) for s in SIGMAS)
+            lines.append(f"| {name} | " + " | ".join(f"{v:.1f}" for v in pm) + " |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", choices=("sweep", "pieces", "margin"))
+    print({"sweep": sweep, "pieces": pieces, "margin": margin}[parser.parse_args().what]())
