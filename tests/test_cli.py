@@ -376,7 +376,7 @@ BAD_INPUTS = [
         "tune: --scenarios files that do not share [simulation]",
         "[simulation]\nduration = 2.0\n[uncertainty]\nmass_scale = [0.9, 1.1]",
         ["tune", "pid", "--scenarios", CONFIG, "other.toml", "--evaluations", "2", "--population", "2"],
-        "--scenarios: all runs of a study must share the [simulation] settings",
+        "--scenarios: the files must share their [simulation] settings",
     ),
     (
         "tune: evaluations not a multiple of the population",

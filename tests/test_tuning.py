@@ -175,7 +175,7 @@ def test_tune_pools_the_scenarios_of_several_files(study_file, tmp_path, capsys)
         == 2
     )
     err = capsys.readouterr().err
-    assert "--scenarios: all runs of a study must share the [simulation] settings" in err and len(err.splitlines()) == 1
+    assert "--scenarios: the files must share their [simulation] settings" in err and len(err.splitlines()) == 1
 
 
 def test_tune_command_refuses_bad_budgets(capsys, study_file):

@@ -118,8 +118,10 @@ def _sharing(option: str, make):
     """``make()``, refused in one line when the files of ``option`` do not share [simulation]."""
     try:
         return make()
-    except ValueError as exc:
-        raise UserError(f"{option}: {exc}") from None
+    except ValueError:
+        raise UserError(
+            f"{option}: the files must share their [simulation] settings (one batch flies them all)"
+        ) from None
 
 
 def run(args):
