@@ -24,14 +24,17 @@ are the test of what it predicts.
 
 import argparse
 import math
+from pathlib import Path
 
 import numpy as np
 
 import quadtrack
+from quadtrack import config as cfg
 from quadtrack.config import Config
 from quadtrack.control.presets import GAINS
 from quadtrack.scenarios import REALISTIC_PLANT, SCENARIOS, scenario_config
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 LAGS = (0.0, 0.001, 0.002, 0.005, 0.010, 0.015, 0.025)
 SWEPT = (
@@ -112,8 +115,19 @@ PIECES = {
 
 
 def pieces() -> str:
-    ps = {"lag 2 ms": lagged(0.002), "lag 15 ms": lagged(0.015), "realistic": REALISTIC_PLANT}
-    return table(ps, {name: {"name": "ppstsmc", **change} for name, change in PIECES.items()})
+    """PIECES and the realistic-tuned gains on the lag alone, the lag with the noise or the aerodynamics
+    of the realistic vehicle, and the realistic vehicle."""
+    ps = {
+        "lag 2 ms": lagged(0.002),
+        "lag 15 ms": lagged(0.015),
+        "lag 25 ms": lagged(0.025),
+        "lag 15 ms + noise": {**lagged(0.015), "sensors": REALISTIC_PLANT["sensors"]},
+        "lag 15 ms + aero": {"kind": "rigid_body", "vehicle": "seed"},
+        "realistic": REALISTIC_PLANT,
+    }
+    columns = {name: {"name": "ppstsmc", **change} for name, change in PIECES.items()}
+    columns["realistic-tuned"] = cfg.load(EXAMPLES / "realistic-tuned" / "ppstsmc.toml").model_dump()["controller"]
+    return table(ps, columns)
 
 
 def phase_margin(kp1: float, kp2: float, beta: float, sigma: float, tau: float, dt: float = 1e-3) -> float:
