@@ -4,6 +4,7 @@ vehicle"): the measurements behind that section, one subcommand each.
     python tools/lag_study.py sweep    # every controller and ablation against the rotor lag alone
     python tools/lag_study.py pieces   # ppstsmc with one gain of one loop changed at a time
     python tools/lag_study.py margin   # phase margin of the linearised super-twisting loop against a lag
+    python tools/lag_study.py flight   # ppstsmc's yaw loop gains measured along a flight with 15 ms of lag
 
 ``sweep`` and ``pieces`` fly the seed's two scenarios (20 s) on the rigid body with the seed vehicle's
 rotors and no aerodynamics, with a rotor lag tau_m, and on the realistic vehicle (scenarios.REALISTIC_PLANT).
@@ -20,6 +21,12 @@ the law's target s' = -kp1 Lambda1 + Lambda2 reached through a first-order input
 lag acts on its thrust with the same time constant, small-signal). It ignores the funnel's gain r (the law
 divides it out), the equivalent-control terms and the observer; the flights of ``sweep`` and ``pieces``
 are the test of what it predicts.
+
+``flight`` flies ppstsmc on the seed's normal scenario (rigid body, 15 ms lag, no aerodynamics or noise)
+with the compiled units from Python and, every 5 ms, differentiates the commanded U4 by the measured yaw
+rate and yaw (central differences on copies of the controller's state): the local PD gains
+Kd = -dU4/dpsi', Kp = -dU4/dpsi, the crossover and phase margin of (Kd p + Kp) / (Iz p^2) e^(-pT) /
+(tau p + 1), and the yaw loop's s.
 """
 
 import argparse
@@ -30,9 +37,11 @@ import numpy as np
 
 import quadtrack
 from quadtrack import config as cfg
+from quadtrack import layout as L
 from quadtrack.config import Config
 from quadtrack.control.presets import GAINS
 from quadtrack.scenarios import REALISTIC_PLANT, SCENARIOS, scenario_config
+from quadtrack.units import Controller, Plant, Reference
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
@@ -166,7 +175,56 @@ def margin() -> str:
     return "\n".join(lines)
 
 
+def _local_gains(ctrl: Controller, t: float, m: np.ndarray, r: np.ndarray, h: float = 1e-2) -> tuple:
+    """-dU4/dpsi' and -dU4/dpsi at this step (central differences of h rad/s and h/10 rad)."""
+    out = []
+    for slots, d in (((L.MS_EULER_RATE + 2, L.MS_OMEGA + 2), h), ((L.MS_EULER + 2,), h / 10)):
+        u4 = []
+        for sign in (1.0, -1.0):
+            probe = Controller(ctrl.config)
+            probe.state = ctrl.state.copy()
+            moved = m.copy()
+            moved[list(slots)] += sign * d
+            probe.step(t, moved, r)
+            u4.append(probe.diagnostics[L.DG_U + 3])
+        out.append(-(u4[0] - u4[1]) / (2.0 * d))
+    return out[0], out[1]
+
+
+def _pd_margin(kd: float, kp: float, inertia: float, tau: float, dt: float) -> tuple:
+    """Crossover (rad/s) and phase margin (deg) of (kd p + kp) e^(-p dt/2) / (inertia p^2 (tau p + 1));
+    NaN for kd <= 0 (no damping: the loop is unstable whatever the margin)."""
+    if kd <= 0.0:
+        return math.nan, math.nan
+    w = np.logspace(-1, 5, 200001)
+    p = 1j * w
+    loop = (kd * p + kp) * np.exp(-p * dt / 2.0) / (inertia * p**2 * (tau * p + 1.0))
+    k = int(np.argmax(np.abs(loop) < 1.0))
+    return w[k], 180.0 + math.degrees(float(np.angle(loop[k])))
+
+
+def flight(duration: float = 0.3, every: int = 5) -> str:
+    config = scenario_config("normal", "ppstsmc", Config.model_validate({"plant": lagged(0.015)}))
+    plant, reference, ctrl = Plant(config), Reference(config), Controller(config)
+    m = plant.reset()
+    ctrl.reset(m, 0.0)
+    lines = ["| t s | Kd N m s | Kp N m | crossover rad/s | margin deg | s (psi) |", "|---:|---:|---:|---:|---:|---:|"]
+    for k in range(int(duration / config.simulation.dt)):
+        t, r = plant.t, reference(plant.t)
+        gains = _local_gains(ctrl, t, m, r) if k % every == 0 else None
+        f = ctrl.step(t, m, r)
+        if ctrl.status != 0 or not np.all(np.isfinite(m)):
+            lines.append(f"| {t:.3f} | stopped: {ctrl.status_name} | | | | |")
+            break
+        if gains is not None:
+            wc, pm = _pd_margin(*gains, config.plant.iz, 0.015, config.simulation.dt)
+            s = ctrl.diagnostics[L.DG_S + 5]
+            lines.append(f"| {t:.3f} | {gains[0]:.3f} | {gains[1]:.2f} | {wc:.0f} | {pm:.1f} | {s:.2f} |")
+        m = plant.step(f)
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", choices=("sweep", "pieces", "margin"))
-    print({"sweep": sweep, "pieces": pieces, "margin": margin}[parser.parse_args().what]())
+    parser.add_argument("what", choices=("sweep", "pieces", "margin", "flight"))
+    print({"sweep": sweep, "pieces": pieces, "margin": margin, "flight": flight}[parser.parse_args().what]())
