@@ -160,14 +160,15 @@ def test_tune_pools_the_scenarios_of_several_files(study_file, tmp_path, capsys)
     argv = ["tune", "pid", "--scenarios", str(study_file), str(circle), "--runs", "2", "--evaluations", "2"]
     assert main([*argv, "--population", "2", "--held-out-runs", "1", "--out", str(out), "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert [(p["label"], p["runs"]) for p in summary["training"]] == [("train", [0, 2]), ("circle", [0, 2])]
+    assert [(p["label"], p["runs"]) for p in summary["training"]] == [("train", [0, 2]), ("circle", [2, 4])]
     assert [(p["label"], p["runs"]) for p in summary["held_out"]] == [
-        ("held-out:train", [2, 3]),
-        ("held-out:circle", [2, 3]),
+        ("held-out:train", [4, 5]),
+        ("held-out:circle", [5, 6]),
     ]
-    assert list(summary["controllers"]["pid"]["metrics"]) == ["train[0]", "train[1]", "circle[0]", "circle[1]"]
-    pooled = _train(study_file).specs("pid") + _train(circle).specs("pid")
+    assert list(summary["controllers"]["pid"]["metrics"]) == ["train[0]", "train[1]", "circle[2]", "circle[3]"]
+    pooled = _train(study_file).specs("pid") + _train(circle, runs=4).specs("pid")[2:]
     assert [s.structure.reference for s in pooled] == [0, 0, 2, 2]
+    assert len({tuple(s.x0) for s in pooled}) == 4  # every scenario its own draw
     longer = tmp_path / "longer.toml"
     longer.write_text(STUDY.replace("duration = 1.0", "duration = 2.0"))
     assert (

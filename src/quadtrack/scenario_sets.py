@@ -94,9 +94,16 @@ def drawn_set(study: StudyConfig, runs: int, seed: int, label: str = "train") ->
 
 
 def pooled(studies: dict, runs: int, seed: int, start: int = 0) -> ScenarioSet:
-    """Runs start..start+runs-1 of each study (label -> StudyConfig, sharing [simulation]) drawn with
-    ``seed``, pooled in that order: e.g. one study per reference, so that the set spans several."""
-    return ScenarioSet(tuple(Part(label, study, seed, range(start, start + runs)) for label, study in studies.items()))
+    """``runs`` runs of each study (label -> StudyConfig, sharing [simulation]) drawn with ``seed``,
+    pooled in that order: e.g. one study per reference, so that the set spans several. Study j takes the
+    run indices start + j runs .. start + (j + 1) runs - 1, so no two scenarios share a generator (the
+    same index would draw the same start and mass in every study)."""
+    return ScenarioSet(
+        tuple(
+            Part(label, study, seed, range(start + j * runs, start + (j + 1) * runs))
+            for j, (label, study) in enumerate(studies.items())
+        )
+    )
 
 
 def with_design(specs: list, d: Design) -> list:
