@@ -10,7 +10,7 @@ from scipy import stats
 
 from quadtrack import layout as L
 from quadtrack.config import build_spec
-from quadtrack.counter_rng import normal_pair, philox
+from quadtrack.counter_rng import normal_quad, philox, polar
 from quadtrack.metrics import run_metrics
 from quadtrack.scenarios import scenario_config
 from quadtrack.simulation.run import SimSettings, simulate_batch
@@ -121,25 +121,51 @@ def test_philox_matches_the_random123_known_answers():
 
 
 def test_noise_draws_are_standard_normal_and_independent():
-    draws = np.array([normal_pair(7, k, p) for k in range(4000) for p in range(3)]).ravel()
+    quads = np.array([normal_quad(7, k, q) for k in range(3000) for q in range(2)])
+    draws = quads.ravel()
     n = draws.size  # 24,000 draws
     assert abs(draws.mean()) < 4 / np.sqrt(n)  # 4 standard errors
     assert abs(draws.std() - 1.0) < 4 * np.sqrt(0.5 / n)
     assert abs(np.mean(draws**4) - 3.0) < 4 * np.sqrt(96 / n)  # Gaussian kurtosis; Var z^4 = 105 - 9
     assert stats.kstest(draws, "norm").pvalue > 0.01
     assert abs(np.corrcoef(draws[:-1], draws[1:])[0, 1]) < 4 / np.sqrt(n)
-    other = np.array([normal_pair(8, k, 0) for k in range(2000)]).ravel()  # another seed, same counters
+    # the four draws of one Philox call: uncorrelated, also in their squares (the two of a Box-Muller pair
+    # share a radius, which would show there if the pair were not independent)
+    m = quads.shape[0]
+    for i in range(4):
+        for j in range(i):
+            assert abs(np.corrcoef(quads[:, i], quads[:, j])[0, 1]) < 4 / np.sqrt(m)
+            assert abs(np.corrcoef(quads[:, i] ** 2, quads[:, j] ** 2)[0, 1]) < 4 / np.sqrt(m)
+    other = np.array([normal_quad(8, k, 0) for k in range(1500)]).ravel()  # another seed, same counters
     assert abs(np.corrcoef(draws[: other.size], other)[0, 1]) < 4 / np.sqrt(other.size)
+    wind = np.array([normal_quad(7, k, 0, 1) for k in range(1500)]).ravel()  # another stream, same counters
+    assert abs(np.corrcoef(draws[: wind.size], wind)[0, 1]) < 4 / np.sqrt(wind.size)
+
+
+def test_box_muller_s_table_angle_is_the_sine_and_cosine():
+    """The angle 2 pi u of a word's uniform u = (w + 1/2) 2^-32, from a table angle and a remainder, equals
+    the direct Box-Muller pair to round-off, at the table's edges too (the direct formula's argument 2 pi u is
+    itself rounded, by up to 2 pi 2^-53 = 7e-16)."""
+    import math
+
+    rng = np.random.default_rng(5)
+    edges = [0, 1, 2**24 - 1, 2**24, 2**31, 2**32 - 2**24, 2**32 - 1]
+    for radius_word, angle_word in zip(rng.integers(0, 2**32, 40), [*edges, *rng.integers(0, 2**32, 33)]):
+        radius = math.sqrt(-2.0 * math.log((radius_word + 0.5) / 2**32))
+        angle = 2.0 * math.pi * (angle_word + 0.5) / 2**32
+        n0, n1 = polar(np.uint64(radius_word), np.uint64(angle_word))
+        assert n0 == pytest.approx(radius * math.cos(angle), rel=0, abs=1e-15 * radius)
+        assert n1 == pytest.approx(radius * math.sin(angle), rel=0, abs=1e-15 * radius)
 
 
 def test_the_kernels_shortcuts_equal_the_direct_formulas():
     """The step avoids transcendental functions where algebra gives the same number to round-off."""
     import math
 
+    from quadtrack.angle_sum import add_angle
     from quadtrack.control import funnel, surfaces
     from quadtrack.disturbances import channel_disturbance, disturbance, sources
     from quadtrack.model.dynamics import derivative
-    from quadtrack.model.integrator import _rotate
     from quadtrack.references import seed
     from quadtrack.simulation.kernel import _spread
 
@@ -153,7 +179,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     assert surfaces.surface(0.3, -0.2, lin) == (-0.2 + lin[L.G_C3] * 0.3, lin[L.G_C3])
     for angle in (0.3, -2.0, 3.1):
         for delta in (1e-4, -0.02, 0.029, 0.5, -1.0):
-            c, s = _rotate(math.cos(angle), math.sin(angle), delta)
+            c, s = add_angle(math.cos(angle), math.sin(angle), delta)
             assert abs(c - math.cos(angle + delta)) < 4e-16 and abs(s - math.sin(angle + delta)) < 4e-16
     dist = build_spec(scenario_config("disturbed")).dist.copy()
     dist[4, 0] = 0.3  # one channel differs from the others

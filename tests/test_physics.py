@@ -22,6 +22,7 @@ import pytest
 
 import quadtrack
 from quadtrack import registry
+from quadtrack.angle_sum import add_angle
 from quadtrack.config import Config, build_spec
 from quadtrack.control import command_filter
 from quadtrack.layout import (
@@ -54,7 +55,7 @@ from quadtrack.layout import (
     ST_STATE_LIMIT,
     STATE_NAMES,
 )
-from quadtrack.model import attitude, integrator
+from quadtrack.model import attitude
 from quadtrack.simulation import entry
 from quadtrack.simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from quadtrack.simulation.run import SimSettings, simulate_batch
@@ -475,9 +476,9 @@ def test_the_seed_plant_integrates_to_fourth_order():
 
 
 @pytest.mark.parametrize("delta", [-0.029, -1e-3, 0.0, 2e-6, 0.012, 0.0299, 0.031, 0.4, -1.7])
-def test_the_integrator_s_angle_addition_is_the_sine_and_cosine(delta):
+def test_the_angle_addition_is_the_sine_and_cosine(delta):
     for angle in (-2.5, -0.3, 0.0, 0.7, 3.0):
-        c, s = integrator._rotate(math.cos(angle), math.sin(angle), delta)
+        c, s = add_angle(math.cos(angle), math.sin(angle), delta)
         assert c == pytest.approx(math.cos(angle + delta), abs=1e-15)
         assert s == pytest.approx(math.sin(angle + delta), abs=1e-15)
 

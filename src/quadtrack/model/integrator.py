@@ -1,14 +1,10 @@
 """Fixed-step RK4 of the plant with the input held over the step (zero-order hold)."""
 
-import math
-
+from ..angle_sum import add_angle
 from ..disturbances import disturbance
 from ..jit import jit
 from ..layout import N_STATE
 from .dynamics import derivative_at
-
-SMALL_ANGLE = 0.03
-"""rad: below it the series of sin and cos below are exact to double round-off (next terms < 1e-19)."""
 
 
 @jit
@@ -18,24 +14,11 @@ def _stage(x, k, a, out):
 
 
 @jit
-def _rotate(c, s, delta):
-    """(cos, sin) of angle + delta from (c, s) of the angle, by the addition theorem; cos delta and
-    sin delta by their Taylor series when delta is small, the usual case within one step."""
-    if abs(delta) < SMALL_ANGLE:
-        d2 = delta * delta
-        sd = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
-        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
-    else:
-        cd, sd = math.cos(delta), math.sin(delta)
-    return c * cd - s * sd, s * cd + c * sd
-
-
-@jit
 def _stage_trig(trig, k, a):
     """``attitude_trig`` of the stage state x + a k from that of x (k[3:6] are the Euler-angle rates)."""
-    cphi, sphi = _rotate(trig[0], trig[1], a * k[3])
-    cth, sth = _rotate(trig[2], trig[3], a * k[4])
-    cpsi, spsi = _rotate(trig[4], trig[5], a * k[5])
+    cphi, sphi = add_angle(trig[0], trig[1], a * k[3])
+    cth, sth = add_angle(trig[2], trig[3], a * k[4])
+    cpsi, spsi = add_angle(trig[4], trig[5], a * k[5])
     return cphi, sphi, cth, sth, cpsi, spsi
 
 
@@ -45,7 +28,7 @@ def rk4(x, u, t, h, body, dist_code, dist, src, d, w, trig):
 
     ``body`` is the plant's ``dynamics.rigid_body``; ``dist_code``, ``dist``, ``src`` the disturbance (its
     kind, parameters and ``disturbances.sources``); ``trig`` is ``dynamics.attitude_trig`` of x. The
-    stages' trig come from it by the addition theorem (``_rotate``) instead of three more sines and
+    stages' trig come from it by the addition theorem (``angle_sum.add_angle``) instead of three more sines and
     cosines per stage, equal to round-off.
     ``d`` holds the channel disturbances at t on entry and at t + h on return, so consecutive steps
     evaluate each stage time once (the end of one step is the start of the next). ``w`` is a tuple of

@@ -53,6 +53,7 @@ from .rotation import (
     quaternion_rate,
     rotation_from_quaternion,
     unwrap,
+    yaw_from_rotation,
 )
 from .seed_plant import rotation_from_trig
 from .wrench import body_wrench
@@ -71,7 +72,7 @@ def reset(x0, ps):
         ps[PS_VEL + i] = x0[6 + i]
     qw, qx, qy, qz = quaternion_from_euler(x0[3], x0[4], x0[5])
     ps[PS_QUAT], ps[PS_QUAT + 1], ps[PS_QUAT + 2], ps[PS_QUAT + 3] = qw, qx, qy, qz
-    p, q, r = body_rates(x0[3], x0[4], x0[9], x0[10], x0[11])
+    p, q, r = body_rates(attitude_trig(x0[3], x0[4], x0[5]), x0[9], x0[10], x0[11])
     ps[PS_OMEGA], ps[PS_OMEGA + 1], ps[PS_OMEGA + 2] = p, q, r
     for i in range(4):
         ps[PS_ROTOR + i] = rotors.NOT_SPINNING
@@ -129,9 +130,10 @@ def advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work):
     rotors.command(ps, p, u, k4)
     wind.hold(ps, p, seed, round(t / dt), dt)
     h = dt / nsub
+    kept0, kept_mid, kept_end = rotors.decay(p, 0.0), rotors.decay(p, 0.5 * h), rotors.decay(p, h)  # every sub-step's
     for j in range(nsub):
         tj = t + j * h
-        w0, w_mid, w_end = rotors.speeds(ps, p, 0.0), rotors.speeds(ps, p, 0.5 * h), rotors.speeds(ps, p, h)
+        w0, w_mid, w_end = rotors.speeds(ps, kept0), rotors.speeds(ps, kept_mid), rotors.speeds(ps, kept_end)
         derivative(ps, w0, p, body, ps, d, k1)
         _stage(ps, k1, 0.5 * h, ys)
         disturbance(dist_code, tj + 0.5 * h, dist, src, d_mid)
@@ -147,7 +149,7 @@ def advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work):
         for i in range(4):
             ps[PS_ROTOR + i] = w_end[i]
     r = rotation_from_quaternion(ps[PS_QUAT], ps[PS_QUAT + 1], ps[PS_QUAT + 2], ps[PS_QUAT + 3])
-    ps[PS_PSI] = unwrap(ps[PS_PSI], euler_from_rotation(r)[2])
+    ps[PS_PSI] = unwrap(ps[PS_PSI], yaw_from_rotation(r))
 
 
 @jit
@@ -173,8 +175,7 @@ def measurement_of(obs, out):
     rates W(eta) eta' and R of the Euler angles derived from them."""
     for i in range(N_OBSERVABLE):
         out[i] = obs[i]
-    p, q, r = body_rates(
-        obs[MS_EULER], obs[MS_EULER + 1], obs[MS_EULER_RATE], obs[MS_EULER_RATE + 1], obs[MS_EULER_RATE + 2]
-    )
+    trig = attitude_trig(obs[MS_EULER], obs[MS_EULER + 1], obs[MS_EULER + 2])
+    p, q, r = body_rates(trig, obs[MS_EULER_RATE], obs[MS_EULER_RATE + 1], obs[MS_EULER_RATE + 2])
     out[MS_OMEGA], out[MS_OMEGA + 1], out[MS_OMEGA + 2] = p, q, r
-    rotation_from_trig(attitude_trig(obs[MS_EULER], obs[MS_EULER + 1], obs[MS_EULER + 2]), out, MS_R)
+    rotation_from_trig(trig, out, MS_R)

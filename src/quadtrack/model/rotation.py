@@ -50,7 +50,13 @@ def quaternion_rate(w, x, y, z, p, q, r):
 @jit
 def euler_from_rotation(r):
     """ZYX Euler angles (phi, theta, psi) of the row-major rotation matrix ``r``; psi in (-pi, pi]."""
-    return math.atan2(r[7], r[8]), math.asin(max(-1.0, min(1.0, -r[6]))), math.atan2(r[3], r[0])
+    return math.atan2(r[7], r[8]), math.asin(max(-1.0, min(1.0, -r[6]))), yaw_from_rotation(r)
+
+
+@jit
+def yaw_from_rotation(r):
+    """The ZYX yaw psi in (-pi, pi] of the row-major rotation matrix ``r``."""
+    return math.atan2(r[3], r[0])
 
 
 @jit
@@ -61,9 +67,10 @@ def unwrap(previous, angle):
 
 
 @jit
-def body_rates(phi, theta, dphi, dtheta, dpsi):
-    """omega = W(eta) eta' for the Euler-angle rates (phi', theta', psi')."""
-    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+def body_rates(trig, dphi, dtheta, dpsi):
+    """omega = W(eta) eta' for the Euler-angle rates (phi', theta', psi') of the attitude whose
+    ``dynamics.attitude_trig`` is ``trig``."""
+    cf, sf, ct, st = trig[0], trig[1], trig[2], trig[3]
     return dphi - st * dpsi, cf * dtheta + sf * ct * dpsi, -sf * dtheta + cf * ct * dpsi
 
 

@@ -44,15 +44,21 @@ def command(ps, p, u, f):
 
 
 @jit
-def speeds(ps, p, s):
-    """The four rotor speeds s seconds after the stored ones, their targets held: the lag's exact solution
-    w(s) = w_target + (w(0) - w_target) exp(-s / tau_m) (instant rotors, tau_m = 0: the targets)."""
+def decay(p, s):
+    """exp(-s / tau_m), the part of its distance to the target a rotor speed keeps after s seconds (instant
+    rotors, tau_m = 0: none)."""
     tau = p[P_TAU_M]
-    decay = math.exp(-s / tau) if tau > 0.0 else 0.0
+    return math.exp(-s / tau) if tau > 0.0 else 0.0
+
+
+@jit
+def speeds(ps, kept):
+    """The four rotor speeds s seconds after the stored ones, their targets held, for ``kept = decay(p, s)``:
+    the lag's exact solution w(s) = w_target + (w(0) - w_target) exp(-s / tau_m)."""
     t0, t1, t2, t3 = ps[PS_ROTOR_TARGET], ps[PS_ROTOR_TARGET + 1], ps[PS_ROTOR_TARGET + 2], ps[PS_ROTOR_TARGET + 3]
     return (
-        t0 + (ps[PS_ROTOR] - t0) * decay,
-        t1 + (ps[PS_ROTOR + 1] - t1) * decay,
-        t2 + (ps[PS_ROTOR + 2] - t2) * decay,
-        t3 + (ps[PS_ROTOR + 3] - t3) * decay,
+        t0 + (ps[PS_ROTOR] - t0) * kept,
+        t1 + (ps[PS_ROTOR + 1] - t1) * kept,
+        t2 + (ps[PS_ROTOR + 2] - t2) * kept,
+        t3 + (ps[PS_ROTOR + 3] - t3) * kept,
     )

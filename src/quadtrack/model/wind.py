@@ -5,13 +5,13 @@ Along world x (longitudinal) H_u(s) = sigma_u sqrt(2 L_u / (pi V)) / (1 + (L_u /
 (lateral, vertical) H(s) = sigma sqrt(2 L / (pi V)) (1 + 2 sqrt(3) (L / V) s) / (1 + (2 L / V) s)^2.
 Both are (K (1 + c s) / (1 + T s)^2) with c = T for the first, and integral_0^inf |H(jw)|^2 dw = sigma^2,
 so white noise of intensity pi (samples of variance pi / dt) gives the variance sigma^2.
-The noise of control step k of a run is a pure function of (run seed, k) (``counter_rng.normal_pair`` on its
+The noise of control step k of a run is a pure function of (run seed, k) (``counter_rng.normal_quad`` on its
 own stream), like the measurement noise: a run's wind is the same alone or in a batch.
 """
 
 import math
 
-from ..counter_rng import normal_pair
+from ..counter_rng import normal_quad
 from ..jit import jit
 from ..layout import P_AIRSPEED, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND, PS_GUST, PS_WIND
 
@@ -63,8 +63,7 @@ def hold(ps, p, seed, k, dt):
         ps[PS_WIND + i] = p[P_WIND + i]
     if not gusts_on(p):
         return
-    n0, n1 = normal_pair(seed, k, 0, WIND_STREAM)
-    n2, _ = normal_pair(seed, k, 1, WIND_STREAM)
+    n0, n1, n2, _ = normal_quad(seed, k, 0, WIND_STREAM)
     scale = math.sqrt(math.pi / dt)
     _gust(ps, p, 0, scale * n0, dt)
     _gust(ps, p, 1, scale * n1, dt)

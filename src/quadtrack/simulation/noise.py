@@ -2,7 +2,7 @@
 (``counter_rng``, stream 0), so a run's noise is a pure function of its seed and the step.
 """
 
-from ..counter_rng import normal_pair
+from ..counter_rng import normal_quad
 from ..jit import jit
 from ..layout import N_OBSERVABLE
 from ..model import plants
@@ -11,12 +11,11 @@ from ..model import plants
 @jit
 def measure(x, sigma, seed, k, out):
     """The measured state ``out = x + sigma * n`` at step k, n standard normal per component."""
-    for pair in range((x.shape[0] + 1) // 2):
-        n0, n1 = normal_pair(seed, k, pair)
-        i = 2 * pair
-        out[i] = x[i] + sigma[i] * n0
-        if i + 1 < x.shape[0]:
-            out[i + 1] = x[i + 1] + sigma[i + 1] * n1
+    n = x.shape[0]
+    for quad in range((n + 3) // 4):
+        z = normal_quad(seed, k, quad)
+        for j in range(min(4, n - 4 * quad)):
+            out[4 * quad + j] = x[4 * quad + j] + sigma[4 * quad + j] * z[j]
 
 
 @jit
