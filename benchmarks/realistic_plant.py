@@ -1,6 +1,6 @@
 """Batch throughput of the realistic vehicle against the seed plant, in one process.
 
-    python benchmarks/realistic_plant.py [--runs 400] [--repeat 3] [--threads 2]
+    python benchmarks/realistic_plant.py [--runs 400] [--repeat 3] [--threads 2] [--baseline REV [--rounds 2]]
 
 The disturbed seed scenario flown by PID (the controller that completes it on every plant, so every run
 lasts its 20 s) at 1 kHz control with 2 plant sub-steps per period, the plant's mass and inertia drawn
@@ -9,10 +9,13 @@ aerodynamics, sensor noise: ``scenarios.REALISTIC_PLANT``); the same with Dryden
 (``examples/montecarlo-realistic.toml``'s plant); and the seed plant with the realistic vehicle's sensor
 noise, which separates the plant's cost from the noise's. Each figure is the median of ``--repeat`` timings of one
 compiled batch call; the ratios to the seed plant are measured in the same process, so the machine's load
-cancels in them. Floor: 1.5 M control steps/s on 2 threads for the realistic vehicle.
+cancels in them. With ``--baseline REV`` the same figures are measured alternately on this tree and on REV
+(child processes, ``baseline.py``), and the ratios this tree / REV printed per case. Floor: 1.5 M control
+steps/s on 2 threads for the realistic vehicle.
 """
 
 import argparse
+import json
 import time
 from dataclasses import replace
 
@@ -56,36 +59,78 @@ def specs(plant: dict, n: int):
     return out, config.simulation.settings()
 
 
-def main():
+def measure(runs: int, repeat: int, threads: int) -> dict:
+    """{case: control steps per second}, each the median of ``repeat`` timings of one batch call."""
     import numba
 
     from quadtrack.simulation.run import simulate_batch
 
+    numba.set_num_threads(threads)
+    rates = {}
+    for name, plant in plants().items():
+        batch, settings = specs(plant, runs)
+        simulate_batch(batch[:2], settings)  # load or compile the kernel
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            result = simulate_batch(batch, settings)
+            times.append(time.perf_counter() - t0)
+        statuses = sorted({result.status_name(i) for i in range(runs)})
+        rates[name] = {"rate": settings.n_steps * runs / float(np.median(times)), "statuses": statuses}
+    return rates
+
+
+def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", type=int, default=400, help="runs per batch (default 400)")
     p.add_argument("--repeat", type=int, default=3, help="timings per figure, the median is kept (default 3)")
     p.add_argument("--threads", type=int, default=2, help="numba threads (default 2)")
+    p.add_argument("--baseline", default=None, help="revision to compare with (default: none)")
+    p.add_argument("--rounds", type=int, default=2, help="alternate rounds of the two trees (default 2)")
+    p.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--warmup-only", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args()
-    numba.set_num_threads(args.threads)
-    rates, statuses = {}, {}
-    for name, plant in plants().items():
-        batch, settings = specs(plant, args.runs)
-        simulate_batch(batch[:2], settings)  # load or compile the kernel
-        times = []
-        for _ in range(args.repeat):
-            t0 = time.perf_counter()
-            result = simulate_batch(batch, settings)
-            times.append(time.perf_counter() - t0)
-        rates[name] = settings.n_steps * args.runs / float(np.median(times))
-        statuses[name] = sorted({result.status_name(i) for i in range(args.runs)})
-    seed = rates["seed plant"]
-    print(f"{args.runs} runs x 20 s at 1 kHz, 2 plant sub-steps, {args.threads} threads:")
-    for name, rate in rates.items():
-        realistic = name.startswith("realistic")
-        floor = f" (floor 1.5 M: {'met' if rate >= FLOOR else 'NOT met'})" if realistic else ""
+    if args.child:
         print(
-            f"  {name:32s} {rate / 1e6:6.2f} M control steps/s, {rate / seed:5.2f} x the seed plant, "
-            f"statuses {', '.join(statuses[name])}{floor}"
+            json.dumps(
+                measure(2, 1, args.threads) if args.warmup_only else measure(args.runs, args.repeat, args.threads)
+            )
+        )
+        return
+    print(f"{args.runs} runs x 20 s at 1 kHz, 2 plant sub-steps, {args.threads} threads:")
+    if args.baseline is None:
+        _print(measure(args.runs, args.repeat, args.threads))
+        return
+    from baseline import compare, median
+
+    pairs = compare(
+        __file__,
+        ["--runs", str(args.runs), "--repeat", str(args.repeat), "--threads", str(args.threads)],
+        args.baseline,
+        args.rounds,
+    )
+    here = {name: {**r, "rate": median([a[name]["rate"] for a, _ in pairs])} for name, r in pairs[0][0].items()}
+    base = {name: {**r, "rate": median([b[name]["rate"] for _, b in pairs])} for name, r in pairs[0][1].items()}
+    print(f"this tree (median of {args.rounds} rounds):")
+    _print(here)
+    print(f"baseline {args.baseline}:")
+    _print(base)
+    for name in here:
+        ratios = [a[name]["rate"] / b[name]["rate"] for a, b in pairs]
+        print(
+            f"  {name:32s} this tree / baseline {median(ratios):.3f} "
+            f"(rounds: {', '.join(f'{r:.3f}' for r in ratios)}; higher is better)"
+        )
+
+
+def _print(rates: dict) -> None:
+    seed = rates["seed plant"]["rate"]
+    for name, r in rates.items():
+        realistic = name.startswith("realistic")
+        floor = f" (floor 1.5 M: {'met' if r['rate'] >= FLOOR else 'NOT met'})" if realistic else ""
+        print(
+            f"  {name:32s} {r['rate'] / 1e6:6.2f} M control steps/s, {r['rate'] / seed:5.2f} x the seed plant, "
+            f"statuses {', '.join(r['statuses'])}{floor}"
         )
 
 
