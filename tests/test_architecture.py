@@ -11,7 +11,7 @@ import pytest
 
 from quadtrack.control import reaching
 from quadtrack.control.reaching import LAWS
-from quadtrack.layout import G_R0, N_GAIN, N_PLANT, P_ARM, P_FMAX, P_FMIN, P_KYAW
+from quadtrack.layout import G_R0, N_GAIN, N_PLANT, N_PLANT_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW
 from quadtrack.model import plants
 from quadtrack.piece import Table, dispatcher
 
@@ -51,10 +51,10 @@ def test_a_plant_is_one_module_and_one_record(monkeypatch):
     actuate = dispatcher({p.code: p.module.actuate for p in pieces}, plants._unknown_actuate)
     p = np.zeros(N_PLANT)
     p[[P_ARM, P_KYAW, P_FMIN, P_FMAX]] = 0.2, 0.2, 0.0, 15.0
-    f, u = np.zeros(4), np.zeros(4)
-    assert not actuate(piece.code, p, np.full(4, 5.0), f, u)
+    f, u, ps = np.zeros(4), np.zeros(4), np.zeros(N_PLANT_STATE)
+    assert not actuate(piece.code, ps, p, np.full(4, 5.0), f, u)
     assert f.tolist() == [4.0, 5.0, 5.0, 5.0] and u[0] == 19.0
-    actuate(0, p, np.full(4, 5.0), f, u)
+    actuate(0, ps, p, np.full(4, 5.0), f, u)
     assert f.tolist() == [5.0] * 4  # the seed plant unchanged
     for name in ("reset", "advance", "measure_state", "measurement_of"):
         assert getattr(weak_rotor, name) is getattr(plants.seed_plant, name)

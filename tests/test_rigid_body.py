@@ -17,6 +17,7 @@ from quadtrack.layout import (
     N_PLANT_STATE,
     N_TRUTH,
     P_AIRSPEED,
+    P_ARM,
     P_CD,
     P_EFF,
     P_GUST_LENGTH,
@@ -25,6 +26,7 @@ from quadtrack.layout import (
     P_KETA,
     P_KFLAP,
     P_KH,
+    P_KYAW,
     P_KZ,
     PS_OMEGA,
     PS_QUAT,
@@ -113,11 +115,44 @@ def test_the_rotor_speed_follows_its_lag():
     plant.step(np.full(4, 4.9))
     w1 = math.sqrt(4.9 / k_eta)
     np.testing.assert_allclose(plant.state[PS_ROTOR : PS_ROTOR + 4], w1, rtol=1e-15)
+    assert plant.thrusts.tolist() == [4.9] * 4  # rotors at rest start on their first command
     w2 = math.sqrt(7.35 / k_eta)
     for n in range(1, 101):
         plant.step(np.full(4, 7.35))
+        # the thrusts given over the step: those of the speeds at its start, n - 1 periods after the command
+        given = w2 + (w1 - w2) * math.exp(-(n - 1) * plant.dt / tau)
+        np.testing.assert_allclose(plant.thrusts, k_eta * given**2, rtol=1e-13)
+        np.testing.assert_allclose(plant.inputs[0], 4 * 7.35, rtol=1e-15)  # the command's U1
         expected = w2 + (w1 - w2) * math.exp(-n * plant.dt / tau)
         np.testing.assert_allclose(plant.state[PS_ROTOR : PS_ROTOR + 4], expected, rtol=1e-13)
+
+
+@pytest.mark.parametrize("tau", [0.0, 0.015])
+def test_the_recorded_rotor_thrusts_are_the_lagging_rotors(tau):
+    """A recorded run (the realistic seed vehicle with a weak rotor, PID, the disturbed scenario): each
+    rotor's recorded thrust F is eta k_eta w^2 of its speed at the sample, which follows the lag's exact
+    solution w(k + 1) = w_s + (w(k) - w_s) exp(-dt / tau_m) towards the speed w_s of the steady thrust
+    A^-1 U the recorded U asks (to 1e-12); instant rotors give that steady thrust."""
+    from quadtrack.model.allocation import thrusts_from_inputs
+    from quadtrack.scenarios import REALISTIC_PLANT
+
+    plant = {**REALISTIC_PLANT, "rotors": {"tau_m": tau, "efficiency": [0.8, 1.0, 1.0, 1.0]}}
+    config = scenario_config("disturbed", "pid", Config.model_validate({"plant": plant}))
+    config = config.model_copy(update={"simulation": config.simulation.model_copy(update={"duration": 1.0})})
+    spec = build_spec(config)
+    s = simulate_batch([spec], config.simulation.settings(), record=(0,)).series(0)
+    thrust = np.array([s[f"F{i}"] for i in range(1, 5)]).T  # (n, 4)
+    u = np.array([s[f"U{i}"] for i in range(1, 5)]).T
+    steady = np.zeros_like(u)
+    for k in range(len(u)):
+        thrusts_from_inputs(u[k], spec.plant[P_ARM], spec.plant[P_KYAW], steady[k])
+    gain = spec.plant[P_EFF : P_EFF + 4] * spec.plant[P_KETA]
+    w, w_s = np.sqrt(thrust / gain), np.sqrt(np.maximum(steady, 0.0) / gain)
+    kept = math.exp(-config.simulation.dt / tau) if tau > 0 else 0.0
+    np.testing.assert_allclose(thrust[0], steady[0], rtol=1e-13)
+    np.testing.assert_allclose(w[1:], w_s[:-1] + (w[:-1] - w_s[:-1]) * kept, rtol=1e-12)
+    if tau > 0:
+        assert np.max(np.abs(thrust - steady)) > 0.1  # the lag shows
 
 
 def test_the_allocation_round_trips_through_the_rotor_speeds():
@@ -128,7 +163,7 @@ def test_the_allocation_round_trips_through_the_rotor_speeds():
     f_cmd = np.array([3.0, 6.5, 2.0, 20.0])
     f, u, ps, scratch = np.zeros(4), np.zeros(4), np.zeros(N_PLANT_STATE), np.zeros(4)
     ps[PS_ROTOR : PS_ROTOR + 4] = rotors.NOT_SPINNING
-    assert rotors.actuate(p, f_cmd, f, u)
+    assert rotors.actuate(ps, p, f_cmd, f, u)
     np.testing.assert_allclose(f, [3.0, 0.8 * 6.5, 0.5 * 2.0, 1e-5 * 1224.7**2], rtol=1e-15)
     rotors.command(ps, p, u, scratch)
     w = tuple(ps[PS_ROTOR_TARGET : PS_ROTOR_TARGET + 4])

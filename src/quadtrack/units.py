@@ -129,7 +129,7 @@ class Plant:
         self.measurement = np.zeros(N_MEAS)
         self.disturbance = np.zeros(6)  # the channel disturbances now (carried from step to step)
         self.thrusts = np.zeros(4)  # what the rotors gave at the last step
-        self.inputs = np.zeros(4)  # the U1..U4 they produced
+        self.inputs = np.zeros(4)  # the U1..U4 asked of them (instant rotors: the U they produced)
         self.k = 0  # control steps since the reset
         self.reset()
 
@@ -152,7 +152,7 @@ class Plant:
         (``thrusts`` and ``inputs`` say what they gave)."""
         s = self._spec
         code = s.structure[CODE_PLANT]
-        entry.plant_actuate(code, s.plant, _vector(thrusts, (4,), "thrusts"), self.thrusts, self.inputs)
+        entry.plant_actuate(code, self.state, s.plant, _vector(thrusts, (4,), "thrusts"), self.thrusts, self.inputs)
         entry.plant_advance(
             code,
             self.state,

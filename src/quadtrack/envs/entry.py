@@ -79,7 +79,7 @@ def _entries(compiled_from):
             if not active[j]:
                 continue
             T.thrust_commands(actions[j], task, f_cmd)
-            plants.actuate(plant_code, plant[j], f_cmd, f[j], u)
+            plants.actuate(plant_code, ps[j], plant[j], f_cmd, f[j], u)
             plants.advance(
                 plant_code,
                 ps[j],

@@ -178,7 +178,7 @@ class Vehicle:
         s = self.scenario
         codes, dt = s.codes, s.settings.dt
         task_entry.thrust_commands(action, s.task, self.f_cmd)
-        entry.plant_actuate(codes[0], self.plant, self.f_cmd, self.f, self.u)
+        entry.plant_actuate(codes[0], self.ps, self.plant, self.f_cmd, self.f, self.u)
         entry.plant_advance(
             codes[0],
             self.ps,

@@ -22,7 +22,7 @@ def _unknown_reset(x0, ps):
 
 
 @jit
-def _unknown_actuate(p, f_cmd, f, u):
+def _unknown_actuate(ps, p, f_cmd, f, u):
     f[:] = math.nan
     u[:] = math.nan
     return False
@@ -81,8 +81,9 @@ def _units(name: str) -> dict:
 reset = dispatcher(_units("reset"), _unknown_reset)
 """``reset(code, x0, ps)``: the state ``ps`` of plant ``code`` at t = 0 from the 12 seed states ``x0``."""
 actuate = dispatcher(_units("actuate"), _unknown_actuate)
-"""``actuate(code, p, f_cmd, f, u)``: the rotor thrusts ``f`` and inputs ``u`` that plant ``code``
-(parameters ``p``) gives for the commands ``f_cmd``; returns whether a rotor was at a limit."""
+"""``actuate(code, ps, p, f_cmd, f, u)``: the inputs ``u`` the commands ``f_cmd`` ask of plant ``code``
+(state ``ps``, parameters ``p``) and the rotor thrusts ``f`` it gives at the period's start; returns whether
+a rotor was at a limit."""
 advance = PLANTS.dispatch
 """``advance(code, ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work)``: the control period
 from t = k dt of plant ``code`` (parameters ``p``, the run's ``seed``) with ``u`` held."""

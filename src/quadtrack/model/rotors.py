@@ -19,15 +19,21 @@ was flying on that command before t = 0)."""
 
 
 @jit
-def actuate(p, f_cmd, f, u):
-    """The steady thrusts ``f`` the rotors give for the commands ``f_cmd`` (clipped to the speed limits,
-    times each rotor's efficiency) and their inputs ``u = A f``; returns whether a rotor was at a limit."""
+def actuate(ps, p, f_cmd, f, u):
+    """The inputs ``u = A f_s`` of the steady thrusts f_s the rotors settle to for the commands ``f_cmd``
+    (clipped to the speed limits, times each rotor's efficiency), which ``command`` makes their targets, and
+    the thrusts ``f`` the lagging rotors of the state ``ps`` give now, eta_i k_eta w_i^2 (f_s for rotors at
+    rest, which start on their target); returns whether a rotor was at a limit."""
     for i in range(4):
         f[i] = f_cmd[i]
     clipped = limit_thrusts(f, p[P_FMIN], p[P_FMAX])
     for i in range(4):
         f[i] *= p[P_EFF + i]
     inputs_from_thrusts(f, p[P_ARM], p[P_KYAW], u)
+    for i in range(4):
+        w = ps[PS_ROTOR + i]
+        if w != NOT_SPINNING:
+            f[i] = p[P_EFF + i] * p[P_KETA] * w * w
     return clipped
 
 

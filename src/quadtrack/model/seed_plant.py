@@ -6,8 +6,9 @@ attitude, kept so that one control period costs one set of trigonometric functio
 reads it: it reads the measurement (layout MS_*), which any plant can fill.
 
 - ``reset(x0, ps)``: the state at t = 0 from the 12 seed states.
-- ``actuate(p, f_cmd, f, u)``: the rotor thrusts the rotors give for the commanded ones (clipped to the
-  plant's limits) and the inputs U = A F they produce; returns whether a rotor was clipped.
+- ``actuate(ps, p, f_cmd, f, u)``: for the commanded rotor thrusts, the inputs U they ask of the plant in
+  state ``ps`` (the commands clipped to the plant's limits, U = A F) and the thrusts ``f`` its rotors give at
+  the period's start; returns whether a rotor was clipped. Instant rotors give what U asks.
 - ``advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work)``: ``nsub`` RK4 steps over
   the control period from t = k dt with U held (zero-order hold); ``p`` is the parameter row and ``seed``
   the run's seed (for plants with wind; the seed plant uses neither).
@@ -84,8 +85,9 @@ def reset(x0, ps):
 
 
 @jit
-def actuate(p, f_cmd, f, u):
-    """Rotor thrusts ``f`` the rotors give for ``f_cmd`` (the plant's limits) and their inputs ``u``."""
+def actuate(ps, p, f_cmd, f, u):
+    """Rotor thrusts ``f`` the rotors give for ``f_cmd`` (the plant's limits) and their inputs ``u``; the
+    rotors are instant, so the state ``ps`` does not matter."""
     for i in range(4):
         f[i] = f_cmd[i]
     clipped = limit_thrusts(f, p[P_FMIN], p[P_FMAX])

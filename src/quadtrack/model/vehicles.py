@@ -2,9 +2,9 @@
 
 Each preset gives the ``[plant]`` fields it sets (mass, inertia, arm) and its ``rotors`` and ``aero``
 tables; a configuration's own values override them. Wind and sensors are not the vehicle's and have no
-preset. RotorPy's vehicles are X frames; here every vehicle flies in the seed's + layout with the same arm
-(the same vehicle with its body axes turned 45 degrees about z; their inertias are symmetric in x and y to
-1 %), so every controller's allocation fits every vehicle.
+preset. RotorPy's vehicles and PX4's iris are X frames; here every vehicle flies in the seed's + layout with
+the same arm (the same vehicle with its body axes turned 45 degrees about z; their inertias are symmetric in
+x and y to 1 %), so every controller's allocation fits every vehicle.
 """
 
 SEED = {
@@ -56,5 +56,29 @@ CRAZYFLIE = {
 """The Bitcraze Crazyflie 2.0: RotorPy 3.0.0, ``rotorpy/vehicles/crazyflie_params.py`` (Forster 2015;
 Eschmann et al. 2024 for tau_m)."""
 
-VEHICLES = {"seed": SEED, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE}
+IRIS = {
+    "mass": 1.5,
+    "ix": 0.029125,
+    "iy": 0.029125,
+    "iz": 0.055225,
+    "arm": 0.247,  # the hubs' mean distance from the centre (front 0.256 m at (0.13, +-0.22), back 0.239 m)
+    "rotors": {
+        "k_eta": 5.84e-6,  # motorConstant
+        "k_m": 3.504e-7,  # momentConstant 0.06 m times motorConstant
+        "speed_min": 0.0,
+        "speed_max": 1100.0,  # maxRotVelocity
+        "tau_m": 0.0125,  # timeConstantUp (the lag here has one constant; PX4's slows down in 25 ms)
+    },
+    # rotorDragCoefficient is RotorPy's in-plane rotor drag k_d (-|w| k v_perp); the model has no axial rotor
+    # drag, no airframe drag, no translational lift, and its rolling moment (1e-6, along v_perp) is not
+    # RotorPy's flapping moment (across it), so those are zero
+    "aero": {"c_d": (0.0, 0.0, 0.0), "k_d": 1.75e-4, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0},
+}
+"""The 3DR Iris of PX4's Gazebo simulation: PX4-SITL_gazebo-classic, ``models/iris/iris.sdf.jinja`` (base
+link inertial, rotor joint poses, the ``gazebo_motor_model`` plugins' parameters) and
+``src/gazebo_motor_model.cpp`` (thrust motorConstant w^2, reaction torque momentConstant times the thrust,
+rotor drag). Its X frame with unequal front and back arms is flown in the + layout with their mean arm, and
+its thrust's fall with the inflow along the rotor axis (to zero at 25 m/s) is not modelled."""
+
+VEHICLES = {"seed": SEED, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, "iris": IRIS}
 """The presets by name."""

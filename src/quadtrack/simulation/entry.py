@@ -67,10 +67,10 @@ def _entries(compiled_from):
         plants.measure(code, ps, meas)
 
     @cached_jit
-    def plant_actuate(code, p, f_cmd, f, u):
+    def plant_actuate(code, ps, p, f_cmd, f, u):
         """``plants.actuate``."""
         _ = compiled_from
-        return plants.actuate(code, p, f_cmd, f, u)
+        return plants.actuate(code, ps, p, f_cmd, f, u)
 
     @cached_jit
     def plant_advance(code, ps, u, t, dt, nsub, p, seed, dist_code, dist, d, meas):

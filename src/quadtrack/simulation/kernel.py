@@ -177,7 +177,7 @@ def _simulate(codes, plant, model, gains, ctrl, refp, dist, x0, sigma, seed, dt,
         monitor.sample(m, k, t, meas, r, diag, gains, out)
         if code != ST_OK:
             break
-        clipped = plants.actuate(plant_code, plant, f_cmd, f, u)
+        clipped = plants.actuate(plant_code, ps, plant, f_cmd, f, u)
         if not monitor.finite_inputs(u):
             code = ST_NONFINITE
             break

@@ -24,8 +24,8 @@ from .monitor import true_error
 @jit
 def record(row, t, meas, r, diag, u, f, d):
     """Write the sample at time t: the true measurement's observables, the references (x, y, z, psi and
-    the controller's phi_d, theta_d), the inputs ``u`` and rotor thrusts ``f`` the rotors produced, the
-    true disturbances ``d``, the controller's d_hat, s and funnel, and the true errors."""
+    the controller's phi_d, theta_d), the inputs ``u`` the rotors were commanded and the thrusts ``f`` they
+    produced, the true disturbances ``d``, the controller's d_hat, s and funnel, and the true errors."""
     row[R_T] = t
     for i in range(N_OBSERVABLE):
         row[R_STATE + i] = meas[i]

@@ -99,7 +99,7 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
         entry.monitor_sample(m[0], k, t, meas, r, diag, spec.gains, out)
         if code != ST_OK:
             break
-        clipped = entry.plant_actuate(plant_code, spec.plant, f_cmd, f, u)
+        clipped = entry.plant_actuate(plant_code, ps, spec.plant, f_cmd, f, u)
         if not entry.monitor_actuation(m[0], k, f, u, u_prev, clipped):
             code = ST_NONFINITE
             break
