@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import quadtrack  # noqa: E402
 from quadtrack.envs import ENV_ID, PDPolicy, TrackingEnv, TrackingVectorEnv  # noqa: E402
 from quadtrack.envs.task import N_OBS, OB_PREVIEW, OB_R, OB_RATES, OB_VEL, OB_YAW, OBS_BOUND, OBS_NAMES  # noqa: E402
-from quadtrack.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL  # noqa: E402
+from quadtrack.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_OBSERVABLE  # noqa: E402
 from quadtrack.montecarlo import draw  # noqa: E402
 
 HOVER = {"reference": {"kind": "hover", "params": {"z": 1.0}}, "simulation": {"duration": 3.0}}
@@ -164,6 +164,31 @@ def test_the_vector_env_steps_as_n_single_envs_bit_for_bit():
             np.testing.assert_array_equal(info["reference"][j], i["reference"])
             assert info["t"][j] == i["t"] and info["status"][j] == i["status"] and info["_t"][j]
     assert truncated.sum() == 0 and vector._k.tolist() == [3] * n
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_the_envs_sensors_delay_the_measurement_by_whole_periods(vector):
+    """A sensor delay of 3 periods on the rigid body: the same actions fly the same vehicle, and the
+    measurement handed out at step k is the undelayed one of step k - 3 (that of step 0 before then): its
+    12 observables exactly, the body rates and R derived from them to round-off."""
+    plant = {"kind": "rigid_body", "vehicle": "iris"}
+    delayed = {**HOVER, "plant": {**plant, "sensors": {"delay": 3}}, "simulation": {"duration": 0.05}}
+    prompt = {**HOVER, "plant": plant, "simulation": {"duration": 0.05}}
+    if vector:
+        envs = [TrackingVectorEnv(2, delayed), TrackingVectorEnv(2, prompt)]
+    else:
+        envs = [TrackingEnv(delayed), TrackingEnv(prompt)]
+    seen = [[env.reset(seed=4)[1]["measurement"]] for env in envs]
+    rng = np.random.default_rng(1)
+    for _ in range(12):
+        actions = rng.uniform(-0.3, -0.1, envs[0].action_space.shape).astype(np.float32)
+        for env, out in zip(envs, seen):
+            out.append(env.step(actions)[4]["measurement"])
+    late, now = np.array(seen[0]), np.array(seen[1])
+    expected = np.concatenate([np.broadcast_to(now[:1], (3, *now.shape[1:])), now[:-3]])
+    np.testing.assert_array_equal(late[..., :N_OBSERVABLE], expected[..., :N_OBSERVABLE])
+    np.testing.assert_allclose(late, expected, rtol=0, atol=1e-12)
+    assert not np.array_equal(now[3], now[0])  # the vehicle moved
 
 
 def test_a_run_shows_its_status_metrics_and_figure_in_a_notebook():

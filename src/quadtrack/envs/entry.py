@@ -17,8 +17,7 @@ from ..model.dynamics import rigid_body
 from ..model.seed_plant import workspace
 from ..references import reference
 from ..simulation import monitor
-from ..simulation.noise import measure_noisy
-from ..simulation.sensors import sensed
+from ..simulation.sensors import sense, sensed
 from . import task as T
 
 
@@ -57,6 +56,8 @@ def _entries(compiled_from):
         ps,
         meas,
         seen,
+        delay,
+        history,
         d,
         r,
         f,
@@ -68,7 +69,8 @@ def _entries(compiled_from):
         """One control period of every vehicle j with ``active[j]``: ``actions[j]`` (normalised, float32)
         on the rotors, the plant over dt, then the status, the measurement, the reference, the observation
         ``obs[j]`` and the reward ``reward[j]`` at ``k[j] + 1`` (``k`` advanced). ``codes``: the plant,
-        reference and disturbance codes shared by all; the other arrays have one row per vehicle."""
+        reference and disturbance codes, and ``delay``, the sensors' delay in control periods, shared by all;
+        the other arrays have one row per vehicle (``history[j]`` the sensors', ``sensors.sense``)."""
         _ = compiled_from
         plant_code, ref_code, dist_code = codes[0], codes[1], codes[2]
         f_cmd, u = np.zeros(4), np.zeros(4)
@@ -100,8 +102,8 @@ def _entries(compiled_from):
             k[j] += 1
             t = k[j] * dt
             status[j] = monitor.state_status(meas[j])
-            if sensed(noise[j], 0):
-                measure_noisy(plant_code, meas[j], noise[j], seeds[j], k[j], scratch, seen[j])
+            if sensed(noise[j], delay):
+                sense(plant_code, meas[j], noise[j], seeds[j], k[j], delay, history[j], scratch, seen[j])
             else:
                 seen[j, :] = meas[j]
             reference(ref_code, t, refp, r[j])

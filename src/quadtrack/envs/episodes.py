@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..config import Config, FieldError, build_spec, read
+from ..config import Config, build_spec, read
 from ..control.presets import ROTOR_BUDGET
 from ..layout import (
     N_DIST,
@@ -19,6 +19,7 @@ from ..layout import (
     N_OBSERVABLE,
     N_PLANT_STATE,
     N_TRUTH,
+    P_DELAY,
     P_FMAX,
     P_FMIN,
     P_GRAV,
@@ -73,11 +74,8 @@ class Scenario:
 
     def __init__(self, config, yaw_weight: float, effort_weight: float, divergence_penalty: float):
         self.config = study_config(config)
-        if self.config.plant.sensors.delay:
-            raise FieldError(
-                ("plant", "sensors", "delay"), "not supported by the environments", self.config.plant.sensors.delay, "0"
-            )
         self.spec = build_spec(self.config)
+        self.delay = int(self.spec.plant[P_DELAY])  # the sensors' delay in control periods
         self.settings = self.config.simulation.settings()
         self.sigma = self.config.uncertainty.sigma()
         self.codes = np.array(
@@ -116,10 +114,12 @@ ROWS = {
 true and the sensed measurement, the disturbance now, the reference now and the rotor thrusts given."""
 
 
-def allocate(n: int) -> dict:
-    """The arrays of n vehicles (``ROWS``, and ``obs`` in float32), one row each."""
+def allocate(n: int, delay: int) -> dict:
+    """The arrays of n vehicles (``ROWS``, ``obs`` in float32, and ``history``, the sensors' last
+    ``delay`` + 1 true observables), one row each."""
     arrays = {name: np.zeros((n, *shape)) for name, shape in ROWS.items()}
     arrays["obs"] = np.zeros((n, N_OBS), dtype=np.float32)
+    arrays["history"] = np.zeros((n, delay + 1, N_OBSERVABLE))
     return arrays
 
 
@@ -148,6 +148,7 @@ class Vehicle:
     r: np.ndarray
     f: np.ndarray
     obs: np.ndarray
+    history: np.ndarray
 
     def __init__(self, scenario: Scenario, rows: dict):
         self.scenario = scenario
@@ -155,8 +156,7 @@ class Vehicle:
             setattr(self, name, a)
         self.preview = np.zeros((N_PREVIEW, 4, 3))
         self.f_cmd, self.u = np.zeros(4), np.zeros(4)
-        self._history = np.zeros((1, N_OBSERVABLE))  # the sensors' history without a delay
-        self.k, self.seed, self.noisy = 0, 0, False
+        self.k, self.seed, self.sensed = 0, 0, False
 
     @property
     def t(self) -> float:
@@ -167,7 +167,8 @@ class Vehicle:
         """Start the episode ``spec`` (a ``RunSpec``) at t = 0."""
         codes = self.scenario.codes
         self.plant[:], self.dist[:], self.noise[:] = spec.plant, spec.dist, spec.noise
-        self.seed, self.noisy, self.k = spec.seed, bool(np.any(spec.noise != 0.0)), 0
+        self.seed, self.k = spec.seed, 0
+        self.sensed = self.scenario.delay > 0 or bool(np.any(spec.noise != 0.0))
         entry.disturbance_at(codes[2], 0.0, self.dist, self.d)
         entry.plant_reset(codes[0], spec.x0, self.ps, self.meas)
         self.f[:] = 0.0
@@ -201,12 +202,13 @@ class Vehicle:
 
     def _sense(self) -> None:
         """The sensed measurement, the reference and its preview at the vehicle's time, the observation."""
-        if self.noisy:
-            code = self.scenario.codes[0]
-            entry.sensed_measurement(code, self.meas, self.noise, self.seed, self.k, 0, self._history, self.seen)
+        s = self.scenario
+        if self.sensed:
+            code = s.codes[0]
+            entry.sensed_measurement(code, self.meas, self.noise, self.seed, self.k, s.delay, self.history, self.seen)
         else:
             self.seen[:] = self.meas
-        code, refp, t = self.scenario.codes[1], self.scenario.spec.ref, self.t
+        code, refp, t = s.codes[1], s.spec.ref, self.t
         entry.reference_at(code, t, refp, self.r)
         for i in range(N_PREVIEW):
             entry.reference_at(code, t + (i + 1) * PREVIEW_STEP, refp, self.preview[i])

@@ -59,7 +59,7 @@ class TrackingEnv(gym.Env):
     ):
         self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty)
         self.observation_space, self.action_space = spaces_of(self.scenario)
-        self.vehicle = Vehicle(self.scenario, {name: a[0] for name, a in allocate(1).items()})
+        self.vehicle = Vehicle(self.scenario, {name: a[0] for name, a in allocate(1, self.scenario.delay).items()})
         self._seed, self._episode, self._status = None, -1, ST_OK
 
     @property

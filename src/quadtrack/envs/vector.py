@@ -52,7 +52,7 @@ class TrackingVectorEnv(VectorEnv):
         self.single_observation_space, self.single_action_space = spaces_of(self.scenario)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self.arrays = allocate(num_envs)
+        self.arrays = allocate(num_envs, self.scenario.delay)
         self.vehicles = [
             Vehicle(self.scenario, {name: a[j] for name, a in self.arrays.items()}) for j in range(num_envs)
         ]
@@ -106,6 +106,8 @@ class TrackingVectorEnv(VectorEnv):
             a["ps"],
             a["meas"],
             a["seen"],
+            self.scenario.delay,
+            a["history"],
             a["d"],
             a["r"],
             a["f"],
