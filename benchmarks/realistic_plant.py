@@ -7,11 +7,14 @@ lasts its 20 s) at 1 kHz control with 2 plant sub-steps per period, the plant's 
 within +-20 %, on: the seed plant; the rigid body of the realistic seed vehicle (rotor lag, speed limits,
 aerodynamics, sensor noise: ``scenarios.REALISTIC_PLANT``); the same with Dryden wind and a weakened rotor
 (``examples/montecarlo-realistic.toml``'s plant); and the seed plant with the realistic vehicle's sensor
-noise, which separates the plant's cost from the noise's. Each figure is the median of ``--repeat`` timings of one
-compiled batch call; the ratios to the seed plant are measured in the same process, so the machine's load
-cancels in them. With ``--baseline REV`` the same figures are measured alternately on this tree and on REV
-(child processes, ``baseline.py``), and the ratios this tree / REV printed per case. Floor: 1.5 M control
-steps/s on 2 threads for the realistic vehicle.
+noise, which separates the plant's cost from the noise's. Each figure is the median of ``--repeat``
+timings of one compiled batch call, in wall time and in the process's CPU time (control steps per CPU
+second: on a loaded machine the threads wait for a core, which wall time counts and CPU time does not, so
+the CPU figure times the threads is what a quiet machine gives if the threads scale); the ratios to the
+seed plant are measured in the same process, so the machine's load cancels in them. With ``--baseline REV``
+the same figures are measured alternately on this tree and on REV (child processes, ``baseline.py``), and
+the ratios this tree / REV printed per case. Floor: 1.5 M control steps/s on 2 threads for the realistic
+vehicle.
 """
 
 import argparse
@@ -60,7 +63,8 @@ def specs(plant: dict, n: int):
 
 
 def measure(runs: int, repeat: int, threads: int) -> dict:
-    """{case: control steps per second}, each the median of ``repeat`` timings of one batch call."""
+    """{case: control steps per second of wall time and of CPU time, the statuses}, each the median of
+    ``repeat`` timings of one batch call."""
     import numba
 
     from quadtrack.simulation.run import simulate_batch
@@ -70,13 +74,19 @@ def measure(runs: int, repeat: int, threads: int) -> dict:
     for name, plant in plants().items():
         batch, settings = specs(plant, runs)
         simulate_batch(batch[:2], settings)  # load or compile the kernel
-        times = []
+        times, cpu = [], []
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             result = simulate_batch(batch, settings)
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        steps = settings.n_steps * runs
         statuses = sorted({result.status_name(i) for i in range(runs)})
-        rates[name] = {"rate": settings.n_steps * runs / float(np.median(times)), "statuses": statuses}
+        rates[name] = {
+            "rate": steps / float(np.median(times)),
+            "cpu": steps / float(np.median(cpu)),
+            "statuses": statuses,
+        }
     return rates
 
 
@@ -109,27 +119,35 @@ def main():
         args.baseline,
         args.rounds,
     )
-    here = {name: {**r, "rate": median([a[name]["rate"] for a, _ in pairs])} for name, r in pairs[0][0].items()}
-    base = {name: {**r, "rate": median([b[name]["rate"] for _, b in pairs])} for name, r in pairs[0][1].items()}
+    here = {
+        name: {**r, **{q: median([a[name][q] for a, _ in pairs]) for q in ("rate", "cpu")}}
+        for name, r in pairs[0][0].items()
+    }
+    base = {
+        name: {**r, **{q: median([b[name][q] for _, b in pairs]) for q in ("rate", "cpu")}}
+        for name, r in pairs[0][1].items()
+    }
     print(f"this tree (median of {args.rounds} rounds):")
     _print(here)
     print(f"baseline {args.baseline}:")
     _print(base)
     for name in here:
-        ratios = [a[name]["rate"] / b[name]["rate"] for a, b in pairs]
-        print(
-            f"  {name:32s} this tree / baseline {median(ratios):.3f} "
-            f"(rounds: {', '.join(f'{r:.3f}' for r in ratios)}; higher is better)"
-        )
+        for q, label in (("rate", "wall"), ("cpu", "CPU ")):
+            ratios = [a[name][q] / b[name][q] for a, b in pairs]
+            print(
+                f"  {name:32s} {label} this tree / baseline {median(ratios):.3f} "
+                f"(rounds: {', '.join(f'{r:.3f}' for r in ratios)}; higher is better)"
+            )
 
 
 def _print(rates: dict) -> None:
-    seed = rates["seed plant"]["rate"]
+    seed, seed_cpu = rates["seed plant"]["rate"], rates["seed plant"]["cpu"]
     for name, r in rates.items():
         realistic = name.startswith("realistic")
         floor = f" (floor 1.5 M: {'met' if r['rate'] >= FLOOR else 'NOT met'})" if realistic else ""
         print(
-            f"  {name:32s} {r['rate'] / 1e6:6.2f} M control steps/s, {r['rate'] / seed:5.2f} x the seed plant, "
+            f"  {name:32s} {r['rate'] / 1e6:6.2f} M control steps/s, {r['rate'] / seed:5.2f} x the seed plant; "
+            f"per CPU second {r['cpu'] / 1e6:5.2f} M, {r['cpu'] / seed_cpu:5.2f} x; "
             f"statuses {', '.join(r['statuses'])}{floor}"
         )
 
