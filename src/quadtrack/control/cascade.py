@@ -223,13 +223,14 @@ def _robust_channel(c, transform, law, e, ed, xdd, e_start, tau, gains, cfg, sta
     recover = funnel and g[G_RECOVER] > 0.0
     if recover and bound_ratio(e, bnd[c, 0], dp, dm) >= g[G_RECOVER]:
         _reopen(c, tau, e, gains, state, fun, bnd, diag)
-    u, ok = 0.0, False
-    for attempt in range(2):  # one call site of the law: the retry after a re-opening is its second pass
+    attempts = 2 if recover and math.isfinite(e) else 1
+    u, ok, attempt = 0.0, False, 0
+    while not ok and attempt < attempts:  # one call site of the law: the retry is its second pass
+        if attempt == 1:
+            _reopen(c, tau, e, gains, state, fun, bnd, diag)
+            state[CS_ZLAW + c] = 0.0
         u, ok = _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, bnd, fm, diag)
-        if ok or attempt == 1 or not recover or not math.isfinite(e):
-            break
-        _reopen(c, tau, e, gains, state, fun, bnd, diag)
-        state[CS_ZLAW + c] = 0.0
+        attempt += 1
     diag[DG_BOUND + c] = bnd[c, 0]
     return u, ok
 
@@ -269,22 +270,25 @@ def _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, fun, fm, di
     )
     diag[DG_DHAT + c], diag[DG_S + c] = d_hat, s
     z, dz = state[CS_ZLAW + c], cfg[K_DT] * z_rate
-    if state[CS_DU + c] != 0.0 and dz != 0.0 and _winds_up(law, s, e, gains[c], z, dz, state[CS_DU + c]):
+    if _winds_up(law, s, e, gains, c, z, dz, state[CS_DU + c]):
         dz = 0.0
     state[CS_ZLAW + c] = z + dz
     return u, ok
 
 
 @jit
-def _winds_up(law, s, e, g, z, dz, shortfall):
-    """Whether the law's integral step z -> z + dz would push its command further the way the realised
+def _winds_up(law, s, e, gains, c, z, dz, shortfall):
+    """Whether channel c's integral step z -> z + dz would push its command further the way the realised
     input fell short of it at the last step (``shortfall`` = G (u_realised - u_commanded), kept only
     with the anti-windup option G_HOLD): u grows with the law's s' target (G r > 0), so the step winds
-    up when it moves that target against the shortfall (conditional integration)."""
-    target = np.zeros(2)
-    for i in range(2):  # one call site of the law (its dispatch is large)
-        target[i] = reaching_law(law, s, e, g, z + i * dz)[0]
-    return (target[1] - target[0]) * shortfall < 0.0
+    up when it moves that target against the shortfall (conditional integration). The law is evaluated
+    only with a shortfall and a step."""
+    before = target = 0.0
+    for i in range(2 if shortfall != 0.0 and dz != 0.0 else 0):  # one call site of the law (it is large)
+        target = reaching_law(law, s, e, gains[c], z + i * dz)[0]
+        if i == 0:
+            before = target
+    return (target - before) * shortfall < 0.0
 
 
 @jit
@@ -323,8 +327,9 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
             diag,
         )
         ok = ok and ok_c
-    phi_cmd, theta_cmd, u[0], limited = extract(v[0], v[1], v[2], r[3, 0], cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT])
-    u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, r[3, 0], meas)
+    psi_d = r[3, 0]
+    phi_cmd, theta_cmd, u[0], limited = extract(v[0], v[1], v[2], psi_d, cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT])
+    u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, psi_d, meas)
     phi_f, phi_fd, theta_f, theta_fd = (
         state[CS_FILTER],
         state[CS_FILTER + 1],
@@ -334,7 +339,7 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     att[0, 0], att[0, 1], att[0, 2] = phi_f, phi_fd, command_filter.acceleration(phi_f, phi_fd, phi_cmd, wn)
     att[1, 0], att[1, 1] = theta_f, theta_fd
     att[1, 2] = command_filter.acceleration(theta_f, theta_fd, theta_cmd, wn)
-    att[2, 0], att[2, 1], att[2, 2] = r[3, 0], r[3, 1], r[3, 2]
+    att[2, 0], att[2, 1], att[2, 2] = psi_d, r[3, 1], r[3, 2]
     # --- inner loop: phi, theta, psi -> U2..U4 ---
     attitude_errors(att_code, meas, att, att_work, att_err)
     for j in range(3):
@@ -382,16 +387,13 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     for i in range(4):
         clipped = clipped or f_seen[i] != f_cmd[i]
     # --- saturation-aware widening: the realised input against the commanded one (section 9) ---
-    if limited or clipped:
-        vr = virtual_inputs(u[0], phi_cmd, theta_cmd, r[3, 0]) if limited else (v[0], v[1], v[2])
-        scale = u_seen[0] / u[0] if clipped and u[0] != 0.0 else 1.0
-        for c in range(3):
-            _saturation_step(c, cfg[K_GIN + c] * (scale * vr[c] - v[c]), gains, state, dt)
-        for c in range(3, 6):
-            _saturation_step(c, cfg[K_GIN + c] * (u_seen[c - 2] - u[c - 2]), gains, state, dt)
-    else:
-        for c in range(6):
-            _saturation_step(c, 0.0, gains, state, dt)
+    saturated = limited or clipped
+    vr = virtual_inputs(u[0], phi_cmd, theta_cmd, psi_d) if limited else (v[0], v[1], v[2])
+    scale = u_seen[0] / u[0] if clipped and u[0] != 0.0 else 1.0
+    for c in range(3):
+        _saturation_step(c, cfg[K_GIN + c] * (scale * vr[c] - v[c]) if saturated else 0.0, gains, state, dt)
+    for c in range(3, 6):
+        _saturation_step(c, cfg[K_GIN + c] * (u_seen[c - 2] - u[c - 2]) if saturated else 0.0, gains, state, dt)
     # --- observers see the input the controller believes acted (controller-math section 7) ---
     for c in range(6):
         if c < 3:
