@@ -52,7 +52,7 @@ def filter_step(ps, at, coefficients, x):
 @jit
 def gusts_on(p):
     """Whether the parameter row ``p`` has turbulence."""
-    return p[P_GUST_SIGMA] > 0.0 or p[P_GUST_SIGMA + 1] > 0.0 or p[P_GUST_SIGMA + 2] > 0.0
+    return (p[P_GUST_SIGMA] > 0.0) | (p[P_GUST_SIGMA + 1] > 0.0) | (p[P_GUST_SIGMA + 2] > 0.0)
 
 
 @jit

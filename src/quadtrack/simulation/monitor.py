@@ -71,20 +71,17 @@ RISE_START, RISE_END, SETTLE_BAND = 0.9, 0.1, 0.05
 
 @jit
 def state_status(meas):
-    """ST_OK, or why the true measurement ``meas`` says the run has diverged."""
+    """ST_OK, or why the true measurement ``meas`` says the run has diverged (a value that is not a number
+    before one past its limit)."""
+    finite, inside = True, abs(meas[MS_EULER]) < TILT_LIMIT and abs(meas[MS_EULER + 1]) < TILT_LIMIT
     for i in range(N_OBSERVABLE):
-        if not math.isfinite(meas[i]):
-            return ST_NONFINITE
+        finite &= math.isfinite(meas[i])
     for i in range(3):
-        if (
-            abs(meas[i]) > POSITION_LIMIT
-            or abs(meas[MS_VEL + i]) > VELOCITY_LIMIT
-            or abs(meas[MS_EULER_RATE + i]) > RATE_LIMIT
-        ):
-            return ST_STATE_LIMIT
-    if abs(meas[MS_EULER]) >= TILT_LIMIT or abs(meas[MS_EULER + 1]) >= TILT_LIMIT:
-        return ST_STATE_LIMIT
-    return ST_OK
+        inside &= abs(meas[i]) <= POSITION_LIMIT
+        inside &= abs(meas[MS_VEL + i]) <= VELOCITY_LIMIT and abs(meas[MS_EULER_RATE + i]) <= RATE_LIMIT
+    if not finite:
+        return ST_NONFINITE
+    return ST_OK if inside else ST_STATE_LIMIT
 
 
 @jit
@@ -124,8 +121,7 @@ def track_error(m, c, e, t, k, rho, rhoinf, dplus, dminus, was_out):
     if rho <= FUNNEL_CLOSED * rhoinf and (math.isnan(m[M_FUNNEL_LATE + c]) or ratio > m[M_FUNNEL_LATE + c]):
         m[M_FUNNEL_LATE + c] = ratio  # the slot is NaN until the funnel closes
     out = ratio >= 1.0
-    if out and not was_out:
-        m[M_FUNNEL_EXITS + c] += 1.0
+    m[M_FUNNEL_EXITS + c] += 1.0 if out and not was_out else 0.0
     return out
 
 
@@ -133,9 +129,8 @@ def track_error(m, c, e, t, k, rho, rhoinf, dplus, dminus, was_out):
 def true_error(meas, r, diag, c):
     """The true tracking error of channel c: x, y, z and psi against the reference, phi and theta
     against the controller's attitude references."""
-    if c < 3:
-        return meas[c] - r[c, 0]
-    return meas[c] - (r[3, 0] if c == 5 else diag[DG_ATT + c - 3])
+    reference, attitude = r[min(c, 3), 0], diag[DG_ATT + max(c - 3, 0)]
+    return meas[c] - (attitude if c == 3 or c == 4 else reference)
 
 
 @jit
@@ -193,7 +188,7 @@ def actuation(m, k, f, u, u_prev, clipped):
 @jit
 def finite_inputs(u):
     """Whether all four inputs are finite numbers."""
-    return math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(u[2]) and math.isfinite(u[3])
+    return math.isfinite(u[0]) & math.isfinite(u[1]) & math.isfinite(u[2]) & math.isfinite(u[3])
 
 
 @jit

@@ -9,7 +9,7 @@ observables, row k mod (delay + 1) for step k.
 from ..jit import jit
 from ..layout import N_OBSERVABLE
 from ..model import plants
-from .noise import measure, measure_noisy
+from .noise import measure
 
 
 @jit
@@ -25,10 +25,8 @@ def sensed(sigma, delay):
 
 @jit
 def sense(code, meas, sigma, seed, k, delay, history, obs, seen):
-    """The measurement ``seen`` of step k for the true ``meas`` of plant ``code`` (``obs`` (12,) scratch)."""
-    if delay == 0:
-        measure_noisy(code, meas, sigma, seed, k, obs, seen)
-        return
+    """The measurement ``seen`` of step k for the true ``meas`` of plant ``code`` (``obs`` (12,) scratch).
+    Without a delay the history's one row is this step's."""
     n = delay + 1
     row = k % n
     for i in range(N_OBSERVABLE):
