@@ -1,0 +1,111 @@
+"""A kernel step does no reference counting: every compiled unit the kernel calls once a control step,
+compiled alone with the kernel's argument types, is left without NRT_incref / NRT_decref calls.
+
+numba counts references to every array a function receives or makes (an atomic add and a call each),
+and LLVM's pruning pass removes the pairs only where it can prove them redundant: an array whose last use
+sits in a branch, a loop left by ``break`` or a short-circuit ``and`` / ``or`` over array reads leaves
+its pair, and a pair left inside a unit keeps every pair around it too. Such leftovers made every
+controller's run 1.7-2.2x slower at ba92d50 (about 110 pairs a step; README "Speed").
+"""
+
+import numpy as np
+import pytest
+
+from quadtrack.config import build_spec
+from quadtrack.control import cascade
+from quadtrack.disturbances import sources
+from quadtrack.layout import N_CSTATE, N_DIAG, N_KCFG, N_MEAS, N_METRIC, N_OBSERVABLE, N_PLANT_STATE, N_REC
+from quadtrack.model import plants
+from quadtrack.model.dynamics import rigid_body
+from quadtrack.model.seed_plant import workspace
+from quadtrack.references import reference
+from quadtrack.scenarios import realistic_config
+from quadtrack.simulation import monitor
+from quadtrack.simulation.recorder import record
+from quadtrack.simulation.sensors import sense
+
+
+def refops(unit) -> int:
+    """Reference-count calls in the unit's own compiled function (not its Python wrapper)."""
+    (signature,) = unit.signatures
+    module = unit.inspect_llvm(signature)
+    own = [
+        f
+        for f in module.split("\ndefine ")[1:]
+        if not any(w in f.split("(", 1)[0] for w in ("cpython", "cfunc", "NRT_"))
+    ]
+    assert len(own) == 1
+    return own[0].count("@NRT_incref(") + own[0].count("@NRT_decref(")
+
+
+def test_every_unit_of_a_step_is_free_of_reference_counting():
+    spec = build_spec(realistic_config("disturbed"))  # every code a unit dispatches on is compiled in
+    codes = np.array(tuple(spec.structure), dtype=np.int64)
+    plant_code, seed, k = int(codes[7]), spec.seed, 3
+    ps, meas, seen, obs = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS), np.zeros(N_MEAS), np.zeros(N_OBSERVABLE)
+    r, cfg, state, diag = np.zeros((4, 3)), np.zeros(N_KCFG), np.zeros(N_CSTATE), np.zeros(N_DIAG)
+    f_cmd, f, u, u_prev, d = np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(6)
+    m, rec, out = np.zeros(N_METRIC), np.zeros((1, 1, N_REC)), np.zeros(6, dtype=np.bool_)
+    history = np.zeros((2, N_OBSERVABLE))
+    plants.reset(plant_code, spec.x0, ps)
+    plants.measure(plant_code, ps, meas)
+    cascade.setup(spec.ctrl, spec.model, 1e-3, cfg)
+    cascade.reset(spec.gains, state, meas, 0.0)
+    # the kernel's step (simulation.kernel._simulate), one unit at a time
+    monitor.state_status(meas)
+    sense(plant_code, meas, spec.noise, seed, k, 1, history, obs, seen)
+    reference(int(codes[4]), 0.0, spec.ref, r)
+    cascade.step(codes, spec.gains, cfg, state, 0.0, seen, r, f_cmd, diag, cascade.workspace())
+    monitor.sample(m, k, 0.0, meas, r, diag, spec.gains, out)
+    clipped = plants.actuate(plant_code, spec.plant, f_cmd, f, u)
+    monitor.finite_inputs(u)
+    monitor.actuation(m, k, f, u, u_prev, clipped)
+    record(rec[0, 0], 0.0, meas, r, diag, u, f, d)
+    body, src, dist_code = rigid_body(spec.plant), sources(spec.dist), int(codes[5])
+    plants.advance(plant_code, ps, spec.plant, u, 0.0, seed, 1e-3, 2, body, dist_code, spec.dist, src, d, workspace())
+    units = {
+        "monitor.state_status": monitor.state_status,
+        "sensors.sense": sense,
+        "references.reference": reference,
+        "cascade.step": cascade.step,
+        "monitor.sample": monitor.sample,
+        "plants.actuate": plants.actuate,
+        "monitor.finite_inputs": monitor.finite_inputs,
+        "monitor.actuation": monitor.actuation,
+        "recorder.record": record,
+        "plants.advance": plants.advance,
+        "plants.measure": plants.measure,
+    }
+    left = {name: refops(unit) for name, unit in units.items()}
+    assert left == dict.fromkeys(left, 0)
+
+
+@pytest.mark.parametrize("shape", ["branch", "break", "short_circuit"])
+def test_the_check_sees_the_shapes_that_leave_reference_counting(shape):
+    """The shapes the module docstring names do leave pairs that ``refops`` counts (the check can fail)."""
+    from quadtrack.jit import jit
+
+    @jit
+    def branch(a, b, x):
+        y = a[0]
+        if x > 0.0:
+            b[0] = y  # b's last use in a branch
+        return y
+
+    @jit
+    def loop_with_break(a, b, x):
+        for _ in range(2):
+            a[0] += x
+            if a[0] > 3.0:
+                break
+            b[0] = 1.0
+        return a[1]
+
+    @jit
+    def short_circuit(a, b):
+        return b[0] > 0.0 or a[0] > 0.0 or a[1] > 0.0
+
+    a, b = np.zeros(3), np.zeros(3)
+    unit = {"branch": branch, "break": loop_with_break, "short_circuit": short_circuit}[shape]
+    unit(a, b) if shape == "short_circuit" else unit(a, b, 1.0)
+    assert refops(unit) > 0
