@@ -57,7 +57,7 @@ def test_every_unit_of_a_step_is_free_of_reference_counting():
     reference(int(codes[4]), 0.0, spec.ref, r)
     cascade.step(codes, spec.gains, cfg, state, 0.0, seen, r, f_cmd, diag, cascade.workspace())
     monitor.sample(m, k, 0.0, meas, r, diag, spec.gains, out)
-    clipped = plants.actuate(plant_code, spec.plant, f_cmd, f, u)
+    clipped = plants.actuate(plant_code, ps, spec.plant, f_cmd, f, u)
     monitor.finite_inputs(u)
     monitor.actuation(m, k, f, u, u_prev, clipped)
     record(rec[0, 0], 0.0, meas, r, diag, u, f, d)
