@@ -3,7 +3,7 @@ script: its ``# %%`` cells run one by one in Jupyter or VS Code).
 
     python examples/tune_gains.py [OUT_FOLDER]   (the folder is not used: nothing is written)
 
-``quadtrack.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the preset's
+``quadtrack.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the seed-tuned
 gains, every candidate flying every training scenario in one parallel batch, success inside the budget
 (rotor thrust in [0, 15] N, tilt at most 0.6 rad) as a constraint, mean error + CVaR as the objective.
 Here 24 candidates on 8 scenarios drawn from examples/robust-tune.toml, then a held-out test.
@@ -13,10 +13,9 @@ Here 24 candidates on 8 scenarios drawn from examples/robust-tune.toml, then a h
 from pathlib import Path
 
 from quadtrack import config
-from quadtrack.control.presets import GAINS
 from quadtrack.montecarlo import StudyConfig
 from quadtrack.scenario_sets import drawn_set
-from quadtrack.tuning import Evaluator, dimension, tune
+from quadtrack.tuning import START, Evaluator, dimension, tune
 
 here = Path(__file__).resolve().parent
 train = drawn_set(StudyConfig.model_validate(config.read(here / "robust-tune.toml")), runs=8, seed=0)
@@ -28,7 +27,7 @@ print(f"pid: {dimension('pid')} gains, training scenarios passed {result.score.p
 for loop, gains in result.gains.items():
     print(f"  {loop}: " + ", ".join(f"{g}={v:.4g}" for g, v in gains.items()))
 
-# %% the held-out test: the tuned gains against the preset's (tuned on the seed's two scenarios)
-tuned, preset = Evaluator("pid", held_out)([result.gains, GAINS["pid"]])
-for label, s in (("tuned", tuned), ("preset", preset)):
+# %% the held-out test: the tuned gains against the start's (the seed-tuned gains)
+tuned, start = Evaluator("pid", held_out)([result.gains, START["pid"]])
+for label, s in (("tuned", tuned), ("seed-tuned", start)):
     print(f"  held-out, {label} gains: success {s.passed}/{s.scenarios}, mean error {s.mean_error:.4f}")

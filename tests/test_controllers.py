@@ -18,6 +18,7 @@ from quadtrack.tuning import failure
 from quadtrack.units import measurement
 
 BASES = tuple(presets.KINDS)
+SEED_TUNED = tuple(f"{n}{presets.SEED_TUNED_SUFFIX}" for n in BASES)
 ALL = tuple(presets.PRESETS)
 
 
@@ -197,32 +198,67 @@ def seed_runs():
     return {s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in run_study(configs, record=False).runs.items()}
 
 
+@pytest.fixture(scope="module")
+def budget_runs():
+    """Every base controller, with either gain set, in both seed scenarios on rotors of the tuning budget."""
+    base = Config(plant={"rotor_min": presets.ROTOR_BUDGET[0], "rotor_max": presets.ROTOR_BUDGET[1]})
+    configs = {s: {n: scenario_config(s, n, base) for n in BASES + SEED_TUNED} for s in SCENARIOS}
+    return {s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in run_study(configs, record=False).runs.items()}
+
+
 def test_every_controller_tracks_the_seed_trajectory(seed_runs):
+    """The seed's scenarios (unlimited rotors, as in the seed): the seed-tuned controllers and their
+    ablations never diverge and track to within about a centimetre. (The robust defaults were tuned on
+    [0, 15] N rotors; on the seed's unlimited ones IFPRRL's diverge: the README's seed tables.)"""
     for scenario, results in seed_runs.items():
         for name, m in results.items():
-            assert m["status"] in ("ok", "funnel_exit"), (scenario, name, m["status"])  # never diverges
-            if name in BASES or name.endswith("-observer"):
+            if name in SEED_TUNED or name.endswith("-observer") or name.startswith("ppstsmc-"):
+                assert m["status"] in ("ok", "funnel_exit"), (scenario, name, m["status"])  # never diverges
+            if name in SEED_TUNED or name.endswith("-observer"):
                 assert m["status"] == "ok", (scenario, name)
                 assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.06, (scenario, name)
-            if name in BASES:  # the tuned controllers track to within about a centimetre on average
+            if name in SEED_TUNED:  # the tuned controllers track to within about a centimetre on average
                 assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.02, (scenario, name)
 
 
-def test_tuned_defaults_respect_the_shared_budget(seed_runs):
-    """Every base controller's default gains meet the budget they were tuned under, in both scenarios."""
-    for name in BASES:
+def test_every_default_tracks_the_seed_trajectory_on_the_budgets_rotors(budget_runs):
+    """On the [0, 15] N rotors they were tuned on, every base controller succeeds in both seed scenarios
+    with either gain set and tracks to within about a centimetre."""
+    for scenario, results in budget_runs.items():
+        for name, m in results.items():
+            assert m["success"], (scenario, name, m["status"])
+            assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.02, (scenario, name)
+
+
+def test_seed_tuned_gains_respect_the_shared_budget(seed_runs):
+    """Every base controller's seed-tuned gains meet the budget they were tuned under, in both seed
+    scenarios (unlimited rotors)."""
+    for name in SEED_TUNED:
         for s in SCENARIOS:
             assert failure(seed_runs[s][name]) == "", (name, s)
 
 
-def test_seed_claim_ratios(seed_runs):
-    claim = seed_claim(seed_runs["normal"])
-    for name in ("eerl", "ifpprl"):
+def test_robust_defaults_respect_the_shared_budget_on_its_rotors(budget_runs):
+    """Every base controller's robust default gains keep the budget (success, tilt at most 0.6 rad) in
+    both seed scenarios on the [0, 15] N rotors of their tuning."""
+    for name in BASES:
+        for s in SCENARIOS:
+            assert failure(budget_runs[s][name]) == "", (name, s)
+
+
+@pytest.mark.parametrize("suffix", ["", presets.SEED_TUNED_SUFFIX])
+def test_seed_claim_ratios(seed_runs, suffix):
+    """Each gain set's baselines are compared with the proposed controller of the same gain set."""
+    normal = seed_runs["normal"]
+    claim = seed_claim(normal)
+    for name in (f"eerl{suffix}", f"ifpprl{suffix}"):
         r = claim[name]["ratios"]
-        assert r["x"] == pytest.approx(
-            seed_runs["normal"][name]["mean_abs_error"]["x"] / seed_runs["normal"]["ppstsmc"]["mean_abs_error"]["x"]
-        )
-        assert claim[name]["proposed_better_in_every_column"] == all(v > 1 for v in r.values())
+        proposed = normal[f"ppstsmc{suffix}"]
+        assert proposed["status"] == "ok" and None not in proposed["rise_time"].values()
+        assert r["x"] == pytest.approx(normal[name]["mean_abs_error"]["x"] / proposed["mean_abs_error"]["x"])
+        # a column the baseline has no figure for (it never rose: IFPRRL's robust gains diverge here) counts
+        # for the proposed controller
+        assert claim[name]["proposed_better_in_every_column"] == all(v is None or v > 1 for v in r.values())
 
 
 # --- ablations: exactly one ingredient, read from the assembled configuration -----------------------

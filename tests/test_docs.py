@@ -155,7 +155,13 @@ def _pieces() -> list:
 
 
 def _controller() -> list:
-    out = ["`name` is one of the presets:", "", "| preset | what it is |", "|---|---|"]
+    out = [
+        "`name` is one of the presets. The base controllers and their ablations fly the robust default gains,",
+        "`<base>-seedtuned` the seed-tuned ones (both in `GAINS`, src/quadtrack/control/presets.py; docs/tuning.md):",
+        "",
+        "| preset | what it is |",
+        "|---|---|",
+    ]
     out += [f"| `{p}` | {design(p).description} |" for p in PRESETS]
     out += [
         "",

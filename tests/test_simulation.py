@@ -155,12 +155,13 @@ def test_reproduce_json_has_the_documented_shape(tmp_path):
         for key in ("funnel_exits", "diverged", "peak_rotor_thrust", "peak_tilt", "chattering"):
             assert key in m
     assert "settings" in data
-    # the gains flown are recorded, resolved: here the tuned presets'
-    from quadtrack.control.presets import GAINS
+    # the gains flown are recorded, resolved: the defaults' robust gains, and the seed-tuned variant's
+    from quadtrack.control.presets import GAINS, ROBUST, SEED_TUNED
 
-    flown = data["settings"]["designs"]["disturbed/eerl"]
-    assert flown["outer"]["observer_gain"] == GAINS["eerl"]["outer"]["L"]
-    assert flown["inner"]["law_params"]["k"] == GAINS["eerl"]["inner"]["k"]
+    for name, gains in (("eerl", GAINS[ROBUST]["eerl"]), ("eerl-seedtuned", GAINS[SEED_TUNED]["eerl"])):
+        flown = data["settings"]["designs"][f"disturbed/{name}"]
+        assert flown["outer"]["observer_gain"] == gains["outer"]["L"]
+        assert flown["inner"]["law_params"]["k"] == gains["inner"]["k"]
     ratio = data["seed_claim"]["disturbed"]["eerl"]["ratios"]["x"]
     errors = {c: data["scenarios"]["disturbed"][c]["mean_abs_error"]["x"] for c in ("eerl", "ppstsmc")}
     assert ratio == pytest.approx(errors["eerl"] / errors["ppstsmc"], rel=1e-12)

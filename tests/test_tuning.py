@@ -10,7 +10,7 @@ import pytest
 from quadtrack import config as cfg
 from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
-from quadtrack.control.presets import GAINS, KINDS
+from quadtrack.control.presets import KINDS
 from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo import StudyConfig
 from quadtrack.scenario_sets import drawn_set, with_design
@@ -18,6 +18,7 @@ from quadtrack.simulation.run import simulate, simulate_batch
 from quadtrack.tuning import (
     FAIL_PENALTY,
     SPACES,
+    START,
     StateMismatch,
     cvar,
     gains_at,
@@ -91,7 +92,7 @@ def test_the_objective_keeps_success_as_a_constraint():
 def test_unit_coordinates_invert_the_ranges(name):
     u = np.linspace(0.0, 1.0, sum(len(sp) for sp in SPACES[name].values()))
     np.testing.assert_allclose(unit_of(name, gains_at(name, u)), u, atol=1e-12)
-    start = unit_of(name, GAINS[name])  # the search starts at the preset, inside the cube
+    start = unit_of(name, START[name])  # the search starts at the seed-tuned gains, inside the cube
     assert all(0.0 <= v <= 1.0 for v in start)
 
 
@@ -180,3 +181,19 @@ def test_the_published_robust_gains_fly_as_they_are(name):
     settings = config.simulation.settings()
     run = simulate(build_spec(config), settings, record=False)
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_the_presets_defaults_are_the_published_robust_gains(name):
+    """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (presets.GAINS[ROBUST]):
+    the TOML's run without its gain tables is the same run, to the bit; ``<name>-seedtuned`` flies others."""
+    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / "robust-tuned" / f"{name}.toml")
+    untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
+    runs = []
+    for controller in (data["controller"], untabled, {**untabled, "name": f"{name}-seedtuned"}):
+        config = cfg.Config.model_validate({**data, "controller": controller})
+        settings = config.simulation.settings()
+        run = simulate(build_spec(config), settings, record=False)
+        runs.append(run_metrics(run.metrics[0], int(run.status[0]), settings.dt))
+    assert runs[1] == runs[0]
+    assert runs[2]["mean_abs_error"] != runs[0]["mean_abs_error"]

@@ -19,8 +19,8 @@ in rad). The objective, minimised, is
 so success is a constraint: any candidate that passes everything beats any that does not, and among
 those that do not, fewer failures win.
 
-Procedure (``tune``): CMA-ES (Hansen's ``cma``, ask/tell, bounded to the cube) from the preset's
-default gains with spread ``SIGMA0``, ``population`` candidates a generation, its normal draws from
+Procedure (``tune``): CMA-ES (Hansen's ``cma``, ask/tell, bounded to the cube) from ``START``, the
+seed-tuned gains, with spread ``SIGMA0``, ``population`` candidates a generation, its normal draws from
 ``numpy.random.default_rng(seed)``, until ``evaluations`` candidates have flown. Every generation is
 appended to a state file when a folder is given; a rerun replays the saved generations (the same asks,
 checked, told the saved objectives) and continues, so it ends where an uninterrupted run ends.
@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from .control.design import Design
-from .control.presets import GAINS, KINDS, ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
+from .control.presets import GAINS, KINDS, ROTOR_BUDGET, SEED_TUNED, TILT_BUDGET, budget_breach, build
 from .jit import core_digest
 from .metrics import TABLE_CHANNELS, run_metrics
 from .output import write_json
@@ -120,6 +120,9 @@ CVAR_LEVEL = 0.8
 FAIL_PENALTY = 1000.0
 """Objective added per failed share of the scenarios: far above any error sum of a run that tracks."""
 FORMAT = "quadtrack-tune/1"
+START = GAINS[SEED_TUNED]
+"""Where CMA-ES starts, per controller: the seed-tuned gains, from which the robust defaults
+(``GAINS[ROBUST]``) were tuned, so that the documented command reproduces them."""
 
 
 def failure(m: dict) -> str:
@@ -268,7 +271,7 @@ def manifest(name: str, scenarios: ScenarioSet, population: int, seed: int) -> d
         "format": FORMAT,
         "controller": name,
         "space": {lp: {g: vars(r) for g, r in sp.items()} for lp, sp in SPACES[name].items()},
-        "start": GAINS[name],
+        "start": START[name],
         "scenarios": scenarios.manifest(),
         "population": population,
         "sigma0": SIGMA0,
@@ -295,7 +298,7 @@ def _strategy(name: str, population: int, seed: int):
         "tolstagnation": 10**9,
         "tolfunhist": 0.0,
     }
-    return cma.CMAEvolutionStrategy(unit_of(name, GAINS[name]), SIGMA0, options)
+    return cma.CMAEvolutionStrategy(unit_of(name, START[name]), SIGMA0, options)
 
 
 def tune(

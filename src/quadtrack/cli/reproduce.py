@@ -17,6 +17,12 @@ CONTROLLERS = (
     "pid",
     "se3",
     "sta",
+    "eerl-seedtuned",
+    "ifpprl-seedtuned",
+    "ppstsmc-seedtuned",
+    "pid-seedtuned",
+    "se3-seedtuned",
+    "sta-seedtuned",
     "ppstsmc-funnel",
     "ppstsmc-surface",
     "ppstsmc-expgain",
@@ -33,7 +39,8 @@ CONTROLLERS = (
     "sta-observer",
 )
 """Controllers that ``reproduce`` flies, in table order: the seed's three, what users would pick
-instead, the ablations of the proposed controller, then every baseline without its observer."""
+instead (all with the robust default gains), the same six with the seed-tuned gains, the ablations of
+the proposed controller, then every baseline without its observer."""
 
 
 def register(sub):

@@ -13,13 +13,13 @@ from pathlib import Path
 
 from .. import config as cfg
 from ..config import Config, build_spec
-from ..control.presets import GAINS, build
+from ..control.presets import build
 from ..metrics import run_metrics
 from ..montecarlo import StudyConfig
 from ..output import STDOUT, claim, write_json, write_text
 from ..scenario_sets import ScenarioSet, drawn_set, seed_set
 from ..simulation.run import simulate
-from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, Evaluator, StateMismatch, overrides, tune
+from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, START, Evaluator, StateMismatch, overrides, tune
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
@@ -158,8 +158,8 @@ def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out
     if out is not None:
         write_text(out / f"{name}.toml", _toml_header(name, args) + cfg.dumps(data), force=True)
     if test is not None:
-        tuned, preset = Evaluator(name, test)([r.gains, GAINS[name]])
-        result["held_out"] = {"tuned": vars(tuned), "preset": vars(preset)}
+        tuned, start = Evaluator(name, test)([r.gains, START[name]])
+        result["held_out"] = {"tuned": vars(tuned), "start": vars(start)}
     return result
 
 
@@ -186,7 +186,7 @@ HEADERS = (
     "held-out success (tuned)",
     "mean E",
     "CVaR E",
-    "held-out success (preset)",
+    "held-out success (start)",
     "mean E",
     "CVaR E",
 )
@@ -194,7 +194,7 @@ HEADERS = (
 
 def _row(r: dict) -> list:
     row = [r["controller"], _share(r["score"]), f"{r['score']['objective']:.4f}"]
-    for which in ("tuned", "preset"):
+    for which in ("tuned", "start"):
         s = r.get("held_out", {}).get(which)
         row += [_share(s), _num(s["mean_error"]), _num(s["cvar_error"])] if s else ["-", "-", "-"]
     return row
@@ -217,7 +217,7 @@ def markdown(summary: dict) -> str:
         "",
         "E: sum of the mean |e| of x, y, z (m) and psi (rad) of a run; mean and CVaR (mean of the worst 20 %) "
         "over the scenarios passed (a success inside the rotor and tilt budget). J: the tuning objective "
-        "(docs/tuning.md). Preset: the default gains, tuned on the seed's scenarios.",
+        "(docs/tuning.md). Start: the gains the search starts from, the seed-tuned ones (tuned on the seed's scenarios).",
     ]
     return "\n".join(lines) + "\n"
 

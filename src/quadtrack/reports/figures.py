@@ -29,6 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
+from ..control.presets import SEED_TUNED
 from ..layout import CHANNELS, FUNNEL_CLOSED
 from ..output import atomic_path
 from .labels import label
@@ -71,7 +72,7 @@ COLOURS = {
 """Colour of each base controller (Okabe-Ito, readable with colour-blindness)."""
 VARIANT_COLOURS = {"funnel": "#332288", "surface": "#882255", "expgain": "#999933"}
 """Colour of an ablation ``<base>-<ingredient>`` by its ingredient; ``<base>-observer`` is the base's
-colour dashed."""
+colour dashed, ``<base>-seedtuned`` (the seed-tuned gains) the base's colour dotted."""
 _SPARE = ("#44AA99", "#AA4499", "#8C564B", "#CC6677", "#117733", "#6699CC", "#661100")
 """Colours for any other name, chosen by a stable hash of it (Tol's palettes, less those in use)."""
 DASHED = (0, (5, 2))
@@ -106,6 +107,8 @@ def style(controller: str) -> dict:
         return {"color": COLOURS[controller], "linestyle": "-"}
     if variant == "observer" and base in COLOURS:
         return {"color": COLOURS[base], "linestyle": DASHED}
+    if variant == SEED_TUNED and base in COLOURS:
+        return {"color": COLOURS[base], "linestyle": DOTTED}
     if variant in VARIANT_COLOURS:
         return {"color": VARIANT_COLOURS[variant], "linestyle": "-"}
     return {"color": _SPARE[zlib.crc32(controller.encode()) % len(_SPARE)], "linestyle": "-"}

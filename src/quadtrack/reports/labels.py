@@ -3,9 +3,12 @@ figures, the report and the tables, so a controller is called the same everywher
 
 The seed's methods keep the seed's names (the proposed controller, EERL, IFPRRL); the other bases their
 usual abbreviations; a variant ``<base>-<ingredient>`` (its base with one ingredient dropped) is named
-"<base's name> − <ingredient>" (U+2212, a minus sign). A name that is not a preset (a controller of
+"<base's name> − <ingredient>" (U+2212, a minus sign), and ``<base>-seedtuned`` (its base with the
+seed-tuned gains instead of the robust defaults) "<base's name> (seed-tuned)". A name that is not a preset (a controller of
 one's own configuration) shows as it is, or as a variant of a known base.
 """
+
+from ..control.presets import SEED_TUNED_SUFFIX
 
 VARIANT_SEPARATOR = " \u2212 "
 """Between a base's name and the ingredient a variant drops: "Proposed − funnel"."""
@@ -20,8 +23,12 @@ BASE_LABELS = {
 }
 """Display name of each base controller."""
 
+SEED_TUNED_LABEL = " (seed-tuned)"
+"""After a base's name: the base with the seed-tuned gains, "Proposed (seed-tuned)"."""
+
 LABELS = {
     **BASE_LABELS,
+    **{f"{b}{SEED_TUNED_SUFFIX}": f"{name}{SEED_TUNED_LABEL}" for b, name in BASE_LABELS.items()},
     **{
         f"ppstsmc-{i}": f"Proposed{VARIANT_SEPARATOR}{i}"
         for i in (

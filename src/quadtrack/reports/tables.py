@@ -3,12 +3,16 @@
 from rich.console import Console
 from rich.table import Table
 
+from ..control.presets import SEED_TUNED_SUFFIX
 from ..metrics import DEFINITIONS, TABLE_CHANNELS, worst_channel
 from ..scenarios import SEED_TABLES
 from .labels import label
 
 SEED_METHODS = ("eerl", "ifpprl", "ppstsmc")
 """The seed's rows, first in every table; the other controllers follow in the study's order."""
+
+GAIN_SETS = (("", "the robust default gains"), (SEED_TUNED_SUFFIX, "the seed-tuned gains"))
+"""The gain sets the seed's claim is judged on: (suffix of the controllers' names, words)."""
 
 COLUMNS = ("x", "y", "z", "psi", "min", "max")
 HEADERS = ("avg |e_x| m", "avg |e_y| m", "avg |e_z| m", "avg |e_psi| rad", "min rise s", "max rise s")
@@ -46,8 +50,9 @@ def _extra_cells(m: dict) -> list:
 
 
 def _seed_figures(scenario: str, name: str):
-    """The seed's published figures of ``name`` in ``scenario`` (COLUMNS), or None."""
-    seed = SEED_TABLES.get(scenario, {}).get(name)
+    """The seed's published figures of ``name`` in ``scenario`` (COLUMNS), or None; those of its base
+    for a seed-tuned variant."""
+    seed = SEED_TABLES.get(scenario, {}).get(name.removesuffix(SEED_TUNED_SUFFIX))
     return None if seed is None else [seed[col] for col in COLUMNS]
 
 
@@ -123,25 +128,27 @@ def _print_tables(title: str, scenario: str, results: dict, console: Console) ->
 
 
 def seed_claim(results: dict) -> dict:
-    """The seed's claim on one scenario's results {controller: metrics}: for EERL and IFPRRL, the ratio
-    baseline / proposed of each seed column (> 1: the proposed controller is better; None when a figure
-    is missing or the proposed one is 0) and whether the proposed controller is better in every column
-    (every average error and both rise times) with a run that ended normally. A column the baseline
-    has no figure for while the proposed controller has one (a channel of the baseline that never
-    rises) counts for the proposed controller. Empty without ppstsmc."""
-    proposed = results.get("ppstsmc")
-    if proposed is None:
-        return {}
-    ours = _seed_columns(proposed)
+    """The seed's claim on one scenario's results {controller: metrics}, for each gain set (GAIN_SETS):
+    for EERL and IFPRRL (``eerl``, ``eerl-seedtuned``, ...), the ratio baseline / proposed of the same
+    gain set in each seed column (> 1: the proposed controller is better; None when a figure is missing
+    or the proposed one is 0) and whether the proposed controller is better in every column (every
+    average error and both rise times) with a run that ended normally. A column the baseline has no
+    figure for while the proposed controller has one (a channel of the baseline that never rises)
+    counts for the proposed controller. Empty without ppstsmc (or ppstsmc-seedtuned)."""
     out = {}
-    for name in ("eerl", "ifpprl"):
-        if name not in results:
+    for suffix, _ in GAIN_SETS:
+        proposed = results.get(f"ppstsmc{suffix}")
+        if proposed is None:
             continue
-        pairs = list(zip(COLUMNS, _seed_columns(results[name]), ours))
-        ratios = {col: (b / p if b is not None and p else None) for col, b, p in pairs}
-        better = [p is not None and (b is None or (p > 0 and b / p > 1.0)) for _, b, p in pairs]
-        holds = not proposed["diverged"] and all(better)
-        out[name] = {"ratios": ratios, "proposed_better_in_every_column": holds}
+        ours = _seed_columns(proposed)
+        for name in (f"eerl{suffix}", f"ifpprl{suffix}"):
+            if name not in results:
+                continue
+            pairs = list(zip(COLUMNS, _seed_columns(results[name]), ours))
+            ratios = {col: (b / p if b is not None and p else None) for col, b, p in pairs}
+            better = [p is not None and (b is None or (p > 0 and b / p > 1.0)) for _, b, p in pairs]
+            holds = not proposed["diverged"] and all(better)
+            out[name] = {"ratios": ratios, "proposed_better_in_every_column": holds}
     return out
 
 
@@ -160,7 +167,9 @@ def claim_rows(claims: dict) -> list:
 
 
 CLAIM_HEADERS = HEADERS + ("proposed better in all",)
-CLAIM_NOTE = "Ratio baseline / proposed per column (> 1: the proposed controller is better)."
+CLAIM_NOTE = (
+    "Ratio baseline / proposed per column, both with the same gain set (> 1: the proposed controller is better)."
+)
 
 
 def _print_claims(claims: dict, console: Console) -> None:
@@ -173,22 +182,31 @@ def _print_claims(claims: dict, console: Console) -> None:
         console.print(verdict)
 
 
-def claim_verdict(claims: dict) -> str:
-    """One sentence: whether the seed's claim holds on ``claims`` ({scenario: seed_claim(...)}), and
-    against which baselines it fails; "" without claims."""
-    verdicts = [c["proposed_better_in_every_column"] for claim in claims.values() for c in claim.values()]
-    if not verdicts:
-        return ""
-    failed = [
-        f"{label(n)} ({s})"
+def _verdict(claims: dict, suffix: str) -> str:
+    """ "HOLDS" or "DOES NOT HOLD; ..." on the baselines of ``claims`` of one gain set; "" without any."""
+    verdicts = {
+        (s, n): c["proposed_better_in_every_column"]
         for s, claim in claims.items()
         for n, c in claim.items()
-        if not c["proposed_better_in_every_column"]
-    ]
+        if n.endswith(SEED_TUNED_SUFFIX) == bool(suffix)
+    }
+    if not verdicts:
+        return ""
+    if all(verdicts.values()):
+        return "HOLDS"
+    failed = [f"{label(n)} in {s}" for (s, n), holds in verdicts.items() if not holds]
+    return "DOES NOT HOLD; not better in all columns against " + ", ".join(failed)
+
+
+def claim_verdict(claims: dict) -> str:
+    """One sentence: whether the seed's claim holds on ``claims`` ({scenario: seed_claim(...)}) with each
+    gain set flown (GAIN_SETS), and against which baselines it fails; "" without claims."""
+    parts = [f"with {words}, {v}" for suffix, words in GAIN_SETS if (v := _verdict(claims, suffix))]
+    if not parts:
+        return ""
     return (
         "Seed's claim (proposed better than EERL and IFPRRL in every average error and rise time, in "
-        "both scenarios): "
-        + ("HOLDS" if all(verdicts) else "DOES NOT HOLD; not better in all columns against " + ", ".join(failed))
+        "both scenarios): " + "; ".join(parts)
     )
 
 
