@@ -217,7 +217,8 @@ def markdown(summary: dict) -> str:
         "",
         "E: sum of the mean |e| of x, y, z (m) and psi (rad) of a run; mean and CVaR (mean of the worst 20 %) "
         "over the scenarios passed (a success inside the rotor and tilt budget). J: the tuning objective "
-        "(docs/tuning.md). Start: the gains the search starts from, the seed-tuned ones (tuned on the seed's scenarios).",
+        "(docs/tuning.md). Start: the gains the search starts from, the seed-tuned ones (tuned on the "
+        "seed's scenarios).",
     ]
     return "\n".join(lines) + "\n"
 

@@ -4,8 +4,8 @@ figures, the report and the tables, so a controller is called the same everywher
 The seed's methods keep the seed's names (the proposed controller, EERL, IFPRRL); the other bases their
 usual abbreviations; a variant ``<base>-<ingredient>`` (its base with one ingredient dropped) is named
 "<base's name> − <ingredient>" (U+2212, a minus sign), and ``<base>-seedtuned`` (its base with the
-seed-tuned gains instead of the robust defaults) "<base's name> (seed-tuned)". A name that is not a preset (a controller of
-one's own configuration) shows as it is, or as a variant of a known base.
+seed-tuned gains instead of the robust defaults) "<base's name> (seed-tuned)". A name that is not a
+preset (a controller of one's own configuration) shows as it is, or as a variant of a known base.
 """
 
 from ..control.presets import SEED_TUNED_SUFFIX
