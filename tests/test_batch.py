@@ -33,7 +33,8 @@ def _with(spec, **changes):
 def specs():
     ppstsmc = build_spec(scenario_config("disturbed"))
     seed_funnel = build_spec(scenario_config("disturbed", "ppstsmc-robust"))
-    pid = build_spec(scenario_config("disturbed", "pid"))
+    # the seed-tuned PID: from 900 rad/s of roll its loop passes the rate limit (the robust one's does not)
+    pid = build_spec(scenario_config("disturbed", "pid-seedtuned"))
     return {
         "ppstsmc": ppstsmc,
         "pid": pid,

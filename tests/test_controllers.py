@@ -19,6 +19,7 @@ from quadtrack.units import measurement
 
 BASES = tuple(presets.KINDS)
 SEED_TUNED = tuple(f"{n}{presets.SEED_TUNED_SUFFIX}" for n in BASES)
+OBSERVERLESS = tuple(n for n in presets.PRESETS if n.endswith("-observer"))
 ALL = tuple(presets.PRESETS)
 
 
@@ -202,32 +203,36 @@ def seed_runs():
 def budget_runs():
     """Every base controller, with either gain set, in both seed scenarios on rotors of the tuning budget."""
     base = Config(plant={"rotor_min": presets.ROTOR_BUDGET[0], "rotor_max": presets.ROTOR_BUDGET[1]})
-    configs = {s: {n: scenario_config(s, n, base) for n in BASES + SEED_TUNED} for s in SCENARIOS}
+    configs = {s: {n: scenario_config(s, n, base) for n in BASES + SEED_TUNED + OBSERVERLESS} for s in SCENARIOS}
     return {s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in run_study(configs, record=False).runs.items()}
 
 
 def test_every_controller_tracks_the_seed_trajectory(seed_runs):
-    """The seed's scenarios (unlimited rotors, as in the seed): the seed-tuned controllers and their
-    ablations never diverge and track to within about a centimetre. (The robust defaults were tuned on
-    [0, 15] N rotors; on the seed's unlimited ones IFPRRL's diverge: the README's seed tables.)"""
+    """The seed's scenarios (unlimited rotors, as in the seed): the seed-tuned controllers track to within
+    about a centimetre, and the proposed controller's ablations never diverge. (The robust defaults were
+    tuned on [0, 15] N rotors; on the seed's unlimited ones IFPRRL's diverge, with its observer or
+    without: the README's seed tables. Every default flies on the budget's rotors, below.)"""
     for scenario, results in seed_runs.items():
         for name, m in results.items():
-            if name in SEED_TUNED or name.endswith("-observer") or name.startswith("ppstsmc-"):
+            if name in SEED_TUNED or name.startswith("ppstsmc-"):
                 assert m["status"] in ("ok", "funnel_exit"), (scenario, name, m["status"])  # never diverges
-            if name in SEED_TUNED or name.endswith("-observer"):
-                assert m["status"] == "ok", (scenario, name)
-                assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.06, (scenario, name)
             if name in SEED_TUNED:  # the tuned controllers track to within about a centimetre on average
+                assert m["status"] == "ok", (scenario, name)
                 assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.02, (scenario, name)
 
 
 def test_every_default_tracks_the_seed_trajectory_on_the_budgets_rotors(budget_runs):
     """On the [0, 15] N rotors they were tuned on, every base controller succeeds in both seed scenarios
-    with either gain set and tracks to within about a centimetre."""
+    with either gain set and tracks to within about a centimetre; without its observer each baseline
+    still flies to the end within 6 cm."""
     for scenario, results in budget_runs.items():
         for name, m in results.items():
-            assert m["success"], (scenario, name, m["status"])
-            assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.02, (scenario, name)
+            assert m["status"] == "ok", (scenario, name, m["status"])
+            worst = max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi"))
+            if name in OBSERVERLESS:
+                assert worst < 0.06, (scenario, name)
+            else:
+                assert m["success"] and worst < 0.02, (scenario, name)
 
 
 def test_seed_tuned_gains_respect_the_shared_budget(seed_runs):

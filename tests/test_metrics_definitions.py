@@ -13,8 +13,9 @@ from quadtrack.layout import CHANNELS, DG_ATT, DG_DHAT, DG_RHO, DG_S, FUNNEL_CLO
 
 PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")
 # rotor limits (N; hover takes 4.9 N a rotor): at 12 N the start transient clips some rotors; at 6 and 7 N
-# PID and the super-twisting baseline, which do not stop at a funnel exit, leave their funnels and come back
-CASES = [(p, 12.0) for p in PRESETS] + [("pid", 6.0), ("sta", 7.0)]
+# the seed-tuned PID and super-twisting baseline, which do not stop at a funnel exit, leave their funnels
+# and come back (the robust PID keeps its funnel there, the robust STA diverges at 7 N)
+CASES = [(p, 12.0) for p in PRESETS] + [("pid-seedtuned", 6.0), ("sta-seedtuned", 7.0)]
 
 
 def _run(preset, rotor_max):

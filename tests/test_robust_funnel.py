@@ -15,6 +15,8 @@ from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo.rows import run_row
 
 FAR = {"position": (1.6, -1.4, -1.2), "attitude": (0.0, 0.0, 0.9)}  # rho0 = 0.7, 0.7, 1.8 m and 0.5 rad
+OUT = {"position": (0.9, -0.9, 0.0), "attitude": (0.0, 0.0, 0.6)}  # outside the seed's funnels in x, y and psi
+BUDGET_ROTORS = {"rotor_min": 0.0, "rotor_max": 15.0}
 
 
 def _fly(cfg, steps):
@@ -36,7 +38,10 @@ def _fly(cfg, steps):
 
 
 def test_a_start_far_outside_the_seed_funnels_is_accepted_and_flown():
-    cfg = {"controller": {"name": "ppstsmc"}, "initial": FAR, "simulation": {"duration": 8.0}}
+    """The robust funnel admits and flies FAR, with the seed-tuned gains on the seed's unlimited rotors.
+    (With the robust defaults that start diverges, at 7 ms on unlimited rotors and at 0.4 s on [0, 15] N
+    ones: a finding, README; they fly OUT, also outside the seed's funnels, on the rotors of their tuning.)"""
+    cfg = {"controller": {"name": "ppstsmc-seedtuned"}, "initial": FAR, "simulation": {"duration": 8.0}}
     with pytest.raises(ValidationError, match="outside its funnel"):
         quadtrack.load_config({**cfg, "controller": {"name": "ppstsmc-robust"}})  # the seed's funnel refuses it
     controller = quadtrack.Controller(cfg)
@@ -53,6 +58,11 @@ def test_a_start_far_outside_the_seed_funnels_is_accepted_and_flown():
     m = run.metrics
     assert m["status"] == "ok" and m["success"] and m["funnel_widened_time"] > 0.0
     assert m["funnel_exits_per_channel"]["x"] >= 1  # monitored against the prescribed funnel: out at t = 0
+    near = {"initial": OUT, "plant": BUDGET_ROTORS, "simulation": {"duration": 8.0}}
+    with pytest.raises(ValidationError, match="outside its funnel"):
+        quadtrack.load_config({**near, "controller": {"name": "ppstsmc-robust"}})
+    m = quadtrack.simulate({**near, "controller": {"name": "ppstsmc"}}, record=False).metrics
+    assert m["status"] == "ok" and m["success"] and m["funnel_exits_per_channel"]["psi"] >= 1
 
 
 def test_saturation_widens_the_bound_and_it_returns_after():
@@ -84,9 +94,10 @@ def test_saturation_widens_the_bound_and_it_returns_after():
 
 
 def test_a_forced_boundary_hit_is_recovered_and_counted():
-    """A 200 m/s^2 push on x from t = 0.05 s: the seed's funnel ends the run at the exit; the recovery
-    option re-opens the x funnel, counts it, and the run goes on to the end with status ok."""
-    push = {"kind": "harmonic", "offset": 200.0, "channels": ["x"]}
+    """A 1000 m/s^2 push on x from t = 0.05 s: the seed's funnel ends the run at the exit; the recovery
+    option re-opens the x funnel, counts it, and the run goes on to the end with status ok. (The robust
+    defaults keep their funnel under 200 and 400 m/s^2.)"""
+    push = {"kind": "harmonic", "offset": 1000.0, "channels": ["x"]}
     cfg = {"disturbance": push, "simulation": {"duration": 0.5}}
     seed = quadtrack.simulate({**cfg, "controller": {"name": "ppstsmc-robust"}}, record=False).metrics
     assert seed["status"] == "funnel_exit" and not seed["success"]
@@ -120,12 +131,12 @@ def test_success_is_the_band_once_the_funnel_has_closed():
 
 
 def test_success_is_computed_alike_for_every_preset():
-    """One 6 s run of every preset (every funnel has closed by then: z's at 5.8 s): success is
-    ``succeeded`` of its status and late band for each, in the run's metrics and the study's rows alike."""
+    """One 6 s run of every preset on the budget's rotors (every funnel has closed by then: z's at 5.8 s;
+    on unlimited rotors the robust IFPRRL diverges at once): success is ``succeeded`` of its status and
+    late band for each, in the run's metrics and the study's rows alike."""
     names = sorted(PRESETS)
-    runs = quadtrack.simulate_many(
-        [{"controller": {"name": n}, "disturbance": {"kind": "seed"}, "simulation": {"duration": 6.0}} for n in names]
-    )
+    run = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 6.0}, "plant": BUDGET_ROTORS}
+    runs = quadtrack.simulate_many([{**run, "controller": {"name": n}} for n in names])
     for name, run in zip(names, runs):
         m = run.metrics
         late = list(m["funnel_worst_late"].values())

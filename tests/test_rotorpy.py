@@ -160,7 +160,9 @@ def test_the_rms_position_error_is_taken_over_the_samples_up_to_the_duration():
 
 @pytest.mark.parametrize(
     ("name", "aero", "bound"),
-    [("pid", False, 2e-3), ("ppstsmc", True, 2e-3), ("SE3Control", True, 0.03)],
+    # the seed-tuned gains (the README's table); the robust proposed controller's 1 s differs by 30 % between
+    # the two integrators (RotorPy's RK45 at rtol 1e-3), and the robust PID diverges with the rotor lag
+    [("pid-seedtuned", False, 2e-3), ("ppstsmc-seedtuned", True, 2e-3), ("SE3Control", True, 0.03)],
 )
 def test_a_controller_flies_the_figure_eight_alike_on_rotorpys_multirotor_and_quadtracks_rigid_body(name, aero, bound):
     """1 s of the figure-eight on RotorPy's own Multirotor and Environment at 1 kHz (a quadtrack preset
@@ -173,17 +175,22 @@ def test_a_controller_flies_the_figure_eight_alike_on_rotorpys_multirotor_and_qu
     assert theirs.rms < bound
 
 
-def test_ppstsmc_loses_its_attitude_loop_to_the_rotor_lag_without_aerodynamic_damping():
-    """The seed vehicle's 15 ms rotor lag without aerodynamics: with the seed's funnel (ppstsmc-robust) the
-    proposed controller's roll error leaves its funnel at 0.51 s on both plants; the robust funnel re-opens
-    it and the attitude diverges within 1 s instead (quadtrack's tilt limit, RotorPy's rotor over-spin).
-    Its ablation without the exponential gain flies the figure-eight; with instant rotors the proposed
-    controller flies it too (README, RotorPy section)."""
+def test_ppstsmc_seed_tuned_loses_its_attitude_loop_to_the_rotor_lag_without_aerodynamic_damping():
+    """The seed vehicle's 15 ms rotor lag without aerodynamics, on both plants: with the seed-tuned gains
+    the robust funnel re-opens the roll funnel and the attitude diverges within 1 s (quadtrack's tilt
+    limit, RotorPy's rotor over-spin); the robust defaults fly the second, but with the seed's funnel
+    (ppstsmc-robust) their roll error leaves it at 0.29 s. The robust defaults fly 2 s of the figure-eight
+    on quadtrack's rigid body inside the funnel, and so do, with 1 mm, their ablation without the
+    exponential gain and the proposed controller on instant rotors (README, RotorPy section)."""
     for fly in (comparison.fly_rotorpy, comparison.fly_quadtrack):
         seed_funnel = fly("ppstsmc-robust", False, 1.0)
-        assert seed_funnel.t_end == pytest.approx(0.513, abs=2e-3) and seed_funnel.why == "funnel_exit, phi"
+        assert seed_funnel.t_end == pytest.approx(0.289, abs=2e-3) and seed_funnel.why == "funnel_exit, phi"
+        seed_tuned = fly("ppstsmc-seedtuned", False, 1.0)
+        assert seed_tuned.t_end < 1.0 and seed_tuned.exit in ("state_limit", "OVER_SPIN"), seed_tuned
         robust = fly("ppstsmc", False, 1.0)
-        assert robust.t_end < 1.0 and robust.exit in ("state_limit", "OVER_SPIN"), robust
+        assert robust.exit in ("ok", "TIMEOUT") and robust.t_end == pytest.approx(1.0), robust
+    run = quadtrack.simulate(comparison.quadtrack_config("ppstsmc", False, 2.0), record=False)
+    assert run.status == "ok" and run.metrics["success"] and run.metrics["mean_abs_error"]["x"] < 5e-3
     for name, tau_m in (("ppstsmc-expgain", None), ("ppstsmc", 0.0)):
         config = comparison.quadtrack_config(name, False, 2.0)
         if tau_m is not None:

@@ -67,7 +67,13 @@ def test_the_stepped_loop_is_the_kernel_bit_for_bit_on_the_rigid_body(preset):
     assert np.array_equal(kernel.records, stepped.records, equal_nan=True)
 
 
-HAND_LOOPS = [(p, {}) for p in PRESETS] + [(p, RIGID) for p in ("pid", "se3", "sta")]  # those complete on RIGID
+BUDGET_ROTORS = {"rotor_min": 0.0, "rotor_max": 15.0}
+"""The seed plant on the tuning budget's rotors: every preset completes the run (on unlimited rotors the
+robust IFPRRL diverges, and a diverged run has no hand loop to compare)."""
+HAND_LOOPS = [(p, BUDGET_ROTORS) for p in PRESETS] + [
+    (p, RIGID)
+    for p in ("ppstsmc", "pid-seedtuned", "se3", "sta")  # those complete on RIGID (not pid's robust gains)
+]
 
 
 @pytest.mark.parametrize(("preset", "plant"), HAND_LOOPS, ids=[f"{p}-{q.get('kind', 'seed')}" for p, q in HAND_LOOPS])
