@@ -264,6 +264,7 @@ def test_seed_claim_ratios(seed_runs, suffix):
         # a column the baseline has no figure for (it never rose: IFPRRL's robust gains diverge here) counts
         # for the proposed controller
         assert claim[name]["proposed_better_in_every_column"] == all(v is None or v > 1 for v in r.values())
+        assert claim[name]["baseline_diverged"] == normal[name]["diverged"]
 
 
 # --- ablations: exactly one ingredient, read from the assembled configuration -----------------------

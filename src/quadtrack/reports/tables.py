@@ -134,7 +134,8 @@ def seed_claim(results: dict) -> dict:
     or the proposed one is 0) and whether the proposed controller is better in every column (every
     average error and both rise times) with a run that ended normally. A column the baseline has no
     figure for while the proposed controller has one (a channel of the baseline that never rises)
-    counts for the proposed controller. Empty without ppstsmc (or ppstsmc-seedtuned)."""
+    counts for the proposed controller; ``baseline_diverged`` says when the baseline's run stopped (a
+    win that is not one on tracking). Empty without ppstsmc (or ppstsmc-seedtuned)."""
     out = {}
     for suffix, _ in GAIN_SETS:
         proposed = results.get(f"ppstsmc{suffix}")
@@ -148,18 +149,27 @@ def seed_claim(results: dict) -> dict:
             ratios = {col: (b / p if b is not None and p else None) for col, b, p in pairs}
             better = [p is not None and (b is None or (p > 0 and b / p > 1.0)) for _, b, p in pairs]
             holds = not proposed["diverged"] and all(better)
-            out[name] = {"ratios": ratios, "proposed_better_in_every_column": holds}
+            out[name] = {
+                "ratios": ratios,
+                "proposed_better_in_every_column": holds,
+                "baseline_diverged": bool(results[name]["diverged"]),
+            }
     return out
 
 
 def claim_rows(claims: dict) -> list:
     """(scenario, baseline's label, cells) per scenario and baseline: the ratios baseline / proposed
-    of each seed column (COLUMNS), then "yes" or "no" for better in every column."""
+    of each seed column (COLUMNS), then "yes" or "no" for better in every column, with "(baseline
+    diverged)" when the baseline's run stopped."""
     return [
         (
             scenario,
             label(name),
-            [_fmt(c["ratios"][col], 2) for col in COLUMNS] + ["yes" if c["proposed_better_in_every_column"] else "no"],
+            [_fmt(c["ratios"][col], 2) for col in COLUMNS]
+            + [
+                ("yes" if c["proposed_better_in_every_column"] else "no")
+                + (" (baseline diverged)" if c.get("baseline_diverged") else "")
+            ],
         )
         for scenario, claim in claims.items()
         for name, c in claim.items()
