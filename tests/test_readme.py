@@ -8,7 +8,6 @@ from quadtrack import output
 from quadtrack.cli.reproduce import CONTROLLERS, realistic, reproduced
 from quadtrack.metrics import DEFINITIONS
 from quadtrack.reports.tables import markdown_claims, markdown_table, study_claims
-from quadtrack.scenarios import scenario_config
 from quadtrack.study import run_study
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -69,7 +68,7 @@ def test_the_spelled_out_example_is_the_seed_scenario():
     from quadtrack import config
 
     example = config.load(README.parent / "examples" / "seed_disturbed.toml")
-    assert example.model_dump() == scenario_config("disturbed", "ppstsmc").model_dump()
+    assert example.model_dump() == reproduced()["disturbed"]["ppstsmc"].model_dump()
 
 
 def test_the_readmes_python_block_runs_and_prints_what_it_says(capsys):

@@ -2,6 +2,8 @@
 the same on the realistic seed vehicle (``scenarios.REALISTIC_PLANT``)."""
 
 from .. import saved
+from ..config import Config
+from ..control.presets import ROTOR_BUDGET
 from ..output import claim, counted, write_json
 from ..reports import bundle
 from ..reports.tables import print_study, study_claims
@@ -51,8 +53,11 @@ def register(sub):
 
 
 def reproduced() -> dict:
-    """What ``reproduce`` flies on the seed's model: {scenario: {controller: Config}} for the seed's scenarios."""
-    return {s: {c: scenario_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
+    """What ``reproduce`` flies on the seed's model: {scenario: {controller: Config}} for the seed's scenarios,
+    on rotors limited to the tuning budget (``presets.ROTOR_BUDGET``; the seed states no limit): the rotors
+    every controller was tuned for, with either gain set."""
+    base = Config(plant={"rotor_min": ROTOR_BUDGET[0], "rotor_max": ROTOR_BUDGET[1]})
+    return {s: {c: scenario_config(s, c, base) for c in CONTROLLERS} for s in SCENARIOS}
 
 
 def realistic() -> dict:
