@@ -853,20 +853,48 @@ def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
     )
 
 
+def _handling_signals(pid: int) -> bool:
+    """Whether ``pid`` has its SIGTERM handler in place (Linux /proc: the caught-signals mask)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigCgt:"):
+            return bool(int(line.split()[1], 16) >> (signal.SIGTERM - 1) & 1)
+    return False
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-@pytest.mark.parametrize("delay", [0.2, 0.4])
+@pytest.mark.parametrize("delay", [0.0, 0.2])
 def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay):
-    """Ctrl-C or SIGTERM while the command still imports numba, numpy and matplotlib (about 1 s): the
-    handler is in place before those imports, so one line and status 130, not a traceback (an hour of
-    flight, so that a fast start-up still finds the command running)."""
+    """Ctrl-C or SIGTERM while the command still imports numba, numpy and matplotlib (about 1 s), from
+    the moment its handlers are in place (waited for, so a loaded machine's slow start cannot make the
+    signal come earlier): one line and status 130, not a traceback and not an ImportError from a
+    half-loaded extension (an hour of flight, so that a fast start-up still finds the command running)."""
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 3600.0\n")
     proc = _quadtrack(tmp_path, "simulate", CONFIG, "--json", "run.json")
+    deadline = time.monotonic() + 60
+    while not _handling_signals(proc.pid):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.002)
     time.sleep(delay)
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert err == "quadtrack: interrupted; no result was written; no partial file was left\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_while_the_subcommands_import_is_held_until_the_imports_end(signum):
+    """A signal inside ``cli._held`` (main's imports of the subcommands) does not interrupt what runs
+    there, so no extension module is left half-loaded; it is raised as KeyboardInterrupt once they end."""
+    from quadtrack import cli
+
+    finished = []
+    with pytest.raises(KeyboardInterrupt), cli._signals(), cli._held():
+        os.kill(os.getpid(), signum)
+        time.sleep(0.05)  # the handler runs here, between bytecodes
+        finished.append(True)
+    assert finished == [True]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def _children(pid: int) -> list:

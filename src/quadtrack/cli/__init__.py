@@ -57,10 +57,30 @@ def _signals():
             signal.signal(s, handler)
 
 
+@contextmanager
+def _held():
+    """Ctrl-C and the ``STOPPING`` signals that come while the subcommands are imported are held until the
+    imports end, then raised: a KeyboardInterrupt inside an extension module's initialisation leaves it
+    half-loaded (numpy then refuses to load again), which would end in an ImportError, not status 130.
+    A signal ignored when Python started stays ignored."""
+    came = []
+    held = [s for s in (signal.SIGINT, *STOPPING) if signal.getsignal(s) is not signal.SIG_IGN]
+    previous = {s: signal.signal(s, lambda signum, frame: came.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    if came:
+        raise KeyboardInterrupt
+
+
 def main(argv=None) -> int:
     try:
         with _signals():
-            args = parser().parse_args(argv)
+            with _held():
+                p = parser()
+            args = p.parse_args(argv)
             return args.run(args) or 0
     except KeyboardInterrupt:
         print(interrupted(), file=sys.stderr)
