@@ -3,8 +3,8 @@ compiled alone with the kernel's argument types, is left without NRT_incref / NR
 
 numba counts references to every array a function receives or makes (an atomic add and a call each),
 and LLVM's pruning pass removes the pairs only where it can prove them redundant: an array whose last use
-sits in a branch, a loop left by ``break`` or a short-circuit ``and`` / ``or`` over array reads leaves
-its pair, and a pair left inside a unit keeps every pair around it too. Such leftovers made every
+sits in a branch (an ``if``, a short-circuit ``and`` / ``or``, a loop left by ``break``) leaves its pair,
+and a pair left inside a unit keeps every pair around it too. Such leftovers made every
 controller's run 1.7-2.2x slower at ba92d50 (about 110 pairs a step; README "Speed").
 """
 

@@ -9,9 +9,10 @@ configuration checks), a piece compiles on its first call in each process.
 
 numba counts references to the arrays a function receives or makes (an atomic add and a call each) and
 LLVM's pruning pass removes the pairs it can prove redundant. A piece of the step must leave none: an
-array whose last use sits in a branch, a loop left by ``break`` or a short-circuit ``and`` / ``or`` over
-array reads keeps its pair, and a pair kept inside a piece keeps every pair around it (write such tests
-over scalars, or with ``&`` / ``|``). tests/test_refcounts.py checks every unit of a kernel step.
+array whose last use sits in a branch (an ``if``, a short-circuit ``and`` / ``or``, a loop left by
+``break``) keeps its pair, and a pair kept inside a piece keeps every pair around it. So an array a
+branch reads is used again after it, or the branch decides over scalars (or with ``&`` / ``|``).
+tests/test_refcounts.py checks every unit of a kernel step.
 
 ``fastmath`` stays off: it lets LLVM assume no NaN, which would silently remove the kernel's
 finiteness checks. With ``NUMBA_DISABLE_JIT=1`` the same functions run as plain Python, for debugging.
