@@ -10,6 +10,7 @@ controller's run 1.7-2.2x slower at ba92d50 (about 110 pairs a step; README "Spe
 
 import numpy as np
 import pytest
+from numba import typeof
 
 from quadtrack.config import build_spec
 from quadtrack.control import cascade
@@ -25,10 +26,11 @@ from quadtrack.simulation.recorder import record
 from quadtrack.simulation.sensors import sense
 
 
-def refops(unit) -> int:
-    """Reference-count calls in the unit's own compiled function (not its Python wrapper)."""
-    (signature,) = unit.signatures
-    module = unit.inspect_llvm(signature)
+def refops(unit, *args) -> int:
+    """Reference-count calls in the unit's own compiled function (not its Python wrapper) for the
+    argument types of ``args`` (other tests may compile it for others), called with them first."""
+    unit(*args)
+    module = unit.inspect_llvm(tuple(typeof(a) for a in args))
     own = [
         f
         for f in module.split("\ndefine ")[1:]
@@ -51,32 +53,25 @@ def test_every_unit_of_a_step_is_free_of_reference_counting():
     plants.measure(plant_code, ps, meas)
     cascade.setup(spec.ctrl, spec.model, 1e-3, cfg)
     cascade.reset(spec.gains, state, meas, 0.0)
-    # the kernel's step (simulation.kernel._simulate), one unit at a time
-    monitor.state_status(meas)
-    sense(plant_code, meas, spec.noise, seed, k, 1, history, obs, seen)
-    reference(int(codes[4]), 0.0, spec.ref, r)
-    cascade.step(codes, spec.gains, cfg, state, 0.0, seen, r, f_cmd, diag, cascade.workspace())
-    monitor.sample(m, k, 0.0, meas, r, diag, spec.gains, out)
-    clipped = plants.actuate(plant_code, spec.plant, f_cmd, f, u)
-    monitor.finite_inputs(u)
-    monitor.actuation(m, k, f, u, u_prev, clipped)
-    record(rec[0, 0], 0.0, meas, r, diag, u, f, d)
     body, src, dist_code = rigid_body(spec.plant), sources(spec.dist), int(codes[5])
-    plants.advance(plant_code, ps, spec.plant, u, 0.0, seed, 1e-3, 2, body, dist_code, spec.dist, src, d, workspace())
+    # the kernel's step (simulation.kernel._simulate), one unit at a time with its arguments there
     units = {
-        "monitor.state_status": monitor.state_status,
-        "sensors.sense": sense,
-        "references.reference": reference,
-        "cascade.step": cascade.step,
-        "monitor.sample": monitor.sample,
-        "plants.actuate": plants.actuate,
-        "monitor.finite_inputs": monitor.finite_inputs,
-        "monitor.actuation": monitor.actuation,
-        "recorder.record": record,
-        "plants.advance": plants.advance,
-        "plants.measure": plants.measure,
+        "monitor.state_status": (monitor.state_status, meas),
+        "sensors.sense": (sense, plant_code, meas, spec.noise, seed, k, 1, history, obs, seen),
+        "references.reference": (reference, int(codes[4]), 0.0, spec.ref, r),
+        "cascade.step": (cascade.step, codes, spec.gains, cfg, state, 0.0, seen, r, f_cmd, diag, cascade.workspace()),
+        "monitor.sample": (monitor.sample, m, k, 0.0, meas, r, diag, spec.gains, out),
+        "plants.actuate": (plants.actuate, plant_code, spec.plant, f_cmd, f, u),
+        "monitor.finite_inputs": (monitor.finite_inputs, u),
+        "monitor.actuation": (monitor.actuation, m, k, f, u, u_prev, True),
+        "recorder.record": (record, rec[0, 0], 0.0, meas, r, diag, u, f, d),
+        "plants.advance": (
+            plants.advance,
+            *(plant_code, ps, spec.plant, u, 0.0, seed, 1e-3, 2, body, dist_code, spec.dist, src, d, workspace()),
+        ),
+        "plants.measure": (plants.measure, plant_code, ps, meas),
     }
-    left = {name: refops(unit) for name, unit in units.items()}
+    left = {name: refops(*call) for name, call in units.items()}
     assert left == dict.fromkeys(left, 0)
 
 
@@ -106,6 +101,9 @@ def test_the_check_sees_the_shapes_that_leave_reference_counting(shape):
         return b[0] > 0.0 or a[0] > 0.0 or a[1] > 0.0
 
     a, b = np.zeros(3), np.zeros(3)
-    unit = {"branch": branch, "break": loop_with_break, "short_circuit": short_circuit}[shape]
-    unit(a, b) if shape == "short_circuit" else unit(a, b, 1.0)
-    assert refops(unit) > 0
+    call = {
+        "branch": (branch, a, b, 1.0),
+        "break": (loop_with_break, a, b, 1.0),
+        "short_circuit": (short_circuit, a, b),
+    }
+    assert refops(*call[shape]) > 0
