@@ -22,6 +22,7 @@ import pytest
 
 import quadtrack
 from quadtrack import registry
+from quadtrack.angle_sum import add_angle
 from quadtrack.config import Config, build_spec
 from quadtrack.control import command_filter
 from quadtrack.layout import (
@@ -49,12 +50,14 @@ from quadtrack.layout import (
     P_IZ,
     P_KYAW,
     P_MASS,
+    RP_LOG_AMPLITUDE,
+    RP_LOG_SPEED,
     ST_NONFINITE,
     ST_OK,
     ST_STATE_LIMIT,
     STATE_NAMES,
 )
-from quadtrack.model import attitude, integrator
+from quadtrack.model import attitude
 from quadtrack.simulation import entry
 from quadtrack.simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from quadtrack.simulation.run import SimSettings, simulate_batch
@@ -123,6 +126,47 @@ def test_every_reference_rate_and_acceleration_match_finite_differences(piece):
         now, ahead, behind = (_reference(piece.code, s, p) for s in (t, t + h, t - h))
         np.testing.assert_allclose(now[:, 1], (ahead[:, 0] - behind[:, 0]) / (2 * h), rtol=1e-6, atol=1e-6)
         np.testing.assert_allclose(now[:, 2], (ahead[:, 1] - behind[:, 1]) / (2 * h), rtol=1e-6, atol=1e-6)
+
+
+def _scaled(p, amplitude, speed):
+    q = p.copy()
+    q[RP_LOG_AMPLITUDE], q[RP_LOG_SPEED] = math.log(amplitude), math.log(speed)
+    return q
+
+
+@pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
+def test_every_reference_scaled_is_its_start_plus_the_scaled_excursion_on_the_scaled_clock(piece):
+    """r_A,k(t) = r(0) + A (r(k t) - r(0)) with the documented positions; the start does not move."""
+    rng = np.random.default_rng(30 + piece.code)
+    for _ in range(20):
+        p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
+        a, k = rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.0)
+        r0, rk = np.array(POSITIONS[piece.name](0.0, p)), np.array(POSITIONS[piece.name](k * t, p))
+        q = _scaled(p, a, k)
+        np.testing.assert_allclose(_reference(piece.code, t, q)[:, 0], r0 + a * (rk - r0), rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(_reference(piece.code, 0.0, q)[:, 0], r0)
+
+
+@pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
+def test_every_reference_scaled_has_its_rate_and_acceleration_by_finite_differences(piece):
+    """Central differences, h = 1e-4 s, of the scaled reference (A, k up to 2: truncation below 1e-5)."""
+    rng, h = np.random.default_rng(40 + piece.code), 1e-4
+    for _ in range(20):
+        p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
+        q = _scaled(p, rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.0))
+        now, ahead, behind = (_reference(piece.code, s, q) for s in (t, t + h, t - h))
+        np.testing.assert_allclose(now[:, 1], (ahead[:, 0] - behind[:, 0]) / (2 * h), rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(now[:, 2], (ahead[:, 1] - behind[:, 1]) / (2 * h), rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("piece", REFERENCES, ids=lambda p: p.name)
+def test_every_reference_at_unit_scales_is_the_kind_s_own_bit_for_bit(piece):
+    rng = np.random.default_rng(50 + piece.code)
+    for _ in range(5):
+        p, t = _params(piece, rng, N_REF), rng.uniform(0.0, 30.0)
+        own = np.full((4, 3), np.nan)
+        piece.function(t, p, own)
+        np.testing.assert_array_equal(_reference(piece.code, t, _scaled(p, 1.0, 1.0)), own)
 
 
 # --- disturbances ----------------------------------------------------------------------------------
@@ -475,9 +519,9 @@ def test_the_seed_plant_integrates_to_fourth_order():
 
 
 @pytest.mark.parametrize("delta", [-0.029, -1e-3, 0.0, 2e-6, 0.012, 0.0299, 0.031, 0.4, -1.7])
-def test_the_integrator_s_angle_addition_is_the_sine_and_cosine(delta):
+def test_the_angle_addition_is_the_sine_and_cosine(delta):
     for angle in (-2.5, -0.3, 0.0, 0.7, 3.0):
-        c, s = integrator._rotate(math.cos(angle), math.sin(angle), delta)
+        c, s = add_angle(math.cos(angle), math.sin(angle), delta)
         assert c == pytest.approx(math.cos(angle + delta), abs=1e-15)
         assert s == pytest.approx(math.sin(angle + delta), abs=1e-15)
 

@@ -10,14 +10,15 @@ import pytest
 from quadtrack import config as cfg
 from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
-from quadtrack.control.presets import GAINS, KINDS
+from quadtrack.control.presets import KINDS
 from quadtrack.metrics import run_metrics, succeeded
-from quadtrack.montecarlo import StudyConfig
+from quadtrack.montecarlo import StudyConfig, draw
 from quadtrack.scenario_sets import drawn_set, with_design
 from quadtrack.simulation.run import simulate, simulate_batch
 from quadtrack.tuning import (
     FAIL_PENALTY,
     SPACES,
+    START,
     StateMismatch,
     cvar,
     gains_at,
@@ -91,7 +92,7 @@ def test_the_objective_keeps_success_as_a_constraint():
 def test_unit_coordinates_invert_the_ranges(name):
     u = np.linspace(0.0, 1.0, sum(len(sp) for sp in SPACES[name].values()))
     np.testing.assert_allclose(unit_of(name, gains_at(name, u)), u, atol=1e-12)
-    start = unit_of(name, GAINS[name])  # the search starts at the preset, inside the cube
+    start = unit_of(name, START[name])  # the search starts at the seed-tuned gains, inside the cube
     assert all(0.0 <= v <= 1.0 for v in start)
 
 
@@ -151,6 +152,34 @@ def test_tune_writes_a_configuration_simulate_flies_as_it_is(study_file, tmp_pat
     assert json.loads((out / "summary.json").read_text()) == summary
 
 
+def test_tune_pools_the_scenarios_of_several_files(study_file, tmp_path, capsys):
+    """--scenarios A B: --runs scenarios of each file, one set; the held-out set pools them alike, at
+    run indices after the training's; files that do not share [simulation] are refused in one line."""
+    circle = tmp_path / "circle.toml"
+    circle.write_text(STUDY + '[reference]\nkind = "circle"\n')
+    out = tmp_path / "tuned"
+    argv = ["tune", "pid", "--scenarios", str(study_file), str(circle), "--runs", "2", "--evaluations", "2"]
+    assert main([*argv, "--population", "2", "--held-out-runs", "1", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [(p["label"], p["runs"]) for p in summary["training"]] == [("train", [0, 2]), ("circle", [2, 4])]
+    assert [(p["label"], p["runs"]) for p in summary["held_out"]] == [
+        ("held-out:train", [4, 5]),
+        ("held-out:circle", [5, 6]),
+    ]
+    assert list(summary["controllers"]["pid"]["metrics"]) == ["train[0]", "train[1]", "circle[2]", "circle[3]"]
+    pooled = _train(study_file).specs("pid") + _train(circle, runs=4).specs("pid")[2:]
+    assert [s.structure.reference for s in pooled] == [0, 0, 2, 2]
+    assert len({tuple(s.x0) for s in pooled}) == 4  # every scenario its own draw
+    longer = tmp_path / "longer.toml"
+    longer.write_text(STUDY.replace("duration = 1.0", "duration = 2.0"))
+    assert (
+        main(["tune", "pid", "--scenarios", str(study_file), str(longer), "--evaluations", "2", "--population", "2"])
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert "--scenarios: the files must share their [simulation] settings" in err and len(err.splitlines()) == 1
+
+
 def test_tune_command_refuses_bad_budgets(capsys, study_file):
     for bad in ("1", "two"):
         assert main(["tune", "se3", "--evaluations", bad]) == 2
@@ -180,3 +209,50 @@ def test_the_published_robust_gains_fly_as_they_are(name):
     settings = config.simulation.settings()
     run = simulate(build_spec(config), settings, record=False)
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
+    """examples/realistic-tuned/<controller>.toml (docs/tuning.md): that controller on the realistic seed
+    vehicle (rigid body, 15 ms rotor lag, aerodynamics, sensor noise), whose nominal run succeeds."""
+    config = cfg.load(Path(__file__).resolve().parents[1] / "examples" / "realistic-tuned" / f"{name}.toml")
+    assert config.controller.name == name and (config.plant.kind, config.plant.rotors.tau_m) == ("rigid_body", 0.015)
+    assert config.plant.sensors.noise_position > 0.0
+    settings = config.simulation.settings()
+    run = simulate(build_spec(config), settings, record=False)
+    assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_the_presets_defaults_are_the_published_robust_gains(name):
+    """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (presets.GAINS[ROBUST]):
+    the TOML's run without its gain tables is the same run, to the bit; ``<name>-seedtuned`` flies others."""
+    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / "robust-tuned" / f"{name}.toml")
+    untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
+    runs = []
+    for controller in (data["controller"], untabled, {**untabled, "name": f"{name}-seedtuned"}):
+        config = cfg.Config.model_validate({**data, "controller": controller})
+        settings = config.simulation.settings()
+        run = simulate(build_spec(config), settings, record=False)
+        runs.append(run_metrics(run.metrics[0], int(run.status[0]), settings.dt))
+    assert runs[1] == runs[0]
+    assert runs[2]["mean_abs_error"] != runs[0]["mean_abs_error"]
+
+
+def test_the_example_training_files_draw_the_rotors_and_the_reference():
+    """examples/robust-tune-varied.toml spreads the new draws over their ranges; every tuning example
+    file is a study every controller can be tuned on (its draws inside the funnels the laws need)."""
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    varied = StudyConfig.model_validate(cfg.read(examples / "robust-tune-varied.toml"))
+    draws = drawn_set(varied, 32, 0).parts[0]
+    values = draw(varied.uncertainty, draws.seed, draws.runs)
+    for column, (lo, hi) in (
+        ("rotor_limit_scale", (0.85, 1.15)),
+        ("reference_amplitude_scale", (0.5, 1.5)),
+        ("reference_speed_scale", (0.75, 1.5)),
+    ):
+        assert lo <= values[column].min() < values[column].max() <= hi and np.ptp(values[column]) > 0.5 * (hi - lo)
+    for file in ("robust-tune.toml", "robust-tune-varied.toml", "realistic-tune.toml", "montecarlo-realistic.toml"):
+        study = drawn_set(StudyConfig.model_validate(cfg.read(examples / file)), 32, 0)
+        for name in KINDS:
+            study.check(name)

@@ -13,13 +13,13 @@ from pathlib import Path
 
 from .. import config as cfg
 from ..config import Config, build_spec
-from ..control.presets import GAINS, build
+from ..control.presets import build
 from ..metrics import run_metrics
 from ..montecarlo import StudyConfig
 from ..output import STDOUT, claim, write_json, write_text
-from ..scenario_sets import ScenarioSet, drawn_set, seed_set
+from ..scenario_sets import ScenarioSet, pooled, seed_set
 from ..simulation.run import simulate
-from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, Evaluator, StateMismatch, overrides, tune
+from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, START, Evaluator, StateMismatch, overrides, tune
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
@@ -42,14 +42,16 @@ def register(sub):
     p.add_argument(
         "--scenarios",
         metavar="FILE.toml",
+        nargs="+",
         type=input_file,
-        help="study file whose [uncertainty] the training scenarios are drawn from (default: the seed's two)",
+        help="study file(s) whose [uncertainty] the training scenarios are drawn from, pooled (e.g. one file "
+        "per reference; they must share [simulation]; default: the seed's two scenarios)",
     )
     p.add_argument(
         "--runs",
         type=at_least(1),
         default=SCENARIO_RUNS,
-        help=f"training scenarios drawn from --scenarios (default {SCENARIO_RUNS})",
+        help=f"training scenarios drawn from each --scenarios file (default {SCENARIO_RUNS})",
     )
     p.add_argument(
         "--evaluations",
@@ -64,15 +66,16 @@ def register(sub):
     p.add_argument(
         "--held-out",
         metavar="FILE.toml",
+        nargs="+",
         type=input_file,
-        help="study file of the held-out test scenarios (default: --scenarios; drawn at run indices the training "
-        "did not use)",
+        help="study file(s) of the held-out test scenarios, pooled (default: the --scenarios files; drawn at run "
+        "indices the training did not use)",
     )
     p.add_argument(
         "--held-out-runs",
         type=at_least(1),
         default=HELD_OUT_RUNS,
-        help=f"held-out scenarios (default {HELD_OUT_RUNS})",
+        help=f"held-out scenarios from each --held-out file (default {HELD_OUT_RUNS})",
     )
     p.add_argument("--out", metavar="DIR", help="keep the searches' state and write the results here (rerun: resume)")
     p.add_argument("--json", metavar="PATH", help="write the summary as JSON (- : onto standard output)")
@@ -83,6 +86,42 @@ def register(sub):
 
 def _study(path) -> StudyConfig:
     return StudyConfig.model_validate(cfg.read(path))
+
+
+def _studies(paths, single: str, prefix: str = "") -> dict:
+    """Label -> study of the files ``paths``: ``single`` for one file (the names of earlier tunings), else
+    ``prefix`` and each file's stem (made unique by its position)."""
+    if len(paths) == 1:
+        return {single: _study(paths[0])}
+    stems = [Path(p).stem for p in paths]
+    return {
+        prefix + (s if stems.count(s) == 1 else f"{s}.{i}"): _study(p) for i, (s, p) in enumerate(zip(stems, paths))
+    }
+
+
+def _scenario_sets(args) -> tuple:
+    """The training set (the pooled --scenarios files, or the seed's two) and the held-out set (the pooled
+    --held-out files, by default the --scenarios files, at run indices after the training's; None without
+    a file)."""
+    train = seed_set()
+    if args.scenarios:
+        studies = _studies(args.scenarios, "train")
+        train = _sharing("--scenarios", lambda: pooled(studies, args.runs, args.seed))
+    held = args.held_out or args.scenarios
+    if not held:
+        return train, None
+    tests = _studies(held, "held-out", "held-out:")
+    return train, _sharing("--held-out", lambda: train.after_each(tests, args.held_out_runs))
+
+
+def _sharing(option: str, make):
+    """``make()``, refused in one line when the files of ``option`` do not share [simulation]."""
+    try:
+        return make()
+    except ValueError:
+        raise UserError(
+            f"{option}: the files must share their [simulation] settings (one batch flies them all)"
+        ) from None
 
 
 def run(args):
@@ -96,9 +135,7 @@ def run(args):
             f"e.g. {args.evaluations - args.evaluations % args.population or args.population}"
         )
     claim([args.json], args.force)
-    train = drawn_set(_study(args.scenarios), args.runs, args.seed) if args.scenarios else seed_set()
-    held_file = args.held_out or args.scenarios
-    test = train.after(_study(held_file), args.held_out_runs) if held_file else None
+    train, test = _scenario_sets(args)
     for name in args.controllers:  # every draw inside every funnel, before any work
         train.check(name)
         if test is not None:
@@ -158,13 +195,15 @@ def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out
     if out is not None:
         write_text(out / f"{name}.toml", _toml_header(name, args) + cfg.dumps(data), force=True)
     if test is not None:
-        tuned, preset = Evaluator(name, test)([r.gains, GAINS[name]])
-        result["held_out"] = {"tuned": vars(tuned), "preset": vars(preset)}
+        tuned, start = Evaluator(name, test)([r.gains, START[name]])
+        result["held_out"] = {"tuned": vars(tuned), "start": vars(start)}
     return result
 
 
 def _toml_header(name: str, args) -> str:
-    source = f"--scenarios {args.scenarios} --runs {args.runs}" if args.scenarios else "the seed's two scenarios"
+    source = "the seed's two scenarios"
+    if args.scenarios:
+        source = f"--scenarios {' '.join(args.scenarios)} --runs {args.runs}"
     return (
         f"# {name} tuned by quadtrack tune on {source}, {args.evaluations} evaluations "
         f"(population {args.population}), seed {args.seed}.\n# quadtrack simulate flies it as it is.\n\n"
@@ -186,7 +225,7 @@ HEADERS = (
     "held-out success (tuned)",
     "mean E",
     "CVaR E",
-    "held-out success (preset)",
+    "held-out success (start)",
     "mean E",
     "CVaR E",
 )
@@ -194,7 +233,7 @@ HEADERS = (
 
 def _row(r: dict) -> list:
     row = [r["controller"], _share(r["score"]), f"{r['score']['objective']:.4f}"]
-    for which in ("tuned", "preset"):
+    for which in ("tuned", "start"):
         s = r.get("held_out", {}).get(which)
         row += [_share(s), _num(s["mean_error"]), _num(s["cvar_error"])] if s else ["-", "-", "-"]
     return row
@@ -217,7 +256,8 @@ def markdown(summary: dict) -> str:
         "",
         "E: sum of the mean |e| of x, y, z (m) and psi (rad) of a run; mean and CVaR (mean of the worst 20 %) "
         "over the scenarios passed (a success inside the rotor and tilt budget). J: the tuning objective "
-        "(docs/tuning.md). Preset: the default gains, tuned on the seed's scenarios.",
+        "(docs/tuning.md). Start: the gains the search starts from, the seed-tuned ones (tuned on the "
+        "seed's scenarios).",
     ]
     return "\n".join(lines) + "\n"
 

@@ -19,15 +19,21 @@ was flying on that command before t = 0)."""
 
 
 @jit
-def actuate(p, f_cmd, f, u):
-    """The steady thrusts ``f`` the rotors give for the commands ``f_cmd`` (clipped to the speed limits,
-    times each rotor's efficiency) and their inputs ``u = A f``; returns whether a rotor was at a limit."""
+def actuate(ps, p, f_cmd, f, u):
+    """The inputs ``u = A f_s`` of the steady thrusts f_s the rotors settle to for the commands ``f_cmd``
+    (clipped to the speed limits, times each rotor's efficiency), which ``command`` makes their targets, and
+    the thrusts ``f`` the lagging rotors of the state ``ps`` give now, eta_i k_eta w_i^2 (f_s for rotors at
+    rest, which start on their target); returns whether a rotor was at a limit."""
     for i in range(4):
         f[i] = f_cmd[i]
     clipped = limit_thrusts(f, p[P_FMIN], p[P_FMAX])
     for i in range(4):
         f[i] *= p[P_EFF + i]
     inputs_from_thrusts(f, p[P_ARM], p[P_KYAW], u)
+    for i in range(4):
+        w = ps[PS_ROTOR + i]
+        if w != NOT_SPINNING:
+            f[i] = p[P_EFF + i] * p[P_KETA] * w * w
     return clipped
 
 
@@ -44,15 +50,21 @@ def command(ps, p, u, f):
 
 
 @jit
-def speeds(ps, p, s):
-    """The four rotor speeds s seconds after the stored ones, their targets held: the lag's exact solution
-    w(s) = w_target + (w(0) - w_target) exp(-s / tau_m) (instant rotors, tau_m = 0: the targets)."""
+def decay(p, s):
+    """exp(-s / tau_m), the part of its distance to the target a rotor speed keeps after s seconds (instant
+    rotors, tau_m = 0: none)."""
     tau = p[P_TAU_M]
-    decay = math.exp(-s / tau) if tau > 0.0 else 0.0
+    return math.exp(-s / tau) if tau > 0.0 else 0.0
+
+
+@jit
+def speeds(ps, kept):
+    """The four rotor speeds s seconds after the stored ones, their targets held, for ``kept = decay(p, s)``:
+    the lag's exact solution w(s) = w_target + (w(0) - w_target) exp(-s / tau_m)."""
     t0, t1, t2, t3 = ps[PS_ROTOR_TARGET], ps[PS_ROTOR_TARGET + 1], ps[PS_ROTOR_TARGET + 2], ps[PS_ROTOR_TARGET + 3]
     return (
-        t0 + (ps[PS_ROTOR] - t0) * decay,
-        t1 + (ps[PS_ROTOR + 1] - t1) * decay,
-        t2 + (ps[PS_ROTOR + 2] - t2) * decay,
-        t3 + (ps[PS_ROTOR + 3] - t3) * decay,
+        t0 + (ps[PS_ROTOR] - t0) * kept,
+        t1 + (ps[PS_ROTOR + 1] - t1) * kept,
+        t2 + (ps[PS_ROTOR + 2] - t2) * kept,
+        t3 + (ps[PS_ROTOR + 3] - t3) * kept,
     )
