@@ -141,17 +141,17 @@ def reference(code, t, p, out):
     on every row (x, y, z, psi): the same start, an excursion A times as large, run k times as fast
     (accelerations A k^2 times as large). Both slots at 0 give the kind's reference bit for bit."""
     la, lk = p[RP_LOG_AMPLITUDE], p[RP_LOG_SPEED]
-    if la == 0.0 and lk == 0.0:
-        _kind(code, t, p, out)
-        return
-    a, k = math.exp(la), math.exp(lk)
-    _kind(code, 0.0, p, out)
-    x0, y0, z0, psi0 = out[0, 0], out[1, 0], out[2, 0], out[3, 0]
+    scaled = la != 0.0 or lk != 0.0
+    a, k = math.exp(la), math.exp(lk)  # k t is t without scaling
+    start = (0.0, 0.0, 0.0, 0.0)
+    if scaled:
+        _kind(code, 0.0, p, out)
+        start = (out[0, 0], out[1, 0], out[2, 0], out[3, 0])
     _kind(code, k * t, p, out)
-    for i, r0 in enumerate((x0, y0, z0, psi0)):
-        out[i, 0] = r0 + a * (out[i, 0] - r0)
-        out[i, 1] *= a * k
-        out[i, 2] *= a * k * k
+    for i, r0 in enumerate(start):  # every row on every path: out is used after the branches
+        out[i, 0] = r0 + a * (out[i, 0] - r0) if scaled else out[i, 0]
+        out[i, 1] *= a * k if scaled else 1.0
+        out[i, 2] *= a * k * k if scaled else 1.0
 
 
 REFERENCE_NAMES = REFERENCES.names
