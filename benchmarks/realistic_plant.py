@@ -2,9 +2,10 @@
 
     python benchmarks/realistic_plant.py [--runs 400] [--repeat 3] [--threads 2] [--baseline REV [--rounds 2]]
 
-The disturbed seed scenario flown by PID (the controller that completes it on every plant, so every run
-lasts its 20 s) at 1 kHz control with 2 plant sub-steps per period, the plant's mass and inertia drawn
-within +-20 %, on: the seed plant; the rigid body of the realistic seed vehicle (rotor lag, speed limits,
+The disturbed seed scenario flown by PID with its seed-tuned gains (the controller that completes it on
+every plant, so every run lasts its 20 s; the robust defaults' PID diverges on the realistic vehicle) at
+1 kHz control with 2 plant sub-steps per period, the plant's mass and inertia drawn within +-20 %, on:
+the seed plant; the rigid body of the realistic seed vehicle (rotor lag, speed limits,
 aerodynamics, sensor noise: ``scenarios.REALISTIC_PLANT``); the same with Dryden wind and a weakened rotor
 (``examples/montecarlo-realistic.toml``'s plant); and the seed plant with the realistic vehicle's sensor
 noise, which separates the plant's cost from the noise's. Each figure is the median of ``--repeat``
@@ -14,7 +15,7 @@ the CPU figure times the threads is what a quiet machine gives if the threads sc
 seed plant are measured in the same process, so the machine's load cancels in them. With ``--baseline REV``
 the same figures are measured alternately on this tree and on REV (child processes, ``baseline.py``), and
 the ratios this tree / REV printed per case. Floor: 1.5 M control steps/s on 2 threads for the realistic
-vehicle.
+vehicle, judged only when every run lasted its 20 s.
 """
 
 import argparse
@@ -25,6 +26,14 @@ from dataclasses import replace
 import numpy as np
 
 FLOOR = 1.5e6
+
+
+def controller() -> str:
+    """PID's seed-tuned gains: ``pid-seedtuned``, or ``pid`` in a tree from before the robust defaults (a
+    ``--baseline`` revision), where those were its defaults: the same controller either way."""
+    from quadtrack.control.presets import PRESETS
+
+    return "pid-seedtuned" if "pid-seedtuned" in PRESETS else "pid"
 
 
 def plants() -> dict:
@@ -44,13 +53,13 @@ def plants() -> dict:
 
 
 def specs(plant: dict, n: int):
-    """``n`` runs of the disturbed seed scenario by PID on ``plant``, 2 sub-steps, mass and inertia drawn."""
+    """``n`` runs of the disturbed seed scenario by seed-tuned PID on ``plant``, 2 sub-steps, mass and inertia drawn."""
     from quadtrack import layout as L
     from quadtrack.config import Config, build_spec
     from quadtrack.scenarios import scenario_config
 
     base = Config.model_validate({"plant": plant, "simulation": {"substeps": 2}})
-    config = scenario_config("disturbed", "pid", base)
+    config = scenario_config("disturbed", controller(), base)
     spec = build_spec(config)
     rng = np.random.default_rng(1)
     out = []
@@ -144,7 +153,10 @@ def _print(rates: dict) -> None:
     seed, seed_cpu = rates["seed plant"]["rate"], rates["seed plant"]["cpu"]
     for name, r in rates.items():
         realistic = name.startswith("realistic")
-        floor = f" (floor 1.5 M: {'met' if r['rate'] >= FLOOR else 'NOT met'})" if realistic else ""
+        verdict = (
+            "not judged: a run stopped early" if r["statuses"] != ["ok"] else "met" if r["rate"] >= FLOOR else "NOT met"
+        )
+        floor = f" (floor 1.5 M: {verdict})" if realistic else ""
         print(
             f"  {name:32s} {r['rate'] / 1e6:6.2f} M control steps/s, {r['rate'] / seed:5.2f} x the seed plant; "
             f"per CPU second {r['cpu'] / 1e6:5.2f} M, {r['cpu'] / seed_cpu:5.2f} x; "
