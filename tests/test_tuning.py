@@ -200,11 +200,12 @@ def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file
     train.check("ppstsmc")  # its funnel opens from the first error
 
 
+@pytest.mark.parametrize("folder", ["robust-tuned", "robust-tuned-varied"])
 @pytest.mark.parametrize("name", KINDS)
-def test_the_published_robust_gains_fly_as_they_are(name):
-    """examples/robust-tuned/<controller>.toml (docs/tuning.md): a configuration of that controller on
-    the [0, 15] N rotors, whose nominal run succeeds."""
-    config = cfg.load(Path(__file__).resolve().parents[1] / "examples" / "robust-tuned" / f"{name}.toml")
+def test_the_published_robust_gains_fly_as_they_are(name, folder):
+    """examples/<folder>/<controller>.toml (docs/tuning.md): a configuration of that controller on the
+    [0, 15] N rotors, whose nominal run succeeds."""
+    config = cfg.load(Path(__file__).resolve().parents[1] / "examples" / folder / f"{name}.toml")
     assert config.controller.name == name and (config.plant.rotor_min, config.plant.rotor_max) == (0.0, 15.0)
     settings = config.simulation.settings()
     run = simulate(build_spec(config), settings, record=False)
