@@ -25,7 +25,7 @@ PS_WIND = PS_GUST + 6  # the wind velocity held over the current period (world, 
 PS_PSI = PS_WIND + 3  # the unwrapped yaw of the last measurement
 N_PLANT_STATE = max(PS_TRIG + 6, PS_PSI + 1)
 N_WORK = max(N_STATE, N_RIGID)
-"""Length of each of the integrators' scratch arrays (``seed_plant.workspace``), the longest plant's."""
+"""Length of each of the integrators' scratch arrays (``integrator.workspace``), the longest plant's."""
 
 # --- measurement: what a plant hands out and every controller reads (never plant slots) ----------
 # The first 12 slots are the observables in the seed state's order, so noise acts on them alike.
@@ -56,6 +56,11 @@ P_GUST_LENGTH = P_GUST_SIGMA + 3  # Dryden scale lengths L_u, L_v, L_w (m)
 P_AIRSPEED = P_GUST_LENGTH + 3  # the airspeed V of Dryden's frozen field (m/s)
 P_DELAY = P_AIRSPEED + 1  # measurement delay in whole control periods (any plant)
 N_TRUTH = P_DELAY + 1
+
+# --- the prescribed funnel the monitor judges every controller against: one row per channel -------
+# rho(t) = (rho0 - rhoinf) exp(-kappa t) + rhoinf, -delta_plus rho < e < delta_minus rho (controller-math section 3)
+FN_RHO0, FN_RHOINF, FN_KAPPA, FN_DPLUS, FN_DMINUS = 0, 1, 2, 3, 4
+N_FUNNEL = 5
 
 # --- per-channel controller gains: one row per channel ---------------------------------------
 G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS = 0, 1, 2, 3, 4  # funnel, section 3

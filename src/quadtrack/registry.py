@@ -8,23 +8,20 @@ kernel cannot raise reliably).
 from .control.funnel import TRANSFORMS
 from .control.geometric import ATTITUDES
 from .control.reaching import LAWS
+from .control.units import CONTROLLERS
 from .disturbances import DISTURBANCES
 from .model.plants import PLANTS
 from .piece import Piece, Table
 from .references import REFERENCES
 
-TABLES = {table.kind: table for table in (TRANSFORMS, LAWS, REFERENCES, DISTURBANCES, ATTITUDES, PLANTS)}
+TABLES = {table.kind: table for table in (CONTROLLERS, TRANSFORMS, LAWS, REFERENCES, DISTURBANCES, ATTITUDES, PLANTS)}
 """The table of every kind of piece, by kind."""
 
 STRUCTURE_KINDS = {
-    "outer_transform": TRANSFORMS.kind,
-    "outer_law": LAWS.kind,
-    "inner_transform": TRANSFORMS.kind,
-    "inner_law": LAWS.kind,
+    "controller": CONTROLLERS.kind,
+    "plant": PLANTS.kind,
     "reference": REFERENCES.kind,
     "disturbance": DISTURBANCES.kind,
-    "attitude": ATTITUDES.kind,
-    "plant": PLANTS.kind,
 }
 """The kind of piece each field of ``simulation.kernel.Structure`` names by its code."""
 
@@ -55,7 +52,7 @@ def check_code(kind: str, code: int) -> None:
 def check_structure(structure) -> None:
     """Refuse a ``simulation.kernel.Structure`` with a code that no piece has, or with a field whose kind
     is not registered (``STRUCTURE_KINDS``); the message names the field:
-    ``ValueError("Structure.outer_law: unknown reaching law code 7; known: ...")``."""
+    ``ValueError("Structure.plant: unknown plant code 7; known: ...")``."""
     for field in structure._fields:
         if field not in STRUCTURE_KINDS:
             raise ValueError(f"Structure.{field}: no kind of piece registered for it in registry.STRUCTURE_KINDS")

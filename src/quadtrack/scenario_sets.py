@@ -11,7 +11,9 @@ its draws come from other generators and never repeat a training scenario, which
 from dataclasses import dataclass, replace
 
 from .config import build_spec, shared_settings
+from .control import cascade
 from .control.design import Design
+from .control.units import param_row
 from .montecarlo import Plan, StudyConfig, draw, perturbed
 from .scenarios import SCENARIOS, scenario_config
 from .simulation.run import SimSettings
@@ -107,5 +109,5 @@ def pooled(studies: dict, runs: int, seed: int, start: int = 0) -> ScenarioSet:
 
 
 def with_design(specs: list, d: Design) -> list:
-    """``specs`` flown by the design ``d`` (its structure codes and gain rows) instead of their own."""
-    return [replace(s, structure=s.structure._replace(**d.codes()), gains=d.gain_rows()) for s in specs]
+    """``specs`` flown by the design ``d`` (its pieces and gains, the specs' own loop settings) instead of their own."""
+    return [replace(s, params=param_row(d.params(cascade.settings(s.params))), funnel=d.funnel_rows()) for s in specs]

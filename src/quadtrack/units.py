@@ -12,14 +12,13 @@ import numpy as np
 
 from .config import Config, build_spec, load
 from .control.presets import PRESETS
+from .control.units import N_CCFG, N_CMEMORY
 from .layout import (
     MS_EULER,
     MS_EULER_RATE,
     MS_POS,
     MS_VEL,
-    N_CSTATE,
     N_DIAG,
-    N_KCFG,
     N_MEAS,
     N_PLANT_STATE,
     N_STATE,
@@ -28,7 +27,8 @@ from .layout import (
 )
 from .model.plants import PL_SEED
 from .simulation import entry
-from .simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
+from .simulation.kernel import CODE_REFERENCE
+from .simulation.stepped import world
 
 
 def as_config(config) -> Config:
@@ -70,17 +70,18 @@ class Controller:
     thrust commands (4,) for that instant and advances ``state`` (layout CS_*) by the configuration's
     control period ``dt``. After each step ``diagnostics`` (layout DG_*) holds s, d_hat, the funnel and
     the attitude references, and ``status`` is ST_OK or why the law gave up (the thrusts are then NaN).
+    ``code`` is its compiled controller (``control/units.py``) and ``params`` its parameter row.
     """
 
     def __init__(self, config="ppstsmc"):
         self.config = as_config(config)
         spec = build_spec(self.config)
         self.dt = self.config.simulation.dt
-        self.codes = np.array(spec.structure, dtype=np.int64)
-        self.gains = spec.gains
-        self.settings = np.zeros(N_KCFG)
-        entry.controller_setup(spec.ctrl, spec.model, self.dt, self.settings)
-        self.state = np.zeros(N_CSTATE)
+        self.code = spec.structure.controller
+        self.params = spec.params
+        self.settings = np.zeros(N_CCFG)
+        entry.controller_setup(self.code, self.params, spec.model, self.dt, self.settings)
+        self.state = np.zeros(N_CMEMORY)
         self.diagnostics = np.full(N_DIAG, math.nan)
         self.status = ST_OK
         self._f = np.zeros(4)
@@ -93,15 +94,16 @@ class Controller:
     def reset(self, measurement, t: float = 0.0) -> None:
         """Start at time t for a vehicle measured ``measurement``: integrals at 0, command filter on the
         measured roll and pitch, observers at rest (d_hat = 0)."""
-        entry.controller_reset(self.gains, self.state, _vector(measurement, (N_MEAS,), "measurement"), float(t))
+        meas = _vector(measurement, (N_MEAS,), "measurement")
+        entry.controller_reset(self.code, self.params, self.settings, self.state, meas, float(t))
         self.status = ST_OK
 
     def step(self, t: float, measurement, reference) -> np.ndarray:
         """Rotor thrust commands (N) at time t for ``measurement`` (N_MEAS,) and ``reference`` (4, 3)."""
         self.status = int(
             entry.controller_step(
-                self.codes,
-                self.gains,
+                self.code,
+                self.params,
                 self.settings,
                 self.state,
                 float(t),
@@ -117,19 +119,19 @@ class Controller:
 class Plant:
     """The plant of a configuration (its vehicle, rotor limits and disturbance), one control period at
     a time on its own clock t = k dt: ``reset()`` and ``step(thrusts)`` return the true measurement
-    (layout MS_*)."""
+    (layout MS_*). It steps as the kernel does (``simulation/step.py``), without the monitor."""
 
     def __init__(self, config=None):
         self.config = as_config(Config() if config is None else config)
-        spec = build_spec(self.config)
-        self._spec = spec
-        self.dt = self.config.simulation.dt
-        self.substeps = self.config.simulation.substeps
-        self.state = np.zeros(N_PLANT_STATE)
-        self.measurement = np.zeros(N_MEAS)
-        self.disturbance = np.zeros(6)  # the channel disturbances now (carried from step to step)
-        self.thrusts = np.zeros(4)  # what the rotors gave at the last step
-        self.inputs = np.zeros(4)  # the U1..U4 asked of them (instant rotors: the U they produced)
+        self._spec = build_spec(self.config)
+        settings = self.config.simulation.settings()
+        self.dt = settings.dt
+        self._world = world(self._spec, settings)
+        self._vehicle = entry.run_vehicle(self._world[10], False)
+        self._idle = entry.run_unjudged()
+        self.state, self.measurement = self._vehicle[0], self._vehicle[1]
+        self.thrusts, self.inputs = self._vehicle[5], self._vehicle[6]  # what the rotors gave; the U asked of them
+        self.disturbance = self._vehicle[7]  # the channel disturbances now (carried from step to step)
         self.k = 0  # control steps since the reset
         self.reset()
 
@@ -140,9 +142,7 @@ class Plant:
 
     def reset(self) -> np.ndarray:
         """Back to the configured initial state at t = 0; returns its measurement."""
-        s = self._spec
-        entry.disturbance_at(s.structure[CODE_DISTURBANCE], 0.0, s.dist, self.disturbance)
-        entry.plant_reset(s.structure[CODE_PLANT], s.x0, self.state, self.measurement)
+        entry.run_start(self._world, self._vehicle, self._spec.x0)
         self.k = 0
         return self.measurement.copy()
 
@@ -150,25 +150,18 @@ class Plant:
         """Apply the rotor thrust commands ``thrusts`` (4,) at the plant's time t for one control period;
         returns the measurement at t + dt. The rotors clip the commands to the plant's limits
         (``thrusts`` and ``inputs`` say what they gave)."""
-        s = self._spec
-        code = s.structure[CODE_PLANT]
-        entry.plant_actuate(code, self.state, s.plant, _vector(thrusts, (4,), "thrusts"), self.thrusts, self.inputs)
-        entry.plant_advance(
-            code,
-            self.state,
-            self.inputs,
-            self.t,
-            self.dt,
-            self.substeps,
-            s.plant,
-            s.seed,
-            s.structure[CODE_DISTURBANCE],
-            s.dist,
-            self.disturbance,
-            self.measurement,
+        f_cmd = _vector(thrusts, (4,), "thrusts")
+        code = entry.run_act(
+            self._world, self._vehicle, self._idle, self.k, self.k + 1, _NO_REFERENCE, f_cmd, _NO_DIAG, ST_OK
         )
+        if code != ST_OK:
+            raise ValueError(f"thrusts {f_cmd} ask the rotors for non-finite inputs; give 4 finite rotor thrusts (N)")
         self.k += 1
         return self.measurement.copy()
+
+
+_NO_REFERENCE, _NO_DIAG = np.zeros((4, 3)), np.full(N_DIAG, np.nan)
+"""What ``Plant.step`` hands the step for a controller's reference and diagnostics (unused without the monitor)."""
 
 
 class Reference:

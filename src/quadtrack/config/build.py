@@ -9,7 +9,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import layout as L
+from ..control import cascade
 from ..control.funnel import TR_FUNNEL
+from ..control.units import CASCADE, param_row
 from ..disturbances import DISTURBANCES
 from ..model.plants import PLANTS
 from ..references import REFERENCES
@@ -64,18 +66,18 @@ def build_spec(config: Config) -> RunSpec:
     d = config.controller.design()
     # every disturbance kind of the configuration ("none", "seed", "harmonic") is a row of the harmonic piece
     structure = Structure(
-        **d.codes(),
+        controller=CASCADE,
+        plant=PLANTS.by_name(config.plant.kind).code,
         reference=REFERENCES.by_name(config.reference.kind).code,
         disturbance=DISTURBANCES.by_name("harmonic").code,
-        plant=PLANTS.by_name(config.plant.kind).code,
     )
     check_structure(structure)
     return RunSpec(
         structure=structure,
         plant=config.plant.array(),
         model=config.model.resolve(config.plant).belief(),
-        gains=d.gain_rows(),
-        ctrl=config.controller.array(),
+        params=param_row(d.params(config.controller.array())),
+        funnel=d.funnel_rows(),
         ref=config.reference.array(),
         dist=config.disturbance.array(),
         x0=config.initial.array(),
@@ -97,11 +99,14 @@ def check_initial_funnel(spec: RunSpec) -> None:
     -delta+ rho0 < e(0) < delta- rho0 on x, y, z and psi of a loop on the funnel transform without
     the ``free_start`` option (phi and theta start on their command by construction of the command
     filter; a loop on the raw error is only monitored against its funnel)."""
+    if spec.structure.controller != CASCADE:
+        return  # only the cascade's funnel transform needs its funnel
     r = np.zeros((4, 3))
     reference_at(spec.structure.reference, 0.0, spec.ref, r)
-    transforms = (spec.structure.outer_transform,) * 3 + (spec.structure.inner_transform,) * 3
+    p, gains = spec.params, cascade.gain_rows(spec.params)
+    transforms = (p[cascade.CP_OUTER_TRANSFORM],) * 3 + (p[cascade.CP_INNER_TRANSFORM],) * 3
     for c, row in zip((0, 1, 2, 5), (0, 1, 2, 3)):
-        g = spec.gains[c]
+        g = gains[c]
         if transforms[c] != TR_FUNNEL or g[L.G_START] > 0.0:
             continue
         x0, x_d = spec.x0[c], r[row, 0]

@@ -22,6 +22,8 @@ import math
 import numpy as np
 
 from .. import layout as L
+from ..control import cascade
+from ..control.units import CASCADE
 from ..disturbances import PARAMETERS as DIST_PARAMETERS
 from ..simulation.entry import reference_at
 from ..simulation.run import RunSpec
@@ -30,6 +32,14 @@ REFERENCE_STEP = 0.01
 """Sampling step (s) of the reference's acceleration over the run."""
 
 _A, _B, _OFFSET = (DIST_PARAMETERS[0].index(n) for n in ("a", "b", "offset"))
+
+
+def tilt_bound(spec: RunSpec) -> float:
+    """The commanded tilt's bound of the run's controller: the cascade's ``tilt_max`` (the run's controller is
+    the cascade for every configuration), else no bound below a right angle."""
+    if spec.structure.controller != CASCADE:
+        return math.pi / 2
+    return float(spec.params[cascade.CP_CTRL + L.C_TILT_MAX])
 
 
 def reference_acceleration(spec: RunSpec, duration: float) -> np.ndarray:
@@ -50,13 +60,13 @@ def funnel_feasibility(spec: RunSpec, duration: float, start_offset=(0.0, 0.0, 0
     r = np.zeros((4, 3))
     reference_at(spec.structure.reference, 0.0, spec.ref, r)
     e0 = np.abs(spec.x0[:3] - r[:3, 0]) + np.abs(np.asarray(start_offset, dtype=float))
-    kappa = spec.gains[:3, L.G_KAPPA]
+    kappa = spec.funnel[:3, L.FN_KAPPA]
     dist = np.abs(spec.dist[:3, _A]) + np.abs(spec.dist[:3, _B]) + np.abs(spec.dist[:3, _OFFSET])
     a = reference_acceleration(spec, duration) + kappa**2 * e0 + dist
     m, g = spec.plant[L.P_MASS] * mass_scale, spec.plant[L.P_GRAV]
     need = m * math.sqrt(a[0] ** 2 + a[1] ** 2 + (g + a[2]) ** 2)
     tilt = math.atan2(math.hypot(a[0], a[1]), g + a[2])
-    tilt_max = spec.ctrl[L.C_TILT_MAX]
+    tilt_max = tilt_bound(spec)
     most, least = 4.0 * spec.plant[L.P_FMAX], 4.0 * spec.plant[L.P_FMIN]
     short = []
     if need > most:

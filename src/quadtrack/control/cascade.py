@@ -9,9 +9,10 @@ columns value, rate, acceleration):
   allocation) -> the U the controller believes the rotors produce (its belief's rotor limits)
   -> observers, reaching-law states and command filter stepped by Euler to t + dt.
 
-Every piece of the loops is chosen by a code of ``codes`` (the run's ``Structure``): the error transform
-and reaching law of each loop and the inner loop's attitude errors; the numbers are the gain rows
-``gains`` (6, N_GAIN) and the settings ``cfg`` (layout K_*, from ``setup``). Everything the controller
+Every piece of the loops is chosen by a code of its parameter row ``params`` (layout CP_*, ``pack``): the
+error transform and reaching law of each loop and the inner loop's attitude errors; the numbers are its
+loop settings and the gain rows (6, N_GAIN) of the same row, and the settings ``cfg`` (layout K_*, from
+``setup``). Everything the controller
 carries from one step to the next is in ``state`` (layout CS_*); what it computed is returned in
 ``diag`` (layout DG_*) for the monitor and the recorder. The same compiled functions serve the batch
 kernel and Python callers (``quadtrack.Controller``).
@@ -65,7 +66,10 @@ from ..layout import (
     MS_EULER,
     MS_R,
     MS_VEL,
+    N_CSTATE,
     N_CTRL,
+    N_GAIN,
+    N_KCFG,
     N_PLANT,
     P_ARM,
     P_FMAX,
@@ -85,16 +89,47 @@ from .funnel import TR_FUNNEL, bound_ratio, opening_width, performance_from_deca
 from .geometric import attitude_errors, collective_thrust
 from .reaching import reaching_law
 
-# Slots of ``codes`` the cascade reads (simulation.kernel.Structure).
-CODE_OUTER_TRANSFORM, CODE_OUTER_LAW, CODE_INNER_TRANSFORM, CODE_INNER_LAW, CODE_ATTITUDE = 0, 1, 2, 3, 6
+# --- the cascade's parameter row (its record's ``params``): the codes of its pieces, its loop settings
+# (layout C_*), then the six channels' gain rows (layout G_*), row after row ---------------------------
+CP_OUTER_TRANSFORM, CP_OUTER_LAW, CP_INNER_TRANSFORM, CP_INNER_LAW, CP_ATTITUDE = 0, 1, 2, 3, 4
+CP_CTRL = 5
+CP_GAINS = CP_CTRL + N_CTRL
+N_PARAM = CP_GAINS + 6 * N_GAIN
+N_CFG = N_KCFG
+"""Length of the settings ``setup`` computes (layout K_*)."""
+N_MEMORY = N_CSTATE
+"""Length of the state the cascade carries from step to step (layout CS_*)."""
+REPORTS_FUNNEL = True
+"""The cascade reports the funnel each channel's law holds itself to (DG_RHO, DG_BOUND)."""
+
+
+def pack(codes, ctrl, gains) -> np.ndarray:
+    """The parameter row (N_PARAM,) of the pieces' ``codes`` (outer transform, outer law, inner transform,
+    inner law, attitude errors), the loop settings ``ctrl`` (layout C_*) and the gain rows ``gains`` (6, N_GAIN)."""
+    row = np.zeros(N_PARAM)
+    row[CP_OUTER_TRANSFORM : CP_ATTITUDE + 1] = codes
+    row[CP_CTRL:CP_GAINS] = ctrl
+    row[CP_GAINS:N_PARAM] = np.asarray(gains, dtype=np.float64).reshape(-1)
+    return row
+
+
+def settings(params) -> np.ndarray:
+    """The loop settings (layout C_*) of a parameter row."""
+    return np.array(params[CP_CTRL:CP_GAINS])
 
 
 @jit
-def setup(ctrl, model, dt, cfg):
-    """The settings ``cfg`` (layout K_*) of a controller with loop settings ``ctrl`` (layout C_*), the
-    belief ``model`` (layout P_*) and control period dt: what ``step`` needs, computed once."""
+def gain_rows(params):
+    """The six channels' gain rows (6, N_GAIN) of the parameter row: a view, no copy."""
+    return params[CP_GAINS:N_PARAM].reshape((6, N_GAIN))
+
+
+@jit
+def setup(params, model, dt, cfg):
+    """The settings ``cfg`` (layout K_*) of the controller of parameter row ``params``, the belief
+    ``model`` (layout P_*) and control period dt: what ``step`` needs, computed once."""
     for i in range(N_CTRL):
-        cfg[K_CTRL + i] = ctrl[i]
+        cfg[K_CTRL + i] = params[CP_CTRL + i]
     for i in range(N_PLANT):
         cfg[K_MODEL + i] = model[i]
     body = rigid_body(model)
@@ -103,7 +138,7 @@ def setup(ctrl, model, dt, cfg):
     for c in range(6):
         cfg[K_GIN + c] = input_gain(model, c)
     cfg[K_DT] = dt
-    cfg[K_TAN_TILT] = math.tan(ctrl[C_TILT_MAX])
+    cfg[K_TAN_TILT] = math.tan(params[CP_CTRL + C_TILT_MAX])
 
 
 @jit
@@ -114,10 +149,11 @@ def _belief(cfg):
 
 
 @jit
-def reset(gains, state, meas, t0):
+def reset(params, cfg, state, meas, t0):
     """The state at time t0 for a vehicle measured ``meas``: integrals at 0, the command filter on the
     measured roll and pitch at rest, and every observer at rest, z(0) = -L x2(0) so that d_hat(0) = 0
     (controller-math section 7)."""
+    gains = gain_rows(params)
     state[:] = 0.0
     for c in range(6):
         state[CS_ZOBS + c] = -gains[c, G_LOBS] * meas[MS_VEL + c]
@@ -139,14 +175,14 @@ def funnels(t, gains, out):
 
 
 @jit
-def _failure(codes, e_seen, bnd, gains):
+def _failure(outer_tr, inner_tr, e_seen, bnd, gains):
     """Why a control law gave up: an error it saw was not a number (a non-finite measurement or
     reference), or left the funnel of a funnel-transformed loop, or else a gain was about to overflow."""
     for c in range(6):
         if not math.isfinite(e_seen[c]):
             return ST_NONFINITE
     for c in range(6):
-        if codes[CODE_OUTER_TRANSFORM if c < 3 else CODE_INNER_TRANSFORM] == TR_FUNNEL:
+        if (outer_tr if c < 3 else inner_tr) == TR_FUNNEL:
             if bound_ratio(e_seen[c], bnd[c, 0], gains[c, G_DPLUS], gains[c, G_DMINUS]) >= 1.0:
                 return ST_FUNNEL_EXIT
     return ST_GAIN_OVERFLOW
@@ -292,14 +328,15 @@ def _winds_up(law, s, e, gains, c, z, dz, shortfall):
 
 
 @jit
-def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
+def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace()``."""
     fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
-    outer_tr, outer_law = codes[CODE_OUTER_TRANSFORM], codes[CODE_OUTER_LAW]
-    inner_tr, inner_law = codes[CODE_INNER_TRANSFORM], codes[CODE_INNER_LAW]
-    att_code = codes[CODE_ATTITUDE]
+    gains = gain_rows(params)
+    outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
+    inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
+    att_code = int(params[CP_ATTITUDE])
     wn, dt = cfg[K_CTRL + C_FILTER_WN], cfg[K_DT]
     drift(meas, _belief(cfg), fm)
     tau = t - state[CS_T0]
@@ -405,5 +442,5 @@ def step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, work):
     state[CS_FILTER], state[CS_FILTER + 1] = command_filter.step(phi_f, phi_fd, phi_cmd, wn, dt)
     state[CS_FILTER + 2], state[CS_FILTER + 3] = command_filter.step(theta_f, theta_fd, theta_cmd, wn, dt)
     if not ok:
-        return _failure(codes, e_seen, bnd, gains)
+        return _failure(outer_tr, inner_tr, e_seen, bnd, gains)
     return ST_OK

@@ -29,8 +29,10 @@ from ..layout import (
     G_RHOINF,
     G_START,
     G_WDECAY,
+    N_FUNNEL,
     N_GAIN,
 )
+from . import cascade
 from .funnel import TRANSFORM_NAMES
 from .geometric import ATTITUDE_NAMES
 from .reaching import PARAMETERS, REACHING_NAMES
@@ -157,15 +159,21 @@ class Design:
             )
 
     def gain_rows(self) -> np.ndarray:
+        """The six channels' gain rows (6, N_GAIN), outer loop first."""
         return np.vstack([self.outer.rows(), self.inner.rows()])
 
-    def codes(self) -> dict:
-        """The kernel-structure fields this design sets (``simulation.kernel.Structure``), by name."""
-        (ot, ol), (it, il) = self.outer.codes(), self.inner.codes()
-        return {
-            "outer_transform": ot,
-            "outer_law": ol,
-            "inner_transform": it,
-            "inner_law": il,
-            "attitude": ATTITUDE_NAMES.index(self.attitude),
-        }
+    def codes(self) -> tuple:
+        """The codes of the pieces: outer transform, outer law, inner transform, inner law, attitude errors."""
+        return (*self.outer.codes(), *self.inner.codes(), ATTITUDE_NAMES.index(self.attitude))
+
+    def params(self, ctrl) -> np.ndarray:
+        """The cascade's parameter row (``cascade.pack``) with the loop settings ``ctrl`` (layout C_*)."""
+        return cascade.pack(self.codes(), ctrl, self.gain_rows())
+
+    def funnel_rows(self) -> np.ndarray:
+        """The prescribed funnel (6, N_FUNNEL) of its six channels, outer loop first: what the monitor
+        judges the run against."""
+        rows = np.zeros((6, N_FUNNEL))
+        for c, fn in enumerate(self.outer.funnels + self.inner.funnels):
+            rows[c] = fn.rho0, fn.rhoinf, fn.kappa, fn.delta_plus, fn.delta_minus
+        return rows

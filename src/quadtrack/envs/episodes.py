@@ -7,12 +7,14 @@ Episode i after a reset with seed S flies the draws of run i of the Monte-Carlo 
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from ..config import Config, build_spec, read
 from ..control.presets import ROTOR_BUDGET
 from ..layout import (
+    N_DIAG,
     N_DIST,
     N_MEAS,
     N_NOISE,
@@ -29,6 +31,7 @@ from ..layout import (
 from ..montecarlo import StudyConfig, draw, perturbed
 from ..simulation import entry
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
+from ..simulation.stepped import world
 from . import entry as task_entry
 from .task import (
     N_OBS,
@@ -156,60 +159,53 @@ class Vehicle:
             setattr(self, name, a)
         self.preview = np.zeros((N_PREVIEW, 4, 3))
         self.f_cmd, self.u = np.zeros(4), np.zeros(4)
-        self.k, self.seed, self.sensed = 0, 0, False
+        fresh = entry.run_vehicle(0, False)
+        self._scratch, self._pwork = fresh[4], fresh[8]  # the sensors' and the integrator's scratch
+        self._idle, self._diag = entry.run_unjudged(), np.full(N_DIAG, np.nan)
+        self.k, self.seed = 0, 0
+        self.world: tuple = ()
 
     @property
     def t(self) -> float:
         """The vehicle's time k dt (a product, as in the kernel)."""
         return self.k * self.scenario.settings.dt
 
+    @property
+    def vehicle(self) -> tuple:
+        """Its rows as the ``step.vehicle`` tuple."""
+        return self.ps, self.meas, self.seen, self.history, self._scratch, self.f, self.u, self.d, self._pwork
+
     def start(self, spec) -> None:
-        """Start the episode ``spec`` (a ``RunSpec``) at t = 0."""
-        codes = self.scenario.codes
+        """Start the episode ``spec`` (a ``RunSpec``) at t = 0 (``step.start``)."""
+        s = self.scenario
         self.plant[:], self.dist[:], self.noise[:] = spec.plant, spec.dist, spec.noise
         self.seed, self.k = spec.seed, 0
-        self.sensed = self.scenario.delay > 0 or bool(np.any(spec.noise != 0.0))
-        entry.disturbance_at(codes[2], 0.0, self.dist, self.d)
-        entry.plant_reset(codes[0], spec.x0, self.ps, self.meas)
+        self.world = world(replace(spec, plant=self.plant, dist=self.dist, noise=self.noise), s.settings)
+        entry.run_start(self.world, self.vehicle, spec.x0)
         self.f[:] = 0.0
-        self._sense()
+        entry.reference_at(s.codes[1], 0.0, s.spec.ref, self.r)
+        self._observe()
 
     def step(self, action) -> tuple:
-        """One control period with the normalised ``action`` (4,) float32; returns (reward, status code)."""
+        """One control period with the normalised ``action`` (4,) float32 (``step.act``, unjudged, then
+        ``step.perceive``); returns (reward, status code)."""
         s = self.scenario
-        codes, dt = s.codes, s.settings.dt
         task_entry.thrust_commands(action, s.task, self.f_cmd)
-        entry.plant_actuate(codes[0], self.ps, self.plant, self.f_cmd, self.f, self.u)
-        entry.plant_advance(
-            codes[0],
-            self.ps,
-            self.u,
-            self.k * dt,
-            dt,
-            s.settings.n_sub,
-            self.plant,
-            self.seed,
-            codes[2],
-            self.dist,
-            self.d,
-            self.meas,
-        )
+        v = self.vehicle
+        moved = entry.run_act(self.world, v, self._idle, self.k, self.k + 1, self.r, self.f_cmd, self._diag, ST_OK)
         self.k += 1
-        status = int(entry.monitor_status(self.meas))
-        self._sense()
+        status = int(entry.run_perceive(self.world, v, self.k, self.r)) if moved == ST_OK else int(moved)
+        self._observe()
         reward = task_entry.step_reward(self.meas, self.r, self.f, s.task) if status == ST_OK else -s.task[TK_PENALTY]
         return float(reward), status
 
-    def _sense(self) -> None:
-        """The sensed measurement, the reference and its preview at the vehicle's time, the observation."""
+    def _observe(self) -> None:
+        """The observation at the vehicle's time from the sensed measurement (the true one without
+        sensors), the reference and its preview."""
         s = self.scenario
-        if self.sensed:
-            code = s.codes[0]
-            entry.sensed_measurement(code, self.meas, self.noise, self.seed, self.k, s.delay, self.history, self.seen)
-        else:
+        if not self.world[11]:
             self.seen[:] = self.meas
         code, refp, t = s.codes[1], s.spec.ref, self.t
-        entry.reference_at(code, t, refp, self.r)
         for i in range(N_PREVIEW):
             entry.reference_at(code, t + (i + 1) * PREVIEW_STEP, refp, self.preview[i])
         task_entry.observation(self.seen, self.r, self.preview, self.obs)

@@ -106,7 +106,6 @@ class TrackingVectorEnv(VectorEnv):
             a["ps"],
             a["meas"],
             a["seen"],
-            self.scenario.delay,
             a["history"],
             a["d"],
             a["r"],

@@ -19,8 +19,6 @@ reads it: it reads the measurement (layout MS_*), which any plant can fill.
 ``model/plants.py`` dispatches to them by the plant's code.
 """
 
-import numpy as np
-
 from ..jit import jit
 from ..layout import (
     MS_EULER_RATE,
@@ -28,7 +26,6 @@ from ..layout import (
     MS_R,
     N_OBSERVABLE,
     N_STATE,
-    N_WORK,
     P_ARM,
     P_FMAX,
     P_FMIN,
@@ -118,16 +115,3 @@ def measure_state(ps, out):
 def measurement_of(obs, out):
     """The measurement of the 12 observables ``obs``: ``observe`` with their ``attitude_trig``."""
     observe(obs, attitude_trig(obs[3], obs[4], obs[5]), out)
-
-
-@jit
-def workspace():
-    """Scratch arrays of every plant's ``advance``: six of length N_WORK (integrator.rk4's six)."""
-    return (
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-    )

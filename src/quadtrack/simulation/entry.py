@@ -1,5 +1,5 @@
 """The units compiled as entry points for Python callers: ``quadtrack.Controller``, ``quadtrack.Plant``,
-the stepped simulation (``simulation/stepped.py``) and the configuration's start check.
+the stepped simulation (``simulation/stepped.py``), the environments and the configuration's start check.
 
 Each is the kernel's own unit (the same source, so the same arithmetic) behind a cached wrapper: a
 process loads it from numba's cache instead of compiling it. The wrappers close over the digest of the
@@ -9,16 +9,15 @@ recompiles them. Scratch arrays are allocated inside, which keeps the calls' arg
 
 import numpy as np
 
-from ..control import cascade
+from ..control import cascade, units
 from ..disturbances import disturbance, sources
 from ..jit import cached_jit, core_digest
 from ..layout import N_OBSERVABLE
 from ..model import plants
 from ..model.dynamics import rigid_body
-from ..model.seed_plant import workspace
+from ..model.integrator import workspace
 from ..references import reference
-from . import monitor
-from .recorder import record
+from . import monitor, step
 from .sensors import sense
 
 
@@ -36,22 +35,22 @@ def _entries(compiled_from):
         disturbance(code, t, p, sources(p), out)
 
     @cached_jit
-    def controller_setup(ctrl, model, dt, cfg):
-        """``cascade.setup``."""
+    def controller_setup(code, params, model, dt, cfg):
+        """``units.setup``: the settings of controller ``code``."""
         _ = compiled_from
-        cascade.setup(ctrl, model, dt, cfg)
+        units.setup(code, params, model, dt, cfg)
 
     @cached_jit
-    def controller_reset(gains, state, meas, t0):
-        """``cascade.reset``."""
+    def controller_reset(code, params, cfg, state, meas, t0):
+        """``units.reset``: the state of controller ``code`` at t0."""
         _ = compiled_from
-        cascade.reset(gains, state, meas, t0)
+        units.reset(code, params, cfg, state, meas, t0)
 
     @cached_jit
-    def controller_step(codes, gains, cfg, state, t, meas, r, f_cmd, diag):
-        """``cascade.step`` with its own scratch arrays; returns the step's status code."""
+    def controller_step(code, params, cfg, state, t, meas, r, f_cmd, diag):
+        """``units.step``: one step of controller ``code`` with its own scratch arrays; returns its status."""
         _ = compiled_from
-        return cascade.step(codes, gains, cfg, state, t, meas, r, f_cmd, diag, cascade.workspace())
+        return units.step(code, params, cfg, state, t, meas, r, f_cmd, diag)
 
     @cached_jit
     def funnel_bounds(t, gains, out):
@@ -92,19 +91,11 @@ def _entries(compiled_from):
         return monitor.state_status(meas)
 
     @cached_jit
-    def monitor_sample(m, k, t, meas, r, diag, gains, out):
-        """``monitor.sample``."""
+    def monitor_prescribe(t, funnel, diag):
+        """``monitor.prescribe``; returns ``diag``."""
         _ = compiled_from
-        monitor.sample(m, k, t, meas, r, diag, gains, out)
-
-    @cached_jit
-    def monitor_actuation(m, k, f, u, u_prev, clipped):
-        """``monitor.actuation``; returns whether the inputs are finite (folded in only then)."""
-        _ = compiled_from
-        if not monitor.finite_inputs(u):
-            return False
-        monitor.actuation(m, k, f, u, u_prev, clipped)
-        return True
+        monitor.prescribe(t, funnel, diag)
+        return diag
 
     @cached_jit
     def monitor_start(m):
@@ -119,10 +110,40 @@ def _entries(compiled_from):
         monitor.finish(m, code, t)
 
     @cached_jit
-    def record_row(row, t, meas, r, diag, u, f, d):
-        """``recorder.record``."""
+    def run_world(plant_code, ref_code, dist_code, plant, refp, dist, sigma, seed, dt, nsub):
+        """``step.world``."""
         _ = compiled_from
-        record(row, t, meas, r, diag, u, f, d)
+        return step.world(plant_code, ref_code, dist_code, plant, refp, dist, sigma, seed, dt, nsub)
+
+    @cached_jit
+    def run_vehicle(delay, with_sensors):
+        """``step.vehicle``."""
+        _ = compiled_from
+        return step.vehicle(delay, with_sensors)
+
+    @cached_jit
+    def run_unjudged():
+        """``step.unjudged``."""
+        _ = compiled_from
+        return step.unjudged()
+
+    @cached_jit
+    def run_start(world, vehicle, x0):
+        """``step.start``."""
+        _ = compiled_from
+        step.start(world, vehicle, x0)
+
+    @cached_jit
+    def run_perceive(world, vehicle, k, r):
+        """``step.perceive``."""
+        _ = compiled_from
+        return step.perceive(world, vehicle, k, r)
+
+    @cached_jit
+    def run_act(world, vehicle, judge, k, nstep, r, f_cmd, diag, code):
+        """``step.act``."""
+        _ = compiled_from
+        return step.act(world, vehicle, judge, k, nstep, r, f_cmd, diag, code)
 
     return (
         reference_at,
@@ -136,11 +157,15 @@ def _entries(compiled_from):
         plant_advance,
         sensed_measurement,
         monitor_status,
-        monitor_sample,
-        monitor_actuation,
+        monitor_prescribe,
         monitor_start,
         monitor_finish,
-        record_row,
+        run_world,
+        run_vehicle,
+        run_unjudged,
+        run_start,
+        run_perceive,
+        run_act,
     )
 
 
@@ -156,9 +181,13 @@ def _entries(compiled_from):
     plant_advance,
     sensed_measurement,
     monitor_status,
-    monitor_sample,
-    monitor_actuation,
+    monitor_prescribe,
     monitor_start,
     monitor_finish,
-    record_row,
+    run_world,
+    run_vehicle,
+    run_unjudged,
+    run_start,
+    run_perceive,
+    run_act,
 ) = _entries(core_digest())

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..control.funnel import bound_ratio
+from ..control.funnel import bound_ratio, performance
 from ..jit import jit
 from ..layout import (
     DG_ATT,
@@ -19,10 +19,12 @@ from ..layout import (
     DG_LIMITED,
     DG_REOPEN,
     DG_RHO,
+    FN_DMINUS,
+    FN_DPLUS,
+    FN_KAPPA,
+    FN_RHO0,
+    FN_RHOINF,
     FUNNEL_CLOSED,
-    G_DMINUS,
-    G_DPLUS,
-    G_RHOINF,
     M_E0,
     M_FUNNEL_EXITS,
     M_FUNNEL_LATE,
@@ -134,7 +136,15 @@ def true_error(meas, r, diag, c):
 
 
 @jit
-def sample(m, k, t, meas, r, diag, gains, out):
+def prescribe(t, funnel, diag):
+    """The prescribed funnel's rho(t) (``funnel`` (6, N_FUNNEL), layout FN_*) into the diagnostics (DG_RHO)
+    of a controller that holds itself to no funnel of its own: it is judged against the run's."""
+    for c in range(6):
+        diag[DG_RHO + c] = performance(t, funnel[c, FN_RHO0], funnel[c, FN_RHOINF], funnel[c, FN_KAPPA])[0]
+
+
+@jit
+def sample(m, k, t, meas, r, diag, funnel, out):
     """Fold the sample of control step k (time t) into ``m``: every channel's true error against the
     funnel ``diag`` reports (``out`` (6,) bool: which channel is outside, updated), the re-opened and
     widened funnels of the laws (DG_REOPEN, DG_BOUND against DG_RHO), the thrust extraction's limit and
@@ -147,15 +157,15 @@ def sample(m, k, t, meas, r, diag, gains, out):
             t,
             k,
             diag[DG_RHO + c],
-            gains[c, G_RHOINF],
-            gains[c, G_DPLUS],
-            gains[c, G_DMINUS],
+            funnel[c, FN_RHOINF],
+            funnel[c, FN_DPLUS],
+            funnel[c, FN_DMINUS],
             out[c],
         )
     widened = False
     for c in range(6):
         # False for NaN: a law without the slot
-        widened = widened or diag[DG_BOUND + c] - diag[DG_RHO + c] > WIDENED_SHARE * gains[c, G_RHOINF]
+        widened = widened or diag[DG_BOUND + c] - diag[DG_RHO + c] > WIDENED_SHARE * funnel[c, FN_RHOINF]
         if diag[DG_REOPEN + c] > 0.0:
             m[M_RECOVERIES + c] += 1.0
             if math.isnan(m[M_T_RECOVER_FIRST]):

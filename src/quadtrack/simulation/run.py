@@ -8,13 +8,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..control.units import N_CPARAM
 from ..layout import (
     M_N_SAMPLES,
     M_T_END,
     M_T_STATUS,
-    N_CTRL,
     N_DIST,
-    N_GAIN,
+    N_FUNNEL,
     N_METRIC,
     N_NOISE,
     N_PLANT,
@@ -66,8 +66,8 @@ class RunSpec:
     structure: Structure
     plant: np.ndarray  # (N_TRUTH,) truth
     model: np.ndarray  # (N_PLANT,) the controller's belief
-    gains: np.ndarray  # (6, N_GAIN)
-    ctrl: np.ndarray  # (N_CTRL,)
+    params: np.ndarray  # (N_CPARAM,) the controller's parameter row (its module's layout)
+    funnel: np.ndarray  # (6, N_FUNNEL) the prescribed funnel the monitor judges the run against
     ref: np.ndarray  # (N_REF,)
     dist: np.ndarray  # (6, N_DIST)
     x0: np.ndarray  # (12,)
@@ -81,8 +81,8 @@ class RunSpec:
         shapes = {
             "plant": (N_TRUTH,),
             "model": (N_PLANT,),
-            "gains": (6, N_GAIN),
-            "ctrl": (N_CTRL,),
+            "params": (N_CPARAM,),
+            "funnel": (6, N_FUNNEL),
             "ref": (N_REF,),
             "dist": (6, N_DIST),
             "x0": (N_STATE,),
@@ -129,7 +129,7 @@ def simulate_batch(specs, settings: SimSettings = SimSettings(), record=()) -> B
     codes = np.array([tuple(s.structure) for s in specs], dtype=np.int64)
     stack = {
         name: np.ascontiguousarray(np.stack([getattr(s, name) for s in specs]), dtype=np.float64)
-        for name in ("plant", "model", "gains", "ctrl", "ref", "dist", "x0", "noise")
+        for name in ("plant", "model", "params", "funnel", "ref", "dist", "x0", "noise")
     }
     seeds = np.array([s.seed for s in specs], dtype=np.int64)
     record = tuple(int(i) for i in record)
@@ -144,8 +144,8 @@ def simulate_batch(specs, settings: SimSettings = SimSettings(), record=()) -> B
         codes,
         stack["plant"],
         stack["model"],
-        stack["gains"],
-        stack["ctrl"],
+        stack["params"],
+        stack["funnel"],
         stack["ref"],
         stack["dist"],
         settings.array(),

@@ -1,0 +1,107 @@
+"""The compiled controllers, chosen by code as the plants are: one module and one record each.
+
+A compiled controller is a module with the lengths of its three arrays and four compiled functions
+(``docs/architecture.md``, "A controller"):
+
+- ``N_PARAM``, ``N_CFG``, ``N_MEMORY``: the lengths it uses of its parameter row (a run carries
+  ``N_CPARAM``, the longest), of its settings and of the state it carries from step to step;
+- ``REPORTS_FUNNEL``: whether its step reports the funnel it holds itself to (DG_RHO, DG_BOUND); when
+  False the monitor writes the run's prescribed funnel into DG_RHO after each step;
+- ``setup(params, model, dt, cfg)``: its settings from its parameter row, the belief ``model`` (layout
+  P_*) and the control period, computed once;
+- ``reset(params, cfg, state, meas, t0)``: its state at time t0 for the measurement ``meas`` (MS_*);
+- ``step(params, cfg, state, t, meas, r, f_cmd, diag, work) -> status``: rotor thrust commands into
+  ``f_cmd`` (4), diagnostics into ``diag`` (layout DG_*, NaN where it has none), the state advanced to
+  t + dt; returns ST_OK or why it gave up;
+- ``workspace()``: its scratch arrays, of any shape (allocated once per run by the kernel).
+
+The kernel flies each one in its own copy of the run's loop (``simulation/kernel.py``), so its
+arrays can be of its own shapes; the dispatches below, derived from the records, serve Python
+(``simulation/entry.py``) with a fresh workspace per call. An unknown code gives NaN.
+"""
+
+import math
+import types
+
+import numpy as np
+
+from ..jit import jit
+from ..layout import ST_NONFINITE
+from ..piece import Piece, Table, dispatcher
+from . import cascade
+
+
+@jit
+def _unknown_setup(params, model, dt, cfg):
+    cfg[:] = math.nan
+
+
+@jit
+def _unknown_reset(params, cfg, state, meas, t0):
+    state[:] = math.nan
+
+
+@jit
+def _unknown_step(params, cfg, state, t, meas, r, f_cmd, diag):
+    f_cmd[:] = math.nan
+    return ST_NONFINITE
+
+
+def _step_with_workspace(params, cfg, state, t, meas, r, f_cmd, diag):
+    return step(params, cfg, state, t, meas, r, f_cmd, diag, workspace())  # noqa: F821 - the copy's globals
+
+
+def _with_workspace(module) -> types.FunctionType:
+    """``module.step`` with a fresh ``module.workspace()``: one signature for every controller (a copy of
+    ``_step_with_workspace`` whose globals name that module's functions)."""
+    scope = {"__name__": __name__, "step": module.step, "workspace": module.workspace}
+    return jit(types.FunctionType(_step_with_workspace.__code__, scope, f"step_{module.__name__.rsplit('.', 1)[-1]}"))
+
+
+CONTROLLER = "controller"
+CONTROLLERS = Table(
+    CONTROLLER,
+    (
+        Piece(
+            CONTROLLER,
+            "cascade",
+            0,
+            _with_workspace(cascade),
+            "the two-loop cascade of per-channel laws: error transform, surface, reaching law, observer",
+            module=cascade,
+        ),
+    ),
+    _unknown_step,
+)
+"""The registry records of the compiled controllers: each names its module (the record's function is its
+``step`` with a fresh workspace)."""
+
+CASCADE = CONTROLLERS.by_name("cascade").code
+"""The code of the two-loop cascade, which flies every design of the configuration."""
+
+N_CPARAM = max(p.module.N_PARAM for p in CONTROLLERS.pieces)
+"""Length of a run's controller parameter row: the longest any controller uses."""
+
+
+def param_row(params) -> np.ndarray:
+    """A controller's parameters (at most N_CPARAM) as a run's row: zero beyond them."""
+    params = np.asarray(params, dtype=np.float64).reshape(-1)
+    if params.shape[0] > N_CPARAM:
+        raise ValueError(f"a controller's parameter row has at most {N_CPARAM} values, got {params.shape[0]}")
+    row = np.zeros(N_CPARAM)
+    row[: params.shape[0]] = params
+    return row
+
+
+N_CCFG = max(p.module.N_CFG for p in CONTROLLERS.pieces)
+"""Length of the settings array Python callers hold: the longest any controller uses."""
+N_CMEMORY = max(p.module.N_MEMORY for p in CONTROLLERS.pieces)
+"""Length of the state array Python callers hold: the longest any controller uses."""
+
+setup = dispatcher({p.code: p.module.setup for p in CONTROLLERS.pieces}, _unknown_setup)
+"""``setup(code, params, model, dt, cfg)``: the settings of controller ``code``."""
+reset = dispatcher({p.code: p.module.reset for p in CONTROLLERS.pieces}, _unknown_reset)
+"""``reset(code, params, cfg, state, meas, t0)``: the state of controller ``code`` at t0."""
+step = CONTROLLERS.dispatch
+"""``step(code, params, cfg, state, t, meas, r, f_cmd, diag)``: one step of controller ``code`` with a
+fresh workspace; returns its status."""
