@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadtrack.adapters import rotorpy as adapter
-from quadtrack.control.presets import KINDS
+from quadtrack.control.controllers import CONTROLLERS as NAMED
 from quadtrack.layout import CHANNELS, DG_E, DG_RHO, ST_FUNNEL_EXIT, ST_OK
 
 SIM_RATE = 1000
@@ -35,7 +35,7 @@ FIGURE_EIGHT = {"A": 1.0, "B": 0.5, "a": 0.8, "b": 1.6, "height": 0.5}
 """RotorPy's TwoDLissajous parameters of the figure-eight."""
 ROTORPY_SE3 = "SE3Control"
 """The name of RotorPy's own geometric controller in the table."""
-CONTROLLERS = (*KINDS, ROTORPY_SE3)
+CONTROLLERS = (*NAMED, ROTORPY_SE3)
 
 
 @dataclass

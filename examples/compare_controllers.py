@@ -13,11 +13,11 @@ import tempfile
 from pathlib import Path
 
 import quadtrack
-from quadtrack.control.presets import KINDS
+from quadtrack.control.controllers import CONTROLLERS
 
 # %% the scenario and the controllers: every base preset, the same configuration otherwise
 SCENARIO = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 5.0}}
-runs = quadtrack.simulate_many([{**SCENARIO, "controller": {"name": name}} for name in KINDS], record=True)
+runs = quadtrack.simulate_many([{**SCENARIO, "controller": {"name": name}} for name in CONTROLLERS], record=True)
 
 # %% the table
 print(f"{'controller':10} {'status':7} {'mean |e| x':>10} {'y':>7} {'z':>7} {'psi':>7} {'thrust (N)':>13} {'tilt':>6}")

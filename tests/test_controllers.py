@@ -8,6 +8,7 @@ import pytest
 from quadtrack import layout as L
 from quadtrack.config import Config, build_spec
 from quadtrack.control import presets
+from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.control.design import Design
 from quadtrack.control.geometric import euler_errors, geometric_errors
 from quadtrack.control.reaching import REACHING_NAMES, reaching_law
@@ -17,7 +18,7 @@ from quadtrack.study import run_study
 from quadtrack.tuning import failure
 from quadtrack.units import measurement
 
-BASES = tuple(presets.KINDS)
+BASES = tuple(CONTROLLERS)
 SEED_TUNED = tuple(f"{n}{presets.SEED_TUNED_SUFFIX}" for n in BASES)
 OBSERVERLESS = tuple(n for n in presets.PRESETS if n.endswith("-observer"))
 ALL = tuple(presets.PRESETS)

@@ -8,7 +8,7 @@ import pytest
 
 from quadtrack.cli import main
 from quadtrack.config import Config, build_spec
-from quadtrack.control.presets import KINDS
+from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.envelope import AXES, Axis, envelope, markdown
 from quadtrack.metrics import run_metrics
 from quadtrack.simulation.run import simulate
@@ -24,7 +24,7 @@ def _config(name, **changes):
     return Config(**data)
 
 
-@pytest.mark.parametrize("name", KINDS)
+@pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_a_cell_is_the_run_of_its_start_and_mass(name):
     axes = (Axis("x", ("dx0",), 0.95, "m"), Axis("tilt", ("dphi0", "dtheta0"), 0.2, "rad"))
     env = envelope({name: _config(name)}, axes, points=3, masses=(0.8, 1.2), mass_points=2)

@@ -10,7 +10,8 @@ from pydantic import ValidationError
 
 import quadtrack
 from quadtrack import layout as L
-from quadtrack.control.presets import PRESETS, ROBUST_FUNNEL
+from quadtrack.control.controllers import ROBUST_FUNNEL
+from quadtrack.control.presets import PRESETS
 from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo.rows import run_row
 

@@ -156,9 +156,10 @@ def test_reproduce_json_has_the_documented_shape(tmp_path):
             assert key in m
     assert "settings" in data
     # the gains flown are recorded, resolved: the defaults' robust gains, and the seed-tuned variant's
-    from quadtrack.control.presets import GAINS, ROBUST, SEED_TUNED
+    from quadtrack.control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
 
-    for name, gains in (("eerl", GAINS[ROBUST]["eerl"]), ("eerl-seedtuned", GAINS[SEED_TUNED]["eerl"])):
+    for name, gain_set in (("eerl", ROBUST), ("eerl-seedtuned", SEED_TUNED)):
+        gains = CONTROLLERS["eerl"].gain_sets[gain_set]
         flown = data["settings"]["designs"][f"disturbed/{name}"]
         assert flown["outer"]["observer_gain"] == gains["outer"]["L"]
         assert flown["inner"]["law_params"]["k"] == gains["inner"]["k"]

@@ -10,7 +10,7 @@ import pytest
 from quadtrack import config as cfg
 from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
-from quadtrack.control.presets import KINDS
+from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo import StudyConfig, draw
 from quadtrack.scenario_sets import drawn_set, with_design
@@ -88,7 +88,7 @@ def test_the_objective_keeps_success_as_a_constraint():
     assert s.objective < late.objective < stopped.objective  # any pass beats any failure; fewer failures win
 
 
-@pytest.mark.parametrize("name", KINDS)
+@pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_unit_coordinates_invert_the_ranges(name):
     u = np.linspace(0.0, 1.0, sum(len(sp) for sp in SPACES[name].values()))
     np.testing.assert_allclose(unit_of(name, gains_at(name, u)), u, atol=1e-12)
@@ -114,7 +114,7 @@ def test_the_held_out_set_shares_no_draw_with_training(study_file):
     assert x0.isdisjoint(tuple(s.x0) for s in test.specs("pid"))
 
 
-@pytest.mark.parametrize("name", KINDS)
+@pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_tuning_is_seeded_and_resumes_where_it_stopped(name, study_file, tmp_path):
     train = _train(study_file)
     whole = tune(name, train, evaluations=6, population=2, seed=3)
@@ -201,7 +201,7 @@ def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file
 
 
 @pytest.mark.parametrize("folder", ["robust-tuned", "robust-tuned-varied"])
-@pytest.mark.parametrize("name", KINDS)
+@pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_the_published_robust_gains_fly_as_they_are(name, folder):
     """examples/<folder>/<controller>.toml (docs/tuning.md): a configuration of that controller on the
     [0, 15] N rotors, whose nominal run succeeds."""
@@ -212,7 +212,7 @@ def test_the_published_robust_gains_fly_as_they_are(name, folder):
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
 
 
-@pytest.mark.parametrize("name", KINDS)
+@pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
     """examples/realistic-tuned/<controller>.toml (docs/tuning.md): that controller on the realistic seed
     vehicle (rigid body, 15 ms rotor lag, aerodynamics, sensor noise), whose nominal run succeeds."""
@@ -224,9 +224,9 @@ def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
 
 
-@pytest.mark.parametrize("name", KINDS)
+@pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_the_presets_defaults_are_the_published_robust_gains(name):
-    """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (presets.GAINS[ROBUST]):
+    """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (its record's robust gain set):
     the TOML's run without its gain tables is the same run, to the bit; ``<name>-seedtuned`` flies others."""
     data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / "robust-tuned" / f"{name}.toml")
     untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
@@ -255,5 +255,5 @@ def test_the_example_training_files_draw_the_rotors_and_the_reference():
         assert lo <= values[column].min() < values[column].max() <= hi and np.ptp(values[column]) > 0.5 * (hi - lo)
     for file in ("robust-tune.toml", "robust-tune-varied.toml", "realistic-tune.toml", "montecarlo-realistic.toml"):
         study = drawn_set(StudyConfig.model_validate(cfg.read(examples / file)), 32, 0)
-        for name in KINDS:
+        for name in CONTROLLERS:
             study.check(name)

@@ -39,14 +39,14 @@ import quadtrack
 from quadtrack import config as cfg
 from quadtrack import layout as L
 from quadtrack.config import Config
-from quadtrack.control.presets import GAINS, ROBUST, SEED_TUNED
+from quadtrack.control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
 from quadtrack.scenarios import REALISTIC_PLANT, SCENARIOS, scenario_config
 from quadtrack.units import Controller, Plant, Reference
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 LAGS = (0.0, 0.001, 0.002, 0.005, 0.010, 0.015, 0.025)
-SEED = GAINS[SEED_TUNED]
+SEED = {name: r.gain_sets[SEED_TUNED] for name, r in CONTROLLERS.items()}
 """The seed-tuned gains: the gains this study explains (docs/tuning.md)."""
 SWEPT = (
     "ppstsmc-seedtuned",
@@ -160,7 +160,7 @@ def phase_margin(kp1: float, kp2: float, beta: float, sigma: float, tau: float, 
 
 
 SIGMAS = (0.01, 0.1, 0.38, 1.0, 3.0, 7.0, 15.0, 30.0, 60.0)
-_PP, _STA, _RB = SEED["ppstsmc"]["inner"], SEED["sta"]["inner"], GAINS[ROBUST]["ppstsmc"]["inner"]
+_PP, _STA, _RB = SEED["ppstsmc"]["inner"], SEED["sta"]["inner"], CONTROLLERS["ppstsmc"].gain_sets[ROBUST]["inner"]
 LAWS = {
     "ppstsmc inner, seed-tuned (kp1 4.03, kp2 84.0)": (_PP["kp1"], _PP["kp2"], 1),
     f"ppstsmc inner, robust default (kp1 {_RB['kp1']:.4g}, kp2 {_RB['kp2']:.4g})": (_RB["kp1"], _RB["kp2"], 1),

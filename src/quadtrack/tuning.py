@@ -1,11 +1,12 @@
 """Fair tuning: one seeded, resumable CMA-ES procedure, the same for every controller.
 
-For a base controller (presets.KINDS) the search varies the gains listed in ``SPACES`` within their
-ranges, in the coordinates of the unit cube (log-uniform for gains that span decades, linear
-otherwise). Gains that play the same role get the same range in every controller: the surface slope
-``c``, the observer gain ``L``, the super-twisting gains of ``sta`` and ``ppstsmc``, the reaching-law
-gains of ``eerl`` and ``ifpprl``. ``overrides`` turns a point into the configuration's names
-(``surface.c3``, ``observer_gain``, ``law_params``), which is what ``quadtrack tune`` writes.
+For a base controller the search varies the gains of its record's ``space`` (control/controllers.py,
+``SPACES`` here) within their ranges, in the coordinates of the unit cube (log-uniform for gains that
+span decades, linear otherwise). Gains that play the same role get the same range in every controller
+(control/ranges.py): the surface slope ``c``, the observer gain ``L``, the super-twisting gains of
+``sta`` and ``ppstsmc``, the reaching-law gains of ``eerl`` and ``ifpprl``. ``overrides`` turns a
+point into the configuration's names (``surface.c3``, ``observer_gain``, ``law_params``), which is what
+``quadtrack tune`` writes.
 
 A candidate flies every scenario of a ``ScenarioSet`` (scenario_sets.py: the seed's two, or K runs
 drawn from a study file's ``[uncertainty]``) in one parallel batch. A scenario is passed when the run
@@ -33,82 +34,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
 from .control.design import Design
-from .control.presets import GAINS, KINDS, ROTOR_BUDGET, SEED_TUNED, TILT_BUDGET, budget_breach, build
+from .control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
 from .jit import core_digest
 from .metrics import TABLE_CHANNELS, run_metrics
 from .output import write_json
 from .scenario_sets import ScenarioSet, with_design
 from .simulation.run import simulate_batch
 
-
-@dataclass(frozen=True)
-class Range:
-    """Search range [lo, hi] of one gain; ``log`` maps the unit interval to it log-uniformly."""
-
-    lo: float
-    hi: float
-    log: bool = True
-
-    def value(self, u: float) -> float:
-        """The gain at unit coordinate u in [0, 1]."""
-        if self.log:
-            return math.exp(math.log(self.lo) + u * (math.log(self.hi) - math.log(self.lo)))
-        return self.lo + u * (self.hi - self.lo)
-
-    def unit(self, v: float) -> float:
-        """The unit coordinate of gain v, clipped to [0, 1] (the inverse of ``value`` inside the range)."""
-        if self.log:
-            u = (math.log(v) - math.log(self.lo)) / (math.log(self.hi) - math.log(self.lo))
-        else:
-            u = (v - self.lo) / (self.hi - self.lo)
-        return min(max(u, 0.0), 1.0)
-
-
-# Ranges shared by the gains of the same role (outer loop: m, m/s; inner loop: rad, rad/s).
-_C = {"outer": Range(0.3, 20.0), "inner": Range(2.0, 200.0)}  # surface slope c (1/s)
-_L = Range(0.1, 300.0)  # observer gain (1/s), both loops
-_STA1 = {"outer": Range(0.1, 50.0), "inner": Range(0.5, 500.0)}  # super-twisting k1 (kp1 with k = 1)
-_STA2 = {"outer": Range(0.1, 500.0), "inner": Range(1.0, 1.0e4)}  # super-twisting k2 (kp2 with k = 1)
-_RL = {"outer": Range(0.01, 50.0), "inner": Range(0.05, 500.0)}  # EERL and IFPRRL law gains
-
-
-def _space(loop: str, name: str) -> dict:
-    """Search space of one loop of controller ``name``: gain -> Range."""
-    common = {"c": _C[loop], "L": _L}
-    own = {
-        "ppstsmc": {
-            "kp1": _STA1[loop],
-            "kp2": _STA2[loop],
-            "c1": Range(0.0, 2.0, False),
-            "c4": Range(0.0, 5.0 if loop == "outer" else 20.0, False),
-            "a": Range(1.01, 1.99, False),
-        },
-        "eerl": {
-            "k": _RL[loop],
-            "delta0": Range(0.01, 0.999, False),
-            "alpha": Range(1e-3, 100.0),
-            "p": Range(0.25, 2.0, False),
-        },
-        "ifpprl": {
-            "k1": _RL[loop],
-            "k2": _RL[loop],
-            "k3": _RL[loop],
-            "a1": Range(0.1, 0.95, False),
-            "a2": Range(1.05, 3.0, False),
-        },
-        "sta": {"k1": _STA1[loop], "k2": _STA2[loop]},
-        "pid": {
-            "kp": {"outer": Range(0.3, 30.0), "inner": Range(2.0, 300.0)}[loop],
-            "ki": {"outer": Range(1e-3, 100.0), "inner": Range(0.1, 3000.0)}[loop],
-        },
-        "se3": {"k": {"outer": Range(0.1, 200.0), "inner": Range(4.0, 2.0e4)}[loop]},
-    }[name]
-    return {**common, **own}
-
-
-SPACES = {name: {loop: _space(loop, name) for loop in ("outer", "inner")} for name in KINDS}
-"""Controller -> loop -> gain -> search Range."""
+SPACES = {name: r.space for name, r in CONTROLLERS.items()}
+"""Controller -> loop -> gain -> search Range (control.ranges.Range): each record's ``space``."""
 
 EVALUATIONS, POPULATION, SCENARIO_RUNS = 240, 12, 16
 """Default budget of ``quadtrack tune``: candidates per controller, candidates per generation, and
@@ -120,9 +56,9 @@ CVAR_LEVEL = 0.8
 FAIL_PENALTY = 1000.0
 """Objective added per failed share of the scenarios: far above any error sum of a run that tracks."""
 FORMAT = "quadtrack-tune/1"
-START = GAINS[SEED_TUNED]
-"""Where CMA-ES starts, per controller: the seed-tuned gains, from which the robust defaults
-(``GAINS[ROBUST]``) were tuned, so that the documented command reproduces them."""
+START = {name: r.gain_sets.get(SEED_TUNED, r.gain_sets[ROBUST]) for name, r in CONTROLLERS.items()}
+"""Where CMA-ES starts, per controller: the seed-tuned gains, from which the robust defaults were tuned,
+so that the documented command reproduces them (a record without that set: its default gains)."""
 
 
 def failure(m: dict) -> str:
@@ -218,7 +154,7 @@ class Evaluator:
 
     def metrics(self, candidates: list) -> list:
         """Per candidate (gains), the list of its run metrics per scenario."""
-        batch = [s for gains in candidates for s in with_design(self.specs, build(self.name, gains))]
+        batch = [s for gains in candidates for s in with_design(self.specs, build(CONTROLLERS[self.name], gains))]
         result = simulate_batch(batch, self.settings, record=())
         n = len(self.specs)
         return [
@@ -247,7 +183,7 @@ class TuneResult:
         return {
             "controller": self.name,
             "gains": self.gains,
-            "overrides": overrides(build(self.name, self.gains)),
+            "overrides": overrides(build(CONTROLLERS[self.name], self.gains)),
             "score": asdict(self.score),
             "evaluations": self.evaluations,
             "seed": self.seed,

@@ -4,6 +4,7 @@ offsets and mass scales (quadtrack.envelope), as heat maps, a Markdown table and
 from pathlib import Path
 
 from .. import config as cfg
+from ..control.controllers import CONTROLLERS
 from ..control.presets import ROTOR_BUDGET
 from ..envelope import AXES, MASS_SCALES, envelope, markdown
 from ..output import check_free, write_json, write_text
@@ -14,7 +15,7 @@ from .montecarlo import _controllers
 from .progress import Phases
 from .results import add_formats
 
-DEFAULT_CONTROLLERS = "ppstsmc,eerl,ifpprl,sta,pid,se3"
+DEFAULT_CONTROLLERS = ",".join(CONTROLLERS)
 
 
 def register(sub):

@@ -3,46 +3,37 @@ the same on the realistic seed vehicle (``scenarios.REALISTIC_PLANT``)."""
 
 from .. import saved
 from ..config import Config
+from ..control import controllers as named
 from ..control.presets import ROTOR_BUDGET
 from ..output import claim, counted, write_json
 from ..reports import bundle
 from ..reports.tables import print_study, study_claims
-from ..scenarios import REALISTIC, SCENARIOS, realistic_config, scenario_config
+from ..scenarios import REALISTIC, SCENARIOS, SEED_TABLES, realistic_config, scenario_config
 from ..study import run_study
 from . import results
 from .progress import Phases, say_if_compiling
 
-CONTROLLERS = (
-    "eerl",
-    "ifpprl",
-    "ppstsmc",
-    "pid",
-    "se3",
-    "sta",
-    "eerl-seedtuned",
-    "ifpprl-seedtuned",
-    "ppstsmc-seedtuned",
-    "pid-seedtuned",
-    "se3-seedtuned",
-    "sta-seedtuned",
-    "ppstsmc-funnel",
-    "ppstsmc-surface",
-    "ppstsmc-expgain",
-    "ppstsmc-observer",
-    "ppstsmc-freestart",
-    "ppstsmc-satwiden",
-    "ppstsmc-recovery",
-    "ppstsmc-antiwindup",
-    "ppstsmc-robust",
-    "eerl-observer",
-    "ifpprl-observer",
-    "pid-observer",
-    "se3-observer",
-    "sta-observer",
-)
-"""Controllers that ``reproduce`` flies, in table order: the seed's three, what users would pick
-instead (all with the robust default gains), the same six with the seed-tuned gains, the ablations of
-the proposed controller, then every baseline without its observer."""
+
+def _flown() -> tuple:
+    """The presets in table order: the bases (those in the seed's tables first, each part by name), then
+    each other gain set's bases in that order, then the ablations: the proposed controller's, then each
+    baseline's by name."""
+    records = named.CONTROLLERS
+    seed = {n for table in SEED_TABLES.values() for n in table}
+    bases = sorted(records, key=lambda n: (n not in seed, n))
+    sets = dict.fromkeys(s for r in records.values() for s in r.gain_sets if s != named.ROBUST)
+    ablated = sorted(records, key=lambda n: (n != named.PROPOSED, n))
+    return (
+        *bases,
+        *(f"{n}-{s}" for s in sets for n in bases if s in records[n].gain_sets),
+        *(f"{n}-{i}" for n in ablated for i in records[n].ablations),
+    )
+
+
+CONTROLLERS = _flown()
+"""Controllers that ``reproduce`` flies, in table order: every preset (``presets.PRESETS``), the seed's
+three and what users would pick instead with the robust default gains, the same six with the seed-tuned
+gains, the ablations of the proposed controller, then every baseline without its observer."""
 
 
 def register(sub):

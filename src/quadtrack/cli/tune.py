@@ -13,6 +13,7 @@ from pathlib import Path
 
 from .. import config as cfg
 from ..config import Config, build_spec
+from ..control.controllers import CONTROLLERS
 from ..control.presets import build
 from ..metrics import run_metrics
 from ..montecarlo import StudyConfig
@@ -187,7 +188,7 @@ def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out
         raise UserError(f"{exc}; --force starts it over") from None
     result = r.to_json()
     data = train.parts[0].study.nominal(name).model_dump()
-    data["controller"] = {**data["controller"], **overrides(build(name, r.gains))}
+    data["controller"] = {**data["controller"], **overrides(build(CONTROLLERS[name], r.gains))}
     config = Config.model_validate(data)  # the run that `quadtrack simulate <name>.toml` flies
     settings = config.simulation.settings()
     flown = simulate(build_spec(config), settings, record=False)

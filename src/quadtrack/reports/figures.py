@@ -29,7 +29,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
-from ..control.presets import SEED_TUNED
+from ..control.controllers import CONTROLLERS, PROPOSED, SEED_TUNED
+from ..control.presets import ABLATIONS
 from ..layout import CHANNELS, FUNNEL_CLOSED
 from ..output import atomic_path
 from .labels import label
@@ -59,20 +60,11 @@ STYLE = {
 }
 """rcParams of every figure."""
 
-PROPOSED = "ppstsmc"
-"""The seed's controller: drawn on top of the others."""
-COLOURS = {
-    "ppstsmc": "#D55E00",
-    "eerl": "#0072B2",
-    "ifpprl": "#009E73",
-    "sta": "#CC79A7",
-    "pid": "#E69F00",
-    "se3": "#56B4E9",
-}
-"""Colour of each base controller (Okabe-Ito, readable with colour-blindness)."""
-VARIANT_COLOURS = {"funnel": "#332288", "surface": "#882255", "expgain": "#999933"}
-"""Colour of an ablation ``<base>-<ingredient>`` by its ingredient; ``<base>-observer`` is the base's
-colour dashed, ``<base>-seedtuned`` (the seed-tuned gains) the base's colour dotted."""
+COLOURS = {name: r.colour for name, r in CONTROLLERS.items()}
+"""Colour of each base controller, its record's (Okabe-Ito, readable with colour-blindness)."""
+VARIANT_COLOURS = {i: a.colour for i, a in ABLATIONS.items() if a.colour is not None}
+"""Colour of an ablation ``<base>-<ingredient>`` by its ingredient (presets.ABLATIONS); ``<base>-observer``
+is the base's colour dashed, ``<base>-seedtuned`` (the seed-tuned gains) the base's colour dotted."""
 _SPARE = ("#44AA99", "#AA4499", "#8C564B", "#CC6677", "#117733", "#6699CC", "#661100")
 """Colours for any other name, chosen by a stable hash of it (Tol's palettes, less those in use)."""
 DASHED = (0, (5, 2))

@@ -1,0 +1,398 @@
+"""The named controllers, one record each (``Named``): everything that names, draws, builds, tunes and
+documents a base controller. The presets (presets.py), the display names (reports/labels.py), the figure
+colours (reports/figures.py), the tuning spaces and starts (tuning.py), the list ``quadtrack reproduce``
+flies and docs/controllers.md derive from ``CONTROLLERS``; a named controller assembled from existing
+pieces is one more record there.
+
+Every controller is an assembly (design.py) on the same cascade, plant, metrics and observer:
+
+- ``ppstsmc``: the seed's method: funnel, terminal surface, exponential-gain super-twisting, observer.
+- ``eerl``: enhanced exponential reaching law (Mozayan et al., IEEE TIE 63(10), 2016) on s = e' + c e.
+- ``ifpprl``: improved fixed-time power reaching law, ASSUMED FORM (no source defines the name; see
+  reaching.fixed_time_power and docs/baselines.md) on s = e' + c e.
+- ``sta``: Levant's classic super-twisting algorithm on s = e' + c e (the exponential-gain law with
+  beta = 0 and k = 1, so k1 = kp1, k2 = kp2).
+- ``pid``: the cascaded PID of flight stacks with feed-forward: s = e' + c e and the ``pi`` law, which
+  is the PID on e with Kd = c + kp, Kp = kp c + ki, Ki = ki c (reaching.proportional_integral).
+- ``se3``: the geometric tracking controller of Lee, Leok, McClamroch (CDC 2010): outer loop the PD
+  with feed-forward e'' = -c e' - k e (k_x = m k, k_v = m c; reaching.error_feedback), attitude loop
+  the SO(3) law with k_R = k, k_Omega = c normalised by J (control/geometric.py).
+
+Every controller runs the observer with its own tuned gain L (``c`` is the slope of the surface, c3 of
+the terminal one; ``L`` the observer gain).
+
+Gain sets (docs/tuning.md): every record has the two sets of ``GAIN_SETS``, each from one procedure with
+one budget for all six (presets.ROTOR_BUDGET, presets.TILT_BUDGET). The defaults (``ROBUST``) come from
+the robust CMA-ES tuning, ``quadtrack tune ppstsmc eerl ifpprl sta pid se3 --scenarios
+examples/robust-tune.toml --runs 32 --evaluations 360 --population 12 --seed 0`` (starts +-0.3 m and
++-0.2 rad, mass and inertia +-25 %, the seed disturbance's amplitude x0.5-1.5, frequency x0.5-2 and any
+phase, [0, 15] N rotors, 10 s), started at the seed-tuned gains; the values are those of
+examples/robust-tuned/<controller>.toml (ppstsmc's tuned with the robust funnel). The seed-tuned set
+(``SEED_TUNED``) comes from the earlier seeded search on the seed's two scenarios only (docs/tuning.md,
+"The earlier search"), 3 x 3000 candidates per controller, seeds 0, 1, 2, the best kept. The robust
+gains ask more than 15 N of the seed scenarios' unlimited rotors. A set tuned for another vehicle is one
+more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .design import FunnelOptions, Loop, Surface
+from .ranges import REACHING, STA1, STA2, Range, space
+
+ROBUST = "robust"
+"""The gain set of the presets' defaults."""
+SEED_TUNED = "seedtuned"
+"""The seed-tuned gain set, flown by ``<base>-seedtuned``."""
+PROPOSED = "ppstsmc"
+"""The seed's controller: its ablations come first, its runs are drawn on top."""
+
+
+@dataclass(frozen=True)
+class GainSet:
+    """A tuned gain set: ``label`` follows a base's display name in brackets ("Proposed (seed-tuned)";
+    "" for the default set), ``description`` says how it was tuned."""
+
+    label: str
+    description: str
+
+
+GAIN_SETS = {
+    ROBUST: GainSet(
+        "",
+        "the defaults: robust CMA-ES tuning over a distribution of starts, masses, inertias and "
+        "disturbances on [0, 15] N rotors",
+    ),
+    SEED_TUNED: GainSet("seed-tuned", "the earlier seeded search on the seed's two scenarios only"),
+}
+"""Gain set -> its record. ``ROBUST`` is every base's default; every other set of a record is the
+preset ``<base>-<set>``."""
+
+ROBUST_FUNNEL = FunnelOptions(free_start=True, saturation_widening=True, recovery=True)
+"""The funnel options of the proposed controller (docs/controller-math.md section 9; chosen by
+measurement of the success envelope)."""
+
+EERL_E_FLOOR = 1e-6
+"""Floor on |e| in EERL's 1/|e| (m or rad): a numerical guard at e = 0, not a tuned gain."""
+
+
+@dataclass(frozen=True)
+class Named:
+    """One named controller: every fact of it, in one place.
+
+    ``loop`` builds one loop (design.Loop) from that loop's gains (a dict in the names of ``space``) and
+    its three funnels; ``attitude`` names the inner loop's attitude errors (geometric.ATTITUDE_NAMES);
+    ``space`` is the tuner's search space, loop -> gain -> Range; ``gain_sets`` the tuned gains, set (a
+    key of ``GAIN_SETS``) -> loop -> gain -> value, ``ROBUST`` the default; ``ablations`` the
+    ingredients (presets.ABLATIONS) it is also flown without, as ``<name>-<ingredient>``; ``label`` its
+    display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from.
+    """
+
+    name: str
+    label: str
+    colour: str
+    description: str
+    loop: Callable[[dict, tuple], Loop]
+    space: dict
+    gain_sets: dict
+    ablations: tuple = ("observer",)
+    attitude: str = "euler"
+    reference: str = ""
+
+
+# --- one loop of each controller from that loop's gains (the names the tuner searches) --------------
+def _ppstsmc_loop(g, funnels):
+    return Loop(
+        "funnel",
+        "exp_super_twisting",
+        {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": 1.0},
+        Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
+        funnels,
+        g["L"],
+        ROBUST_FUNNEL,
+        antiwindup=True,
+    )
+
+
+def _eerl_loop(g, funnels):
+    params = {"k": g["k"], "delta0": g["delta0"], "alpha": g["alpha"], "p": g["p"], "e_floor": EERL_E_FLOOR}
+    return Loop("raw", "eerl", params, Surface(c3=g["c"]), funnels, g["L"])
+
+
+def _ifpprl_loop(g, funnels):
+    params = {name: g[name] for name in ("k1", "k2", "k3", "a1", "a2")}
+    return Loop("raw", "ifpprl", params, Surface(c3=g["c"]), funnels, g["L"])
+
+
+def _sta_loop(g, funnels):
+    return Loop(
+        "raw",
+        "exp_super_twisting",
+        {"k": 1.0, "kp1": g["k1"], "kp2": g["k2"], "beta": 0.0},
+        Surface(c3=g["c"]),
+        funnels,
+        g["L"],
+    )
+
+
+def _pid_loop(g, funnels):
+    return Loop("raw", "pi", {"kp": g["kp"], "ki": g["ki"]}, Surface(c3=g["c"]), funnels, g["L"])
+
+
+def _se3_loop(g, funnels):
+    return Loop("raw", "pd", {"k": g["k"]}, Surface(c3=g["c"]), funnels, g["L"])
+
+
+# --- the own gains of each search space, per loop (c and L are every controller's: ranges.space) ----
+def _ppstsmc_space(loop: str) -> dict:
+    c4_hi = {"outer": 5.0, "inner": 20.0}[loop]
+    return {
+        "kp1": STA1[loop],
+        "kp2": STA2[loop],
+        "c1": Range(0.0, 2.0, False),
+        "c4": Range(0.0, c4_hi, False),
+        "a": Range(1.01, 1.99, False),
+    }
+
+
+def _eerl_space(loop: str) -> dict:
+    return {
+        "k": REACHING[loop],
+        "delta0": Range(0.01, 0.999, False),
+        "alpha": Range(1e-3, 100.0),
+        "p": Range(0.25, 2.0, False),
+    }
+
+
+def _ifpprl_space(loop: str) -> dict:
+    return {
+        "k1": REACHING[loop],
+        "k2": REACHING[loop],
+        "k3": REACHING[loop],
+        "a1": Range(0.1, 0.95, False),
+        "a2": Range(1.05, 3.0, False),
+    }
+
+
+PPSTSMC = Named(
+    "ppstsmc",
+    "Proposed",
+    "#D55E00",
+    "prescribed-performance funnel, terminal surface, exponential-gain super-twisting, observer",
+    _ppstsmc_loop,
+    space(_ppstsmc_space("outer"), _ppstsmc_space("inner")),
+    {
+        ROBUST: {
+            "outer": {
+                "c": 1.3577071725622665,
+                "L": 140.22205425254398,
+                "kp1": 1.674996890187776,
+                "kp2": 0.5239396293160844,
+                "c1": 1.668909511244047,
+                "c4": 1.6816698765144635,
+                "a": 1.019792143265288,
+            },
+            "inner": {
+                "c": 14.850923575896543,
+                "L": 0.1063157100232082,
+                "kp1": 155.56028772228677,
+                "kp2": 2385.3108292014253,
+                "c1": 1.7863390570164808,
+                "c4": 6.70686888978489,
+                "a": 1.551944619541139,
+            },
+        },
+        SEED_TUNED: {
+            "outer": {
+                "c": 0.59839,
+                "L": 41.9417,
+                "kp1": 1.31834,
+                "kp2": 2.01046,
+                "c1": 0.894285,
+                "c4": 1.93756,
+                "a": 1.01769,
+            },
+            "inner": {
+                "c": 3.08462,
+                "L": 0.157987,
+                "kp1": 4.03166,
+                "kp2": 84.0161,
+                "c1": 1.78483,
+                "c4": 19.8824,
+                "a": 1.79121,
+            },
+        },
+    },
+    ablations=("funnel", "surface", "expgain", "observer", "freestart", "satwiden", "recovery", "antiwindup", "robust"),
+    reference="the seed paper's method, derived in docs/controller-math.md",
+)
+EERL = Named(
+    "eerl",
+    "EERL",
+    "#0072B2",
+    "enhanced exponential reaching law on s = e' + c e (Mozayan et al. 2016), observer",
+    _eerl_loop,
+    space(_eerl_space("outer"), _eerl_space("inner")),
+    {
+        ROBUST: {
+            "outer": {
+                "c": 10.215777515282902,
+                "L": 143.7363010478885,
+                "k": 33.92898337446086,
+                "delta0": 0.21782630362386554,
+                "alpha": 0.16094520724063452,
+                "p": 0.31493160228773764,
+            },
+            "inner": {
+                "c": 197.27160042455884,
+                "L": 0.13179753644603928,
+                "k": 124.8474494397574,
+                "delta0": 0.1961022895423783,
+                "alpha": 2.133642059867022,
+                "p": 1.883248407193231,
+            },
+        },
+        SEED_TUNED: {
+            "outer": {"c": 6.34749, "L": 185.866, "k": 15.4096, "delta0": 0.231332, "alpha": 0.455, "p": 0.269404},
+            "inner": {"c": 200.0, "L": 0.283017, "k": 50.8316, "delta0": 0.158258, "alpha": 100.0, "p": 1.84255},
+        },
+    },
+    reference="Mozayan et al., IEEE Trans. Industrial Electronics 63(10):6148-6159, 2016 (docs/baselines.md)",
+)
+IFPPRL = Named(
+    "ifpprl",
+    "IFPRRL",
+    "#009E73",
+    "fixed-time double-power reaching law on s = e' + c e (ASSUMED form of IFPRRL), observer",
+    _ifpprl_loop,
+    space(_ifpprl_space("outer"), _ifpprl_space("inner")),
+    {
+        ROBUST: {
+            "outer": {
+                "c": 7.597073762232332,
+                "L": 36.56817439783745,
+                "k1": 5.52000528423227,
+                "k2": 0.07632787059854727,
+                "k3": 0.5122953567935841,
+                "a1": 0.511743418094207,
+                "a2": 1.0869821879103703,
+            },
+            "inner": {
+                "c": 25.34023399302995,
+                "L": 101.6797745676407,
+                "k1": 0.12172356040478004,
+                "k2": 439.87181586422275,
+                "k3": 382.6226205158357,
+                "a1": 0.5879969651106745,
+                "a2": 1.8233250243198302,
+            },
+        },
+        SEED_TUNED: {
+            "outer": {
+                "c": 5.84079,
+                "L": 300.0,
+                "k1": 4.40568,
+                "k2": 0.453994,
+                "k3": 0.0177685,
+                "a1": 0.436084,
+                "a2": 1.19416,
+            },
+            "inner": {
+                "c": 29.2747,
+                "L": 78.0845,
+                "k1": 0.05,
+                "k2": 15.6112,
+                "k3": 3.5825,
+                "a1": 0.754726,
+                "a2": 1.75899,
+            },
+        },
+    },
+    reference="ASSUMED form: no source defines the name (docs/baselines.md)",
+)
+STA = Named(
+    "sta",
+    "STA",
+    "#CC79A7",
+    "classic super-twisting (Levant) on s = e' + c e, observer",
+    _sta_loop,
+    space({"k1": STA1["outer"], "k2": STA2["outer"]}, {"k1": STA1["inner"], "k2": STA2["inner"]}),
+    {
+        ROBUST: {
+            "outer": {"c": 7.459804062929497, "L": 13.97373478391143, "k1": 4.824959637601792, "k2": 3.636785582140557},
+            "inner": {
+                "c": 31.89096244748671,
+                "L": 1.9815550956973729,
+                "k1": 126.02941179361443,
+                "k2": 7913.308367194662,
+            },
+        },
+        SEED_TUNED: {
+            "outer": {"c": 5.32308, "L": 39.0766, "k1": 5.37473, "k2": 9.90921},
+            "inner": {"c": 85.4474, "L": 0.100506, "k1": 96.7608, "k2": 2493.87},
+        },
+    },
+    reference="Levant's super-twisting algorithm (docs/baselines.md)",
+)
+PID = Named(
+    "pid",
+    "PID",
+    "#E69F00",
+    "cascaded PID with feed-forward (P on error, PI on velocity/rate), observer",
+    _pid_loop,
+    space({"kp": Range(0.3, 30.0), "ki": Range(1e-3, 100.0)}, {"kp": Range(2.0, 300.0), "ki": Range(0.1, 3000.0)}),
+    {
+        ROBUST: {
+            "outer": {
+                "c": 5.103410713299247,
+                "L": 298.595628843523,
+                "kp": 5.529974201984897,
+                "ki": 0.023790893051865342,
+            },
+            "inner": {
+                "c": 177.29395524695693,
+                "L": 50.67975505140603,
+                "kp": 218.0925540063642,
+                "ki": 8.450750143688808,
+            },
+        },
+        SEED_TUNED: {
+            "outer": {"c": 2.74835, "L": 32.2801, "kp": 4.868, "ki": 31.9957},
+            "inner": {"c": 66.3253, "L": 8.85633, "kp": 22.4577, "ki": 0.226412},
+        },
+    },
+    reference="the cascaded PID of flight stacks (docs/baselines.md)",
+)
+SE3 = Named(
+    "se3",
+    "SE(3)",
+    "#56B4E9",
+    "geometric SE(3) tracking (Lee, Leok, McClamroch 2010): PD + SO(3) law, observer",
+    _se3_loop,
+    space({"k": Range(0.1, 200.0)}, {"k": Range(4.0, 2.0e4)}),
+    {
+        ROBUST: {
+            "outer": {"c": 7.946076490561484, "L": 122.42341437385004, "k": 23.81747101393304},
+            "inner": {"c": 198.70762798052877, "L": 12.259355785888049, "k": 14718.7915755417},
+        },
+        SEED_TUNED: {
+            "outer": {"c": 5.88972, "L": 252.447, "k": 22.536},
+            "inner": {"c": 54.1454, "L": 31.3998, "k": 1538.22},
+        },
+    },
+    attitude="geometric",
+    reference="Lee, Leok, McClamroch, IEEE CDC 2010 (docs/baselines.md)",
+)
+
+
+def table(*records: Named) -> dict:
+    """The records by name, in the order given (the order of the presets and of the docs)."""
+    names = [r.name for r in records]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise ValueError(f"controller name {repeated[0]!r} is given twice; every record needs its own name")
+    return dict(zip(names, records))
+
+
+CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3)
+"""Base controller name -> its record."""
