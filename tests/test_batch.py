@@ -10,6 +10,7 @@ from scipy import stats
 
 from quadtrack import layout as L
 from quadtrack.config import build_spec
+from quadtrack.control import cascade
 from quadtrack.counter_rng import normal_quad, philox, polar
 from quadtrack.metrics import run_metrics
 from quadtrack.scenarios import scenario_config
@@ -29,6 +30,11 @@ def _with(spec, **changes):
     return dataclasses.replace(spec, **arrays)
 
 
+def _gain(c, slot) -> int:
+    """The position of channel c's gain ``slot`` in the cascade's parameter row."""
+    return cascade.CP_GAINS + c * L.N_GAIN + slot
+
+
 @pytest.fixture(scope="module")
 def specs():
     ppstsmc = build_spec(scenario_config("disturbed"))
@@ -40,8 +46,8 @@ def specs():
         "pid": pid,
         "noisy": dataclasses.replace(ppstsmc, noise=SIGMA, seed=12345),
         "fast_start": _with(seed_funnel, x0=(L.VX, 5.0)),  # runs out of its x funnel
-        "observer_unstable": _with(ppstsmc, gains=((3, L.G_LOBS), 3000.0)),  # L dt = 3: Euler blows up
-        "negative_gain": _with(pid, gains=((3, L.G_R0), -50.0)),  # a roll loop that pushes away
+        "observer_unstable": _with(ppstsmc, params=(_gain(3, L.G_LOBS), 3000.0)),  # L dt = 3: Euler blows up
+        "negative_gain": _with(pid, params=(_gain(3, L.G_R0), -50.0)),  # a roll loop that pushes away
         "spinning": _with(pid, x0=(L.DPHI, 900.0)),  # starts just below the rate sanity limit
     }
 
@@ -170,7 +176,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     from quadtrack.references import seed
     from quadtrack.simulation.kernel import _spread
 
-    g = build_spec(scenario_config("normal")).gains[0].copy()
+    g = cascade.gain_rows(build_spec(scenario_config("normal")).params)[0].copy()
     g[L.G_DPLUS], g[L.G_DMINUS] = 0.8, 1.3
     for alpha in (-0.79, -0.3, -1e-9, 0.0, 0.25, 0.25 + 1e-12, 0.4, 1.29):  # 0.25: the centre, lam = 0
         lam, *_, m = funnel.funnel_error_at(alpha * 0.5, 0.1, 0.0, (0.5, -0.2, 0.1), g)

@@ -7,7 +7,7 @@ import pytest
 
 from quadtrack import layout as L
 from quadtrack.config import Config, build_spec
-from quadtrack.control import presets
+from quadtrack.control import cascade, presets
 from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.control.design import Design
 from quadtrack.control.geometric import euler_errors, geometric_errors
@@ -282,20 +282,19 @@ INGREDIENTS = {
 
 def _differences(a: str, b: str) -> set:
     sa, sb = build_spec(Config(controller={"name": a})), build_spec(Config(controller={"name": b}))
-    changed = (
-        {"transform"}
-        if (sa.structure.outer_transform, sa.structure.inner_transform)
-        != (sb.structure.outer_transform, sb.structure.inner_transform)
-        else set()
-    )
-    if sa.structure._replace(outer_transform=0, inner_transform=0) != sb.structure._replace(
-        outer_transform=0, inner_transform=0
-    ):
+    pa, pb = sa.params, sb.params
+    transforms = [cascade.CP_OUTER_TRANSFORM, cascade.CP_INNER_TRANSFORM]
+    laws = [cascade.CP_OUTER_LAW, cascade.CP_INNER_LAW, cascade.CP_ATTITUDE]
+    changed = {"transform"} if not np.array_equal(pa[transforms], pb[transforms]) else set()
+    if sa.structure != sb.structure or not np.array_equal(pa[laws], pb[laws]):
         changed.add("other structure")
+    ga, gb = cascade.gain_rows(pa), cascade.gain_rows(pb)
     for what, cols in INGREDIENTS.items():
-        if cols is not None and not np.array_equal(sa.gains[:, cols], sb.gains[:, cols]):
+        if cols is not None and not np.array_equal(ga[:, cols], gb[:, cols]):
             changed.add(what)
-    for field in ("plant", "model", "ctrl", "ref", "dist", "x0"):
+    if not np.array_equal(cascade.settings(pa), cascade.settings(pb)):
+        changed.add("ctrl")
+    for field in ("plant", "model", "ref", "dist", "x0"):
         if not np.array_equal(getattr(sa, field), getattr(sb, field)):
             changed.add(field)
     return changed
@@ -325,18 +324,20 @@ def test_ablation_changes_exactly_one_ingredient(ablation, ingredient):
 
 
 def test_ablations_change_the_expected_slots():
-    full = build_spec(Config(controller={"name": "ppstsmc"})).gains
-    surface = build_spec(Config(controller={"name": "ppstsmc-surface"})).gains
-    expgain = build_spec(Config(controller={"name": "ppstsmc-expgain"})).gains
+    full = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc"})).params)
+    surface = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc-surface"})).params)
+    expgain = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc-expgain"})).params)
     assert np.all(full[:, L.G_C1] > 0) and np.all(surface[:, [L.G_C1, L.G_C4]] == 0)
     np.testing.assert_array_equal(surface[:, L.G_C3], full[:, L.G_C3])  # the slope is kept
     assert np.all(full[:, L.G_R0 + 3] == 1.0) and np.all(expgain[:, L.G_R0 + 3] == 0.0)  # beta
 
 
 def test_baselines_share_the_funnel_used_for_monitoring():
-    ref = build_spec(Config(controller={"name": "ppstsmc"})).gains[:, INGREDIENTS["funnel parameters"]]
+    ref = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc"})).params)[
+        :, INGREDIENTS["funnel parameters"]
+    ]
     for name in BASES:
-        gains = build_spec(Config(controller={"name": name})).gains
+        gains = cascade.gain_rows(build_spec(Config(controller={"name": name})).params)
         np.testing.assert_array_equal(gains[:, INGREDIENTS["funnel parameters"]], ref)
 
 

@@ -24,7 +24,7 @@ import quadtrack
 from quadtrack import registry
 from quadtrack.angle_sum import add_angle
 from quadtrack.config import Config, build_spec
-from quadtrack.control import command_filter
+from quadtrack.control import cascade, command_filter
 from quadtrack.layout import (
     CS_ZOBS,
     DG_DHAT,
@@ -386,7 +386,7 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
     from the commanded U enough to tell them apart."""
     cfg = Config(disturbance={"kind": "seed"}, plant={"rotor_max": 5.5}, simulation={"duration": 1.0})
     spec = build_spec(cfg)
-    p, dt, lobs = spec.model, cfg.simulation.dt, spec.gains[:, G_LOBS]
+    p, dt, lobs = spec.model, cfg.simulation.dt, cascade.gain_rows(spec.params)[:, G_LOBS]
     assert np.all(lobs > 0)
     plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)
     meas = plant.reset()

@@ -14,7 +14,7 @@ from pydantic import Field, TypeAdapter, ValidationError
 
 from quadtrack import config as C
 from quadtrack import disturbances, references, registry
-from quadtrack.control import funnel, geometric, reaching
+from quadtrack.control import cascade, funnel, geometric, reaching
 from quadtrack.control.funnel import TRANSFORMS
 from quadtrack.control.geometric import ATTITUDES, collective_thrust
 from quadtrack.control.presets import PRESETS, design
@@ -34,14 +34,17 @@ from quadtrack.layout import (
 )
 from quadtrack.model import seed_plant
 from quadtrack.model.dynamics import attitude_trig, rigid_body
+from quadtrack.model.integrator import workspace
 from quadtrack.model.plants import PLANTS
-from quadtrack.model.seed_plant import workspace
 from quadtrack.references import REFERENCES
 from quadtrack.simulation.kernel import Structure
 from quadtrack.simulation.run import SimSettings, simulate
 
+CASCADE_KINDS = {"attitude": ATTITUDES.kind, "outer_law": LAWS.kind, "inner_transform": TRANSFORMS.kind}
+"""The cascade's own pieces, chosen by codes of its parameter row (``cascade.CP_*``)."""
 DOC = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
-TABLES = list(registry.TABLES.values())
+TABLES = [t for t in registry.TABLES.values() if t.kind != registry.CONTROLLERS.kind]
+"""The pieces' tables; the controllers are units of another contract (tests/test_controller_units.py)."""
 RECORDS = [piece for table in TABLES for piece in table.pieces]
 PARAMETERS = [(piece, p) for piece in RECORDS for p in piece.parameters]
 
@@ -167,6 +170,7 @@ def dispatch_outputs(table, code, values) -> list:
 
 def test_the_registry_holds_every_kind_and_its_derived_names():
     assert list(registry.TABLES) == [
+        "controller",
         "error transform",
         "reaching law",
         "reference",
@@ -268,12 +272,15 @@ def test_an_unknown_attitude_code_gives_a_nan_collective_thrust():
 
 def _flown_with_unknown_code(preset, field):
     spec = C.build_spec(C.Config(controller={"name": preset}, disturbance={"kind": "seed"}))
-    bad = spec.structure._replace(**{field: len(registry.table(registry.STRUCTURE_KINDS[field]).pieces)})
-    object.__setattr__(spec, "structure", bad)  # past any Python-side check: the kernel's own answer
+    if field in registry.STRUCTURE_KINDS:
+        bad = spec.structure._replace(**{field: len(registry.table(registry.STRUCTURE_KINDS[field]).pieces)})
+        object.__setattr__(spec, "structure", bad)  # past any Python-side check: the kernel's own answer
+    else:  # a code of the cascade's own pieces, in its parameter row
+        spec.params[getattr(cascade, f"CP_{field.upper()}")] = len(registry.table(CASCADE_KINDS[field]).pieces)
     return simulate(spec, SimSettings(dt=1e-3, duration=0.05), record=False)
 
 
-@pytest.mark.parametrize("field", Structure._fields)
+@pytest.mark.parametrize("field", [*Structure._fields, "outer_law"])
 def test_a_run_with_an_unknown_code_ends_as_a_non_finite_state(field):
     result = _flown_with_unknown_code("sta", field)  # raw-error loops: NaN reaches the rotors
     assert result.status_name(0) == "non_finite_state"
@@ -310,22 +317,21 @@ def test_the_check_messages_word_for_word():
         registry.check_code("error transform", 7)
     with pytest.raises(
         ValueError,
-        match=r"^unknown kind of piece 'rotor'; known: error transform, reaching law, "
+        match=r"^unknown kind of piece 'rotor'; known: controller, error transform, reaching law, "
         r"reference, disturbance, attitude error, plant$",
     ):
         registry.check_code("rotor", 0)
     with pytest.raises(
         ValueError,
-        match=r"^Structure\.outer_law: unknown reaching law code 7; known: "
-        r"0 exp_super_twisting, 1 eerl, 2 ifpprl, 3 pi, 4 pd$",
+        match=r"^Structure\.plant: unknown plant code 7; known: 0 seed, 1 rigid_body$",
     ):
-        registry.check_structure(Structure(1, 7, 1, 0))
-    registry.check_structure(Structure(1, 0, 0, 4, reference=3, disturbance=0, attitude=1))
+        registry.check_structure(Structure(0, 7, 1, 0))
+    registry.check_structure(Structure(controller=0, plant=1, reference=3, disturbance=0))
 
 
 def test_every_field_of_the_structure_has_a_kind():
     assert set(registry.STRUCTURE_KINDS) == set(Structure._fields)
-    assert set(registry.STRUCTURE_KINDS.values()) == set(registry.TABLES)
+    assert set(registry.STRUCTURE_KINDS.values()) | set(CASCADE_KINDS.values()) == set(registry.TABLES)
 
 
 def test_build_spec_checks_the_structure(monkeypatch):
@@ -374,13 +380,13 @@ def _parameter_path(piece, name) -> tuple:
 
 def _flown(piece, spec) -> tuple:
     """(code, parameter values) of ``piece``'s kind as ``spec`` flies them."""
-    n = len(piece.parameters)
+    n, p, gains = len(piece.parameters), spec.params, cascade.gain_rows(spec.params)
     return {
-        TRANSFORMS.kind: lambda: ((spec.structure.outer_transform, spec.structure.inner_transform), []),
-        LAWS.kind: lambda: ((spec.structure.outer_law, spec.structure.inner_law), list(spec.gains[0, G_R0 : G_R0 + n])),
+        TRANSFORMS.kind: lambda: ((p[cascade.CP_OUTER_TRANSFORM], p[cascade.CP_INNER_TRANSFORM]), []),
+        LAWS.kind: lambda: ((p[cascade.CP_OUTER_LAW], p[cascade.CP_INNER_LAW]), list(gains[0, G_R0 : G_R0 + n])),
         REFERENCES.kind: lambda: ((spec.structure.reference,) * 2, list(spec.ref[:n])),
         DISTURBANCES.kind: lambda: ((spec.structure.disturbance,) * 2, list(spec.dist[0, :n])),
-        ATTITUDES.kind: lambda: ((spec.structure.attitude,) * 2, []),
+        ATTITUDES.kind: lambda: ((p[cascade.CP_ATTITUDE],) * 2, []),
         PLANTS.kind: lambda: ((spec.structure.plant,) * 2, []),
     }[piece.kind]()
 

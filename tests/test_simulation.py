@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from quadtrack.config import Config, build_spec
-from quadtrack.control import funnel
+from quadtrack.control import cascade, funnel
 from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.simulation.run import simulate, simulate_batch
 from quadtrack.study import run_study
@@ -105,7 +105,7 @@ def test_transformed_error_of_a_run_matches_finite_differences(seed_study):
     lam'' = r (U1/m r_x + d_x) + F (controller-math section 3, so F and r' are checked too)."""
     outcome = seed_study.runs["disturbed"]["ppstsmc"]
     s = outcome.series
-    g = build_spec(outcome.config).gains[0]
+    g = cascade.gain_rows(build_spec(outcome.config).params)[0]
     t, dt = s["t"], s["t"][1] - s["t"][0]
     w = math.pi / 5
     e, ed, xdd = s["e_x"], s["vx"] - w * np.cos(w * t), -w * w * np.sin(w * t)

@@ -12,6 +12,7 @@ import pytest
 
 import quadtrack
 from quadtrack.config import Config, build_spec
+from quadtrack.control import cascade
 from quadtrack.control.presets import PRESETS
 from quadtrack.layout import CS_ZOBS, DG_DHAT, G_LOBS, MS_VEL, N_NOISE, ST_FUNNEL_EXIT, ST_OK
 from quadtrack.simulation.run import simulate_batch
@@ -101,7 +102,7 @@ def test_every_observer_starts_at_rest(preset):
     meas = quadtrack.measurement(position=(0.2, -0.2, 0.0), velocity=(0.8, -0.5, 0.3), rates=(0.4, -0.3, 0.2))
     controller.reset(meas)
     for c in range(6):
-        assert controller.state[CS_ZOBS + c] == -controller.gains[c, G_LOBS] * meas[MS_VEL + c]
+        assert controller.state[CS_ZOBS + c] == -cascade.gain_rows(controller.params)[c, G_LOBS] * meas[MS_VEL + c]
     controller.step(0.0, meas, quadtrack.Reference()(0.0))
     assert np.array_equal(controller.diagnostics[DG_DHAT : DG_DHAT + 6], np.zeros(6))
 

@@ -11,7 +11,8 @@ numba counts references to the arrays a function receives or makes (an atomic ad
 LLVM's pruning pass removes the pairs it can prove redundant. A piece of the step must leave none: an
 array whose last use sits in a branch (an ``if``, a short-circuit ``and`` / ``or``, a loop left by
 ``break``) keeps its pair, and a pair kept inside a piece keeps every pair around it. So an array a
-branch reads is used again after it, or the branch decides over scalars (or with ``&`` / ``|``).
+branch reads is used again after it (``alive``), or the branch decides over scalars (or with
+``&`` / ``|``).
 tests/test_refcounts.py checks every unit of a kernel step.
 
 ``fastmath`` stays off: it lets LLVM assume no NaN, which would silently remove the kernel's
@@ -38,6 +39,14 @@ parallel_jit = njit(cache=True, fastmath=False, error_model="numpy", parallel=Tr
 cached_jit = njit(cache=True, fastmath=False, error_model="numpy")
 """Decorator for the few entry points Python calls outside a run (the reference at t = 0 for the
 configuration check): cached like the kernel, so a command does not compile them in every process."""
+
+
+@jit
+def alive(value, *arrays):
+    """``value``, after a last use of ``arrays`` that is no branch's: a function of the step whose arrays a
+    branch reads returns ``alive(result, those arrays)``, so that numba's pruning removes their
+    reference counting. It compiles to nothing."""
+    return value
 
 
 def core_digest() -> str:

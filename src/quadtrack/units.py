@@ -127,11 +127,11 @@ class Plant:
         settings = self.config.simulation.settings()
         self.dt = settings.dt
         self._world = world(self._spec, settings)
-        self._vehicle = entry.run_vehicle(self._world[10], False)
+        self._vehicle = entry.run_vehicle(self._world.delay, False)
         self._idle = entry.run_unjudged()
-        self.state, self.measurement = self._vehicle[0], self._vehicle[1]
-        self.thrusts, self.inputs = self._vehicle[5], self._vehicle[6]  # what the rotors gave; the U asked of them
-        self.disturbance = self._vehicle[7]  # the channel disturbances now (carried from step to step)
+        self.state, self.measurement = self._vehicle.ps, self._vehicle.meas
+        self.thrusts, self.inputs = self._vehicle.f, self._vehicle.u  # what the rotors gave; the U asked of them
+        self.disturbance = self._vehicle.d  # the channel disturbances now (carried from step to step)
         self.k = 0  # control steps since the reset
         self.reset()
 

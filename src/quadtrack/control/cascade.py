@@ -189,11 +189,14 @@ def _failure(outer_tr, inner_tr, e_seen, bnd, gains):
 
 
 @jit
-def workspace():
-    """Scratch arrays of ``step``: prescribed funnels and the laws' bounds (6, 3) each, drift (6), errors
-    (6), attitude references and errors (3, 3) each, the geometric errors' rotations (18), virtual
-    inputs (3), U (4), the believed rotor thrusts (4) and U (4)."""
+def workspace(params):
+    """Scratch arrays of ``step`` for the parameter row ``params``: its gain rows (``gain_rows``, a view
+    made once per run rather than in every step, where a new array would keep numba's reference
+    counting in the step), prescribed funnels and the laws' bounds (6, 3) each, drift (6), errors (6),
+    attitude references and errors (3, 3) each, the geometric errors' rotations (18), virtual inputs
+    (3), U (4), the believed rotor thrusts (4) and U (4)."""
     return (
+        gain_rows(params),
         np.zeros((6, 3)),
         np.zeros((6, 3)),
         np.zeros(6),
@@ -331,9 +334,8 @@ def _winds_up(law, s, e, gains, c, z, dz, shortfall):
 def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
-    ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace()``."""
-    fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
-    gains = gain_rows(params)
+    ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace(params)``."""
+    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
     outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
     inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
     att_code = int(params[CP_ATTITUDE])

@@ -162,13 +162,15 @@ class Design:
         """The six channels' gain rows (6, N_GAIN), outer loop first."""
         return np.vstack([self.outer.rows(), self.inner.rows()])
 
-    def codes(self) -> tuple:
-        """The codes of the pieces: outer transform, outer law, inner transform, inner law, attitude errors."""
-        return (*self.outer.codes(), *self.inner.codes(), ATTITUDE_NAMES.index(self.attitude))
+    def codes(self) -> dict:
+        """The codes of the cascade's pieces by name, in the order of its parameter row (``cascade.CP_*``)."""
+        (ot, ol), (it, il) = self.outer.codes(), self.inner.codes()
+        attitude = ATTITUDE_NAMES.index(self.attitude)
+        return {"outer_transform": ot, "outer_law": ol, "inner_transform": it, "inner_law": il, "attitude": attitude}
 
     def params(self, ctrl) -> np.ndarray:
         """The cascade's parameter row (``cascade.pack``) with the loop settings ``ctrl`` (layout C_*)."""
-        return cascade.pack(self.codes(), ctrl, self.gain_rows())
+        return cascade.pack(tuple(self.codes().values()), ctrl, self.gain_rows())
 
     def funnel_rows(self) -> np.ndarray:
         """The prescribed funnel (6, N_FUNNEL) of its six channels, outer loop first: what the monitor

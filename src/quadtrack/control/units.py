@@ -13,7 +13,8 @@ A compiled controller is a module with the lengths of its three arrays and four 
 - ``step(params, cfg, state, t, meas, r, f_cmd, diag, work) -> status``: rotor thrust commands into
   ``f_cmd`` (4), diagnostics into ``diag`` (layout DG_*, NaN where it has none), the state advanced to
   t + dt; returns ST_OK or why it gave up;
-- ``workspace()``: its scratch arrays, of any shape (allocated once per run by the kernel).
+- ``workspace(params)``: its scratch arrays for the parameter row ``params``, of any shape (made once
+  per run by the kernel; views of ``params`` made here cost the step nothing).
 
 The kernel flies each one in its own copy of the run's loop (``simulation/kernel.py``), so its
 arrays can be of its own shapes; the dispatches below, derived from the records, serve Python
@@ -48,11 +49,11 @@ def _unknown_step(params, cfg, state, t, meas, r, f_cmd, diag):
 
 
 def _step_with_workspace(params, cfg, state, t, meas, r, f_cmd, diag):
-    return step(params, cfg, state, t, meas, r, f_cmd, diag, workspace())  # noqa: F821 - the copy's globals
+    return step(params, cfg, state, t, meas, r, f_cmd, diag, workspace(params))  # noqa: F821 - the copy's globals
 
 
-def _with_workspace(module) -> types.FunctionType:
-    """``module.step`` with a fresh ``module.workspace()``: one signature for every controller (a copy of
+def _with_workspace(module):
+    """``module.step`` with a fresh ``module.workspace(params)``: one signature for every controller (a copy of
     ``_step_with_workspace`` whose globals name that module's functions)."""
     scope = {"__name__": __name__, "step": module.step, "workspace": module.workspace}
     return jit(types.FunctionType(_step_with_workspace.__code__, scope, f"step_{module.__name__.rsplit('.', 1)[-1]}"))
@@ -79,7 +80,11 @@ CONTROLLERS = Table(
 CASCADE = CONTROLLERS.by_name("cascade").code
 """The code of the two-loop cascade, which flies every design of the configuration."""
 
-N_CPARAM = max(p.module.N_PARAM for p in CONTROLLERS.pieces)
+MODULES = {p.code: p.module for p in CONTROLLERS.pieces if p.module is not None}
+"""Each compiled controller's module, by code."""
+assert len(MODULES) == len(CONTROLLERS.pieces), "every controller record names its module"
+
+N_CPARAM = max(m.N_PARAM for m in MODULES.values())
 """Length of a run's controller parameter row: the longest any controller uses."""
 
 
@@ -93,14 +98,14 @@ def param_row(params) -> np.ndarray:
     return row
 
 
-N_CCFG = max(p.module.N_CFG for p in CONTROLLERS.pieces)
+N_CCFG = max(m.N_CFG for m in MODULES.values())
 """Length of the settings array Python callers hold: the longest any controller uses."""
-N_CMEMORY = max(p.module.N_MEMORY for p in CONTROLLERS.pieces)
+N_CMEMORY = max(m.N_MEMORY for m in MODULES.values())
 """Length of the state array Python callers hold: the longest any controller uses."""
 
-setup = dispatcher({p.code: p.module.setup for p in CONTROLLERS.pieces}, _unknown_setup)
+setup = dispatcher({code: m.setup for code, m in MODULES.items()}, _unknown_setup)
 """``setup(code, params, model, dt, cfg)``: the settings of controller ``code``."""
-reset = dispatcher({p.code: p.module.reset for p in CONTROLLERS.pieces}, _unknown_reset)
+reset = dispatcher({code: m.reset for code, m in MODULES.items()}, _unknown_reset)
 """``reset(code, params, cfg, state, meas, t0)``: the state of controller ``code`` at t0."""
 step = CONTROLLERS.dispatch
 """``step(code, params, cfg, state, t, meas, r, f_cmd, diag)``: one step of controller ``code`` with a

@@ -74,12 +74,12 @@ def _entries(compiled_from):
             if not active[j]:
                 continue
             w = step.world(codes[0], codes[1], codes[2], plant[j], refp, dist[j], noise[j], seeds[j], dt, nsub)
-            v = (ps[j], meas[j], seen[j], history[j], scratch, f[j], u, d[j], work)
+            v = step.Vehicle(ps[j], meas[j], seen[j], history[j], scratch, f[j], u, d[j], work)
             T.thrust_commands(actions[j], task, f_cmd)
             moved = step.act(w, v, idle, k[j], k[j] + 1, r[j], f_cmd, diag, ST_OK)
             k[j] += 1
             status[j] = step.perceive(w, v, k[j], r[j]) if moved == ST_OK else moved
-            if not w[11]:
+            if not w.with_sensors:
                 seen[j, :] = meas[j]
             t = k[j] * dt
             for i in range(T.N_PREVIEW):

@@ -29,7 +29,7 @@ from ..layout import (
     ST_OK,
 )
 from ..montecarlo import StudyConfig, draw, perturbed
-from ..simulation import entry
+from ..simulation import entry, step
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from ..simulation.stepped import world
 from . import entry as task_entry
@@ -160,10 +160,10 @@ class Vehicle:
         self.preview = np.zeros((N_PREVIEW, 4, 3))
         self.f_cmd, self.u = np.zeros(4), np.zeros(4)
         fresh = entry.run_vehicle(0, False)
-        self._scratch, self._pwork = fresh[4], fresh[8]  # the sensors' and the integrator's scratch
+        self._scratch, self._pwork = fresh.scratch, fresh.pwork  # the sensors' and the integrator's scratch
         self._idle, self._diag = entry.run_unjudged(), np.full(N_DIAG, np.nan)
         self.k, self.seed = 0, 0
-        self.world: tuple = ()
+        self.world: step.World | None = None
 
     @property
     def t(self) -> float:
@@ -171,9 +171,11 @@ class Vehicle:
         return self.k * self.scenario.settings.dt
 
     @property
-    def vehicle(self) -> tuple:
-        """Its rows as the ``step.vehicle`` tuple."""
-        return self.ps, self.meas, self.seen, self.history, self._scratch, self.f, self.u, self.d, self._pwork
+    def vehicle(self) -> step.Vehicle:
+        """Its rows as the step's ``Vehicle``."""
+        return step.Vehicle(
+            self.ps, self.meas, self.seen, self.history, self._scratch, self.f, self.u, self.d, self._pwork
+        )
 
     def start(self, spec) -> None:
         """Start the episode ``spec`` (a ``RunSpec``) at t = 0 (``step.start``)."""
@@ -203,7 +205,7 @@ class Vehicle:
         """The observation at the vehicle's time from the sensed measurement (the true one without
         sensors), the reference and its preview."""
         s = self.scenario
-        if not self.world[11]:
+        if self.world is not None and not self.world.with_sensors:
             self.seen[:] = self.meas
         code, refp, t = s.codes[1], s.spec.ref, self.t
         for i in range(N_PREVIEW):

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import prange
 
-from ..control.units import CONTROLLERS
+from ..control.units import MODULES
 from ..jit import core_digest, jit, parallel_jit
 from ..layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_NONFINITE, ST_OK
 from ..piece import dispatcher
@@ -117,13 +117,13 @@ def _run(codes, plant, model, params, funnel, refp, dist, x0, sigma, seed, dt, n
     w = step.world(
         codes[CODE_PLANT], codes[CODE_REFERENCE], codes[CODE_DISTURBANCE], plant, refp, dist, sigma, seed, dt, nsub
     )
-    v = step.vehicle(w[10], w[11])
-    judge = (True, m, funnel, np.zeros(6, dtype=np.bool_), np.zeros(4), rec, slot, rec_every)
-    seen = v[2]
+    v = step.vehicle(w.delay, w.with_sensors)
+    judge = step.Judge(True, m, funnel, np.zeros(6, dtype=np.bool_), np.zeros(4), rec, slot, rec_every)
+    seen = v.seen
     r = np.zeros((4, 3))  # reference: rows x, y, z, psi; columns value, rate, acceleration
     f_cmd, diag = np.zeros(4), np.full(N_DIAG, np.nan)
     cfg, state = np.zeros(controller.N_CFG), np.zeros(controller.N_MEMORY)  # noqa: F821 - the copy's globals
-    work = controller.workspace()  # noqa: F821
+    work = controller.workspace(params)  # noqa: F821
     step.start(w, v, x0)
     controller.setup(params, model, dt, cfg)  # noqa: F821
     controller.reset(params, cfg, state, seen, 0.0)  # noqa: F821
@@ -159,7 +159,7 @@ def _unknown(
     return ST_NONFINITE
 
 
-simulate = dispatcher({p.code: _for(p.module) for p in CONTROLLERS.pieces}, _unknown)
+simulate = dispatcher({code: _for(module) for code, module in MODULES.items()}, _unknown)
 """``simulate(controller_code, codes, plant, model, params, funnel, ...)``: one run of its controller's loop."""
 
 run_batch = _batch_kernel(core_digest())

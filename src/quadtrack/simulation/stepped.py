@@ -26,6 +26,7 @@ from ..layout import N_DIAG, N_METRIC, N_REC, ST_OK
 from . import entry
 from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from .run import BatchResult, RunSpec, SimSettings
+from .step import Judge, World
 
 
 def thrusts(f) -> np.ndarray:
@@ -36,8 +37,8 @@ def thrusts(f) -> np.ndarray:
     return f
 
 
-def world(spec: RunSpec, settings: SimSettings) -> tuple:
-    """The ``step.world`` tuple of ``spec`` under ``settings``."""
+def world(spec: RunSpec, settings: SimSettings) -> World:
+    """The step's ``World`` of ``spec`` under ``settings``."""
     codes = spec.structure
     return entry.run_world(
         codes[CODE_PLANT],
@@ -60,9 +61,11 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
     m, status = np.zeros((1, N_METRIC)), np.zeros(1, dtype=np.int64)
     records = np.zeros((1 if record else 0, nstep // every + 1, N_REC))
     w = world(spec, settings)
-    v = entry.run_vehicle(w[10], w[11])
-    judge = (True, m[0], spec.funnel, np.zeros(6, dtype=np.bool_), np.zeros(4), records, 0 if record else -1, every)
-    r, seen = np.zeros((4, 3)), v[2]
+    v = entry.run_vehicle(w.delay, w.with_sensors)
+    judge = Judge(
+        True, m[0], spec.funnel, np.zeros(6, dtype=np.bool_), np.zeros(4), records, 0 if record else -1, every
+    )
+    r, seen = np.zeros((4, 3)), v.seen
     prescribed = np.zeros(N_DIAG)
     entry.run_start(w, v, spec.x0)
     controller.reset(seen, 0.0)
