@@ -18,6 +18,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 
+import quadtrack
 from quadtrack import saved
 from quadtrack.cli import main
 from quadtrack.cli.progress import Phases
@@ -112,7 +113,7 @@ def test_the_html_report_is_self_contained_and_names_everything(reproduced):
         assert f'<h2 id="scenario-{scenario}">Scenario: {scenario}</h2>' in html
     for c in CONTROLLERS:
         assert c in html, c
-    assert "quadtrack 0.1.0" in html and "mean_abs_error" in html and "record_every" in html
+    assert f"quadtrack {quadtrack.__version__}" in html and "mean_abs_error" in html and "record_every" in html
     images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([A-Za-z0-9+/=]+)">', html)
     names = _expected_figures(CONTROLLERS)
     assert len(images) == len(REPRODUCED) * len(names)

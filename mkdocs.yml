@@ -1,0 +1,88 @@
+site_name: quadtrack
+site_description: Robust quadrotor trajectory-tracking control you can reproduce, compare fairly and trust
+docs_dir: docs
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.suggest
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight
+  - pymdownx.inlinehilite
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: false
+            members_order: source
+            heading_level: 2
+            merge_init_into_class: true
+            show_signature_annotations: true
+            separate_signature: true
+            filters: ["!^_"]
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Tutorials:
+      - Reproduce the paper in ten lines: tutorials/reproduce.md
+      - Fly your own controller: tutorials/own-controller.md
+      - A Monte-Carlo study with pandas: tutorials/montecarlo.md
+  - Concepts:
+      - The controller's mathematics: controller-math.md
+      - Robust prescribed performance: robust-funnel.md
+      - The baselines: baselines.md
+      - Definitions and scenarios: definitions.md
+      - Where quadtrack differs from the seed: seed-differences.md
+      - Architecture, units and plug-ins: architecture.md
+  - How-to guides:
+      - Commands: commands.md
+      - The Python API: python-api.md
+      - Tune for your vehicle: tuning.md
+      - Reinforcement learning with Gymnasium: envs.md
+      - Saved runs: saved-runs.md
+      - Development: development.md
+      - Mutation testing: mutation-testing.md
+  - Results:
+      - The seed's tables: results/seed.md
+      - The realistic vehicle: results/realistic.md
+      - RotorPy, both ways: results/rotorpy.md
+      - Monte-Carlo studies: results/montecarlo.md
+      - Envelope and large starts: results/envelope.md
+      - Tuning: results/tuning.md
+      - Speed: results/speed.md
+  - Reference:
+      - Configuration: configuration.md
+      - Bad inputs: bad-inputs.md
+      - "API: runs and studies": api/runs.md
+      - "API: the units": api/units.md
+      - "API: Monte-Carlo": api/montecarlo.md
+      - "API: Gymnasium environments": api/envs.md
+  - Changelog: changelog.md
