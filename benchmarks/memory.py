@@ -6,7 +6,7 @@ as ratios to the first.
 
     python benchmarks/memory.py [--runs 10000] [--duration 20] [--study-runs 1000,10000,100000]
 
-Targets: under 1 GiB for 10,000 runs (issue 5); a study's peak flat in N (issue 12: the chunks are
+Targets: under 1 GiB for 10,000 runs; a study's peak flat in N (the chunks are
 on disk and the summary reads the table a column at a time). Without time series a run keeps one
 metrics row (layout.N_METRIC floats), so the batch needs little beyond its inputs; the duration
 changes the time, not the memory.
