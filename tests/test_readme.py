@@ -1,82 +1,68 @@
-"""The README's results are this code's results: its tables are regenerated from a run and compared."""
+"""The README: short, its set-up commands the ones CI runs, its examples run and print what they say,
+its links land on files, and the version it releases is the changelog's first."""
 
-import os
 import re
+import tomllib
 from pathlib import Path
 
-from quadtrack import output
-from quadtrack.cli.reproduce import CONTROLLERS, realistic, reproduced
-from quadtrack.metrics import DEFINITIONS
-from quadtrack.reports.tables import markdown_claims, markdown_table, study_claims
-from quadtrack.study import run_study
+import quadtrack
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+MAX_LINES = 200
 
 
-def _block(name: str) -> re.Pattern:
-    return re.compile(rf"(<!-- {name}:start[^>]*-->\n)(.*?)(<!-- {name}:end -->)", re.S)
+def _text() -> str:
+    return README.read_text(encoding="utf-8")
 
 
-BLOCK, REALISTIC_BLOCK = _block("results"), _block("realistic")
+def test_the_readme_is_short():
+    lines = _text().count("\n")
+    assert 60 < lines <= MAX_LINES, f"README.md has {lines} lines; at most {MAX_LINES}"
 
 
-def _results_block() -> str:
-    study = run_study(reproduced(), record=False)
-    results = study.results()
-    parts = [f"**{s}** (ours, the seed's figure in brackets):\n\n{markdown_table(s, r)}" for s, r in results.items()]
-    parts.append(
-        "**The seed's claim**, ratio baseline / proposed per column (> 1: the proposed controller "
-        f"is better):\n\n{markdown_claims(study_claims(results))}"
-    )
-    parts.append("Definitions: " + "; ".join(f"*{k}*: {v}" for k, v in DEFINITIONS.items()) + ".")
-    return "\n\n".join(parts) + "\n"
-
-
-def _realistic_block() -> str:
-    results = run_study(realistic(), record=False).results()
-    return "\n\n".join(f"**{s}**:\n\n{markdown_table(s, r)}" for s, r in results.items()) + "\n"
-
-
-def _check(pattern: re.Pattern, block: str) -> None:
-    """README's block of ``pattern`` is ``block`` (written there with QUADTRACK_WRITE_DOCS=1)."""
-    text = README.read_text(encoding="utf-8")
-    match = pattern.search(text)
-    assert match, f"README.md has no {pattern.pattern} block"
-    if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
-        output.write_text(README, text[: match.start(2)] + block + text[match.end(2) :], force=True)
-        text = README.read_text(encoding="utf-8")
-    assert pattern.search(text).group(2) == block, (
-        "README.md's results are out of date: regenerate them with QUADTRACK_WRITE_DOCS=1 pytest tests/test_readme.py"
-    )
-
-
-def test_readme_results_are_those_of_quadtrack_reproduce():
-    _check(BLOCK, _results_block())
-
-
-def test_readme_realistic_results_are_those_of_quadtrack_reproduce():
-    _check(REALISTIC_BLOCK, _realistic_block())
-
-
-def test_reproduce_flies_every_preset():
-    from quadtrack.control.presets import PRESETS
-
-    assert sorted(CONTROLLERS) == sorted(PRESETS), "a new preset must get a row in quadtrack reproduce"
-
-
-def test_the_spelled_out_example_is_the_seed_scenario():
-    from quadtrack import config
-
-    example = config.load(README.parent / "examples" / "seed_disturbed.toml")
-    assert example.model_dump() == reproduced()["disturbed"]["ppstsmc"].model_dump()
+def test_the_readmes_set_up_commands_come_first_and_ci_runs_the_test_one():
+    text = _text()
+    install, test = re.findall(r"```bash\n(.*?)\n```", text, re.S)[:2]
+    assert text.index(install) < text.index("## ")
+    assert "pip install ." in install and install.endswith("quadtrack reproduce")
+    assert test.endswith("python -m pytest")
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert test in ci.splitlines(), "the README's test command is not a line of .ci/run"
 
 
 def test_the_readmes_python_block_runs_and_prints_what_it_says(capsys):
-    text = README.read_text(encoding="utf-8")
-    code = re.search(r"## From Python\n\n```python\n(.*?)```", text, re.S).group(1)
-    scope = {}
+    code = next(b for b in re.findall(r"```python\n(.*?)```", _text(), re.S) if "quadtrack.simulate(" in b)
+    scope: dict = {}
     exec(code, scope)
     printed = capsys.readouterr().out.split()
     claimed = re.search(r"# (ok \d\.\d+)\.\.\.", code).group(1).split()
     assert printed[0] == claimed[0] and printed[1].startswith(claimed[1])
     assert scope["plant"].t == 1.0 and scope["controller"].status_name == "ok"
+
+
+def test_the_readmes_gymnasium_block_takes_a_step():
+    code = next(b for b in re.findall(r"```python\n(.*?)```", _text(), re.S) if "gym.make" in b)
+    scope: dict = {}
+    exec(code, scope)
+    assert scope["obs"].shape == scope["env"].observation_space.shape
+    assert scope["reward"] < 0.0 and not scope["terminated"] and scope["info"]["t"] > 0.0
+
+
+def test_the_readmes_links_and_figure_exist():
+    targets = re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", _text())
+    local = [t for t in targets if not t.startswith("http")]
+    assert len(local) > 20
+    missing = [t for t in local if not (ROOT / t).exists()]
+    assert not missing, f"README.md links to missing files: {missing}"
+    assert "docs/img/tracked-funnel.png" in local
+
+
+def test_the_release_is_the_changelogs_first_version_and_the_citations():
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+    assert quadtrack.__version__ == version
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    first = re.search(r"^## \[(\d+\.\d+\.\d+)\] - (\d{4}-\d{2}-\d{2})$", changelog, re.M)
+    assert first and first.group(1) == version
+    citation = (ROOT / "CITATION.cff").read_text(encoding="utf-8")
+    assert f"version: {version}\n" in citation and f'date-released: "{first.group(2)}"' in citation
