@@ -59,14 +59,17 @@ nav:
       - The controller's mathematics: controller-math.md
       - Robust prescribed performance: robust-funnel.md
       - The baselines: baselines.md
+      - Named controllers: controllers.md
       - Definitions and scenarios: definitions.md
       - Where quadtrack differs from the seed: seed-differences.md
       - Architecture, units and plug-ins: architecture.md
   - How-to guides:
       - Commands: commands.md
-      - The Python API: python-api.md
+      - The Python API and your own controller: python-api.md
       - Tune for your vehicle: tuning.md
+      - Monte-Carlo on one machine or a cluster: montecarlo.md
       - Reinforcement learning with Gymnasium: envs.md
+      - RotorPy, both ways: rotorpy.md
       - Saved runs: saved-runs.md
       - Development: development.md
       - Mutation testing: mutation-testing.md
@@ -82,6 +85,7 @@ nav:
       - Configuration: configuration.md
       - Bad inputs: bad-inputs.md
       - "API: runs and studies": api/runs.md
+      - "API: configuration": api/config.md
       - "API: the units": api/units.md
       - "API: Monte-Carlo": api/montecarlo.md
       - "API: Gymnasium environments": api/envs.md
