@@ -115,6 +115,7 @@ def _plant() -> list:
 
 # Where the configuration chooses a piece of each kind.
 CHOSEN_BY = {
+    "controller": "the preset (`name` of `[controller]`): every preset flies the cascade unit",
     "error transform": "`transform` of `[controller.outer]` and `[controller.inner]`",
     "reaching law": "`law` of `[controller.outer]` and `[controller.inner]`, its parameters in `law_params`",
     "reference": "`kind` of `[reference]`, its parameters in `params`",
