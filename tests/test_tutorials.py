@@ -75,5 +75,6 @@ def test_the_tutorial_runs_and_its_page_shows_what_it_prints(name, monkeypatch):
         output.write_text(target, text, force=True)
     assert "```text" in text, f"{name}.py prints nothing"
     assert target.exists() and target.read_text(encoding="utf-8") == text, (
-        f"docs/tutorials/{name}.md is out of date: regenerate it with QUADTRACK_WRITE_DOCS=1 pytest tests/test_tutorials.py"
+        f"docs/tutorials/{name}.md is out of date: regenerate it with "
+        "QUADTRACK_WRITE_DOCS=1 pytest tests/test_tutorials.py"
     )

@@ -50,8 +50,8 @@ class LimitedPID:
 config = {"controller": {"name": "pid"}, "disturbance": {"kind": "seed"}, "simulation": {"duration": 10.0}}
 for label, controller in (("PID", None), ("PID, commands in [0, 15] N", LimitedPID(0.0, 15.0))):
     run = quadtrack.simulate(config, controller=controller, record=False)
-    m = run.metrics
-    print(f"{label:27} {run.status}  mean |e_z| {m['mean_abs_error']['z']:.4f} m  peak F {m['peak_rotor_thrust']:.2f} N")
+    e_z, peak = run.metrics["mean_abs_error"]["z"], run.metrics["peak_rotor_thrust"]
+    print(f"{label:27} {run.status}  mean |e_z| {e_z:.4f} m  peak F {peak:.2f} N")
 
 # %% [markdown]
 # A controller written in Python runs at Python speed (about 10 us a step for quadtrack's part, plus the
