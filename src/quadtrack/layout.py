@@ -75,7 +75,8 @@ G_RECOVER = G_KCHI + 1  # share |e| / bound at which the funnel is re-opened fro
 G_REOPEN = G_RECOVER + 1  # share |e| / bound of a funnel re-opened from the error
 G_WDECAY = G_REOPEN + 1  # decay rate of the width added at the start or at a recovery (1/s)
 G_HOLD = G_WDECAY + 1  # 1: the law's integral holds while it would push further into saturation (anti-windup)
-N_GAIN = G_HOLD + 1
+G_CLIP = G_HOLD + 1  # share of delta at which the funnel transform's alpha = e / rho is clipped (0: no clip)
+N_GAIN = G_CLIP + 1
 
 # --- loop-level controller settings ----------------------------------------------------------
 C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)

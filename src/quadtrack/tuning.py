@@ -56,9 +56,10 @@ CVAR_LEVEL = 0.8
 FAIL_PENALTY = 1000.0
 """Objective added per failed share of the scenarios: far above any error sum of a run that tracks."""
 FORMAT = "quadtrack-tune/1"
-START = {name: r.gain_sets.get(SEED_TUNED, r.gain_sets[ROBUST]) for name, r in CONTROLLERS.items()}
-"""Where CMA-ES starts, per controller: the seed-tuned gains, from which the robust defaults were tuned,
-so that the documented command reproduces them (a record without that set: its default gains)."""
+START = {name: r.start or r.gain_sets.get(SEED_TUNED, r.gain_sets[ROBUST]) for name, r in CONTROLLERS.items()}
+"""Where CMA-ES starts, per controller: the record's ``start`` if it has one, else the seed-tuned gains,
+from which the robust defaults were tuned, so that the documented command reproduces them (a record
+without either: its default gains)."""
 
 
 def failure(m: dict) -> str:

@@ -307,6 +307,12 @@ class FunnelOptionsConfig(_Section):
     width_decay: Real = Field(
         _OPTIONS.width_decay, gt=0, description="the width added at an opening decays at width_decay x kappa"
     )
+    clip: Real = Field(
+        _OPTIONS.clip,
+        ge=0,
+        lt=1,
+        description="share |e| / bound beyond which the transform continues linearly, its gain held (0: off)",
+    )
 
     @model_validator(mode="after")
     def _shares(self):

@@ -34,11 +34,12 @@ gains ask more than 15 N of the seed scenarios' unlimited rotors. A set tuned fo
 more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
 """
 
+import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .design import FunnelOptions, Loop, Surface
-from .ranges import REACHING, STA1, STA2, Range, space
+from .ranges import KAPPA_MAX, REACHING, STA1, STA2, Range, space
 
 ROBUST = "robust"
 """The gain set of the presets' defaults."""
@@ -72,6 +73,13 @@ ROBUST_FUNNEL = FunnelOptions(free_start=True, saturation_widening=True, recover
 """The funnel options of the proposed controller (docs/controller-math.md section 9; chosen by
 measurement of the success envelope)."""
 
+LAG_CLIP = 0.8
+"""Share of the funnel beyond which ``ppstsmc-lag``'s transform holds its gain (FunnelOptions.clip): below
+the recovery share 0.9, so that the gain at the edge, h = 1/(1 + alpha) + 1/(1 - alpha), stays at most
+h(0.8) = 5.6 (h(0.9) = 10.5, h(0) = 2)."""
+LAG_FUNNEL = replace(ROBUST_FUNNEL, clip=LAG_CLIP)
+"""The funnel options of ``ppstsmc-lag``: the proposed controller's, with the clip."""
+
 EERL_E_FLOOR = 1e-6
 """Floor on |e| in EERL's 1/|e| (m or rad): a numerical guard at e = 0, not a tuned gain."""
 
@@ -85,7 +93,8 @@ class Named:
     ``space`` is the tuner's search space, loop -> gain -> Range; ``gain_sets`` the tuned gains, set (a
     key of ``GAIN_SETS``) -> loop -> gain -> value, ``ROBUST`` the default; ``ablations`` the
     ingredients (presets.ABLATIONS) it is also flown without, as ``<name>-<ingredient>``; ``label`` its
-    display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from.
+    display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from;
+    ``start`` where the tuner starts (loop -> gain -> value; None: the seed-tuned set, else the default).
     """
 
     name: str
@@ -98,6 +107,7 @@ class Named:
     ablations: tuple = ("observer",)
     attitude: str = "euler"
     reference: str = ""
+    start: dict | None = None
 
 
 # --- one loop of each controller from that loop's gains (the names the tuner searches) --------------
@@ -110,6 +120,19 @@ def _ppstsmc_loop(g, funnels):
         funnels,
         g["L"],
         ROBUST_FUNNEL,
+        antiwindup=True,
+    )
+
+
+def _ppstsmc_lag_loop(g, funnels):
+    return Loop(
+        "funnel",
+        "capped_super_twisting",
+        {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": 1.0, "kappa_max": g["kappa_max"]},
+        Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
+        funnels,
+        g["L"],
+        LAG_FUNNEL,
         antiwindup=True,
     )
 
@@ -153,6 +176,10 @@ def _ppstsmc_space(loop: str) -> dict:
         "c4": Range(0.0, c4_hi, False),
         "a": Range(1.01, 1.99, False),
     }
+
+
+def _ppstsmc_lag_space(loop: str) -> dict:
+    return {**_ppstsmc_space(loop), "kappa_max": KAPPA_MAX}
 
 
 def _eerl_space(loop: str) -> dict:
@@ -225,6 +252,22 @@ PPSTSMC = Named(
     },
     ablations=("funnel", "surface", "expgain", "observer", "freestart", "satwiden", "recovery", "antiwindup", "robust"),
     reference="the seed paper's method, derived in docs/controller-math.md",
+)
+_PPSTSMC_LAG_START = {
+    loop: {**gains, "kappa_max": math.e} for loop, gains in PPSTSMC.gain_sets[SEED_TUNED].items()
+}
+PPSTSMC_LAG = Named(
+    "ppstsmc-lag",
+    "Proposed, lag-aware",
+    "#117733",
+    "prescribed-performance funnel clipped at 0.8, terminal surface, super-twisting with the exponential "
+    "gain capped, observer",
+    _ppstsmc_lag_loop,
+    space(_ppstsmc_lag_space("outer"), _ppstsmc_lag_space("inner")),
+    {ROBUST: _PPSTSMC_LAG_START},
+    ablations=("cap", "clip", "observer"),
+    reference="the seed paper's method with a bounded gain and a clipped funnel (docs/lag-aware.md)",
+    start=_PPSTSMC_LAG_START,
 )
 EERL = Named(
     "eerl",
@@ -394,5 +437,17 @@ def table(*records: Named) -> dict:
     return dict(zip(names, records))
 
 
-CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3)
+CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3, PPSTSMC_LAG)
 """Base controller name -> its record."""
+
+
+def split_name(name: str) -> tuple:
+    """``(base, variant)`` of a controller name: the longest base of ``CONTROLLERS`` that ``name`` is or
+    starts with followed by "-" (a base's own name may hold "-": ``ppstsmc-lag``), and what follows that
+    "-" ("" for a base itself, or the name's first part and the rest when no base fits)."""
+    fits = [b for b in CONTROLLERS if name == b or name.startswith(f"{b}-")]
+    if not fits:
+        base, _, variant = name.partition("-")
+        return base, variant
+    base = max(fits, key=len)
+    return base, name[len(base) + 1 :]

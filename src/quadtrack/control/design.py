@@ -16,6 +16,7 @@ from ..layout import (
     G_C2,
     G_C3,
     G_C4,
+    G_CLIP,
     G_DMINUS,
     G_DPLUS,
     G_HOLD,
@@ -62,6 +63,8 @@ class FunnelOptions:
       differs from the commanded one (rotor limits, tilt bound, u_z floor), and returns after.
     - ``recovery``: a bound the error has used up to the share ``recovery_share`` is re-opened from the
       error (to the share ``margin``) instead of ending the run; each re-opening is counted.
+    - ``clip``: beyond the share ``clip`` of the funnel (0 < clip < 1) the transform's lambda continues
+      linearly in alpha = e / rho, so its gain stops growing towards the edge (funnel._clipped); 0: off.
     """
 
     free_start: bool = False
@@ -71,6 +74,7 @@ class FunnelOptions:
     saturation_rate: float = 2.0
     recovery_share: float = 0.9
     width_decay: float = 2.0
+    clip: float = 0.0
 
     def slots(self, kappa: float) -> tuple:
         """The values of the gain-row slots G_START, G_KCHI, G_RECOVER, G_REOPEN, G_WDECAY for a funnel
@@ -134,6 +138,7 @@ class Loop:
                 rows[c, G_R0 + i] = self.law_params[name]
             rows[c, G_LOBS] = self.observer_gain
             rows[c, G_HOLD] = 1.0 if self.antiwindup else 0.0
+            rows[c, G_CLIP] = self.funnel_options.clip
             rows[c, [G_START, G_KCHI, G_RECOVER, G_REOPEN, G_WDECAY]] = self.funnel_options.slots(fn.kappa)
         return rows
 

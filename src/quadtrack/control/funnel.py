@@ -8,7 +8,7 @@ real line; a controller that keeps lambda bounded keeps e inside the funnel.
 import math
 
 from ..jit import jit
-from ..layout import G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF
+from ..layout import G_CLIP, G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF
 from ..piece import Piece, Table
 
 
@@ -79,6 +79,8 @@ def funnel_error_at(e, ed, xdd, funnel, g):
     F = F1 + F2 such that lam'' = r G u + r (f + d) + F. ``inside`` is False when e has left the
     funnel, where lambda does not exist (the other values are then zero). m = e^(-2|lam|) - 1, which the
     surface needs: e^(2 lam) = (delta+ + alpha) / (delta- - alpha) gives it without an exponential.
+    With the clip share G_CLIP > 0 of the row, alpha beyond that share of its delta takes ``_clipped``'s
+    linear continuation (0: no clip, the transform above everywhere).
     """
     dp, dm = g[G_DPLUS], g[G_DMINUS]
     rho, rhod, rhodd = funnel
@@ -86,6 +88,9 @@ def funnel_error_at(e, ed, xdd, funnel, g):
     alpha = e * inv
     if not (-dp < alpha < dm):
         return 0.0, 0.0, 0.0, 0.0, False, 0.0
+    clip = g[G_CLIP]
+    if clip > 0.0 and not (-clip * dp <= alpha <= clip * dm):
+        return _clipped(e, ed, xdd, funnel, dp, dm, clip)
     ip, im = 1.0 / (dp + alpha), 1.0 / (dm - alpha)
     h = ip + im
     hp = im * im - ip * ip
@@ -97,6 +102,27 @@ def funnel_error_at(e, ed, xdd, funnel, g):
     diff = dp - dm + 2.0 * alpha  # (delta+ + alpha) - (delta- - alpha), the sign of lam
     m = -diff * ip if diff >= 0.0 else diff * im
     return 0.5 * math.log((dp + alpha) * im), r * beta, r, f1 + rd * beta, True, m
+
+
+@jit
+def _clipped(e, ed, xdd, funnel, dp, dm, clip):
+    """``funnel_error_at`` beyond the clip share ``clip`` of the funnel: lambda continued linearly in alpha
+    past alpha_c = clip delta (the delta of e's side), lambda = lambda(alpha_c) + h(alpha_c) (alpha -
+    alpha_c) / 2, so that its gain r = h(alpha_c) / (2 rho) stays the one at the clip instead of growing
+    without bound at the edge; lambda is continuous with its first derivative there (h' = 0 beyond)."""
+    rho, rhod, rhodd = funnel
+    inv = 1.0 / rho
+    alpha = e * inv
+    ac = clip * dm if alpha > 0.0 else -clip * dp
+    ip, im = 1.0 / (dp + ac), 1.0 / (dm - ac)
+    h = ip + im
+    mu = rhod * inv
+    r = 0.5 * h * inv
+    beta = ed - e * mu
+    rd = -0.5 * inv * mu * h
+    f1 = -r * (xdd + ed * mu + e * (rhodd * inv - mu * mu))
+    lam = 0.5 * math.log((dp + ac) * im) + 0.5 * h * (alpha - ac)
+    return lam, r * beta, r, f1 + rd * beta, True, math.expm1(-2.0 * abs(lam))
 
 
 @jit

@@ -43,6 +43,8 @@ STA1 = {"outer": Range(0.1, 50.0), "inner": Range(0.5, 500.0)}
 """Super-twisting k1 (kp1 with k = 1), per loop."""
 STA2 = {"outer": Range(0.1, 500.0), "inner": Range(1.0, 1.0e4)}
 """Super-twisting k2 (kp2 with k = 1), per loop."""
+KAPPA_MAX = Range(1.0, 20.0)
+"""Cap kappa_max of a bounded exponential gain (1: constant gain), both loops."""
 REACHING = {"outer": Range(0.01, 50.0), "inner": Range(0.05, 500.0)}
 """The gains of the EERL and IFPRRL reaching laws, per loop."""
 LOOPS = ("outer", "inner")

@@ -92,7 +92,50 @@ def error_feedback(s, e, g, z):
     return -g[G_R0] * e, 0.0, True
 
 
-RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI, RL_PD = 0, 1, 2, 3, 4
+@jit
+def capped_exponential_super_twisting(s, e, g, z):
+    """Super-twisting with the exponential gain capped: kappa(s) = min(exp(beta |s|^1/2), kappa_max).
+
+    phi1 = k kappa(s) |s|^1/2 sign s and phi2 = phi1' phi1, the generalized super-twisting pair of
+    the seed's law (``exponential_super_twisting``) with its gain bounded:
+    Lambda1 = phi1, Lambda2' = -kp2 k^2 kappa^2 sign(s) (1 + beta |s|^1/2) below the cap and
+    -kp2 k^2 kappa_max^2 sign s above it (there phi1 = k kappa_max |s|^1/2 sign s, so phi1' phi1 = k^2
+    kappa_max^2 / 2, the 1/2 folded into kp2 as in the seed's law): beyond |s| = (ln kappa_max / beta)^2 the
+    law is Levant's classic one with k1 = kp1 k kappa_max, k2 = kp2 k^2 kappa_max^2, whose limit cycle
+    under a rotor lag is attracting (docs/lag-aware.md). kappa_max = 1 is the constant-gain law; below the
+    cap it equals the seed's law bit for bit. Slots: k, kp1, kp2, beta, kappa_max.
+    """
+    k, kp1, kp2, beta, kmax = g[G_R0], g[G_R0 + 1], g[G_R0 + 2], g[G_R0 + 3], g[G_R0 + 4]
+    sq = math.sqrt(abs(s))
+    sg = _sign(s)
+    if beta * sq < math.log(kmax):
+        eg = math.exp(beta * sq)
+        growth = 1.0 + beta * sq
+    else:
+        eg, growth = kmax, 1.0
+    lambda1 = k * eg * sq * sg
+    return -kp1 * lambda1 + z, -kp2 * k * k * eg * eg * sg * growth, True
+
+
+@jit
+def generalized_super_twisting(s, e, g, z):
+    """The generalized super-twisting algorithm (Moreno & Osorio, IEEE TAC 57(4):1035-1040, 2012):
+
+    phi1 = |s|^1/2 sign s + beta s,  phi2 = phi1' phi1 = 1/2 sign s + 3/2 beta |s|^1/2 sign s + beta^2 s,
+    s' = -k1 phi1 + v,  v' = -k2 phi2.
+    The linear terms make it fast far from s = 0, and the ratio phi2 / phi1 stays bounded (it tends to
+    beta), unlike an exponential gain's. beta = 0 is Levant's classic law with k2 / 2 for its k2.
+    Slots: k1, k2, beta.
+    """
+    k1, k2, beta = g[G_R0], g[G_R0 + 1], g[G_R0 + 2]
+    sq = math.sqrt(abs(s))
+    sg = _sign(s)
+    phi1 = sq * sg + beta * s
+    phi2 = 0.5 * sg + 1.5 * beta * sq * sg + beta * beta * s
+    return -k1 * phi1 + z, -k2 * phi2, True
+
+
+RL_EXP_STA, RL_EERL, RL_IFPRRL, RL_PI, RL_PD, RL_CAPPED_STA, RL_GSTA = range(7)
 
 
 @jit
@@ -103,7 +146,7 @@ def _unknown(s, e, g, z):
 
 
 # Ranges: gains positive (beta = 0, k3 = 0 and ki = 0 switch a term off); EERL's 0 < delta0 < 1
-# (Mozayan et al.); the fixed-time law's exponents 0 < a1 < 1 < a2.
+# (Mozayan et al.); the fixed-time law's exponents 0 < a1 < 1 < a2; a gain cap kappa_max >= 1 (1: constant gain).
 LAW = "reaching law"
 LAWS = Table(
     LAW,
@@ -159,6 +202,28 @@ LAWS = Table(
             error_feedback,
             "error feedback s' = -k e (a PD with the raw error)",
             (Parameter("k", gt=0),),
+        ),
+        Piece(
+            LAW,
+            "capped_super_twisting",
+            RL_CAPPED_STA,
+            capped_exponential_super_twisting,
+            "super-twisting with the exponential gain capped at kappa_max (bounded gain)",
+            (
+                Parameter("k", gt=0),
+                Parameter("kp1", gt=0),
+                Parameter("kp2", gt=0),
+                Parameter("beta", ge=0),
+                Parameter("kappa_max", ge=1),
+            ),
+        ),
+        Piece(
+            LAW,
+            "gsta",
+            RL_GSTA,
+            generalized_super_twisting,
+            "generalized super-twisting algorithm (Moreno & Osorio 2012)",
+            (Parameter("k1", gt=0), Parameter("k2", gt=0), Parameter("beta", ge=0)),
         ),
     ),
     _unknown,

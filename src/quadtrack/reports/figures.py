@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
-from ..control.controllers import CONTROLLERS, PROPOSED, SEED_TUNED
+from ..control.controllers import CONTROLLERS, PROPOSED, SEED_TUNED, split_name
 from ..control.presets import ABLATIONS
 from ..layout import CHANNELS, FUNNEL_CLOSED
 from ..output import atomic_path
@@ -89,12 +89,12 @@ RATE = {"m": "m/s", "rad": "rad/s"}
 
 def base_name(controller: str) -> str:
     """``eerl`` of ``eerl-observer``: the controller a variant drops an ingredient of."""
-    return controller.partition("-")[0]
+    return split_name(controller)[0]
 
 
 def style(controller: str) -> dict:
     """The controller's colour and dash, the same in every figure."""
-    base, _, variant = controller.partition("-")
+    base, variant = split_name(controller)
     if controller in COLOURS:
         return {"color": COLOURS[controller], "linestyle": "-"}
     if variant == "observer" and base in COLOURS:

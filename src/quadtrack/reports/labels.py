@@ -9,7 +9,7 @@ robust defaults) "<base's name> (<set's label>)", e.g. "Proposed (seed-tuned)". 
 preset (a controller of one's own configuration) shows as it is, or as a variant of a known base.
 """
 
-from ..control.controllers import CONTROLLERS, GAIN_SETS, ROBUST
+from ..control.controllers import CONTROLLERS, GAIN_SETS, ROBUST, split_name
 from ..control.presets import PRESETS
 
 VARIANT_SEPARATOR = " \u2212 "
@@ -19,11 +19,11 @@ VARIANT_SEPARATOR = " \u2212 "
 def label(name: str) -> str:
     """The display name of controller ``name``: its base's label (``controllers.CONTROLLERS``), followed
     by " (<gain set's label>)" or " − <ingredient>" for a variant, else ``name`` itself."""
-    base, sep, variant = name.partition("-")
-    if base not in CONTROLLERS or (sep and not variant):
+    base, variant = split_name(name)
+    if base not in CONTROLLERS or (name != base and not variant):
         return name
     text = CONTROLLERS[base].label
-    if not sep:
+    if name == base:
         return text
     if variant in GAIN_SETS and variant != ROBUST:
         return f"{text} ({GAIN_SETS[variant].label})"
