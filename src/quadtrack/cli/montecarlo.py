@@ -89,6 +89,10 @@ def run(args):
     )
     if worst:
         print(f"quadtrack: {worst} (the study's worst start, mass, rotor ceiling and reference)", file=sys.stderr)
+    for n in names:
+        lag = cfg.oscillation_feasibility(cfg.build_spec(study.nominal(n)), study.simulation.dt)
+        if lag:
+            print(f"quadtrack: {n}: {lag} (the study's nominal vehicle)", file=sys.stderr)
     console = make_console()
     bar = counting_bar(console, args.quiet)
     task = bar.add_task(f"{counted(args.runs, 'run')} x {counted(len(names), 'controller')}", total=args.runs)

@@ -35,9 +35,13 @@ def run(args):
             f"quadtrack montecarlo {args.config} --runs N"
         )
     config = cfg.Config.model_validate(data)
-    warning = cfg.funnel_feasibility(cfg.build_spec(config), config.simulation.duration)
-    if warning:
-        print(f"quadtrack: {warning}", file=sys.stderr)
+    spec = cfg.build_spec(config)
+    for warning in (
+        cfg.funnel_feasibility(spec, config.simulation.duration),
+        cfg.oscillation_feasibility(spec, config.simulation.dt),
+    ):
+        if warning:
+            print(f"quadtrack: {warning}", file=sys.stderr)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
     say_if_compiling(quiet)
     name, scenario = config.controller.name, Path(args.config).stem

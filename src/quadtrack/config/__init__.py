@@ -33,7 +33,7 @@ from .errors import (
     closest,
 )
 from .explain import _is_model, _strip, explain, field_error  # noqa: F401
-from .feasibility import funnel_feasibility
+from .feasibility import funnel_feasibility, oscillation_feasibility
 from .files import MAX_FILE_BYTES, ConfigFileError, dumps, load, read, unreadable
 from .schema import (
     DT_MIN,
@@ -105,6 +105,7 @@ __all__ = [
     "explain",
     "field_error",
     "funnel_feasibility",
+    "oscillation_feasibility",
     "load",
     "parameter_field",
     "parameters_model",

@@ -253,9 +253,7 @@ PPSTSMC = Named(
     ablations=("funnel", "surface", "expgain", "observer", "freestart", "satwiden", "recovery", "antiwindup", "robust"),
     reference="the seed paper's method, derived in docs/controller-math.md",
 )
-_PPSTSMC_LAG_START = {
-    loop: {**gains, "kappa_max": math.e} for loop, gains in PPSTSMC.gain_sets[SEED_TUNED].items()
-}
+_PPSTSMC_LAG_START = {loop: {**gains, "kappa_max": math.e} for loop, gains in PPSTSMC.gain_sets[SEED_TUNED].items()}
 PPSTSMC_LAG = Named(
     "ppstsmc-lag",
     "Proposed, lag-aware",
@@ -264,7 +262,30 @@ PPSTSMC_LAG = Named(
     "gain capped, observer",
     _ppstsmc_lag_loop,
     space(_ppstsmc_lag_space("outer"), _ppstsmc_lag_space("inner")),
-    {ROBUST: _PPSTSMC_LAG_START},
+    {
+        ROBUST: {
+            "outer": {
+                "c": 0.41304443644406375,
+                "L": 62.97442113877348,
+                "kp1": 1.80093199924316,
+                "kp2": 1.8922612639643195,
+                "c1": 0.8295455607751678,
+                "c4": 2.482454913341995,
+                "a": 1.2930547663677046,
+                "kappa_max": 2.530731161229501,
+            },
+            "inner": {
+                "c": 28.513219564682725,
+                "L": 15.256094966273457,
+                "kp1": 86.37967252948174,
+                "kp2": 131.72990425799105,
+                "c1": 1.6235830862332934,
+                "c4": 15.53881628474451,
+                "a": 1.9228242807688902,
+                "kappa_max": 1.7644302382223143,
+            },
+        }
+    },
     ablations=("cap", "clip", "observer"),
     reference="the seed paper's method with a bounded gain and a clipped funnel (docs/lag-aware.md)",
     start=_PPSTSMC_LAG_START,
