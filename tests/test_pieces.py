@@ -7,9 +7,23 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from quadtrack.control import funnel, observer
+from quadtrack.control import funnel, observer, reaching
 from quadtrack.control.surfaces import cosh_terms, surface
-from quadtrack.layout import G_A, G_C1, G_C2, G_C3, G_C4, G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF, N_GAIN
+from quadtrack.layout import (
+    G_A,
+    G_C1,
+    G_C2,
+    G_C3,
+    G_C4,
+    G_CLIP,
+    G_DMINUS,
+    G_DPLUS,
+    G_KAPPA,
+    G_R0,
+    G_RHO0,
+    G_RHOINF,
+    N_GAIN,
+)
 from quadtrack.model.allocation import inputs_from_thrusts, mixer, thrusts_from_inputs
 from quadtrack.model.attitude import extract, virtual_inputs
 
@@ -194,3 +208,84 @@ def test_an_infinite_lateral_command_is_brought_to_the_tilt_bound():
     phi_d, theta_d, u1, limited = extract(math.inf, 0.0, 10.0, 0.0, 0.1, math.tan(0.6))
     assert limited and math.isfinite(u1)
     assert math.acos(math.cos(phi_d) * math.cos(theta_d)) == pytest.approx(0.6) and theta_d > 0 and phi_d == 0.0
+
+
+def _law_row(*values):
+    g = np.zeros(N_GAIN)
+    g[G_R0 : G_R0 + len(values)] = values
+    return g
+
+
+def test_capped_exponential_super_twisting_by_hand():
+    """k = 2, kp1 = 3, kp2 = 0.5, beta = 1, kappa_max = 2: below the cap (|s| = 0.09, e^0.3 < 2) the seed's
+    law; above it (|s| = 4, e^2 > 2) the classic one with k1 = kp1 k kappa_max, k2 = kp2 k^2 kappa_max^2."""
+    g = _law_row(2.0, 3.0, 0.5, 1.0, 2.0)
+    s_dot, z_dot, ok = reaching.capped_exponential_super_twisting(0.09, 0.0, g, 0.1)
+    assert ok and s_dot == pytest.approx(-3 * 2 * math.exp(0.3) * 0.3 + 0.1, rel=1e-14)
+    assert z_dot == pytest.approx(-0.5 * 4 * math.exp(0.6) * 1.3, rel=1e-14)
+    s_dot, z_dot, ok = reaching.capped_exponential_super_twisting(-4.0, 0.0, g, 0.1)
+    assert ok and s_dot == pytest.approx(24.0 + 0.1, rel=1e-14) and z_dot == pytest.approx(8.0, rel=1e-14)
+    # far beyond where the uncapped law gives up (its exponential about to overflow) it goes on
+    assert reaching.exponential_super_twisting(1e6, 0.0, g, 0.0)[2] is False
+    s_dot, z_dot, ok = reaching.capped_exponential_super_twisting(1e6, 0.0, g, 0.0)
+    assert ok and s_dot == pytest.approx(-12.0 * 1e3) and z_dot == pytest.approx(-8.0)
+
+
+@given(s=st.floats(-0.99, 0.99), z=st.floats(-5.0, 5.0))
+def test_the_capped_law_below_its_cap_is_the_seed_law_bit_for_bit(s, z):
+    g = _law_row(1.3, 2.1, 0.7, 1.0, math.e)  # the cap is reached at |s| = 1
+    assert reaching.capped_exponential_super_twisting(s, 0.0, g, z) == reaching.exponential_super_twisting(s, 0.0, g, z)
+
+
+def test_generalized_super_twisting_by_hand():
+    """k1 = 2, k2 = 3, beta = 0.5, s = 0.25: phi1 = 0.5 + 0.125, phi2 = 0.5 + 1.5 0.5 0.5 + 0.25 0.25."""
+    g = _law_row(2.0, 3.0, 0.5)
+    s_dot, z_dot, ok = reaching.generalized_super_twisting(0.25, 0.0, g, 0.4)
+    assert ok and s_dot == pytest.approx(-2.0 * 0.625 + 0.4, rel=1e-15) and z_dot == pytest.approx(-3.0 * 0.9375)
+    assert reaching.generalized_super_twisting(-0.25, 0.0, g, 0.0)[:2] == pytest.approx((1.25, 2.8125))
+
+
+@given(s=st.floats(1e-3, 50.0), beta=st.floats(0.0, 5.0))
+def test_gsta_phi2_is_phi1_prime_times_phi1(s, beta):
+    """Moreno's pair: phi2 = phi1'(s) phi1(s), checked against a central difference of phi1."""
+    g = _law_row(1.0, 1.0, beta)
+    phi1 = lambda v: -reaching.generalized_super_twisting(v, 0.0, g, 0.0)[0]  # noqa: E731 - k1 = 1, z = 0
+    h = 1e-6 * s
+    phi2 = -reaching.generalized_super_twisting(s, 0.0, g, 0.0)[1]
+    assert phi2 == pytest.approx((phi1(s + h) - phi1(s - h)) / (2 * h) * phi1(s), rel=1e-6)
+
+
+def test_the_clipped_transform_holds_the_gain_and_is_smooth_at_the_clip():
+    """Beyond clip delta (here 0.8 of delta- = 1.3 and of delta+ = 0.8) lambda continues linearly in alpha:
+    r stays the one at the clip, lambda, lam' and r are continuous there, and lam' and lam'' match finite
+    differences along a trajectory that crosses it; without the clip nothing changes."""
+    clip, rho = 0.8, (0.5, -0.2, 0.1)
+    g0, g = _row(), _row()
+    g[G_CLIP] = clip
+    edge = clip * 1.3 * rho[0]
+    below = funnel.funnel_error_at(edge * (1 - 1e-9), 0.3, 0.1, rho, g)
+    above = funnel.funnel_error_at(edge * (1 + 1e-9), 0.3, 0.1, rho, g)
+    assert below[:3] == pytest.approx(above[:3], rel=1e-7)  # lambda is C1 in alpha; F holds lambda's
+    # curvature h'(alpha) alpha'^2 / 2, which the linear continuation does not have: F jumps at the clip
+    r_clip = above[2]
+    for share in (0.85, 0.95, 0.999):
+        e = share * 1.3 * rho[0]
+        out = funnel.funnel_error_at(e, 0.3, 0.1, rho, g)
+        assert out[4] and out[2] == r_clip and out[2] < funnel.funnel_error_at(e, 0.3, 0.1, rho, g0)[2]
+        assert out[5] == pytest.approx(math.expm1(-2 * abs(out[0])))
+    assert not funnel.funnel_error_at(1.3 * rho[0] * (1 + 1e-9), 0.0, 0.0, rho, g)[4]  # out of the funnel: out
+    for e in (-0.3 * rho[0], 0.2 * rho[0], 0.7 * rho[0]):  # inside the clip: the unclipped transform itself
+        assert funnel.funnel_error_at(e, 0.3, 0.1, rho, g) == funnel.funnel_error_at(e, 0.3, 0.1, rho, g0)
+
+    def derivs(t):  # alpha = e / rho: -0.51 at t = 0.35, past the clip -0.8 delta+ = -0.64 at 0.45 and 0.48
+        return -0.1 - 0.6 * t, -0.6, 0.0
+
+    h = 1e-6
+    for t in (0.35, 0.45, 0.48):
+        e, ed, edd = derivs(t)
+        lam, lam_dot, r, big_f, inside, _ = funnel.funnel_error(e, ed, 0.2, t, g)
+        assert inside
+        lam_p = funnel.funnel_error(*derivs(t + h)[:2], 0.2, t + h, g)
+        lam_m = funnel.funnel_error(*derivs(t - h)[:2], 0.2, t - h, g)
+        assert lam_dot == pytest.approx((lam_p[0] - lam_m[0]) / (2 * h), rel=1e-6)
+        assert r * (edd + 0.2) + big_f == pytest.approx((lam_p[1] - lam_m[1]) / (2 * h), rel=1e-5)

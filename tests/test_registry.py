@@ -83,7 +83,9 @@ def _transform(fn, values):
 
 
 def _law(fn, values):
-    return fn(0.3, -0.2, _gain_row(values), 0.1)
+    # |s| = 2 lies beyond the cap of the capped exponential gain at its frozen parameters (below it, that
+    # law is the seed's exponential one bit for bit)
+    return fn(2.0, -0.2, _gain_row(values), 0.1)
 
 
 def _reference(fn, values, t=1.3):
@@ -174,10 +176,20 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
         "attitude error",
         "plant",
     ]
-    assert len(RECORDS) == 16
+    assert len(RECORDS) == 18
     assert PLANTS.names == ("seed", "rigid_body")
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
-    assert reaching.REACHING_NAMES == ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")
+    assert reaching.REACHING_NAMES == (
+        "exp_super_twisting",
+        "eerl",
+        "ifpprl",
+        "pi",
+        "pd",
+        "capped_super_twisting",
+        "gsta",
+    )
+    assert reaching.PARAMETERS[5] == ("k", "kp1", "kp2", "beta", "kappa_max")
+    assert reaching.PARAMETERS[6] == ("k1", "k2", "beta")
     assert reaching.PARAMETERS[1] == ("k", "delta0", "alpha", "p", "e_floor")
     assert references.REFERENCE_NAMES == ("seed", "hover", "circle", "figure_eight")
     assert references.DEFAULTS[2] == {
@@ -317,7 +329,7 @@ def test_the_check_messages_word_for_word():
     with pytest.raises(
         ValueError,
         match=r"^Structure\.outer_law: unknown reaching law code 7; known: "
-        r"0 exp_super_twisting, 1 eerl, 2 ifpprl, 3 pi, 4 pd$",
+        r"0 exp_super_twisting, 1 eerl, 2 ifpprl, 3 pi, 4 pd, 5 capped_super_twisting, 6 gsta$",
     ):
         registry.check_structure(Structure(1, 7, 1, 0))
     registry.check_structure(Structure(1, 0, 0, 4, reference=3, disturbance=0, attitude=1))

@@ -121,7 +121,8 @@ def sta_limit_cycle(k1: float, k2: float, tau: float, delay: float):
 
     def balance(w):
         ph = phase(w)
-        return 4.0 * k2 * math.sqrt(1.0 + (w * tau) ** 2) * math.cos(ph) ** 2 - math.pi * DF_C1**2 * k1**2 * math.sin(ph)
+        lead = 4.0 * k2 * math.sqrt(1.0 + (w * tau) ** 2) * math.cos(ph) ** 2
+        return lead - math.pi * DF_C1**2 * k1**2 * math.sin(ph)
 
     lo, hi = 1e-3, 1e-3
     while phase(hi) > 0.0 and balance(hi) < 0.0:

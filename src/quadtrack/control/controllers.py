@@ -36,7 +36,7 @@ more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from .design import FunnelOptions, Loop, Surface
 from .ranges import KAPPA_MAX, REACHING, STA1, STA2, Range, space
@@ -72,13 +72,6 @@ preset ``<base>-<set>``."""
 ROBUST_FUNNEL = FunnelOptions(free_start=True, saturation_widening=True, recovery=True)
 """The funnel options of the proposed controller (docs/controller-math.md section 9; chosen by
 measurement of the success envelope)."""
-
-LAG_CLIP = 0.8
-"""Share of the funnel beyond which ``ppstsmc-lag``'s transform holds its gain (FunnelOptions.clip): below
-the recovery share 0.9, so that the gain at the edge, h = 1/(1 + alpha) + 1/(1 - alpha), stays at most
-h(0.8) = 5.6 (h(0.9) = 10.5, h(0) = 2)."""
-LAG_FUNNEL = replace(ROBUST_FUNNEL, clip=LAG_CLIP)
-"""The funnel options of ``ppstsmc-lag``: the proposed controller's, with the clip."""
 
 EERL_E_FLOOR = 1e-6
 """Floor on |e| in EERL's 1/|e| (m or rad): a numerical guard at e = 0, not a tuned gain."""
@@ -132,7 +125,7 @@ def _ppstsmc_lag_loop(g, funnels):
         Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
         funnels,
         g["L"],
-        LAG_FUNNEL,
+        ROBUST_FUNNEL,
         antiwindup=True,
     )
 
@@ -258,36 +251,35 @@ PPSTSMC_LAG = Named(
     "ppstsmc-lag",
     "Proposed, lag-aware",
     "#117733",
-    "prescribed-performance funnel clipped at 0.8, terminal surface, super-twisting with the exponential "
-    "gain capped, observer",
+    "prescribed-performance funnel, terminal surface, super-twisting with the exponential gain capped, observer",
     _ppstsmc_lag_loop,
     space(_ppstsmc_lag_space("outer"), _ppstsmc_lag_space("inner")),
     {
         ROBUST: {
             "outer": {
-                "c": 0.41304443644406375,
-                "L": 62.97442113877348,
-                "kp1": 1.80093199924316,
-                "kp2": 1.8922612639643195,
-                "c1": 0.8295455607751678,
-                "c4": 2.482454913341995,
-                "a": 1.2930547663677046,
-                "kappa_max": 2.530731161229501,
+                "c": 1.6073190155982662,
+                "L": 69.61645965534055,
+                "kp1": 1.8991734828201958,
+                "kp2": 0.10583886379725971,
+                "c1": 1.17001716211426,
+                "c4": 1.6531765522186985,
+                "a": 1.1626974063287177,
+                "kappa_max": 2.31900568296868,
             },
             "inner": {
-                "c": 28.513219564682725,
-                "L": 15.256094966273457,
-                "kp1": 86.37967252948174,
-                "kp2": 131.72990425799105,
-                "c1": 1.6235830862332934,
-                "c4": 15.53881628474451,
-                "a": 1.9228242807688902,
-                "kappa_max": 1.7644302382223143,
+                "c": 19.92503195414814,
+                "L": 0.21574180664782075,
+                "kp1": 58.66462599532719,
+                "kp2": 182.9885130806254,
+                "c1": 0.9268285811061073,
+                "c4": 19.999348057636034,
+                "a": 1.9753623994692282,
+                "kappa_max": 3.7588510405814177,
             },
         }
     },
-    ablations=("cap", "clip", "observer"),
-    reference="the seed paper's method with a bounded gain and a clipped funnel (docs/lag-aware.md)",
+    ablations=("cap", "observer"),
+    reference="the seed paper's method with a bounded gain (docs/lag-aware.md)",
     start=_PPSTSMC_LAG_START,
 )
 EERL = Named(

@@ -109,7 +109,8 @@ def _clipped(e, ed, xdd, funnel, dp, dm, clip):
     """``funnel_error_at`` beyond the clip share ``clip`` of the funnel: lambda continued linearly in alpha
     past alpha_c = clip delta (the delta of e's side), lambda = lambda(alpha_c) + h(alpha_c) (alpha -
     alpha_c) / 2, so that its gain r = h(alpha_c) / (2 rho) stays the one at the clip instead of growing
-    without bound at the edge; lambda is continuous with its first derivative there (h' = 0 beyond)."""
+    without bound at the edge; lambda is continuous with its first derivative there, and F, which holds
+    the curvature term h'(alpha) alpha'^2 / 2 that the continuation has not (h' = 0 beyond), jumps."""
     rho, rhod, rhodd = funnel
     inv = 1.0 / rho
     alpha = e * inv

@@ -9,7 +9,7 @@ From each record of ``controllers.CONTROLLERS`` (``presets``):
 - ``<base>-<ingredient>``: the base with its default gains and exactly one ingredient dropped
   (``ABLATIONS``; the record names those it offers): ``funnel`` (raw error), ``surface`` (linear,
   c1 = c4 = 0), ``expgain`` (constant-gain super-twisting, beta = 0), ``observer`` (L = 0), ``cap`` (the
-  seed's uncapped exponential gain), ``clip`` (the funnel transform unclipped), the robust
+  seed's uncapped exponential gain), the robust
   funnel's options (``freestart``, ``satwiden``, ``recovery``, ``antiwindup``) or all four (``robust``:
   the seed's funnel). Every base offers ``observer``, which measures the observer's share.
 
@@ -95,10 +95,6 @@ ABLATIONS = {
         lambda lp: replace(
             lp, law="exp_super_twisting", law_params={k: v for k, v in lp.law_params.items() if k != "kappa_max"}
         ),
-    ),
-    "clip": Ablation(
-        "no clip of the funnel transform",
-        lambda lp: replace(lp, funnel_options=replace(lp.funnel_options, clip=0.0)),
     ),
     "freestart": Ablation(
         "the funnel starts at rho0 (no opening from the first error)",
