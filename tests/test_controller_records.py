@@ -155,7 +155,7 @@ json.dump({
     "space": {lp: list(sp) for lp, sp in tuning.SPACES["pd"].items()},
     "dimension": tuning.dimension("pd"),
     "start": tuning.START["pd"],
-    "bases": list(reproduce.CONTROLLERS[:7]),
+    "bases": list(reproduce.CONTROLLERS[:8]),
     "reproduced": [n for n in reproduce.CONTROLLERS if n.startswith("pd")],
     "last": list(reproduce.CONTROLLERS[-2:]),
     "status": run.status,
@@ -178,6 +178,6 @@ def test_one_record_added_to_the_table_is_a_named_controller():
     }
     assert got["space"] == {"outer": ["c", "L", "k"], "inner": ["c", "L", "k"]} and got["dimension"] == 6
     assert got["start"] == C.SE3.gain_sets[C.ROBUST]  # no seed-tuned set: the search starts at its defaults
-    assert got["bases"] == ["eerl", "ifpprl", "ppstsmc", "pd", "pid", "se3", "sta"]
+    assert got["bases"] == ["eerl", "ifpprl", "ppstsmc", "pd", "pid", "ppstsmc-lag", "se3", "sta"]
     assert got["reproduced"] == ["pd", "pd-observer"] and got["last"] == ["se3-observer", "sta-observer"]
     assert got["status"] == "ok"

@@ -250,7 +250,7 @@ _PPSTSMC_LAG_START = {loop: {**gains, "kappa_max": math.e} for loop, gains in PP
 PPSTSMC_LAG = Named(
     "ppstsmc-lag",
     "Proposed, lag-aware",
-    "#117733",
+    "#BB5566",
     "prescribed-performance funnel, terminal surface, super-twisting with the exponential gain capped, observer",
     _ppstsmc_lag_loop,
     space(_ppstsmc_lag_space("outer"), _ppstsmc_lag_space("inner")),
