@@ -11,6 +11,7 @@ from quadtrack import config as cfg
 from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
 from quadtrack.control.controllers import CONTROLLERS
+from quadtrack.control.presets import PRESETS
 from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo import StudyConfig, draw
 from quadtrack.scenario_sets import drawn_set, with_design
@@ -200,8 +201,15 @@ def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file
     train.check("ppstsmc")  # its funnel opens from the first error
 
 
+LAG_AWARE = "ppstsmc-lag"
+"""The record whose defaults are its tuning on the realistic vehicle (examples/realistic-tuned/), not the
+robust one: it was not tuned on the robust distributions (docs/lag-aware.md)."""
+ROBUST_TUNED = tuple(n for n in CONTROLLERS if n != LAG_AWARE)
+DEFAULTS_FROM = {n: "realistic-tuned" if n == LAG_AWARE else "robust-tuned" for n in CONTROLLERS}
+
+
 @pytest.mark.parametrize("folder", ["robust-tuned", "robust-tuned-varied"])
-@pytest.mark.parametrize("name", tuple(CONTROLLERS))
+@pytest.mark.parametrize("name", ROBUST_TUNED)
 def test_the_published_robust_gains_fly_as_they_are(name, folder):
     """examples/<folder>/<controller>.toml (docs/tuning.md): a configuration of that controller on the
     [0, 15] N rotors, whose nominal run succeeds."""
@@ -226,12 +234,14 @@ def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
 
 @pytest.mark.parametrize("name", tuple(CONTROLLERS))
 def test_the_presets_defaults_are_the_published_robust_gains(name):
-    """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (its record's robust gain set):
-    the TOML's run without its gain tables is the same run, to the bit; ``<name>-seedtuned`` flies others."""
-    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / "robust-tuned" / f"{name}.toml")
+    """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (its record's robust gain set;
+    ``ppstsmc-lag``'s: examples/realistic-tuned/): the TOML's run without its gain tables is the same run, to
+    the bit; ``<name>-seedtuned`` flies others (``ppstsmc-lag`` has no seed-tuned set: ``ppstsmc-seedtuned``)."""
+    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / DEFAULTS_FROM[name] / f"{name}.toml")
     untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
+    other = f"{name}-seedtuned" if f"{name}-seedtuned" in PRESETS else "ppstsmc-seedtuned"
     runs = []
-    for controller in (data["controller"], untabled, {**untabled, "name": f"{name}-seedtuned"}):
+    for controller in (data["controller"], untabled, {**untabled, "name": other}):
         config = cfg.Config.model_validate({**data, "controller": controller})
         settings = config.simulation.settings()
         run = simulate(build_spec(config), settings, record=False)
