@@ -17,6 +17,10 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
 - ``se3``: the geometric tracking controller of Lee, Leok, McClamroch (CDC 2010): outer loop the PD
   with feed-forward e'' = -c e' - k e (k_x = m k, k_v = m c; reaching.error_feedback), attitude loop
   the SO(3) law with k_R = k, k_Omega = c normalised by J (control/geometric.py).
+- ``ppstsmc-lag``: the seed's method with the exponential gain capped (reaching.capped_exponential_super_twisting,
+  kappa_max tuned per loop), for vehicles with lagging rotors (docs/lag-aware.md). Its default gains are its
+  tuning on the realistic vehicle, ``quadtrack tune ppstsmc-lag --scenarios examples/realistic-tune.toml
+  --runs 32 --evaluations 240 --population 12 --seed 0`` from its ``start`` (examples/realistic-tuned/).
 
 Every controller runs the observer with its own tuned gain L (``c`` is the slope of the surface, c3 of
 the terminal one; ``L`` the observer gain).

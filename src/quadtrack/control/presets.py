@@ -95,6 +95,7 @@ ABLATIONS = {
         lambda lp: replace(
             lp, law="exp_super_twisting", law_params={k: v for k, v in lp.law_params.items() if k != "kappa_max"}
         ),
+        "#DDCC77",
     ),
     "freestart": Ablation(
         "the funnel starts at rho0 (no opening from the first error)",
