@@ -58,6 +58,7 @@ nav:
   - Concepts:
       - The controller's mathematics: controller-math.md
       - Robust prescribed performance: robust-funnel.md
+      - The lag-aware controller: lag-aware.md
       - The baselines: baselines.md
       - Named controllers: controllers.md
       - Definitions and scenarios: definitions.md
