@@ -80,6 +80,9 @@ def _doc() -> str:
     skips = {"controller": ("outer", "inner"), "reference": ("params",), "plant": C.PLANT_TABLES}
     for name, model in sections:
         out += [f"## `[{name}]`", "", _doc_of(model), ""]
+        if name in KIND_SECTIONS:
+            out += _kinds(name, KIND_SECTIONS[name], skip=skips.get(name, ()))
+            continue
         out += _fields(model, skip=skips.get(name, ()))
         out.append("")
         if name == "plant":
@@ -92,6 +95,20 @@ def _doc() -> str:
     out += _fields(UncertaintyConfig)
     out += [""] + _pieces()
     return "\n".join(out).rstrip("\n") + "\n"
+
+
+KIND_SECTIONS = {"disturbance": C.DISTURBANCE_SECTIONS}
+"""The tables whose keys depend on their ``kind``: one section per kind."""
+
+
+def _kinds(name: str, sections: dict, skip=()) -> list:
+    """One table of keys per section of a table chosen by ``kind`` (kinds sharing a section together)."""
+    out = []
+    for section in dict.fromkeys(sections.values()):
+        kinds = [k for k, s in sections.items() if s is section]
+        out += [f"### `[{name}]` " + ", ".join(f'`kind = "{k}"`' for k in kinds), "", _doc_of(section), ""]
+        out += _fields(section, skip=skip) + [""]
+    return out
 
 
 def _plant() -> list:
@@ -118,7 +135,7 @@ CHOSEN_BY = {
     "error transform": "`transform` of `[controller.outer]` and `[controller.inner]`",
     "reaching law": "`law` of `[controller.outer]` and `[controller.inner]`, its parameters in `law_params`",
     "reference": "`kind` of `[reference]`, its parameters in `params`",
-    "disturbance": '`kind = "harmonic"` of `[disturbance]` (`"seed"` and `"none"` are rows of it), its '
+    "disturbance": '`kind` of `[disturbance]` (`"seed"` and `"none"` are rows of the harmonic piece), its '
     "parameters as keys of `[disturbance]`",
     "attitude error": "the preset (`attitude` of its design)",
     "plant": "`kind` of `[plant]`, its parameters in `[plant]` and its tables",

@@ -5,6 +5,7 @@ is covered without a new test. Each kind only says how its functions are called 
 
 import dataclasses
 import math
+import tempfile
 from pathlib import Path
 from typing import Annotated
 
@@ -93,10 +94,14 @@ def _reference(fn, values, t=1.3):
     return out
 
 
+DISTURBANCE_TIMES = (0.65, 1.3, 2.5)
+"""Where a disturbance is evaluated: a piece that is off at one of them (a step, a chirp) is on at another."""
+
+
 def _disturbance(fn, values):
     row = np.zeros(N_DIST)
     row[: len(values)] = values
-    return fn(1.3, row)
+    return np.array([fn(t, row) for t in DISTURBANCE_TIMES])
 
 
 def _frozen_state():
@@ -174,7 +179,7 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
         "attitude error",
         "plant",
     ]
-    assert len(RECORDS) == 16
+    assert len(RECORDS) == 19
     assert PLANTS.names == ("seed", "rigid_body")
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
     assert reaching.REACHING_NAMES == ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")
@@ -189,8 +194,13 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
         "vz": 0.0,
         "psi": 0.0,
     }
-    assert disturbances.DISTURBANCE_NAMES == ("harmonic",)
-    assert disturbances.PARAMETERS == (("a", "b", "omega", "phase", "decay", "offset", "t_on"),)
+    assert disturbances.DISTURBANCE_NAMES == ("harmonic", "step", "chirp", "series")
+    assert disturbances.PARAMETERS == (
+        ("a", "b", "omega", "phase", "decay", "offset", "t_on"),
+        ("amplitude", "t_on", "t_off"),
+        ("amplitude", "f0", "f1", "sweep", "t_on"),
+        ("scale", "t_on"),
+    )
     assert geometric.ATTITUDE_NAMES == ("euler", "geometric")
     assert set(C.LAW_PARAMS) == set(reaching.REACHING_NAMES) == set(C.LAW_RANGES)
 
@@ -256,6 +266,16 @@ def test_an_unknown_code_gives_nan_not_another_piece(table):
         got = dispatch_outputs(table, code, values)
         assert got and all(math.isnan(v) for v in got if not isinstance(v, bool)), (code, got)
         assert all(v is True for v in got if isinstance(v, bool))  # the run goes on, to a non-finite state
+
+
+@pytest.mark.parametrize("piece", DISTURBANCES.pieces, ids=_id)
+def test_a_disturbance_peak_bounds_the_piece_on_its_configured_rows(piece):
+    dist = C.build_spec(C.Config.model_validate(_choose(piece, dict(zip(piece.names, inside(piece)))))).dist
+    t = np.linspace(0.0, 5.0, 2001)
+    for row in dist:
+        values = np.array([piece.function(s, row) for s in t])
+        assert np.max(np.abs(values)) <= piece.peak(row)
+        assert np.max(np.abs(values)) >= 0.5 * piece.peak(row)  # a bound, not a loose one
 
 
 def test_an_unknown_attitude_code_gives_a_nan_collective_thrust():
@@ -340,6 +360,16 @@ def test_build_spec_checks_the_structure(monkeypatch):
 # --- the configuration -----------------------------------------------------------------------------
 
 
+def _series_file() -> str:
+    path = Path(tempfile.mkdtemp()) / "series.csv"
+    path.write_text("t,x,z\n0,0.1,-0.2\n0.5,0.4,0.3\n2,-0.3,0.0\n", encoding="utf-8")
+    return str(path)
+
+
+DISTURBANCE_KEYS = {"series": {"file": _series_file()}}
+"""The keys a disturbance's section needs beyond its record's parameters."""
+
+
 def _loops(values: dict) -> dict:
     return {"controller": {"outer": values, "inner": values}}
 
@@ -357,7 +387,7 @@ def _choose(piece, values) -> dict:
             "initial": {"position": list(r[:3, 0]), "attitude": [0.0, 0.0, float(r[3, 0])]},
         }
     if piece.kind == DISTURBANCES.kind:
-        return {"disturbance": {"kind": piece.name, **values}}
+        return {"disturbance": {"kind": piece.name, **values, **DISTURBANCE_KEYS.get(piece.name, {})}}
     if piece.kind == PLANTS.kind:
         return {"plant": {"kind": piece.name}}
     preset = next(n for n in PRESETS if design(n).attitude == piece.name)  # attitude errors: by the preset

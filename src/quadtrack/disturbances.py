@@ -1,8 +1,10 @@
 """External disturbances d_x .. d_psi, added to the channel accelerations as in the seed.
 
 Every kind gives one channel's value, ``kind(t, row) -> d``: ``row`` is that channel's row of the
-disturbance parameters (``PARAMETERS``). A new kind is one more function, one more branch of
-``channel_disturbance`` and one more record in ``DISTURBANCES``; the simulator does not change.
+disturbance parameters (``PARAMETERS``, then the kind's own slots). A new kind is one more function and
+one more record in ``DISTURBANCES``; the dispatch, the configuration and the simulator follow the records.
+Each record also gives ``peak(row)``, an upper bound of |d| over t >= 0 (Python), for the feasibility
+warning of ``config.funnel_feasibility``.
 """
 
 import math
@@ -10,7 +12,7 @@ import math
 import numpy as np
 
 from .jit import jit
-from .layout import N_CHANNEL, N_DIST
+from .layout import N_CHANNEL, N_DIST, N_KNOT
 from .piece import Parameter, Piece, Table
 
 
@@ -27,13 +29,71 @@ def harmonic(t, row):
     return a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0
 
 
-DIST_HARMONIC = 0
+DIST_HARMONIC, DIST_STEP, DIST_CHIRP, DIST_SERIES = 0, 1, 2, 3
+
+
+@jit
+def step(t, row):
+    """d = amplitude for t_on <= t < t_off, else 0; t_off = 0: on from t_on to the end of the run."""
+    amplitude, t_on, t_off = row[0], row[1], row[2]
+    if t < t_on or (t_off > 0.0 and t >= t_off):
+        return 0.0
+    return amplitude
+
+
+@jit
+def chirp(t, row):
+    """d = amplitude sin(2 pi (f0 tau + (f1 - f0) tau^2 / (2 T))) for 0 <= tau = t - t_on <= T, else 0:
+    a sine whose frequency sweeps linearly from f0 at t_on to f1 at t_on + T (Hz), T the duration."""
+    amplitude, f0, f1, duration, t_on = row[0], row[1], row[2], row[3], row[4]
+    tau = t - t_on
+    if tau < 0.0 or tau > duration:
+        return 0.0
+    return amplitude * math.sin(2.0 * math.pi * tau * (f0 + 0.5 * (f1 - f0) * tau / duration))
+
+
+SERIES_N = 2
+"""Slot of a time series' row after its parameters (scale, t_on): the number of samples n (1 to
+``layout.N_KNOT``; 0: no disturbance on the channel)."""
+SERIES_T = SERIES_N + 1  # the sample times t_0 < ... < t_{n-1} (s, on the file's clock)
+SERIES_D = SERIES_T + N_KNOT  # the sample values d_0 .. d_{n-1}
+
+
+@jit
+def series(t, row):
+    """d = scale x the samples linearly interpolated at tau = t - t_on, the end values held outside the
+    samples' span (as numpy.interp); a row claiming more samples than it holds gives NaN."""
+    scale, tau, count = row[0], t - row[1], row[SERIES_N]
+    if count == 0.0:
+        return 0.0
+    if not 1.0 <= count <= N_KNOT:
+        return math.nan
+    last = int(count) - 1
+    if tau <= row[SERIES_T]:
+        return scale * row[SERIES_D]
+    if tau >= row[SERIES_T + last]:
+        return scale * row[SERIES_D + last]
+    lo, hi = 0, last  # bisection for t_lo <= tau < t_hi, hi = lo + 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if row[SERIES_T + mid] <= tau:
+            lo = mid
+        else:
+            hi = mid
+    t0, d0 = row[SERIES_T + lo], row[SERIES_D + lo]
+    slope = (row[SERIES_D + hi] - d0) / (row[SERIES_T + hi] - t0)
+    return scale * (slope * (tau - t0) + d0)
 
 
 @jit
 def _unknown(t, row):
     """A disturbance no record has: NaN (the run ends as non-finite)."""
     return math.nan
+
+
+def _largest(values) -> float:
+    """max |v| of ``values``, 0 for none: linear interpolation never leaves the samples' range."""
+    return float(np.max(np.abs(values), initial=0.0))
 
 
 DISTURBANCE = "disturbance"
@@ -57,12 +117,53 @@ DISTURBANCES = Table(
                 Parameter("offset", default=0.0, free=True),
                 Parameter("t_on", ge=0, default=0.0, unit="s"),
             ),
+            peak=lambda row: abs(row[0]) + abs(row[1]) + abs(row[5]),
+        ),
+        Piece(
+            DISTURBANCE,
+            "step",
+            DIST_STEP,
+            step,
+            "amplitude from t_on to t_off (t_off = 0: to the end of the run)",
+            (
+                Parameter("amplitude", default=0.0, free=True, unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi"),
+                Parameter("t_on", ge=0, default=0.0, unit="s"),
+                Parameter("t_off", ge=0, default=0.0, unit="s; 0: no end, else after t_on"),
+            ),
+            peak=lambda row: abs(row[0]),
+        ),
+        Piece(
+            DISTURBANCE,
+            "chirp",
+            DIST_CHIRP,
+            chirp,
+            "amplitude sin(2 pi f tau), f swept linearly from f0 to f1 over duration seconds from t_on",
+            (
+                Parameter("amplitude", default=0.0, free=True, unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi"),
+                Parameter("f0", ge=0, default=0.0, unit="Hz, at t_on"),
+                Parameter("f1", ge=0, default=0.0, unit="Hz, at t_on + duration"),
+                Parameter("duration", gt=0, default=10.0, unit="s; zero after it"),
+                Parameter("t_on", ge=0, default=0.0, unit="s"),
+            ),
+            peak=lambda row: abs(row[0]),
+        ),
+        Piece(
+            DISTURBANCE,
+            "series",
+            DIST_SERIES,
+            series,
+            "samples read from a CSV file, linearly interpolated, the end values held, scaled, shifted by t_on",
+            (
+                Parameter("scale", default=1.0, free=True, unit="factor on the file's values"),
+                Parameter("t_on", ge=0, default=0.0, unit="s: the run's time of the file's t = 0"),
+            ),
+            peak=lambda row: abs(row[0]) * _largest(row[SERIES_D : SERIES_D + int(row[SERIES_N])]),
         ),
     ),
     _unknown,
 )
-"""The registry records of the disturbance kinds; parameters are the columns of a channel's row, all zero
-(no disturbance) when left out."""
+"""The registry records of the disturbance kinds; parameters are the first columns of a channel's row,
+no disturbance when left out."""
 
 channel_disturbance = DISTURBANCES.dispatch
 """``channel_disturbance(code, t, row)``: one channel's disturbance of kind ``code`` at time t (NaN for an
@@ -82,7 +183,9 @@ def sources(p):
         for j in range(i):
             same = True
             for n in range(N_DIST):
-                same = same and p[i, n] == p[j, n]
+                if p[i, n] != p[j, n]:
+                    same = False
+                    break
             if same:
                 src[i] = j
                 break

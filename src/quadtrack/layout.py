@@ -122,7 +122,8 @@ RP_LOG_SPEED = 9  # ln of the factor on the reference's clock (0: as the kind gi
 N_REF = 10
 
 # --- disturbance: one row per channel (meaning per kind: disturbances.py) ---------------------
-N_DIST = 7
+N_KNOT = 256  # most samples per channel of a disturbance time series (disturbances.series)
+N_DIST = 3 + 2 * N_KNOT  # the longest row: a time series' 3 header slots, then its times and values
 
 # --- simulation settings (shared by every run of a batch) -------------------------------------
 S_DT, S_NSTEP, S_NSUB, S_REC_EVERY = 0, 1, 2, 3

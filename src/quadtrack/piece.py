@@ -44,7 +44,8 @@ class Parameter:
 class Piece:
     """One plug-in piece: its kind, its name and code (unique in its kind, codes 0 .. n-1), the compiled
     function (the one the kind's ``Table.dispatch`` runs), a one-line doc, its parameters in slot order,
-    and for a kind made of several functions (a plant) the module that holds all of them."""
+    for a kind made of several functions (a plant) the module that holds all of them, and for a disturbance
+    ``peak(row)``: an upper bound of |d| over t >= 0 for a channel's row (Python)."""
 
     kind: str
     name: str
@@ -53,6 +54,7 @@ class Piece:
     doc: str
     parameters: tuple[Parameter, ...] = ()
     module: ModuleType | None = None  # a kind of several functions (a plant): the module that holds them
+    peak: Callable | None = None  # a disturbance: an upper bound of |d| for a row
 
     @property
     def names(self) -> tuple[str, ...]:

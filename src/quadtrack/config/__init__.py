@@ -33,6 +33,7 @@ from .errors import (
     closest,
 )
 from .explain import _is_model, _strip, explain, field_error  # noqa: F401
+from .disturbance import DISTURBANCE_SECTIONS
 from .feasibility import funnel_feasibility
 from .files import MAX_FILE_BYTES, ConfigFileError, dumps, load, read, unreadable
 from .schema import (
@@ -58,17 +59,18 @@ from .schema import (
     SurfaceConfig,
     WindConfig,
     _merge,  # noqa: F401
-    parameter_field,
-    parameters_model,
     with_overrides,
 )
 from .section import (
     Count,
     Real,
     _Section,  # noqa: F401
+    parameter_field,
+    parameters_model,
 )
 
 __all__ = [
+    "DISTURBANCE_SECTIONS",
     "DT_MIN",
     "FILTER_STEP_LIMIT",
     "LAW_PARAMS",

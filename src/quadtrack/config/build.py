@@ -12,7 +12,6 @@ from .. import layout as L
 from ..control import cascade
 from ..control.funnel import TR_FUNNEL
 from ..control.units import CASCADE, param_row
-from ..disturbances import DISTURBANCES
 from ..model.plants import PLANTS
 from ..references import REFERENCES
 from ..registry import check_structure
@@ -64,12 +63,11 @@ def check_rates(controller: ControllerConfig, dt: float) -> None:
 def build_spec(config: Config) -> RunSpec:
     """The kernel's view of a configuration; ValueError if a piece code of its structure is unknown."""
     d = config.controller.design()
-    # every disturbance kind of the configuration ("none", "seed", "harmonic") is a row of the harmonic piece
     structure = Structure(
         controller=CASCADE,
         plant=PLANTS.by_name(config.plant.kind).code,
         reference=REFERENCES.by_name(config.reference.kind).code,
-        disturbance=DISTURBANCES.by_name("harmonic").code,
+        disturbance=config.disturbance.piece.code,
     )
     check_structure(structure)
     return RunSpec(

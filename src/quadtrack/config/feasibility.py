@@ -24,15 +24,12 @@ import numpy as np
 from .. import layout as L
 from ..control import cascade
 from ..control.units import CASCADE
-from ..disturbances import PARAMETERS as DIST_PARAMETERS
+from ..disturbances import DISTURBANCES
 from ..simulation.entry import reference_at
 from ..simulation.run import RunSpec
 
 REFERENCE_STEP = 0.01
 """Sampling step (s) of the reference's acceleration over the run."""
-
-_A, _B, _OFFSET = (DIST_PARAMETERS[0].index(n) for n in ("a", "b", "offset"))
-
 
 def tilt_bound(spec: RunSpec) -> float:
     """The commanded tilt's bound of the run's controller: the cascade's ``tilt_max`` (the run's controller is
@@ -61,7 +58,8 @@ def funnel_feasibility(spec: RunSpec, duration: float, start_offset=(0.0, 0.0, 0
     reference_at(spec.structure.reference, 0.0, spec.ref, r)
     e0 = np.abs(spec.x0[:3] - r[:3, 0]) + np.abs(np.asarray(start_offset, dtype=float))
     kappa = spec.funnel[:3, L.FN_KAPPA]
-    dist = np.abs(spec.dist[:3, _A]) + np.abs(spec.dist[:3, _B]) + np.abs(spec.dist[:3, _OFFSET])
+    peak = DISTURBANCES.by_code(spec.structure.disturbance).peak
+    dist = np.array([peak(row) for row in spec.dist[:3]])
     a = reference_acceleration(spec, duration) + kappa**2 * e0 + dist
     m, g = spec.plant[L.P_MASS] * mass_scale, spec.plant[L.P_GRAV]
     need = m * math.sqrt(a[0] ** 2 + a[1] ** 2 + (g + a[2]) ** 2)

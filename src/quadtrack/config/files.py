@@ -10,6 +10,8 @@ from .schema import Config
 
 MAX_FILE_BYTES = 1 << 20
 """Largest configuration file read (1 MiB); anything bigger is not a configuration."""
+PATH_KEYS = (("disturbance", "file"),)
+"""The keys whose value is a file's path: a relative one is taken from the configuration file's folder."""
 
 
 class ConfigFileError(Exception):
@@ -43,6 +45,10 @@ def read(path) -> dict:
         raise ConfigFileError(f"{path}: not valid TOML: {exc}") from None
     except RecursionError:
         raise ConfigFileError(f"{path}: not valid TOML: nested too deeply") from None
+    for table, key in PATH_KEYS:
+        section = data.get(table)
+        if isinstance(section, dict) and isinstance(section.get(key), str):
+            section[key] = str(path.parent / section[key])  # an absolute path stays as it is
     return data
 
 

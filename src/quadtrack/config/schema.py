@@ -10,25 +10,24 @@ from dataclasses import asdict, replace
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, create_model, field_validator, model_validator
-from pydantic_core import PydanticUndefined
+from pydantic import Field, field_validator, model_validator
 
 from .. import layout as L
 from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
-from ..disturbances import DISTURBANCES
 from ..model.plants import PLANTS
 from ..model.vehicles import VEHICLES
-from ..piece import Parameter, Piece
 from ..references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from ..simulation.run import SimSettings
 from .build import build_spec, check_initial_funnel, check_rates
+from .disturbance import DISTURBANCE_SECTIONS, DisturbanceConfig
 from .errors import FieldError, _num, _unknown
 from .explain import _located
-from .section import Count, Real, _Section
+from .kinds import by_kind
+from .section import Count, Real, _Section, parameters_model
 
 MAX_PLANT_STEPS = 10**8
 """Most plant steps (duration / dt x substeps) a run may take, about two minutes of compute."""
@@ -320,17 +319,6 @@ class FunnelOptionsConfig(_Section):
         return self
 
 
-def parameter_field(p: Parameter):
-    """The pydantic field of a piece's parameter: its bounds, its default (none: it must be given), its unit."""
-    return Field(PydanticUndefined if p.default is None else p.default, description=p.unit or None, **p.bounds)
-
-
-def parameters_model(piece: Piece) -> type[_Section]:
-    """The model validating the parameters of ``piece``: one field per parameter, no other key."""
-    fields = {p.name: (Real, parameter_field(p)) for p in piece.parameters}
-    return create_model(f"{piece.name}_params", __base__=_Section, **fields)  # type: ignore[call-overload]
-
-
 LAW_RANGES = {law.name: {p.name: Field(**p.bounds) for p in law.parameters} for law in LAWS.pieces}
 """Admissible range of every reaching-law parameter, from the laws' registry records (``reaching.LAWS``)."""
 LAW_PARAMS = {law.name: parameters_model(law) for law in LAWS.pieces}
@@ -475,60 +463,6 @@ class ReferenceConfig(_Section):
         return r
 
 
-HARMONIC = DISTURBANCES.by_name("harmonic")
-"""The disturbance piece every ``[disturbance]`` kind is a row of."""
-SEED_DISTURBANCE = {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}
-"""The seed's d_i = sin t + 0.5 cos t exp(-0.001 t) as harmonic parameters (the others at their default)."""
-
-
-class _DisturbanceKind(_Section):
-    """The fields of ``DisturbanceConfig`` that are not parameters of the harmonic piece."""
-
-    kind: Literal["none", "seed", HARMONIC.name] = "none"  # type: ignore[valid-type, name-defined]
-    channels: list[Literal[L.CHANNELS]] = Field(  # type: ignore[valid-type]
-        default_factory=lambda: list(L.CHANNELS),  # type: ignore[valid-type]
-        description="the channels it acts on",
-    )
-
-    @model_validator(mode="after")
-    def _used(self):
-        if self.kind != HARMONIC.name:
-            for p in HARMONIC.parameters:
-                if getattr(self, p.name) != p.default:
-                    raise FieldError(
-                        (p.name,),
-                        f"is not used by kind = {self.kind!r}",
-                        getattr(self, p.name),
-                        f"only with kind = {HARMONIC.name!r}",
-                    )
-        return self
-
-    def array(self) -> np.ndarray:
-        d = np.zeros((6, L.N_DIST))
-        if self.kind == "none":
-            return d
-        if self.kind == "seed":
-            row = [SEED_DISTURBANCE.get(p.name, p.default) for p in HARMONIC.parameters]
-        else:
-            row = [getattr(self, p.name) for p in HARMONIC.parameters]
-        for c in self.channels:
-            d[L.CHANNELS.index(c)] = row
-        return d
-
-
-DisturbanceConfig = create_model(
-    "DisturbanceConfig",
-    __base__=_DisturbanceKind,
-    **{p.name: (Real, parameter_field(p)) for p in HARMONIC.parameters},
-    __doc__=(
-        "Additive channel disturbances: d_i = [a sin(w t + phase) + b cos(w t + phase) exp(-decay t) + offset], "
-        'from t_on, on the listed channels. ``kind = "seed"`` is the seed\'s sin t + 0.5 cos t exp(-0.001 t); '
-        '``"none"`` is zero; ``"harmonic"`` takes the fields as given.'
-    ),
-)  # type: ignore[call-overload]
-"""The ``[disturbance]`` table: its kind and channels, and the harmonic piece's parameters as fields."""
-
-
 class InitialConfig(_Section):
     """Initial state: position (m), attitude phi, theta, psi (rad), velocity (m/s), Euler rates (rad/s),
     each inside the kernel's physical sanity limits."""
@@ -611,7 +545,9 @@ class Config(_Section):
     model: ModelConfig = Field(default_factory=ModelConfig)
     controller: ControllerConfig = Field(default_factory=ControllerConfig)
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
-    disturbance: DisturbanceConfig = Field(default_factory=DisturbanceConfig)
+    disturbance: by_kind(DisturbanceConfig, DISTURBANCE_SECTIONS, "none") = Field(  # type: ignore[valid-type]
+        default_factory=lambda: DISTURBANCE_SECTIONS["none"]()
+    )
     initial: InitialConfig = Field(default_factory=InitialConfig)
     simulation: SimulationConfig = Field(default_factory=SimulationConfig)
 

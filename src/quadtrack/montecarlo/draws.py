@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import layout as L
+from ..disturbances import DIST_HARMONIC
 from ..disturbances import PARAMETERS as DIST_PARAMETERS
 from ..simulation.run import RunSpec
 from .uncertainty import UncertaintyConfig
@@ -71,12 +72,13 @@ def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
     for p, c in zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale")):
         plant[p] *= draws[c][j]
     dist = spec.dist.copy()
-    on = np.any(dist != 0.0, axis=1)  # the disturbed channels
-    dist[on, _A] *= draws["disturbance_amplitude_scale"][j]
-    dist[on, _B] *= draws["disturbance_amplitude_scale"][j]
-    dist[on, _OFFSET] *= draws["disturbance_amplitude_scale"][j]
-    dist[on, _OMEGA] *= draws["disturbance_frequency_scale"][j]
-    dist[on, _PHASE] += draws["disturbance_phase"][j]
+    if spec.structure.disturbance == DIST_HARMONIC:  # the draws vary the harmonic piece's parameters only
+        on = np.any(dist != 0.0, axis=1)  # the disturbed channels
+        dist[on, _A] *= draws["disturbance_amplitude_scale"][j]
+        dist[on, _B] *= draws["disturbance_amplitude_scale"][j]
+        dist[on, _OFFSET] *= draws["disturbance_amplitude_scale"][j]
+        dist[on, _OMEGA] *= draws["disturbance_frequency_scale"][j]
+        dist[on, _PHASE] += draws["disturbance_phase"][j]
     ref = spec.ref.copy()
     ref[L.RP_LOG_AMPLITUDE] += math.log(draws["reference_amplitude_scale"][j])
     ref[L.RP_LOG_SPEED] += math.log(draws["reference_speed_scale"][j])

@@ -6,13 +6,16 @@ import math
 import numpy as np
 from pydantic import Field, model_validator
 
-from ..config import Config, FieldError, Real, _Section
+from ..config import DISTURBANCE_SECTIONS, Config, FieldError, Real, _Section
+from ..disturbances import DIST_HARMONIC
 from ..simulation.monitor import TILT_LIMIT
 
 Range = tuple[Real, Real]
 """A closed interval [low, high] of a uniform draw; low = high fixes the value."""
 
 NOMINAL, NO_OFFSET = (1.0, 1.0), (0.0, 0.0)
+HARMONIC_KINDS = tuple(k for k, s in DISTURBANCE_SECTIONS.items() if s.piece.code == DIST_HARMONIC and k != "none")
+"""The ``[disturbance]`` kinds whose harmonic parameters the disturbance draws vary."""
 
 
 class UncertaintyConfig(_Section):
@@ -97,14 +100,16 @@ class StudyConfig(Config):
     @model_validator(mode="after")
     def _uncertainty_applies(self):
         u = self.uncertainty
-        if self.disturbance.kind == "none":
+        if self.disturbance.kind not in HARMONIC_KINDS:
             for name in ("disturbance_amplitude_scale", "disturbance_frequency_scale", "disturbance_phase"):
                 if getattr(u, name) != UncertaintyConfig.model_fields[name].default:
                     raise FieldError(
                         ("uncertainty", name),
-                        "there is no disturbance to vary",
+                        "there is no disturbance to vary"
+                        if self.disturbance.kind == "none"
+                        else f"varies the harmonic disturbance, not kind = {self.disturbance.kind!r}",
                         getattr(u, name),
-                        "only with [disturbance] kind = 'seed' or 'harmonic'",
+                        f"only with [disturbance] kind = {' or '.join(map(repr, HARMONIC_KINDS))}",
                     )
         if u.rotor_limit_scale != NOMINAL:
             floor, ceiling = self.plant.thrust_limits()
