@@ -54,11 +54,13 @@ def _doc_of(model) -> str:
     return " ".join((model.__doc__ or "").split())
 
 
-def _fields(model, skip=()) -> list:
+def _fields(model, skip=(), ranges=None) -> list:
+    """The keys of ``model``; ``ranges`` gives the admissible text of keys whose type does not carry it."""
     rows = ["| key | default | admissible | meaning |", "|---|---|---|---|"]
     for name, info in model.model_fields.items():
         if name not in skip:
-            rows.append(f"| `{name}` | {_default(info)} | {_range(info)} | {_cell(info.description or '')} |")
+            admissible = (ranges or {}).get(name) or _range(info)
+            rows.append(f"| `{name}` | {_default(info)} | {admissible} | {_cell(info.description or '')} |")
     return rows
 
 
@@ -77,14 +79,13 @@ def _doc() -> str:
         "",
     ]
     sections = [(name, info.annotation) for name, info in C.Config.model_fields.items()]
-    skips = {"controller": ("outer", "inner"), "reference": ("params",), "plant": C.PLANT_TABLES}
+    skips = {"controller": ("outer", "inner"), "reference": ("params",)}
     for name, model in sections:
         out += [f"## `[{name}]`", "", _doc_of(model), ""]
         if name in KIND_SECTIONS:
-            out += _kinds(name, KIND_SECTIONS[name], skip=skips.get(name, ()))
-            continue
-        out += _fields(model, skip=skips.get(name, ()))
-        out.append("")
+            out += _kinds(name, KIND_SECTIONS[name])
+        else:
+            out += _fields(model, skip=skips.get(name, ())) + [""]
         if name == "plant":
             out += _plant()
         if name == "controller":
@@ -97,26 +98,30 @@ def _doc() -> str:
     return "\n".join(out).rstrip("\n") + "\n"
 
 
-KIND_SECTIONS = {"disturbance": C.DISTURBANCE_SECTIONS}
+KIND_SECTIONS = {"plant": C.PLANT_SECTIONS, "disturbance": C.DISTURBANCE_SECTIONS}
 """The tables whose keys depend on their ``kind``: one section per kind."""
 
 
-def _kinds(name: str, sections: dict, skip=()) -> list:
-    """One table of keys per section of a table chosen by ``kind`` (kinds sharing a section together)."""
+def _kinds(name: str, sections: dict) -> list:
+    """One table of keys per section of a table chosen by ``kind`` (kinds sharing a section together); a
+    section's own tables (``TABLES``) are listed apart."""
     out = []
     for section in dict.fromkeys(sections.values()):
         kinds = [k for k, s in sections.items() if s is section]
         out += [f"### `[{name}]` " + ", ".join(f'`kind = "{k}"`' for k in kinds), "", _doc_of(section), ""]
-        out += _fields(section, skip=skip) + [""]
+        piece = getattr(section, "piece", None)  # a disturbance: the ranges from its record
+        ranges = {p.name: _bounds(p) for p in piece.parameters} if piece else None
+        out += _fields(section, skip=getattr(section, "TABLES", ()), ranges=ranges) + [""]
     return out
 
 
 def _plant() -> list:
     """The plant's tables and the vehicle presets."""
     out = []
-    for table in C.PLANT_TABLES:
-        model = C.PlantConfig.model_fields[table].annotation
-        out += [f"### `[plant.{table}]`", "", _doc_of(model), ""] + _fields(model) + [""]
+    tables = {t: s.model_fields[t].annotation for s in C.PLANT_SECTIONS.values() for t in s.TABLES}
+    for table, model in tables.items():
+        kinds = [f'`"{k}"`' for k, s in C.PLANT_SECTIONS.items() if table in s.TABLES]
+        out += [f"### `[plant.{table}]` (kind {', '.join(kinds)})", "", _doc_of(model), ""] + _fields(model) + [""]
     names = list(VEHICLES)
     out += ["### Vehicle presets (`vehicle`)", "", _doc_of(vehicles), ""]
     out += ["| key | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---:|" * len(names)]
@@ -132,6 +137,7 @@ def _plant() -> list:
 
 # Where the configuration chooses a piece of each kind.
 CHOSEN_BY = {
+    "controller": "the preset (`name` of `[controller]`; every preset is a cascade)",
     "error transform": "`transform` of `[controller.outer]` and `[controller.inner]`",
     "reaching law": "`law` of `[controller.outer]` and `[controller.inner]`, its parameters in `law_params`",
     "reference": "`kind` of `[reference]`, its parameters in `params`",
@@ -142,9 +148,14 @@ CHOSEN_BY = {
 }
 
 
+def _bounds(p) -> str:
+    """The bounds of a piece's parameter, as ``_range`` shows a field's ("" for none)."""
+    return ", ".join(f"{sign} {getattr(p, attr):g}" for _, attr, sign in BOUNDS if getattr(p, attr) is not None)
+
+
 def parameter_text(p) -> str:
     """A parameter of a piece as the registry table shows it: name, range, default."""
-    bounds = ", ".join(f"{sign} {getattr(p, attr):g}" for _, attr, sign in BOUNDS if getattr(p, attr) is not None)
+    bounds = _bounds(p)
     default = f", default {p.default:g}" if p.default is not None else ""
     unit = f" ({p.unit})" if p.unit else ""
     return f"`{p.name}` {bounds or 'any'}{default}{unit}"

@@ -35,8 +35,8 @@ from quadtrack.layout import (
 )
 from quadtrack.model import seed_plant
 from quadtrack.model.dynamics import attitude_trig, rigid_body
+from quadtrack.model.integrator import workspace
 from quadtrack.model.plants import PLANTS
-from quadtrack.model.seed_plant import workspace
 from quadtrack.references import REFERENCES
 from quadtrack.simulation.kernel import Structure
 from quadtrack.simulation.run import SimSettings, simulate
@@ -179,7 +179,7 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
         "attitude error",
         "plant",
     ]
-    assert len(RECORDS) == 19
+    assert len(RECORDS) == 20
     assert PLANTS.names == ("seed", "rigid_body")
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
     assert reaching.REACHING_NAMES == ("exp_super_twisting", "eerl", "ifpprl", "pi", "pd")

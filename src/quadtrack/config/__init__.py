@@ -25,6 +25,7 @@ from .build import (
     check_rates,
     shared_settings,
 )
+from .disturbance import DISTURBANCE_SECTIONS
 
 # private helpers that other modules and the tests import from here
 from .errors import (
@@ -33,17 +34,24 @@ from .errors import (
     closest,
 )
 from .explain import _is_model, _strip, explain, field_error  # noqa: F401
-from .disturbance import DISTURBANCE_SECTIONS
 from .feasibility import funnel_feasibility
 from .files import MAX_FILE_BYTES, ConfigFileError, dumps, load, read, unreadable
+from .plant import (
+    PLANT_SECTIONS,
+    AeroConfig,
+    PlantConfig,
+    RigidBodyPlantConfig,
+    RotorsConfig,
+    SeedPlantConfig,
+    SensorsConfig,
+    WindConfig,
+)
 from .schema import (
     DT_MIN,
     LAW_PARAMS,
     LAW_RANGES,
     MAX_PLANT_STEPS,
-    PLANT_TABLES,
     REF_PARAMS,
-    AeroConfig,
     Config,
     ControllerConfig,
     DisturbanceConfig,
@@ -51,13 +59,9 @@ from .schema import (
     InitialConfig,
     LoopConfig,
     ModelConfig,
-    PlantConfig,
     ReferenceConfig,
-    RotorsConfig,
-    SensorsConfig,
     SimulationConfig,
     SurfaceConfig,
-    WindConfig,
     _merge,  # noqa: F401
     with_overrides,
 )
@@ -78,7 +82,7 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_PLANT_STEPS",
     "OBSERVER_STEP_LIMIT",
-    "PLANT_TABLES",
+    "PLANT_SECTIONS",
     "REF_PARAMS",
     "AeroConfig",
     "Config",
@@ -94,7 +98,9 @@ __all__ = [
     "PlantConfig",
     "Real",
     "ReferenceConfig",
+    "RigidBodyPlantConfig",
     "RotorsConfig",
+    "SeedPlantConfig",
     "SensorsConfig",
     "SimulationConfig",
     "SurfaceConfig",

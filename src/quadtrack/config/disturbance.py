@@ -4,7 +4,7 @@
 CSV file (``config/series.py``). A new disturbance record is a new kind here without more code.
 """
 
-from typing import Annotated, ClassVar, Literal, get_args
+from typing import Annotated, Any, ClassVar, Literal, cast, get_args
 
 import numpy as np
 from pydantic import BeforeValidator, Field, PrivateAttr, TypeAdapter, ValidationError, create_model, model_validator
@@ -25,7 +25,8 @@ PER_CHANNEL = "one number for every listed channel, or six: x, y, z, phi, theta,
 
 
 class DisturbanceConfig(_Section):
-    """The base of every ``[disturbance]`` section: its kind and the disturbance record it flies."""
+    """Additive channel disturbances d_x .. d_psi (m/s^2 on x, y, z; rad/s^2 on phi, theta, psi): one kind,
+    its keys the parameters of its record (``quadtrack.disturbances``)."""
 
     piece: ClassVar[Piece]
     kind: str
@@ -50,7 +51,7 @@ def _number(adapter: TypeAdapter, name: str, value, at: tuple) -> float:
 
 def per_channel(p: Parameter):
     """The type of a parameter given as one number or six (``PER_CHANNEL``), each in the record's range."""
-    adapter = TypeAdapter(Annotated[Real, Field(**p.bounds)])
+    adapter = TypeAdapter(Annotated[Real, Field(allow_inf_nan=False, **p.bounds)])
 
     def check(value):
         if not isinstance(value, (list, tuple)):
@@ -116,7 +117,10 @@ class _StepTimes(_OnChannels):
             t_on, t_off = _on(self.t_on, i), _on(self.t_off, i)  # type: ignore[attr-defined]
             if t_off > 0.0 and not t_off > t_on:
                 raise FieldError(
-                    ("t_off",), "must be after t_on", self.t_off, f"t_off > t_on = {_num(t_on)}, or 0: no end"  # type: ignore[attr-defined]
+                    ("t_off",),
+                    "must be after t_on",
+                    self.t_off,
+                    f"t_off > t_on = {_num(t_on)}, or 0: no end",  # type: ignore[attr-defined]
                 )
         return self
 
@@ -148,7 +152,7 @@ class _SeriesFile(DisturbanceConfig):
         return d
 
 
-_BASES = {
+_BASES: dict[str, tuple[type[DisturbanceConfig], tuple[str, ...]]] = {
     "harmonic": (_HarmonicKinds, ("none", "seed", "harmonic")),
     "step": (_StepTimes, ("step",)),
     "series": (_SeriesFile, ("series",)),
@@ -166,19 +170,25 @@ def _field(p: Parameter, on_channels: bool):
     if not on_channels:
         return Real, parameter_field(p)
     default = PydanticUndefined if p.default is None else p.default
-    return per_channel(p), Field(default, description="; ".join(filter(None, (p.unit, PER_CHANNEL))))
+    return per_channel(p), Field(default, description=p.unit or None)
 
 
 def piece_section(piece: Piece) -> type[DisturbanceConfig]:
     """The section of a disturbance record: its kinds, its parameters as keys with the record's ranges."""
     base, kinds = _BASES.get(piece.name, (_OnChannels, (piece.name,)))
     names = ", ".join(f'``kind = "{k}"`` {_DOCS.get(k, piece.doc)}' for k in kinds)
-    section = create_model(  # type: ignore[call-overload]
-        f"{piece.name.capitalize()}Disturbance",
-        __base__=base,
-        __doc__=f"{names}; parameters from the {piece.name} record.",
-        kind=(Literal[kinds], kinds[0]),
-        **{p.name: _field(p, issubclass(base, _OnChannels)) for p in piece.parameters},
+    if issubclass(base, _OnChannels):
+        names += f"; each parameter {PER_CHANNEL}"
+    fields: dict[str, Any] = {"kind": (Literal[kinds], kinds[0])}
+    fields |= {p.name: _field(p, issubclass(base, _OnChannels)) for p in piece.parameters}
+    section = cast(
+        type[DisturbanceConfig],
+        create_model(
+            f"{piece.name.capitalize()}Disturbance",
+            __base__=base,
+            __doc__=f"{names} (the {piece.name} record).",
+            **fields,
+        ),
     )
     section.piece = piece
     return section

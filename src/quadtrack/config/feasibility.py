@@ -31,6 +31,7 @@ from ..simulation.run import RunSpec
 REFERENCE_STEP = 0.01
 """Sampling step (s) of the reference's acceleration over the run."""
 
+
 def tilt_bound(spec: RunSpec) -> float:
     """The commanded tilt's bound of the run's controller: the cascade's ``tilt_max`` (the run's controller is
     the cascade for every configuration), else no bound below a right angle."""
@@ -59,6 +60,7 @@ def funnel_feasibility(spec: RunSpec, duration: float, start_offset=(0.0, 0.0, 0
     e0 = np.abs(spec.x0[:3] - r[:3, 0]) + np.abs(np.asarray(start_offset, dtype=float))
     kappa = spec.funnel[:3, L.FN_KAPPA]
     peak = DISTURBANCES.by_code(spec.structure.disturbance).peak
+    assert peak is not None, "every disturbance record gives its peak"
     dist = np.array([peak(row) for row in spec.dist[:3]])
     a = reference_acceleration(spec, duration) + kappa**2 * e0 + dist
     m, g = spec.plant[L.P_MASS] * mass_scale, spec.plant[L.P_GRAV]

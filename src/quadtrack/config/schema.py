@@ -7,7 +7,7 @@ that the kernel can run it (``build.check_rates``, ``build.check_initial_funnel`
 
 import math
 from dataclasses import asdict, replace
-from typing import Annotated, Literal
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -17,8 +17,6 @@ from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
-from ..model.plants import PLANTS
-from ..model.vehicles import VEHICLES
 from ..references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from ..simulation.run import SimSettings
@@ -27,6 +25,7 @@ from .disturbance import DISTURBANCE_SECTIONS, DisturbanceConfig
 from .errors import FieldError, _num, _unknown
 from .explain import _located
 from .kinds import by_kind
+from .plant import PLANT_SECTIONS, PlantConfig, SeedPlantConfig, Triple
 from .section import Count, Real, _Section, parameters_model
 
 MAX_PLANT_STEPS = 10**8
@@ -35,190 +34,6 @@ DT_MIN = 1e-6
 """Shortest control period (s). A 1 MHz control rate is beyond any flight controller; the bound also keeps
 the step count duration / dt <= 3.6e9 exact (a subnormal dt such as 5e-324 made it overflow), and at
 MAX_PLANT_STEPS it still admits runs of 100 s."""
-
-
-Triple = tuple[Real, Real, Real]
-Fraction = Annotated[Real, Field(ge=0, le=1)]
-NonNegative = Annotated[Real, Field(ge=0)]
-FEET = 0.3048
-"""m per foot: MIL-F-8785C gives its turbulence scales in feet."""
-
-
-class RotorsConfig(_Section):
-    """The rigid body's rotors (``model/rotors.py``): speed lag, thrust and torque coefficients, speed
-    limits (the thrust limits k_eta w^2 follow), efficiencies; a field left out takes the vehicle's."""
-
-    k_eta: Real = Field(gt=0, description="thrust coefficient (N/(rad/s)^2)")
-    k_m: Real = Field(gt=0, description="reaction-torque coefficient (N m/(rad/s)^2)")
-    speed_min: Real = Field(ge=0, description="rad/s")
-    speed_max: Real = Field(gt=0, description="rad/s")
-    tau_m: Real = Field(ge=0, le=1, description="rotor speed time constant (s); 0: instant rotors")
-    efficiency: tuple[Fraction, Fraction, Fraction, Fraction] = Field(
-        (1.0, 1.0, 1.0, 1.0), description="fraction of its thrust and torque each rotor gives (0 failed, 1 nominal)"
-    )
-
-    @model_validator(mode="after")
-    def _limits(self):
-        if self.speed_min >= self.speed_max:
-            raise FieldError(
-                ("speed_min",), "must be below speed_max", self.speed_min, f"speed_min < {_num(self.speed_max)}"
-            )
-        return self
-
-
-class AeroConfig(_Section):
-    """Aerodynamics in RotorPy's form (``model/wrench.py``); each coefficient may be zero."""
-
-    c_d: tuple[NonNegative, NonNegative, NonNegative] = Field(description="parasitic drag c_Dx, c_Dy, c_Dz (N/(m/s)^2)")
-    k_d: Real = Field(ge=0, description="rotor drag in the rotor plane (N/(rad/s)/(m/s))")
-    k_z: Real = Field(ge=0, description="rotor drag along its axis (induced inflow; N/(rad/s)/(m/s))")
-    k_flap: Real = Field(ge=0, description="flapping moment (N m/(rad/s)/(m/s))")
-    k_h: Real = Field(ge=0, description="translational lift (N/(m/s)^2)")
-
-
-class WindConfig(_Section):
-    """A constant wind plus Dryden turbulence (MIL-F-8785C low altitude, ``model/wind.py``): sigma_w =
-    0.1 w20, sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4, L_w = h, L_u = L_v = h / (0.177 +
-    0.000823 h)^1.2 (h in feet), along world x, y, z; drawn per run from the run's seed."""
-
-    mean: Triple = Field((0.0, 0.0, 0.0), description="mean wind (world, m/s)")
-    w20: Real = Field(0.0, ge=0, le=40, description="wind speed at 20 ft (m/s) setting the turbulence; 0: none")
-    altitude: Real = Field(10.0, ge=3.048, le=304.8, description="m, within the model's 10 to 1000 ft")
-    airspeed: Real = Field(5.0, gt=0, description="airspeed V of the frozen turbulence field (m/s)")
-
-    def array(self, p: np.ndarray) -> None:
-        h = self.altitude / FEET
-        base = 0.177 + 0.000823 * h
-        sigma_w = 0.1 * self.w20
-        p[L.P_WIND : L.P_WIND + 3] = self.mean
-        p[L.P_GUST_SIGMA : L.P_GUST_SIGMA + 3] = (sigma_w / base**0.4, sigma_w / base**0.4, sigma_w)
-        p[L.P_GUST_LENGTH : L.P_GUST_LENGTH + 3] = (h / base**1.2 * FEET, h / base**1.2 * FEET, h * FEET)
-        p[L.P_AIRSPEED] = self.airspeed
-
-
-class SensorsConfig(_Section):
-    """What the controller measures: white noise on the observables (standard deviations) and a delay of
-    whole control periods (``simulation/sensors.py``); any plant."""
-
-    noise_position: Real = Field(0.0, ge=0, description="m")
-    noise_attitude: Real = Field(0.0, ge=0, description="rad")
-    noise_velocity: Real = Field(0.0, ge=0, description="m/s")
-    noise_rates: Real = Field(0.0, ge=0, description="Euler-angle rates (rad/s)")
-    delay: Count = Field(0, ge=0, le=100, description="control periods")
-
-    def sigma(self) -> np.ndarray:
-        """Noise standard deviations in the state layout (``layout.N_NOISE`` slots)."""
-        return np.repeat([self.noise_position, self.noise_attitude, self.noise_velocity, self.noise_rates], 3)
-
-
-PLANT_KINDS = tuple(PLANTS.names)
-PLANT_TABLES = ("rotors", "aero", "wind", "sensors")
-"""The tables of ``[plant]``."""
-SEED_ONLY = ("yaw_coefficient", "rotor_max", "rotor_min")
-"""Fields of the seed plant's instant rotors; the rigid body's rotors are set in ``rotors``."""
-
-
-class PlantConfig(_Section):
-    """The plant: its kind, a vehicle preset (``model/vehicles.py``) and fields overriding the preset's.
-    kind = "seed" is the seed's model (rotor limits: none unless given; rotor_max alone also sets
-    rotor_min = 0); "rigid_body" the rigid body with the ``rotors`` (its thrust limits k_eta w^2 from the
-    speed limits), ``aero`` and ``wind`` tables. ``sensors`` applies to either."""
-
-    kind: Literal[PLANT_KINDS] = "seed"  # type: ignore[valid-type]
-    vehicle: Literal[tuple(VEHICLES)] = "seed"  # type: ignore[valid-type]
-    mass: Real = Field(gt=0, description="kg")
-    gravity: Real = Field(9.8, gt=0, description="m/s^2")
-    ix: Real = Field(gt=0, description="moment of inertia about the body x axis (kg m^2)")
-    iy: Real = Field(gt=0, description="about the body y axis (kg m^2)")
-    iz: Real = Field(gt=0, description="about the body z axis (kg m^2)")
-    arm: Real = Field(gt=0, description="L, rotor to centre of mass (m)")
-    yaw_coefficient: Real | None = Field(
-        None,
-        gt=0,
-        description="coefficient of the allocation's yaw row "
-        "U4 = k (F4 + F2 - F1 - F3) (m); defaults to arm, as in the seed (rigid_body: k_m / k_eta)",
-    )
-    rotor_min: Real | None = Field(
-        None,
-        description="rotor thrust floor (N); 0 when only rotor_max is given "
-        "(rotors cannot push), else unbounded unless given (seed kind only)",
-    )
-    rotor_max: Real | None = Field(
-        None, gt=0, description="rotor thrust ceiling (N); unbounded unless given (seed kind only)"
-    )
-    rotors: RotorsConfig
-    aero: AeroConfig
-    wind: WindConfig = Field(default_factory=WindConfig)
-    sensors: SensorsConfig = Field(default_factory=SensorsConfig)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _vehicle(cls, data):
-        # filled in before validation, so that the saved configuration shows the values flown
-        if not isinstance(data, dict):
-            return data
-        preset = VEHICLES.get(data.get("vehicle", "seed"))
-        if preset is not None:
-            data = {**preset, **data}
-            for table in ("rotors", "aero"):
-                if isinstance(data.get(table), dict):
-                    data[table] = {**preset[table], **data[table]}
-        if data.get("rotor_max") is not None and data.get("rotor_min") is None:
-            data = {**data, "rotor_min": 0.0}
-        return data
-
-    @model_validator(mode="after")
-    def _limits(self):
-        if self.kind != "seed":
-            for name in SEED_ONLY:
-                if getattr(self, name) is not None:
-                    raise FieldError(
-                        (name,),
-                        f"is not used by kind = {self.kind!r}",
-                        getattr(self, name),
-                        "only with kind = 'seed'; the rigid body's come from plant.rotors",
-                    )
-        if self.rotor_min is not None and self.rotor_max is not None and self.rotor_min >= self.rotor_max:
-            raise FieldError(
-                ("rotor_min",),
-                "must be below rotor_max",
-                self.rotor_min,
-                f"rotor_min < rotor_max = {_num(self.rotor_max)}",
-            )
-        return self
-
-    def thrust_limits(self) -> tuple[float, float]:
-        """The rotors' thrust floor and ceiling (N): the seed kind's fields, the rigid body's k_eta w^2."""
-        if self.kind == "seed":
-            lo = -math.inf if self.rotor_min is None else self.rotor_min
-            return lo, math.inf if self.rotor_max is None else self.rotor_max
-        r = self.rotors
-        return r.k_eta * r.speed_min**2, r.k_eta * r.speed_max**2
-
-    def yaw(self) -> float:
-        """The yaw-row coefficient k of the allocation (m)."""
-        if self.kind != "seed":
-            return self.rotors.k_m / self.rotors.k_eta
-        return self.arm if self.yaw_coefficient is None else self.yaw_coefficient
-
-    def array(self) -> np.ndarray:
-        """The truth row (layout ``N_TRUTH``)."""
-        p = np.zeros(L.N_TRUTH)
-        p[L.P_MASS], p[L.P_GRAV], p[L.P_IX], p[L.P_IY], p[L.P_IZ] = self.mass, self.gravity, self.ix, self.iy, self.iz
-        p[L.P_ARM], p[L.P_KYAW] = self.arm, self.yaw()
-        p[L.P_FMIN], p[L.P_FMAX] = self.thrust_limits()
-        r, a = self.rotors, self.aero
-        p[L.P_KETA], p[L.P_TAU_M] = r.k_eta, r.tau_m
-        p[L.P_EFF : L.P_EFF + 4] = r.efficiency
-        p[L.P_CD : L.P_CD + 3] = a.c_d
-        p[L.P_KD], p[L.P_KZ], p[L.P_KFLAP], p[L.P_KH] = a.k_d, a.k_z, a.k_flap, a.k_h
-        self.wind.array(p)
-        p[L.P_DELAY] = self.sensors.delay
-        return p
-
-    def belief(self) -> np.ndarray:
-        """The row a controller believing this plant holds (layout ``N_PLANT``)."""
-        return self.array()[: L.N_PLANT]
 
 
 class ModelConfig(_Section):
@@ -235,10 +50,10 @@ class ModelConfig(_Section):
     rotor_min: Real | None = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max is given")
     rotor_max: Real | None = Field(None, gt=0)
 
-    def resolve(self, plant: PlantConfig) -> PlantConfig:
+    def resolve(self, plant: PlantConfig) -> SeedPlantConfig:
         """The believed plant: the seed kind with the plant's values (its thrust limits and yaw coefficient
         as the plant's rotors give them), the fields given here overriding them."""
-        values = plant.model_dump(exclude={"kind", "rotor_min", "rotor_max", "yaw_coefficient"})
+        values = plant.model_dump(include=set(PlantConfig.model_fields) - {"kind"})
         lo, hi = plant.thrust_limits()
         values.update(
             rotor_min=None if math.isinf(lo) else lo,
@@ -246,7 +61,7 @@ class ModelConfig(_Section):
             yaw_coefficient=plant.yaw(),
         )
         values.update({k: v for k, v in self.model_dump().items() if v is not None})
-        return PlantConfig(**values)
+        return SeedPlantConfig(**values)
 
 
 class FunnelConfig(_Section):
@@ -541,7 +356,9 @@ class SimulationConfig(_Section):
 class Config(_Section):
     """One configured run."""
 
-    plant: PlantConfig = Field(default_factory=lambda: PlantConfig.model_validate({}))
+    plant: by_kind(PlantConfig, PLANT_SECTIONS, "seed") = Field(  # type: ignore[valid-type]
+        default_factory=lambda: SeedPlantConfig.model_validate({})
+    )
     model: ModelConfig = Field(default_factory=ModelConfig)
     controller: ControllerConfig = Field(default_factory=ControllerConfig)
     reference: ReferenceConfig = Field(default_factory=ReferenceConfig)
@@ -553,7 +370,7 @@ class Config(_Section):
 
     @model_validator(mode="after")
     def _consistent(self):
-        with _located(("model",), PlantConfig):
+        with _located(("model",), SeedPlantConfig):
             self.model.resolve(self.plant)
         check_rates(self.controller, self.simulation.dt)
         check_initial_funnel(build_spec(self))

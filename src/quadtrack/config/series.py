@@ -97,7 +97,9 @@ def _numbers(line: int, cells, names, path: str, field) -> list:
         try:
             v = float(cell)
         except ValueError:
-            raise _bad(field, path, f"line {line}, column {name}: not a number", cell.strip(), "a finite number") from None
+            raise _bad(
+                field, path, f"line {line}, column {name}: not a number", cell.strip(), "a finite number"
+            ) from None
         if not np.isfinite(v):
             raise _bad(field, path, f"line {line}, column {name}: not a finite number", v, "a finite number")
         values.append(v)
