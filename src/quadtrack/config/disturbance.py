@@ -18,8 +18,9 @@ from .explain import field_error
 from .section import Real, _Section, parameter_field
 from .series import read_series
 
-SEED_DISTURBANCE = {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}
-"""The seed's d_i = sin t + 0.5 cos t exp(-0.001 t) as harmonic parameters (the others at their default)."""
+NAMED_ROWS = {"none": {}, "seed": {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}}
+"""The named rows of the harmonic piece, as its parameters (the others at their default): ``"none"`` is zero,
+``"seed"`` the seed's d_i = sin t + 0.5 cos t exp(-0.001 t)."""
 PER_CHANNEL = "one number for every listed channel, or six: x, y, z, phi, theta, psi"
 """How a parameter of a section on listed channels is given."""
 
@@ -86,8 +87,8 @@ class _OnChannels(DisturbanceConfig):
 
 
 class _HarmonicKinds(_OnChannels):
-    """``"none"`` (zero) and ``"seed"`` (the seed's disturbance) are rows of the harmonic piece too; their
-    parameters may only be left at their defaults."""
+    """The named rows (``NAMED_ROWS``) are kinds of the harmonic piece too; their parameters may only be left
+    at their defaults."""
 
     @model_validator(mode="after")
     def _used(self):
@@ -103,8 +104,8 @@ class _HarmonicKinds(_OnChannels):
         return self
 
     def parameters(self) -> list:
-        if self.kind == "seed":
-            return [SEED_DISTURBANCE.get(p.name, p.default) for p in self.piece.parameters]
+        if self.kind in NAMED_ROWS:
+            return [NAMED_ROWS[self.kind].get(p.name, p.default) for p in self.piece.parameters]
         return super().parameters()
 
 
