@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from quadtrack.config import plant as plant_config
+from quadtrack.config.kinds import choose
 from quadtrack.control import reaching
 from quadtrack.control.reaching import LAWS
 from quadtrack.layout import G_R0, N_GAIN, N_PLANT, N_PLANT_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW
@@ -41,7 +43,7 @@ def test_a_reaching_law_is_one_function_and_one_record():
 
 
 def test_a_plant_is_one_module_and_one_record(monkeypatch):
-    module, record = blocks("### A plant: one module and one record")
+    module, record, section = blocks("### A plant: one module and one record")
     weak_rotor = types.ModuleType("quadtrack.model.weak_rotor")
     weak_rotor.__package__ = "quadtrack.model"
     monkeypatch.setitem(sys.modules, weak_rotor.__name__, weak_rotor)
@@ -58,3 +60,8 @@ def test_a_plant_is_one_module_and_one_record(monkeypatch):
     assert f.tolist() == [5.0] * 4  # the seed plant unchanged
     for name in ("reset", "advance", "measure_state", "measurement_of"):
         assert getattr(weak_rotor, name) is getattr(plants.seed_plant, name)
+    scope = dict(vars(plant_config))
+    exec(section, scope)
+    sections = {**plant_config.PLANT_SECTIONS, "weak_rotor": scope["WeakRotorPlantConfig"]}
+    chosen = choose(sections, "seed", {"kind": "weak_rotor", "rotor_max": 15.0})
+    assert chosen.kind == "weak_rotor" and chosen.array()[[P_FMIN, P_FMAX, P_KYAW]].tolist() == [0.0, 15.0, 0.2]

@@ -39,9 +39,9 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
 
-def _default(info) -> str:
+def _default(info, required: str = "(from the preset)") -> str:
     if info.is_required():
-        return "(from the preset)"
+        return required
     value = info.default_factory() if info.default_factory is not None else info.default
     if value is None:
         return "none"
@@ -55,12 +55,14 @@ def _doc_of(model) -> str:
 
 
 def _fields(model, skip=(), ranges=None) -> list:
-    """The keys of ``model``; ``ranges`` gives the admissible text of keys whose type does not carry it."""
+    """The keys of ``model``; ``ranges`` (a piece's keys) gives the admissible text of keys whose type does not
+    carry it, and a key without a default must be given (no preset fills it)."""
     rows = ["| key | default | admissible | meaning |", "|---|---|---|---|"]
     for name, info in model.model_fields.items():
         if name not in skip:
             admissible = (ranges or {}).get(name) or _range(info)
-            rows.append(f"| `{name}` | {_default(info)} | {admissible} | {_cell(info.description or '')} |")
+            default = _default(info) if ranges is None else _default(info, "(required)")
+            rows.append(f"| `{name}` | {default} | {admissible} | {_cell(info.description or '')} |")
     return rows
 
 
