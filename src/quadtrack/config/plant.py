@@ -101,6 +101,8 @@ class PlantConfig(_Section):
 
     TABLES: ClassVar[tuple[str, ...]] = ("sensors",)
     """The section's tables (a vehicle preset fills the ones it has key by key)."""
+    OLD_TABLES: ClassVar[tuple[str, ...]] = ()
+    """Tables an older configuration of this kind carries that the section no longer has."""
     kind: str
     vehicle: Literal[tuple(VEHICLES)] = "seed"  # type: ignore[valid-type]
     mass: Real = Field(gt=0, description="kg")
@@ -156,7 +158,7 @@ class SeedPlantConfig(PlantConfig):
     given; rotor_max alone also sets rotor_min = 0)."""
 
     OLD_TABLES: ClassVar[tuple[str, ...]] = ("rotors", "aero", "wind")
-    """The rigid body's tables an older seed configuration carries: checked, then left out (a warning)."""
+    """The rigid body's tables, which an older seed configuration carries: checked, then left out (a warning)."""
     kind: Literal["seed"] = "seed"
     yaw_coefficient: Real | None = Field(
         None,
@@ -253,7 +255,7 @@ def _common(data: dict) -> dict:
 def _not_used(section: type[PlantConfig], data: dict) -> None:
     """Refuse a key another plant's section has and ``section`` has not, naming the kinds that use it."""
     for key, value in data.items():
-        if key in section.model_fields or (section is SeedPlantConfig and key in SeedPlantConfig.OLD_TABLES):
+        if key in section.model_fields or key in section.OLD_TABLES:
             continue
         kinds = [k for k, s in PLANT_SECTIONS.items() if key in s.model_fields]
         if kinds:
