@@ -199,3 +199,16 @@ def test_every_disturbance_record_is_reachable_finite_bounded_documented_and_flo
     times = run.series["t"]
     want = np.array([[channel_disturbance(piece.code, float(s), row) for row in spec.dist] for s in times])
     assert np.isfinite(d).all() and np.max(np.abs(d - want)) <= 1e-12 * max(1.0, np.max(np.abs(want)))
+
+
+def test_the_disturbance_draws_of_a_study_vary_the_harmonic_kinds_only():
+    from quadtrack.montecarlo import StudyConfig
+
+    study = {"uncertainty": {"disturbance_amplitude_scale": [0.5, 1.5]}}
+    assert StudyConfig.model_validate({**study, "disturbance": {"kind": "seed"}}).disturbance.kind == "seed"
+    with pytest.raises(ValidationError) as exc:
+        StudyConfig.model_validate({**study, "disturbance": {"kind": "step", "amplitude": 1.0}})
+    assert C.explain(exc.value) == (
+        "uncertainty.disturbance_amplitude_scale: varies the harmonic disturbance, not kind = 'step' "
+        "(got (0.5, 1.5); allowed only with [disturbance] kind = 'seed' or 'harmonic')"
+    )
