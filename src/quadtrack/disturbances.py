@@ -96,6 +96,10 @@ def _largest(values) -> float:
     return float(np.max(np.abs(values), initial=0.0))
 
 
+AMPLITUDE = Parameter("amplitude", default=0.0, free=True, unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi")
+T_ON = Parameter("t_on", ge=0, default=0.0, unit="s")
+"""The parameters several pieces share: an amplitude, and the time a piece starts."""
+
 DISTURBANCE = "disturbance"
 DISTURBANCES = Table(
     DISTURBANCE,
@@ -115,7 +119,7 @@ DISTURBANCES = Table(
                 Parameter("phase", default=0.0, free=True, unit="rad"),
                 Parameter("decay", ge=0, default=0.0, unit="1/s"),
                 Parameter("offset", default=0.0, free=True),
-                Parameter("t_on", ge=0, default=0.0, unit="s"),
+                T_ON,
             ),
             peak=lambda row: abs(row[0]) + abs(row[1]) + abs(row[5]),
         ),
@@ -126,8 +130,8 @@ DISTURBANCES = Table(
             step,
             "amplitude from t_on to t_off (t_off = 0: to the end of the run)",
             (
-                Parameter("amplitude", default=0.0, free=True, unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi"),
-                Parameter("t_on", ge=0, default=0.0, unit="s"),
+                AMPLITUDE,
+                T_ON,
                 Parameter("t_off", ge=0, default=0.0, unit="s; 0: no end, else after t_on"),
             ),
             peak=lambda row: abs(row[0]),
@@ -139,11 +143,11 @@ DISTURBANCES = Table(
             chirp,
             "amplitude sin(2 pi f tau), f swept linearly from f0 to f1 over duration seconds from t_on",
             (
-                Parameter("amplitude", default=0.0, free=True, unit="m/s^2 on x, y, z; rad/s^2 on phi, theta, psi"),
+                AMPLITUDE,
                 Parameter("f0", ge=0, default=0.0, unit="Hz, at t_on"),
                 Parameter("f1", ge=0, default=0.0, unit="Hz, at t_on + duration"),
                 Parameter("duration", gt=0, default=10.0, unit="s; zero after it"),
-                Parameter("t_on", ge=0, default=0.0, unit="s"),
+                T_ON,
             ),
             peak=lambda row: abs(row[0]),
         ),
