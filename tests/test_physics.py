@@ -25,6 +25,7 @@ from quadtrack import registry
 from quadtrack.angle_sum import add_angle
 from quadtrack.config import Config, build_spec
 from quadtrack.control import command_filter
+from quadtrack.disturbances import SERIES_D, SERIES_N, SERIES_T
 from quadtrack.layout import (
     CS_ZOBS,
     DG_DHAT,
@@ -171,12 +172,69 @@ def test_every_reference_at_unit_scales_is_the_kind_s_own_bit_for_bit(piece):
 
 # --- disturbances ----------------------------------------------------------------------------------
 
-# each kind's value as its record documents it (the oracle; a new kind needs one)
+
+def _chirp(t, amplitude, f0, f1, duration, t_on):
+    tau = t - t_on
+    if not 0.0 <= tau <= duration:
+        return 0.0
+    return amplitude * math.sin(2 * math.pi * (f0 * tau + (f1 - f0) * tau**2 / (2 * duration)))
+
+
+def _series(t, row):
+    n = int(row[SERIES_N])
+    return row[0] * np.interp(t - row[1], row[SERIES_T : SERIES_T + n], row[SERIES_D : SERIES_D + n])
+
+
+# each kind's value of a channel's row as its record documents it (the oracle; a new kind needs one)
 FORMULAS = {
-    "harmonic": lambda t, a, b, w, ph, c, d0, t_on: (
-        0.0 if t < t_on else (a * math.sin(w * t + ph) + b * math.cos(w * t + ph) * math.exp(-c * t) + d0)
+    "harmonic": lambda t, r: (
+        0.0
+        if t < r[6]
+        else (r[0] * math.sin(r[2] * t + r[3]) + r[1] * math.cos(r[2] * t + r[3]) * math.exp(-r[4] * t) + r[5])
     ),
+    "step": lambda t, r: 0.0 if t < r[1] or (r[2] > 0.0 and t >= r[2]) else r[0],
+    "chirp": lambda t, r: _chirp(t, *r[:5]),
+    "series": _series,
 }
+SHIFTED = {"chirp", "series"}
+"""The kinds whose t_on shifts their own clock (a later onset changes every later value)."""
+HELD = {"series"}
+"""The kinds that hold a value before their onset instead of giving zero."""
+
+
+def _samples(rng, row):
+    """A time series' samples in the rest of its row: 2 to 20 of them, t strictly increasing."""
+    n = int(rng.integers(2, 21))
+    row[SERIES_N] = n
+    row[SERIES_T : SERIES_T + n] = np.cumsum(rng.uniform(0.05, 0.8, n)) - 1.0
+    row[SERIES_D : SERIES_D + n] = rng.normal(size=n)
+    return row
+
+
+ROW_TAILS = {"series": _samples}
+"""The kinds whose row holds more than their parameters, and how a random row's rest is drawn."""
+
+
+def _disturbance_row(piece, rng):
+    row = _params(piece, rng, N_DIST)
+    return ROW_TAILS[piece.name](rng, row) if piece.name in ROW_TAILS else row
+
+
+BASE_ROWS = {
+    "harmonic": [1.0, 0.5, 1.3, 0.4, 0.2, 0.3, 0.0],
+    "step": [1.0, 0.0, 0.0],
+    "chirp": [1.0, 0.5, 1.3, 10.0, 0.0],
+    "series": [1.0, 0.0, 5, 0.0, 1.5, 3.0, 4.5, 7.0],
+}
+"""A channel's row of each kind, on from t = 0 to past t = 6 (the series' values follow at SERIES_D)."""
+
+
+def _base_row(piece) -> np.ndarray:
+    row = np.zeros(N_DIST)
+    row[: len(BASE_ROWS[piece.name])] = BASE_ROWS[piece.name]
+    if piece.name == "series":
+        row[SERIES_D : SERIES_D + 5] = (0.2, 1.0, -0.5, 0.8, 0.1)
+    return row
 
 
 def _disturbances(code, t, rows):
@@ -186,7 +244,7 @@ def _disturbances(code, t, rows):
 
 
 def test_every_disturbance_has_its_documented_formula():
-    assert set(FORMULAS) == {piece.name for piece in DISTURBANCES}
+    assert set(FORMULAS) == set(BASE_ROWS) == {piece.name for piece in DISTURBANCES}
 
 
 @pytest.mark.parametrize("piece", DISTURBANCES, ids=lambda p: p.name)
@@ -195,11 +253,11 @@ def test_every_channel_gets_its_own_row_by_the_formula(piece):
     times, at the onset itself and before it."""
     rng = np.random.default_rng(20 + piece.code)
     for _ in range(20):
-        rows = np.array([_params(piece, rng, N_DIST) for _ in range(6)])
+        rows = np.array([_disturbance_row(piece, rng) for _ in range(6)])
         rows[4], rows[5] = rows[1], rows[3]
         t_on = rows[:, piece.names.index("t_on")] if "t_on" in piece.names else np.zeros(6)
         for t in (rng.uniform(0.0, 5.0), t_on[0], max(t_on[2] - 1e-9, 0.0)):
-            expected = [FORMULAS[piece.name](t, *row[: len(piece.parameters)]) for row in rows]
+            expected = [FORMULAS[piece.name](t, row) for row in rows]
             np.testing.assert_allclose(_disturbances(piece.code, t, rows), expected, rtol=1e-13, atol=1e-15)
 
 
@@ -212,13 +270,13 @@ def test_every_disturbance_parameter_has_its_effect(parameter):
     piece, q = parameter
     rng = np.random.default_rng(30 + piece.parameters.index(q))
     slot = piece.names.index(q.name)
-    base = np.array([[1.0, 0.5, 1.3, 0.4, 0.2, 0.3, 0.0]] * 6)
+    base = np.array([_base_row(piece)] * 6)
     changed = base.copy()
     changed[:, slot] += 0.7
     times = rng.uniform(1.0, 6.0, 50)  # after both onsets (t_on 0 and 0.7)
     differ = [_disturbances(piece.code, t, base)[0] != _disturbances(piece.code, t, changed)[0] for t in times]
-    assert all(differ) if q.name != "t_on" else not any(differ)
-    if q.name == "t_on":  # between the two onsets only the first row acts
+    assert all(differ) if q.name != "t_on" or piece.name in SHIFTED else not any(differ)
+    if q.name == "t_on" and piece.name not in HELD:  # between the two onsets only the first row acts
         t = 0.5
         assert _disturbances(piece.code, t, base)[0] != 0.0 and _disturbances(piece.code, t, changed)[0] == 0.0
 
@@ -255,7 +313,7 @@ def test_the_recorded_disturbances_are_every_channel_s_own():
     rows[:, piece.names.index("t_on")] = (0.0, 0.0305, 0.0605, 0.0905, 0.1205, 0.1505)  # off the time grid
     s = simulate_batch([replace(spec, dist=rows)], SimSettings(duration=0.2), record=(0,)).series(0)
     for c, name in enumerate(("x", "y", "z", "phi", "theta", "psi")):
-        expected = [FORMULAS[piece.name](t, *rows[c]) for t in s["t"]]
+        expected = [FORMULAS[piece.name](t, rows[c]) for t in s["t"]]
         np.testing.assert_allclose(s[f"d_{name}"], expected, rtol=1e-12, atol=1e-15)
 
 
