@@ -54,6 +54,12 @@ def test_a_key_of_another_plant_is_refused_in_one_line(plant, message):
     assert C.explain(exc.value) == message
 
 
+def test_a_key_of_another_plant_left_out_as_none_is_accepted():
+    data = C.Config(plant={"kind": "rigid_body"}).model_dump()
+    data["plant"] |= {"rotor_min": None, "rotor_max": None, "yaw_coefficient": None}  # as an older dump has them
+    np.testing.assert_array_equal(C.Config(**data).plant.array(), C.Config(plant={"kind": "rigid_body"}).plant.array())
+
+
 def test_an_older_seed_configuration_with_the_rigid_body_s_tables_is_read_with_a_warning():
     old = {"kind": "seed", "rotor_max": 15.0, "rotors": {"tau_m": 0.02}, "aero": {"k_d": 0.0}, "wind": {"w20": 3.0}}
     with pytest.warns(DeprecationWarning, match=r"plant.rotors, plant.aero, plant.wind: not used by kind = 'seed'"):

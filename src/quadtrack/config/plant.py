@@ -119,7 +119,7 @@ class PlantConfig(_Section):
         # filled in before validation, so that the saved configuration shows the values flown
         if not isinstance(data, dict):
             return data
-        _not_used(cls, data)
+        data = _not_used(cls, data)
         preset = {k: v for k, v in VEHICLES.get(data.get("vehicle", "seed"), {}).items() if k in cls.model_fields}
         data = {**preset, **data}
         for table in cls.TABLES:
@@ -252,16 +252,19 @@ def _common(data: dict) -> dict:
     return {k: v for k, v in data.items() if k in PlantConfig.model_fields or k not in SeedPlantConfig.model_fields}
 
 
-def _not_used(section: type[PlantConfig], data: dict) -> None:
-    """Refuse a key another plant's section has and ``section`` has not, naming the kinds that use it."""
+def _not_used(section: type[PlantConfig], data: dict) -> dict:
+    """``data`` without the keys of other plants' sections left out (None); FieldError naming the kinds that
+    use a key of another plant's section that is given."""
+    out = {}
     for key, value in data.items():
-        if key in section.model_fields or key in section.OLD_TABLES:
-            continue
         kinds = [k for k, s in PLANT_SECTIONS.items() if key in s.model_fields]
-        if kinds:
+        if key in section.model_fields or key in section.OLD_TABLES or not kinds:
+            out[key] = value
+        elif value is not None:
             raise FieldError(
                 (key,),
                 f"is not used by kind = {data.get('kind', section.model_fields['kind'].default)!r}",
                 value,
                 f"only with kind = {' or '.join(map(repr, kinds))}",
             )
+    return out
