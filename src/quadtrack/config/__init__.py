@@ -25,6 +25,7 @@ from .build import (
     check_rates,
     shared_settings,
 )
+from .disturbance import DISTURBANCE_SECTIONS
 
 # private helpers that other modules and the tests import from here
 from .errors import (
@@ -35,14 +36,22 @@ from .errors import (
 from .explain import _is_model, _strip, explain, field_error  # noqa: F401
 from .feasibility import funnel_feasibility, oscillation_feasibility
 from .files import MAX_FILE_BYTES, ConfigFileError, dumps, load, read, unreadable
+from .plant import (
+    PLANT_SECTIONS,
+    AeroConfig,
+    PlantConfig,
+    RigidBodyPlantConfig,
+    RotorsConfig,
+    SeedPlantConfig,
+    SensorsConfig,
+    WindConfig,
+)
 from .schema import (
     DT_MIN,
     LAW_PARAMS,
     LAW_RANGES,
     MAX_PLANT_STEPS,
-    PLANT_TABLES,
     REF_PARAMS,
-    AeroConfig,
     Config,
     ControllerConfig,
     DisturbanceConfig,
@@ -50,25 +59,22 @@ from .schema import (
     InitialConfig,
     LoopConfig,
     ModelConfig,
-    PlantConfig,
     ReferenceConfig,
-    RotorsConfig,
-    SensorsConfig,
     SimulationConfig,
     SurfaceConfig,
-    WindConfig,
     _merge,  # noqa: F401
-    parameter_field,
-    parameters_model,
     with_overrides,
 )
 from .section import (
     Count,
     Real,
     _Section,  # noqa: F401
+    parameter_field,
+    parameters_model,
 )
 
 __all__ = [
+    "DISTURBANCE_SECTIONS",
     "DT_MIN",
     "FILTER_STEP_LIMIT",
     "LAW_PARAMS",
@@ -76,7 +82,7 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_PLANT_STEPS",
     "OBSERVER_STEP_LIMIT",
-    "PLANT_TABLES",
+    "PLANT_SECTIONS",
     "REF_PARAMS",
     "AeroConfig",
     "Config",
@@ -92,7 +98,9 @@ __all__ = [
     "PlantConfig",
     "Real",
     "ReferenceConfig",
+    "RigidBodyPlantConfig",
     "RotorsConfig",
+    "SeedPlantConfig",
     "SensorsConfig",
     "SimulationConfig",
     "SurfaceConfig",
