@@ -47,7 +47,7 @@ def main():
     f = np.zeros(4)
     c = controller
     raw = per_call(
-        lambda k: entry.controller_step(c.codes, c.gains, c.settings, c.state, k * dt, meas, r, f, c.diagnostics),
+        lambda k: entry.controller_step(c.code, c.params, c.settings, c.state, k * dt, meas, r, f, c.diagnostics),
         args.calls,
         args.repeat,
     )

@@ -18,6 +18,7 @@ from .metrics import run_metrics
 from .simulation.run import BatchResult, simulate_batch
 from .simulation.stepped import fly
 from .units import as_config
+from .validation import controller_object, flag, path_like, plain_name
 
 
 def load_config(source) -> Config:
@@ -75,7 +76,8 @@ class Run:
         (``"csv"``, ``"mat"``); returns the paths."""
         from . import saved
 
-        return saved.save(self.recorded(Path(stem).name), stem, kinds, force)
+        name = plain_name(Path(path_like("stem", stem)).name, "stem")  # what ``quadtrack plot`` reads back
+        return saved.save(self.recorded(name), stem, kinds, flag("force", force))
 
     def plot(self, folder, names=None, force: bool = False, formats=("png", "svg")) -> list:
         """Draw the run's figures (those of ``quadtrack plot``; ``names`` a selection of them, such as
@@ -115,11 +117,12 @@ def simulate(config, controller=None, record: bool = True) -> Run:
     Python in its place (``docs/python-api.md``), judged by the same monitor. ``record``: keep the time
     series."""
     config = as_config(config)
+    record = flag("record", record)
     spec, settings = build_spec(config), config.simulation.settings()
     if controller is None:
         result = simulate_batch([spec], settings, record=(0,) if record else ())
     else:
-        result = fly(spec, settings, controller, record)
+        result = fly(spec, settings, controller_object("controller", controller), record)
     return _run(config, result, 0)
 
 

@@ -17,7 +17,6 @@ become folder and file names, must be plain file names.
 """
 
 import json
-import re
 import zipfile
 import zlib
 from dataclasses import asdict, dataclass
@@ -32,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from . import __version__
 from .layout import CHANNELS, REC_COLUMNS
 from .output import atomic_path
+from .validation import plain_name
 
 FORMAT = "quadtrack-run/1"
 """Format tag stored in every saved run; the number changes when the layout does."""
@@ -117,6 +117,9 @@ def save(run: RecordedRun, stem, kinds=EXPORTS, force: bool = False) -> list:
     """Write ``run`` as ``stem.npz`` (and ``.csv``, ``.mat`` as listed in ``kinds``); returns the paths."""
     stem = Path(stem)
     writers = {"npz": _write_npz, "csv": _write_csv, "mat": _write_mat}
+    unknown = [kind for kind in kinds if kind not in writers]
+    if isinstance(kinds, str) or unknown:
+        raise ValueError(f"kinds must be a sequence of {', '.join(EXPORTS)}, got {kinds!r}")
     paths = []
     for kind in kinds:
         path = stem.with_name(f"{stem.name}.{kind}")
@@ -147,9 +150,6 @@ def _write_mat(run, f):
 
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
-PLAIN_NAME = re.compile(r"[^./\\\x00-\x1f][^/\\\x00-\x1f]{0,127}")
-"""A name that may become a file or folder name: no separator or control character, not hidden, not
-``.`` or ``..``, at most 128 characters."""
 
 
 class _Table(BaseModel):
@@ -211,12 +211,7 @@ class Metadata(_Table):
     @field_validator("controller", "scenario")
     @classmethod
     def _plain(cls, name: str) -> str:
-        if PLAIN_NAME.fullmatch(name) is None:
-            raise ValueError(
-                f"{name!r} would choose where files go; it must be a plain file name (no '/', '\\' "
-                f"or control character, not starting with '.', at most 128 characters)"
-            )
-        return name
+        return plain_name(name)
 
     @field_validator("columns")
     @classmethod
@@ -256,11 +251,15 @@ def load(path) -> RecordedRun:
         raise ValueError(f"{path}: saved in format {exc.args[0]!r}; this version reads {FORMAT}") from None
     except _Refused as exc:
         raise ValueError(f"{path}: not a valid saved run: {exc}") from None
-    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile, zlib.error):
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile, zlib.error, *ZIP_REFUSALS):
         raise ValueError(
             f"{path}: not a quadtrack saved run (the .npz that reproduce or simulate --out write)"
         ) from None
     return RecordedRun(series, metadata)
+
+
+ZIP_REFUSALS = (RuntimeError, NotImplementedError)
+"""What ``zipfile`` raises for an encrypted member and for a compression method it lacks."""
 
 
 class _OtherFormat(Exception):

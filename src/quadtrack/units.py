@@ -29,6 +29,7 @@ from .model.plants import PL_SEED
 from .simulation import entry
 from .simulation.kernel import CODE_REFERENCE
 from .simulation.stepped import world
+from .validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
 
 
 def as_config(config) -> Config:
@@ -54,13 +55,6 @@ def measurement(
     out = np.zeros(N_MEAS)
     entry.plant_reset(PL_SEED, x, np.zeros(N_PLANT_STATE), out)
     return out
-
-
-def _vector(a, shape, what):
-    a = np.asarray(a, dtype=np.float64)
-    if a.shape != shape:
-        raise ValueError(f"{what} must have shape {shape}, got {a.shape}")
-    return a
 
 
 class Controller:
@@ -94,25 +88,27 @@ class Controller:
     def reset(self, measurement, t: float = 0.0) -> None:
         """Start at time t for a vehicle measured ``measurement``: integrals at 0, command filter on the
         measured roll and pitch, observers at rest (d_hat = 0)."""
-        meas = _vector(measurement, (N_MEAS,), "measurement")
-        entry.controller_reset(self.code, self.params, self.settings, self.state, meas, float(t))
+        meas = finite_array("measurement", measurement, (N_MEAS,))
+        entry.controller_reset(self.code, self.params, self.settings, self.state, meas, finite_number("t", t))
         self.status = ST_OK
 
     def step(self, t: float, measurement, reference) -> np.ndarray:
         """Rotor thrust commands (N) at time t for ``measurement`` (N_MEAS,) and ``reference`` (4, 3)."""
-        self.status = int(
-            entry.controller_step(
-                self.code,
-                self.params,
-                self.settings,
-                self.state,
-                float(t),
-                _vector(measurement, (N_MEAS,), "measurement"),
-                _vector(reference, (4, 3), "reference"),
-                self._f,
-                self.diagnostics,
-            )
+        meas, ref = real_array("measurement", measurement, (N_MEAS,)), real_array("reference", reference, (4, 3))
+        code = entry.controller_step(
+            self.code,
+            self.params,
+            self.settings,
+            self.state,
+            finite_number("t", t),
+            meas,
+            ref,
+            self._f,
+            self.diagnostics,
         )
+        if code == NONFINITE_INPUT:
+            refuse_nonfinite(measurement=meas, reference=ref)
+        self.status = int(code)
         return self._f.copy() if self.status == ST_OK else np.full(4, math.nan)
 
 
@@ -150,7 +146,7 @@ class Plant:
         """Apply the rotor thrust commands ``thrusts`` (4,) at the plant's time t for one control period;
         returns the measurement at t + dt. The rotors clip the commands to the plant's limits
         (``thrusts`` and ``inputs`` say what they gave)."""
-        f_cmd = _vector(thrusts, (4,), "thrusts")
+        f_cmd = finite_array("thrusts", thrusts, (4,))
         code = entry.run_act(
             self._world, self._vehicle, self._idle, self.k, self.k + 1, _NO_REFERENCE, f_cmd, _NO_DIAG, ST_OK
         )
@@ -175,5 +171,5 @@ class Reference:
 
     def __call__(self, t: float) -> np.ndarray:
         out = np.zeros((4, 3))
-        entry.reference_at(self._code, float(t), self._params, out)
+        entry.reference_at(self._code, finite_number("t", t), self._params, out)
         return out

@@ -32,6 +32,7 @@ from ..montecarlo import StudyConfig, draw, perturbed
 from ..simulation import entry
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from ..simulation.stepped import world
+from ..validation import finite_array, finite_number, real_array
 from . import entry as task_entry
 from .task import (
     N_OBS,
@@ -88,17 +89,19 @@ class Scenario:
         self.task[TK_FMIN], self.task[TK_FMAX] = rotor_range(self.spec.plant)
         self.task[TK_HOVER] = self.spec.plant[P_MASS] * self.spec.plant[P_GRAV] / 4.0
         self.task[TK_DT] = self.settings.dt
-        self.task[TK_W_YAW], self.task[TK_W_EFFORT] = yaw_weight, effort_weight
-        self.task[TK_PENALTY] = divergence_penalty
+        self.task[TK_W_YAW] = finite_number("yaw_weight", yaw_weight)
+        self.task[TK_W_EFFORT] = finite_number("effort_weight", effort_weight)
+        self.task[TK_PENALTY] = finite_number("divergence_penalty", divergence_penalty)
 
     def episode(self, seed: int, i: int):
         """The ``RunSpec`` of episode i after a reset with ``seed``: run i of the Monte-Carlo study ``seed``."""
         return perturbed(self.spec, draw(self.config.uncertainty, seed, [i]), 0, self.sigma)
 
-    def action_of(self, thrusts) -> np.ndarray:
-        """The normalised action (float32, clipped to [-1, 1]) that commands the rotor ``thrusts`` (N)."""
+    def action_of(self, thrusts, shape: tuple) -> np.ndarray:
+        """The normalised action (float32, clipped to [-1, 1]) that commands the rotor ``thrusts`` (N) of
+        ``shape``; ValueError when they are not finite."""
         lo, hi = self.task[TK_FMIN], self.task[TK_FMAX]
-        a = 2.0 * (np.asarray(thrusts, dtype=np.float64) - lo) / (hi - lo) - 1.0
+        a = 2.0 * (finite_array("thrusts", thrusts, shape) - lo) / (hi - lo) - 1.0
         return np.clip(a, -1.0, 1.0).astype(np.float32)
 
 
@@ -127,13 +130,13 @@ def allocate(n: int, delay: int) -> dict:
 
 
 def check_actions(actions, shape) -> np.ndarray:
-    """Actions as the float32 array of ``shape`` the task takes; ValueError if another shape or not finite."""
-    a = np.asarray(actions, dtype=np.float32)
-    if a.shape != shape:
-        raise ValueError(f"actions must have shape {shape}, got {a.shape}")
+    """Actions as the float32 array of ``shape`` the task takes; TypeError if not real numbers, ValueError
+    if another shape or not finite (after the rounding to float32, so 1e39 is refused too)."""
+    with np.errstate(over="ignore"):  # a value beyond float32 becomes inf, refused below
+        a = np.ascontiguousarray(real_array("actions", actions, shape), dtype=np.float32)
     if not np.isfinite(a).all():
-        raise ValueError("actions must be finite")
-    return np.ascontiguousarray(a)
+        raise ValueError(f"actions must be finite float32 values, got {a.flat[np.flatnonzero(~np.isfinite(a))[0]]}")
+    return a
 
 
 class Vehicle:

@@ -74,7 +74,7 @@ class TrackingEnv(gym.Env):
 
     def action_of(self, thrusts) -> np.ndarray:
         """The action that commands the rotor ``thrusts`` (N), clipped to the rotor range."""
-        return self.scenario.action_of(thrusts)
+        return self.scenario.action_of(thrusts, (4,))
 
     def reset(self, *, seed=None, options=None):
         """Start the next episode; with ``seed``, episode 0 of that seed (the draws of run 0 of the
@@ -91,6 +91,8 @@ class TrackingEnv(gym.Env):
     def step(self, action):
         """One control period with ``action`` (4,) on the rotors; returns (observation, reward, terminated,
         truncated, info)."""
+        if self._seed is None:
+            raise RuntimeError("step() before reset(): call reset() to start an episode first")
         reward, self._status = self.vehicle.step(check_actions(action, (4,)))
         terminated = self._status != ST_OK
         truncated = not terminated and self.vehicle.k >= self.steps

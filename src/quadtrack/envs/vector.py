@@ -11,11 +11,15 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..layout import ST_OK, STATUS_NAMES
+from ..validation import whole_number
 from .entry import step_batch
 from .episodes import Scenario, Vehicle, allocate, check_actions
 from .tracking import DIVERGENCE_PENALTY, EFFORT_WEIGHT, YAW_WEIGHT, spaces_of
 
 _NAMES = np.array(STATUS_NAMES, dtype=object)
+
+MAX_ENVS = 65_536
+"""The most vehicles one vector environment holds (each a ``Vehicle`` object and its rows, a few KiB)."""
 
 
 class TrackingVectorEnv(VectorEnv):
@@ -45,9 +49,7 @@ class TrackingVectorEnv(VectorEnv):
         effort_weight: float = EFFORT_WEIGHT,
         divergence_penalty: float = DIVERGENCE_PENALTY,
     ):
-        if num_envs < 1:
-            raise ValueError(f"num_envs must be at least 1, got {num_envs}")
-        self.num_envs = num_envs
+        num_envs = self.num_envs = whole_number("num_envs", num_envs, 1, MAX_ENVS)
         self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty)
         self.single_observation_space, self.single_action_space = spaces_of(self.scenario)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -70,7 +72,7 @@ class TrackingVectorEnv(VectorEnv):
 
     def action_of(self, thrusts) -> np.ndarray:
         """The actions that command the rotor ``thrusts`` (num_envs, 4) (N), clipped to the rotor range."""
-        return self.scenario.action_of(thrusts)
+        return self.scenario.action_of(thrusts, (self.num_envs, 4))
 
     def reset(self, *, seed=None, options=None):
         """Start every vehicle's next episode; with ``seed`` S, vehicle j starts episode 0 of seed S + j."""
@@ -86,6 +88,8 @@ class TrackingVectorEnv(VectorEnv):
     def step(self, actions):
         """One control period of every vehicle with ``actions`` (num_envs, 4); a vehicle whose episode
         ended at the previous step starts its next one instead (reward 0)."""
+        if self._study is None:
+            raise RuntimeError("step() before reset(): call reset() to start the episodes first")
         actions = check_actions(actions, self.action_space.shape)
         restart = np.flatnonzero(self._ended)
         for j in restart:

@@ -17,6 +17,7 @@ from ..model import plants
 from ..model.dynamics import rigid_body
 from ..model.integrator import workspace
 from ..references import reference
+from ..validation import NONFINITE_INPUT, first_nonfinite
 from . import monitor, step
 from .sensors import sense
 
@@ -48,8 +49,11 @@ def _entries(compiled_from):
 
     @cached_jit
     def controller_step(code, params, cfg, state, t, meas, r, f_cmd, diag):
-        """``units.step``: one step of controller ``code`` with its own scratch arrays; returns its status."""
+        """``units.step``: one step of controller ``code`` with its own scratch arrays; returns its status,
+        or ``validation.NONFINITE_INPUT`` without a step when ``meas`` or ``r`` holds NaN or infinity."""
         _ = compiled_from
+        if first_nonfinite(meas) >= 0 or first_nonfinite(r) >= 0:
+            return NONFINITE_INPUT
         return units.step(code, params, cfg, state, t, meas, r, f_cmd, diag)
 
     @cached_jit

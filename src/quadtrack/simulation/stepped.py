@@ -22,18 +22,11 @@ The controller contract (``docs/python-api.md``):
 
 import numpy as np
 
-from ..layout import N_DIAG, N_METRIC, N_REC, ST_OK
+from ..layout import N_DIAG, N_METRIC, N_REC, ST_OK, STATUS_NAMES
+from ..validation import real_array, status_code
 from . import entry
 from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from .run import BatchResult, RunSpec, SimSettings
-
-
-def thrusts(f) -> np.ndarray:
-    """A controller's output as the (4,) float array the actuators take; ValueError otherwise."""
-    f = np.asarray(f, dtype=np.float64)
-    if f.shape != (4,):
-        raise ValueError(f"a controller's step must return 4 rotor thrusts, got shape {f.shape}")
-    return f
 
 
 def world(spec: RunSpec, settings: SimSettings) -> tuple:
@@ -72,12 +65,15 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
         code = entry.run_perceive(w, v, k, r)
         if code != ST_OK:
             break
-        f_cmd = thrusts(controller.step(k * dt, seen, r))
+        f_cmd = real_array("the controller's step() return (rotor thrusts)", controller.step(k * dt, seen, r), (4,))
         diag = getattr(controller, "diagnostics", None)
         if diag is None:  # nothing known but the prescribed funnel
             prescribed[:] = np.nan
             diag = entry.monitor_prescribe(k * dt, spec.funnel, prescribed)
-        code = entry.run_act(w, v, judge, k, nstep, r, f_cmd, diag, int(getattr(controller, "status", ST_OK)))
+        else:
+            diag = real_array("the controller's diagnostics", diag, (N_DIAG,))
+        said = status_code("the controller's status", getattr(controller, "status", ST_OK), STATUS_NAMES)
+        code = entry.run_act(w, v, judge, k, nstep, r, f_cmd, diag, said)
         if code != ST_OK:
             break
     entry.monitor_finish(m[0], code, k * dt)
