@@ -832,6 +832,7 @@ def test_sigint_to_a_running_simulation(tmp_path, signum):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_sigint_default,
     )
     assert proc.stderr.readline() == "ready\n"
     time.sleep(1.0)
@@ -842,6 +843,13 @@ def test_sigint_to_a_running_simulation(tmp_path, signum):
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
 
 
+def _sigint_default() -> None:
+    """In a child before it runs Python: SIGINT to its default, as a shell's foreground job has it, even
+    when the suite itself runs with SIGINT ignored (``nohup``, a background job ``&``), which the child
+    would inherit and, like any well-behaved command, keep."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
     """``python -m quadtrack ARGV`` in ``tmp_path``, as a user starts it (SIGINT not ignored)."""
     return subprocess.Popen(
@@ -850,6 +858,7 @@ def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_sigint_default,
     )
 
 
@@ -882,8 +891,17 @@ def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay)
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
 
 
+@pytest.fixture
+def sigint_handled():
+    """SIGINT raising KeyboardInterrupt in this process (Python's default) for one test, also when the
+    suite was started with SIGINT ignored; the disposition it found is restored after."""
+    found = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, found)
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_a_signal_while_the_subcommands_import_is_held_until_the_imports_end(signum):
+def test_a_signal_while_the_subcommands_import_is_held_until_the_imports_end(signum, sigint_handled):
     """A signal inside ``cli._held`` (main's imports of the subcommands) does not interrupt what runs
     there, so no extension module is left half-loaded; it is raised as KeyboardInterrupt once they end."""
     from quadtrack import cli

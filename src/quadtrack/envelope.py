@@ -92,6 +92,12 @@ def _draws(axis: Axis, offset: float, mass: float) -> dict:
     return d
 
 
+MAX_RUNS = 100_000
+"""Most runs of one envelope: they are planned and flown as one batch held in memory."""
+MAX_PLANT_STEPS = 10**11
+"""Most plant steps of one envelope (runs x duration / dt x substeps), a bound on its time."""
+
+
 def envelope(configs: dict, axes=AXES, points: int = 13, masses=MASS_SCALES, mass_points: int = 5) -> Envelope:
     """Fly the grid for every controller of ``configs`` (name -> nominal Config, sharing [simulation]).
 
@@ -109,9 +115,31 @@ def envelope(configs: dict, axes=AXES, points: int = 13, masses=MASS_SCALES, mas
     Returns
     -------
     Envelope
+
+    Raises
+    ------
+    FieldError
+        When the grid has more than ``MAX_RUNS`` runs or ``MAX_PLANT_STEPS`` plant steps (before any run
+        is planned).
     """
     first: Config = next(iter(configs.values()))
     settings = first.simulation.settings()
+    grid = len(configs) * len(axes) * points * mass_points
+    if grid > MAX_RUNS:
+        raise FieldError(
+            ("points",),
+            f"too large a grid for one envelope ({grid:,} runs of {len(configs)} controller(s) x {len(axes)} axes "
+            f"x points x mass_points)",
+            points,
+            f"controllers x axes x points x mass_points <= {MAX_RUNS:,}",
+        )
+    if grid * settings.n_steps * settings.n_sub > MAX_PLANT_STEPS:
+        raise FieldError(
+            ("points",),
+            f"too much flight for one envelope ({grid:,} runs of {settings.n_steps:,} steps)",
+            points,
+            f"runs x duration / dt x substeps <= {MAX_PLANT_STEPS:.0e}; fewer points or a shorter run",
+        )
     mass_values = np.linspace(masses[0], masses[1], mass_points)
     offsets = {a.name: a.values(points) for a in axes}
     batch, where = [], []

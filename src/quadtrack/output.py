@@ -26,9 +26,19 @@ class OutputExists(Exception):
     """The target exists and overwriting was not allowed, or it cannot be a result file."""
 
 
-def check_free(path, force: bool) -> Path:
-    """``path`` as a Path, after checking that it may be written (raises OutputExists)."""
+def refuse_link(path) -> Path:
+    """``path`` as a Path when it is not a symbolic link; OutputExists when it is, so that no result,
+    chunk, lock or state is written through a link planted where quadtrack writes."""
     path = Path(path)
+    if path.is_symlink():
+        raise OutputExists(f"{path} is a symbolic link; quadtrack does not write through links, remove it")
+    return path
+
+
+def check_free(path, force: bool) -> Path:
+    """``path`` as a Path, after checking that it may be written (raises OutputExists): not a folder,
+    not a symbolic link, in a folder, and new unless ``force``."""
+    path = refuse_link(path)
     if path.is_dir():
         raise OutputExists(f"{path} is a folder; give the name of a file to write")
     for parent in path.parents:
@@ -147,5 +157,5 @@ def check_folder_free(path, entries, force: bool) -> Path:
     if path.exists() and not path.is_dir():
         raise OutputExists(f"{path} exists and is not a folder")
     for name in entries:
-        _refuse_existing(path / name, force)
+        _refuse_existing(refuse_link(path / name), force)
     return path

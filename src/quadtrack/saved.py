@@ -234,6 +234,8 @@ def load(path) -> RecordedRun:
     Raises ValueError naming the file when it is not a saved run of this format, in one line that
     says what is wrong."""
     path = Path(path)
+    if path.exists() and not path.is_file() and not path.is_dir():  # reading a FIFO would wait for a writer
+        raise ValueError(f"{path}: not a regular file (a FIFO, device or socket is not a saved run)")
     try:
         with np.load(path, allow_pickle=False) as archive:
             text = archive["metadata"]

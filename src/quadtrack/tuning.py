@@ -39,7 +39,7 @@ from .control.design import Design
 from .control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
 from .jit import core_digest
 from .metrics import TABLE_CHANNELS, run_metrics
-from .output import write_json
+from .output import refuse_link, write_json
 from .scenario_sets import ScenarioSet, with_design
 from .simulation.run import simulate_batch
 
@@ -307,7 +307,7 @@ def tune(
 
 def _load(state, ident: dict) -> list:
     """The saved generations of the state file ``state`` ([] when there is none)."""
-    if state is None or not Path(state).exists():
+    if state is None or not refuse_link(state).exists():
         return []
     data = json.loads(Path(state).read_text(encoding="utf-8"))
     if data.get("manifest") != ident:

@@ -3,6 +3,7 @@
 
 import json
 import math
+import re
 import tomllib
 from pathlib import Path
 
@@ -34,7 +35,9 @@ def read(path) -> dict:
             raw = f.read(MAX_FILE_BYTES + 1)
         if len(raw) > MAX_FILE_BYTES:
             raise ConfigFileError(f"{path}: too large for a configuration file (more than {MAX_FILE_BYTES} bytes)")
-        data = tomllib.loads(raw.decode("utf-8"))
+        text = raw.decode("utf-8")
+        _shallow(path, text)
+        data = tomllib.loads(text)
     except OSError as exc:
         raise ConfigFileError(unreadable(path, exc)) from None
     except UnicodeDecodeError as exc:
@@ -44,6 +47,29 @@ def read(path) -> dict:
     except RecursionError:
         raise ConfigFileError(f"{path}: not valid TOML: nested too deeply") from None
     return data
+
+
+MAX_DEPTH = 32
+"""Deepest nesting of tables, arrays and dotted keys read (the schema's is 5); a deeper file is refused
+before it is parsed (tomllib's time and memory grow with the square of a dotted key's depth)."""
+
+_KEY_LINE = re.compile(r"^\s*(\[\[?[^\]]*|[^=\n]*=)", re.MULTILINE)
+"""A table header or the key part of a key = value line (what a dotted key nests)."""
+
+
+def _shallow(path, text: str) -> None:
+    """ConfigFileError when a table header or key of ``text`` has more than ``MAX_DEPTH`` parts, or its
+    brackets and braces nest deeper than that."""
+    deepest = max((m.group(1).count(".") + 1 for m in _KEY_LINE.finditer(text)), default=0)
+    depth = level = 0
+    for c in text if text.count("[") + text.count("{") > MAX_DEPTH else "":
+        if c in "[{":
+            level += 1
+            depth = max(depth, level)
+        elif c in "]}":
+            level -= 1
+    if max(deepest, depth) > MAX_DEPTH:
+        raise ConfigFileError(f"{path}: nested too deeply (more than {MAX_DEPTH} levels of tables, arrays or keys)")
 
 
 def unreadable(path, exc: OSError) -> str:

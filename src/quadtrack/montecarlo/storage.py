@@ -11,6 +11,7 @@ simulation starts. One process at a time writes a study: ``Folder.lock`` holds a
 import fcntl
 import hashlib
 import json
+import os
 import re
 import shutil
 from contextlib import contextmanager
@@ -108,9 +109,11 @@ class Folder:
     @contextmanager
     def lock(self):
         """Hold the folder's lock (created with the folder); a second writer is refused at once."""
-        check_folder_free(self.path, (), force=True)
+        check_folder_free(self.path, (LOCK, self.chunk_folder.name, self.manifest_path.name), force=True)
         self.path.mkdir(parents=True, exist_ok=True)
-        with open(self.path / LOCK, "a") as f:
+        # O_NOFOLLOW: a link planted as the lock between the check and here fails instead of being followed
+        fd = os.open(self.path / LOCK, os.O_WRONLY | os.O_CREAT | os.O_APPEND | os.O_NOFOLLOW, 0o666)
+        with os.fdopen(fd, "a") as f:
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:

@@ -65,14 +65,14 @@ def fly(spec: RunSpec, settings: SimSettings, controller, record: bool = True) -
         code = entry.run_perceive(w, v, k, r)
         if code != ST_OK:
             break
-        f_cmd = real_array("the controller's step() return (rotor thrusts)", controller.step(k * dt, seen, r), (4,))
+        f_cmd = real_array("controller.step's return (4 rotor thrusts)", controller.step(k * dt, seen, r), (4,))
         diag = getattr(controller, "diagnostics", None)
         if diag is None:  # nothing known but the prescribed funnel
             prescribed[:] = np.nan
             diag = entry.monitor_prescribe(k * dt, spec.funnel, prescribed)
         else:
-            diag = real_array("the controller's diagnostics", diag, (N_DIAG,))
-        said = status_code("the controller's status", getattr(controller, "status", ST_OK), STATUS_NAMES)
+            diag = real_array("controller.diagnostics", diag, (N_DIAG,))
+        said = status_code("controller.status", getattr(controller, "status", ST_OK), STATUS_NAMES)
         code = entry.run_act(w, v, judge, k, nstep, r, f_cmd, diag, said)
         if code != ST_OK:
             break
