@@ -386,9 +386,69 @@ BAD_INPUTS = [
     ),
     ("tune without cma installed", "", ["tune", "pid"], "pip install 'quadtrack[tune]'"),
     ("envelope: one point per axis", "", ["envelope", "--out", "env", "--points", "1"], "--points: must be"),
+    (
+        "envelope: a grid beyond what one envelope holds",
+        "",
+        ["envelope", "--out", "env", "--points", "1000000000"],
+        "points: too large a grid for one envelope",
+    ),
+    (
+        "envelope: a grid of a huge integer",
+        "",
+        ["envelope", "--out", "env", "--points", str(10**30)],
+        "points: too large a grid for one envelope",
+    ),
+    (
+        "envelope: a grid of too much flight",
+        "[simulation]\nduration = 3600.0",
+        ["envelope", CONFIG, "--out", "env", "--points", "3000", "--mass-points", "2", "--controllers", "pid"],
+        "points: too much flight for one envelope",
+    ),
+    ("a key 100,000 levels deep", None, ["simulate", "deep.toml"], "deep.toml: nested too deeply"),
+    ("arrays 100,000 levels deep", None, ["simulate", "arrays.toml"], "arrays.toml: nested too deeply"),
+    ("a saved run that is a FIFO", None, ["plot", "fifo.npz", "--out", "figures"], "fifo.npz: not a regular file"),
+    (
+        "tune: its state file a planted link",
+        "",
+        ["tune", "pid", "--out", "tuned", "--evaluations", "2", "--population", "2"],
+        "pid.state.json is a symbolic link",
+    ),
+    (
+        "simulate: a figure folder a planted link",
+        "",
+        ["simulate", CONFIG, "--out", "res"],
+        "res/figures is a symbolic link",
+    ),
+    (
+        "envelope: its table a planted link",
+        "",
+        ["envelope", "--out", "env"],
+        "env/envelope.md is a symbolic link",
+    ),
 ]
 
+
+def _planted(link: str):
+    """A setup: ``link`` a symbolic link to victim.txt, the file an attacker wants overwritten."""
+
+    def plant(m):
+        Path("victim.txt").write_text("precious\n")
+        Path(link).parent.mkdir(parents=True, exist_ok=True)
+        Path(link).symlink_to(Path("victim.txt").absolute())
+
+    return plant
+
+
+BOUND = 5.0
+"""Seconds within which every bad input is refused (no hang, no work that grows with the input)."""
+
 SETUPS = {
+    "a key 100,000 levels deep": lambda m: Path("deep.toml").write_text("a" + ".b" * 100_000 + " = 1\n"),
+    "arrays 100,000 levels deep": lambda m: Path("arrays.toml").write_text("a = " + "[" * 100_000 + "]" * 100_000),
+    "a saved run that is a FIFO": lambda m: os.mkfifo("fifo.npz"),
+    "tune: its state file a planted link": _planted("tuned/pid.state.json"),
+    "simulate: a figure folder a planted link": _planted("res/figures"),
+    "envelope: its table a planted link": _planted("env/envelope.md"),
     "tune: --scenarios files that do not share [simulation]": lambda m: Path("other.toml").write_text(
         "[uncertainty]\nmass_scale = [0.9, 1.1]\n"
     ),
@@ -430,7 +490,7 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
     of them are docs/bad-inputs.md."""
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
     monkeypatch.setattr("quadtrack.reports.bundle.draw", _no_simulation)
-    rows = []
+    rows, took = [], {}
     for i, (what, text, argv, expected) in enumerate(BAD_INPUTS):
         case = tmp_path / f"case{i}"
         case.mkdir()
@@ -438,7 +498,11 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
         _setup(case, text)
         with monkeypatch.context() as m:
             SETUPS.get(what, lambda m: None)(m)
+            started = time.monotonic()
             err = _refused(capsys, what, *argv, expected=expected)
+            took[what] = time.monotonic() - started
+        if Path("victim.txt").exists():  # a planted link: the file it points to is untouched
+            assert Path("victim.txt").read_text() == "precious\n", what
         shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
         rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
     foreign = []
@@ -447,9 +511,16 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
         case.mkdir()
         monkeypatch.chdir(case)
         monkeypatch.setattr(output, "_written", [])
+        started = time.monotonic()
         err = run_case(case, made, make, argv, partial(_refused, capsys, what, expected=expected))
+        took[what] = time.monotonic() - started
+        if (case / "elsewhere").exists():  # a planted link: nothing was written where it points
+            assert sorted(p.name for p in (case / "elsewhere").iterdir()) == ["victim.txt"], what
+            assert (case / "elsewhere" / "victim.txt").read_text() == "precious\n", what
         foreign.append(f"| {i + 1} | {what} | {how} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
     assert len(rows) >= 25 and len(rows) + len(foreign) >= 90
+    slow = {what: round(t, 1) for what, t in took.items() if t > BOUND}
+    assert not slow, f"refused after more than {BOUND} s: {slow}"
     text = _document(rows, foreign)
     if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
         output.write_text(DOC, text, force=True)

@@ -10,6 +10,7 @@ computed again and that a second writer is refused while a study is written.
 
 import fcntl
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -238,6 +239,42 @@ def _locked(folder, made):
     return f
 
 
+def _fifo(case, made):
+    os.mkfifo(case / "run.npz")
+
+
+def _patched_members(offset: int, value: int):
+    """A maker of run.npz: the pristine saved run with the 2-byte field at ``offset`` of every member's
+    entry in the zip's central directory set to ``value`` (8: the flags, 10: the compression method)."""
+
+    def make(case, made):
+        with open(case / "run.npz", "wb") as f:
+            np.savez(f, metadata=np.array(json.dumps(made.metadata)), **made.arrays)
+        data = bytearray((case / "run.npz").read_bytes())
+        at = data.find(b"PK\x01\x02")
+        while at >= 0:
+            data[at + offset : at + offset + 2] = value.to_bytes(2, "little")
+            at = data.find(b"PK\x01\x02", at + 4)
+        (case / "run.npz").write_bytes(bytes(data))
+
+    return make
+
+
+def _linked(name: str):
+    """A study folder change: ``name`` replaced by a symbolic link to the folder ``elsewhere`` beside the
+    study (holding victim.txt), so that following it would write outside the study."""
+
+    def change(folder, made):
+        elsewhere = folder.parent / "elsewhere"
+        elsewhere.mkdir()
+        (elsewhere / "victim.txt").write_text("precious\n")
+        path = folder / name
+        shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
+        path.symlink_to(elsewhere / "victim.txt" if name == ".lock" else elsewhere)
+
+    return change
+
+
 def _manifest_path(folder):
     return folder / "study.json"
 
@@ -249,6 +286,21 @@ SAVED_RUNS = [
         _run_with(_set("scenario", "../../escaped")),
         PLOT,
         "metadata scenario: '../../escaped' would choose where",
+    ),
+    ("saved run a FIFO", "run.npz a named pipe (a reader would wait forever)", _fifo, PLOT, "not a regular file"),
+    (
+        "saved run with an encrypted member",
+        "the encryption flag set on every member",
+        _patched_members(8, 1),
+        PLOT,
+        "run.npz: not a quadtrack saved run",
+    ),
+    (
+        "saved run with an unknown compression",
+        "compression method 99 on every member",
+        _patched_members(10, 99),
+        PLOT,
+        "run.npz: not a quadtrack saved run",
     ),
     (
         "scenario an absolute path",
@@ -497,6 +549,20 @@ STUDIES = [
         _study_with(_locked),
         [*RESUME, "--resume"],
         "another process is writing this study",
+    ),
+    (
+        "chunks folder a planted link",
+        "mc/chunks a symbolic link to a folder outside the study",
+        _study_with(_linked("chunks")),
+        [*RESUME, "--resume"],
+        "mc/chunks is a symbolic link",
+    ),
+    (
+        "lock a planted link",
+        "mc/.lock a symbolic link to a file outside the study",
+        _study_with(_linked(".lock")),
+        [*RESUME, "--force"],
+        "mc/.lock is a symbolic link",
     ),
     (
         "--force over a study another process writes",

@@ -115,7 +115,9 @@ class Controller:
 class Plant:
     """The plant of a configuration (its vehicle, rotor limits and disturbance), one control period at
     a time on its own clock t = k dt: ``reset()`` and ``step(thrusts)`` return the true measurement
-    (layout MS_*). It steps as the kernel does (``simulation/step.py``), without the monitor."""
+    (layout MS_*). It steps as the kernel does (``simulation/step.py``), without the monitor's funnels:
+    after each step ``status`` is ST_OK, or ``non_finite_state`` / ``state_limit`` when the state left
+    the monitor's sanity limits, and a plant so stopped steps no further until ``reset()``."""
 
     def __init__(self, config=None):
         self.config = as_config(Config() if config is None else config)
@@ -139,20 +141,28 @@ class Plant:
     def reset(self) -> np.ndarray:
         """Back to the configured initial state at t = 0; returns its measurement."""
         entry.run_start(self._world, self._vehicle, self._spec.x0)
-        self.k = 0
+        self.k, self.status = 0, ST_OK
         return self.measurement.copy()
+
+    @property
+    def status_name(self) -> str:
+        """The name of ``status`` (``layout.STATUS_NAMES``)."""
+        return STATUS_NAMES[self.status]
 
     def step(self, thrusts) -> np.ndarray:
         """Apply the rotor thrust commands ``thrusts`` (4,) at the plant's time t for one control period;
         returns the measurement at t + dt. The rotors clip the commands to the plant's limits
         (``thrusts`` and ``inputs`` say what they gave)."""
         f_cmd = finite_array("thrusts", thrusts, (4,))
+        if self.status != ST_OK:
+            raise RuntimeError(f"the plant stopped at t = {self.t:g} s ({self.status_name}); reset() it first")
         code = entry.run_act(
             self._world, self._vehicle, self._idle, self.k, self.k + 1, _NO_REFERENCE, f_cmd, _NO_DIAG, ST_OK
         )
         if code != ST_OK:
             raise ValueError(f"thrusts {f_cmd} ask the rotors for non-finite inputs; give 4 finite rotor thrusts (N)")
         self.k += 1
+        self.status = int(entry.monitor_status(self.measurement))
         return self.measurement.copy()
 
 

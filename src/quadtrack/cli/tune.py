@@ -135,13 +135,15 @@ def run(args):
             f"--evaluations ({args.evaluations}) must be a multiple of --population ({args.population}), "
             f"e.g. {args.evaluations - args.evaluations % args.population or args.population}"
         )
+    out = Path(args.out) if args.out else None
+    kept = [] if out is None else [*(_state(out, n) for n in args.controllers), out / "summary.json", out / "report.md"]
+    claim(kept, True)  # rewritten by every rerun (the searches resume), but never through a planted link
     claim([args.json], args.force)
     train, test = _scenario_sets(args)
     for name in args.controllers:  # every draw inside every funnel, before any work
         train.check(name)
         if test is not None:
             test.check(name)
-    out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     console = make_console()
@@ -178,8 +180,13 @@ def run(args):
     return 0
 
 
+def _state(out: Path, name: str) -> Path:
+    """The state file of the search of controller ``name`` in the folder ``out``."""
+    return out / f"{name}.state.json"
+
+
 def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out, advance) -> dict:
-    state = out / f"{name}.state.json" if out is not None else None
+    state = _state(out, name) if out is not None else None
     if state is not None and args.force:
         state.unlink(missing_ok=True)
     try:

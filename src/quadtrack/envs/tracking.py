@@ -6,6 +6,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..layout import ST_OK, STATUS_NAMES
+from ..validation import whole_number
 from .episodes import Scenario, Vehicle, allocate, check_actions
 from .task import OBS_BOUND
 
@@ -79,6 +80,8 @@ class TrackingEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         """Start the next episode; with ``seed``, episode 0 of that seed (the draws of run 0 of the
         Monte-Carlo study of that seed), then 1, 2... at each reset without one."""
+        if seed is not None:
+            whole_number("seed", seed, 0, 2**63 - 1)
         super().reset(seed=seed)
         if seed is not None or self._seed is None:
             self._seed = seed if seed is not None else int(self.np_random.integers(2**63))

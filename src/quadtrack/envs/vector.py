@@ -76,6 +76,8 @@ class TrackingVectorEnv(VectorEnv):
 
     def reset(self, *, seed=None, options=None):
         """Start every vehicle's next episode; with ``seed`` S, vehicle j starts episode 0 of seed S + j."""
+        if seed is not None:
+            whole_number("seed", seed, 0, 2**63 - self.num_envs)
         super().reset(seed=seed)
         if seed is not None or self._study is None:
             self._study = seed if seed is not None else int(self.np_random.integers(2**63))
