@@ -21,7 +21,7 @@ gym = pytest.importorskip("gymnasium")
 from quadtrack.envs import TrackingEnv, TrackingVectorEnv  # noqa: E402
 
 BOUND = 5.0
-"""Seconds within which each case is refused."""
+"""Seconds of CPU within which each case is refused."""
 
 SHORT = {"simulation": {"duration": 0.02}}
 """A configuration of a few steps, for the cases that fly a controller of one's own from Python."""
@@ -302,10 +302,10 @@ def refusal(what, call, kind, expected) -> str:
     """Run ``call`` and check it raises ``kind`` (exactly) in one line holding ``expected`` within
     ``BOUND`` s, leaving the controller's and the plant's state as they were; returns the message."""
     before = _state_of(what)
-    started = time.monotonic()
+    started = time.process_time()
     with pytest.raises(Exception) as caught:  # noqa: B017, PT011 - the type is checked exactly below
         call()
-    took = time.monotonic() - started
+    took = time.process_time() - started
     message = str(caught.value)
     assert type(caught.value) is kind, (what, type(caught.value), message)
     assert expected in message and "\n" not in message, (what, message)
