@@ -522,10 +522,11 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
     assert len(rows) >= 25 and len(rows) + len(foreign) >= 90
     slow = {what: round(t, 1) for what, t in took.items() if t > BOUND}
     assert not slow, f"refused after more than {BOUND} s: {slow}"
-    from test_validation import API_CASES, refusal  # here: it needs gymnasium, an extra
+    from test_validation import API_CASES, refusal, warm_up  # here: it needs gymnasium, an extra
 
     monkeypatch.undo()  # the API cases fly runs (the bad return values of a controller of one's own)
     monkeypatch.chdir(tmp_path)
+    warm_up()
     api = [
         f"| {i + 1} | {what} | `{kind.__name__}` | {_cell(refusal(what, call, kind, expected))} |"
         for i, (what, call, kind, expected) in enumerate(API_CASES)
@@ -601,13 +602,13 @@ The objects and functions of `import quadtrack` and `quadtrack.envs` check what 
 layer (`quadtrack/validation.py`): numbers real (not complex, strings or booleans) and finite, arrays of
 the shape the layout gives, whole numbers where a count or a seed is meant. A wrong type raises a
 `TypeError`, a wrong shape or value a `ValueError`, each in one line that names the argument and what it
-takes; an environment stepped before its reset, or a `Plant` stepped after its state left the monitor's
-sanity limits (its `status`), raises a `RuntimeError`. A refused call changes no state: the next good
-step of a `Controller` gives the thrusts it would have given without the refused one
+takes, within 5 s of CPU time; an environment stepped before its reset, or a `Plant` stepped after its
+state left the monitor's sanity limits (its `status`), raises a `RuntimeError`. A refused call changes no
+state: the next good step of a `Controller` gives the thrusts it would have given without the refused one
 (`tests/test_validation.py::test_a_refused_step_changes_nothing_and_the_next_good_one_is_the_same`). A
 controller of one's own flown by `simulate` is held to its contract after every step: 4 real thrusts
 (NaN or infinity end the run as `non_finite_state`, an outcome), `diagnostics` of {N_DIAG} real numbers
-(NaN: not reported) and a `status` among the codes below. Each within 5 s of CPU time. The compiled kernel checks none of this
+(NaN: not reported) and a `status` among the codes below. The compiled kernel checks none of this
 itself; `Controller.step`'s scan for NaN and infinity runs inside its compiled entry point, before the
 controller's step touches any state. The property tests of `tests/test_validation.py` hand every door
 arrays of any dtype and shape with NaN, infinity and huge values, and find a clean refusal or a finite

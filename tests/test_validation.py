@@ -172,6 +172,13 @@ API_CASES = [
     ("Plant.step: three thrusts", lambda: _one("plant").step(np.ones(3)), ValueError, "thrusts must have shape (4,)"),
     ("Reference(t): t = NaN", lambda: _one("reference")(math.nan), ValueError, "t must be finite"),
     ("Reference(t): t a list", lambda: _one("reference")([0.0, 1.0]), TypeError, "t must be a real number"),
+    ("simulate: a configuration that is a number", lambda: quadtrack.simulate(3), TypeError, "config must be a Config"),
+    (
+        "simulate_many: a controller factory that is not a function",
+        lambda: quadtrack.simulate_many([SHORT], controller=3),
+        TypeError,
+        "controller must be a function",
+    ),
     (
         "simulate: a controller without step",
         lambda: quadtrack.simulate(SHORT, controller=object()),
@@ -288,6 +295,28 @@ API_CASES = [
 """The bad arguments of the Python API and what each gets."""
 
 
+def warm_up() -> None:
+    """One good call of every door, so that the cases' time excludes numba's first compilation (or
+    cache load) of the entry points they reach."""
+    c, r = _one("controller"), _one("reference")(0.0)
+    c.reset(quadtrack.measurement())
+    c.step(0.0, quadtrack.measurement(), r)
+    for kind in ("plant", "rigid"):
+        _one(kind).reset()
+        _one(kind).step(np.full(4, 4.9))
+        _one(kind).reset()
+    quadtrack.simulate(SHORT, controller=_Own())
+    _one("run")
+    for kind, action in (("env", np.zeros(4, np.float32)), ("vector", np.zeros((2, 4), np.float32))):
+        _one(kind).reset(seed=0)
+        _one(kind).step(action)
+
+
+@pytest.fixture(scope="module")
+def warm():
+    warm_up()
+
+
 def _state_of(what: str):
     """The state a refused call must leave as it was: the controller's memory, the plant's state."""
     if what.startswith("Controller."):
@@ -318,7 +347,7 @@ def refusal(what, call, kind, expected) -> str:
 
 
 @pytest.mark.parametrize(("what", "call", "kind", "expected"), API_CASES, ids=[c[0] for c in API_CASES])
-def test_a_bad_argument_is_refused_in_one_line_naming_it(what, call, kind, expected, tmp_path, monkeypatch):
+def test_a_bad_argument_is_refused_in_one_line_naming_it(what, call, kind, expected, tmp_path, monkeypatch, warm):
     monkeypatch.chdir(tmp_path)
     refusal(what, call, kind, expected)
     assert list(tmp_path.iterdir()) == []  # Run.save refused before writing anything

@@ -134,6 +134,10 @@ def simulate_many(configs, controller=None, record: bool = False) -> list:
     if not configs:
         raise ValueError("simulate_many needs at least one configuration")
     if controller is not None:
+        if not callable(controller):
+            raise TypeError(
+                f"controller must be a function config -> controller object, got {type(controller).__name__}"
+            )
         return [simulate(c, controller(c), record) for c in configs]
     result = simulate_batch(
         [build_spec(c) for c in configs], shared_settings(configs), record=range(len(configs)) if record else ()

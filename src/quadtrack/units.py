@@ -7,6 +7,7 @@ measurement is (N_MEAS,) (``measurement`` builds one), a reference (4, 3), rotor
 """
 
 import math
+import os
 
 import numpy as np
 
@@ -40,6 +41,11 @@ def as_config(config) -> Config:
         return Config.model_validate(config)
     if isinstance(config, str) and config in PRESETS:
         return Config.model_validate({"controller": {"name": config}})
+    if not isinstance(config, str | os.PathLike):
+        raise TypeError(
+            "config must be a Config, a dict of sections, a TOML file's path or a preset's name, "
+            f"got {type(config).__name__}"
+        )
     return load(config)
 
 

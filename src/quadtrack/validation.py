@@ -73,8 +73,10 @@ def real_array(name: str, a, shape: tuple) -> np.ndarray:
     if type(a) is not np.ndarray or a.dtype is not _F64:
         try:
             given = np.asarray(a)
-        except (ValueError, TypeError) as e:  # ragged nested sequences
-            raise TypeError(f"{name} must be an array of real numbers of shape {_shape(shape)}; {e}") from None
+        except (ValueError, TypeError):  # ragged nested sequences
+            raise TypeError(
+                f"{name} must be an array of real numbers of shape {_shape(shape)}, got a ragged sequence"
+            ) from None
         if given.dtype.kind not in REAL_KINDS:
             raise TypeError(f"{name} must be real numbers, got an array of {given.dtype}")
         a = given.astype(np.float64)
@@ -135,9 +137,10 @@ def whole_number(name: str, x, minimum: int, maximum: int) -> int:
     allowed = f"{minimum} <= {name} <= {maximum:,}"
     if isinstance(x, bool | np.bool_) or not isinstance(x, Integral):
         raise TypeError(f"{name} must be a whole number (int), got {_short(x)} ({type(x).__name__}); allowed {allowed}")
-    if not minimum <= x <= maximum:
-        raise ValueError(f"{name} out of range, got {x}; allowed {allowed}")
-    return int(x)
+    value = int(x)
+    if not minimum <= value <= maximum:
+        raise ValueError(f"{name} out of range, got {value}; allowed {allowed}")
+    return value
 
 
 def status_code(name: str, code, names) -> int:
@@ -149,9 +152,10 @@ def status_code(name: str, code, names) -> int:
     if isinstance(code, bool | np.bool_) or not isinstance(code, Integral):
         given = f"{_short(code)} ({type(code).__name__})"
         raise TypeError(f"{name} must be a status code (int), got {given}; allowed {allowed}")
-    if not 0 <= code < len(names):
-        raise ValueError(f"{name} must be a known status code, got {code}; allowed {allowed}")
-    return int(code)
+    value = int(code)
+    if not 0 <= value < len(names):
+        raise ValueError(f"{name} must be a known status code, got {value}; allowed {allowed}")
+    return value
 
 
 PLAIN_NAME = re.compile(r"[^./\\\x00-\x1f][^/\\\x00-\x1f]{0,127}")
