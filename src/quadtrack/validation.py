@@ -68,9 +68,9 @@ def real_array(name: str, a, shape: tuple) -> np.ndarray:
     ValueError
         When its shape is not ``shape``.
     """
-    if type(a) is np.ndarray and a.dtype is _F64 and a.shape == shape:
+    if type(a) is np.ndarray and a.dtype == _F64 and a.shape == shape:  # arrays numba made have their own dtype object
         return a
-    if type(a) is not np.ndarray or a.dtype is not _F64:
+    if type(a) is not np.ndarray or a.dtype != _F64:
         try:
             given = np.asarray(a)
         except (ValueError, TypeError):  # ragged nested sequences
