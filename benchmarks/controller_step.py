@@ -3,7 +3,7 @@ it wraps and against one step of the batch kernel, all in this invocation.
 
     python benchmarks/controller_step.py [--calls 20000] [--repeat 5]
 
-Goal (issue 9): under 20 us a call. The kernel's figure is a whole control step (plant, monitor and
+Goal: under 20 us a call. The kernel's figure is a whole control step (plant, monitor and
 controller) inside one compiled run, so the ratio says what calling from Python costs over compiled code.
 """
 
