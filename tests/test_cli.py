@@ -414,6 +414,12 @@ BAD_INPUTS = [
         "pid.state.json is a symbolic link",
     ),
     (
+        "tune: its state file a FIFO",
+        "",
+        ["tune", "pid", "--out", "tuned", "--evaluations", "2", "--population", "2"],
+        "tuned/pid.state.json: not a regular file",
+    ),
+    (
         "simulate: a figure folder a planted link",
         "",
         ["simulate", CONFIG, "--out", "res"],
@@ -449,6 +455,7 @@ SETUPS = {
     "a saved run that is a FIFO": lambda m: os.mkfifo("fifo.npz"),
     "tune: its state file a planted link": _planted("tuned/pid.state.json"),
     "simulate: a figure folder a planted link": _planted("res/figures"),
+    "tune: its state file a FIFO": lambda m: (Path("tuned").mkdir(), os.mkfifo("tuned/pid.state.json")),
     "envelope: its table a planted link": _planted("env/envelope.md"),
     "tune: --scenarios files that do not share [simulation]": lambda m: Path("other.toml").write_text(
         "[uncertainty]\nmass_scale = [0.9, 1.1]\n"

@@ -243,6 +243,11 @@ def _fifo(case, made):
     os.mkfifo(case / "run.npz")
 
 
+def _fifo_manifest(folder, made):
+    _manifest_path(folder).unlink()
+    os.mkfifo(_manifest_path(folder))
+
+
 def _patched_members(offset: int, value: int):
     """A maker of run.npz: the pristine saved run with the 2-byte field at ``offset`` of every member's
     entry in the zip's central directory set to ``value`` (8: the flags, 10: the compression method)."""
@@ -549,6 +554,13 @@ STUDIES = [
         _study_with(_locked),
         [*RESUME, "--resume"],
         "another process is writing this study",
+    ),
+    (
+        "manifest a FIFO",
+        "study.json a named pipe (a reader would wait forever)",
+        _study_with(_fifo_manifest),
+        [*RESUME, "--resume"],
+        "study.json: not a regular file",
     ),
     (
         "chunks folder a planted link",

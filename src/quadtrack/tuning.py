@@ -309,6 +309,8 @@ def _load(state, ident: dict) -> list:
     """The saved generations of the state file ``state`` ([] when there is none)."""
     if state is None or not refuse_link(state).exists():
         return []
+    if not Path(state).is_file():  # a folder, or a FIFO that would wait for a writer
+        raise StateMismatch(f"{state}: not a regular file")
     data = json.loads(Path(state).read_text(encoding="utf-8"))
     if data.get("manifest") != ident:
         theirs = data.get("manifest", {})

@@ -158,6 +158,10 @@ class Folder:
             return None
         problem = None
         try:
+            if not path.is_file() and not path.is_dir():  # a FIFO would wait for a writer
+                raise StudyFolderError(
+                    f"{path}: not a regular file; this is not a study to resume, pass --force to start over"
+                )
             data = json.loads(path.read_bytes())
         except IsADirectoryError:
             problem = "a folder"
