@@ -156,18 +156,14 @@ class Folder:
         path = self.manifest_path
         if not path.exists() and not path.is_symlink():
             return None
-        problem = None
+        problem = None if path.is_file() or path.is_dir() else "not a regular file"  # a FIFO would wait
         try:
-            if not path.is_file() and not path.is_dir():  # a FIFO would wait for a writer
-                raise StudyFolderError(
-                    f"{path}: not a regular file; this is not a study to resume, pass --force to start over"
-                )
-            data = json.loads(path.read_bytes())
+            data = json.loads(path.read_bytes()) if problem is None else None
         except IsADirectoryError:
             problem = "a folder"
         except (OSError, ValueError) as exc:  # unreadable, not UTF-8, not JSON
             problem = f"not JSON ({type(exc).__name__})" if isinstance(exc, ValueError) else exc.strerror
-        else:
+        if problem is None:
             if not isinstance(data, dict) or data.get("format") != FORMAT:
                 problem = f"not a {FORMAT} manifest"
             elif type(data.get("chunk_size")) is not int or data["chunk_size"] < 1:
