@@ -17,6 +17,10 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
 - ``se3``: the geometric tracking controller of Lee, Leok, McClamroch (CDC 2010): outer loop the PD
   with feed-forward e'' = -c e' - k e (k_x = m k, k_v = m c; reaching.error_feedback), attitude loop
   the SO(3) law with k_R = k, k_Omega = c normalised by J (control/geometric.py).
+- ``ppstsmc-lag``: the seed's method with the exponential gain capped (reaching.capped_exponential_super_twisting,
+  kappa_max tuned per loop), for vehicles with lagging rotors (docs/lag-aware.md). Its default gains are its
+  tuning on the realistic vehicle, ``quadtrack tune ppstsmc-lag --scenarios examples/realistic-tune.toml
+  --runs 32 --evaluations 240 --population 12 --seed 0`` from its ``start`` (examples/realistic-tuned/).
 
 Every controller runs the observer with its own tuned gain L (``c`` is the slope of the surface, c3 of
 the terminal one; ``L`` the observer gain).
@@ -34,11 +38,12 @@ gains ask more than 15 N of the seed scenarios' unlimited rotors. A set tuned fo
 more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
 """
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from .design import FunnelOptions, Loop, Surface
-from .ranges import REACHING, STA1, STA2, Range, space
+from .ranges import KAPPA_MAX, REACHING, STA1, STA2, Range, space
 
 ROBUST = "robust"
 """The gain set of the presets' defaults."""
@@ -85,7 +90,8 @@ class Named:
     ``space`` is the tuner's search space, loop -> gain -> Range; ``gain_sets`` the tuned gains, set (a
     key of ``GAIN_SETS``) -> loop -> gain -> value, ``ROBUST`` the default; ``ablations`` the
     ingredients (presets.ABLATIONS) it is also flown without, as ``<name>-<ingredient>``; ``label`` its
-    display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from.
+    display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from;
+    ``start`` where the tuner starts (loop -> gain -> value; None: the seed-tuned set, else the default).
     """
 
     name: str
@@ -98,6 +104,7 @@ class Named:
     ablations: tuple = ("observer",)
     attitude: str = "euler"
     reference: str = ""
+    start: dict | None = None
 
 
 # --- one loop of each controller from that loop's gains (the names the tuner searches) --------------
@@ -106,6 +113,19 @@ def _ppstsmc_loop(g, funnels):
         "funnel",
         "exp_super_twisting",
         {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": 1.0},
+        Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
+        funnels,
+        g["L"],
+        ROBUST_FUNNEL,
+        antiwindup=True,
+    )
+
+
+def _ppstsmc_lag_loop(g, funnels):
+    return Loop(
+        "funnel",
+        "capped_super_twisting",
+        {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": 1.0, "kappa_max": g["kappa_max"]},
         Surface(c1=g["c1"], c2=1.0, c3=g["c"], c4=g["c4"], a=g["a"]),
         funnels,
         g["L"],
@@ -153,6 +173,10 @@ def _ppstsmc_space(loop: str) -> dict:
         "c4": Range(0.0, c4_hi, False),
         "a": Range(1.01, 1.99, False),
     }
+
+
+def _ppstsmc_lag_space(loop: str) -> dict:
+    return {**_ppstsmc_space(loop), "kappa_max": KAPPA_MAX}
 
 
 def _eerl_space(loop: str) -> dict:
@@ -225,6 +249,42 @@ PPSTSMC = Named(
     },
     ablations=("funnel", "surface", "expgain", "observer", "freestart", "satwiden", "recovery", "antiwindup", "robust"),
     reference="the seed paper's method, derived in docs/controller-math.md",
+)
+_PPSTSMC_LAG_START = {loop: {**gains, "kappa_max": math.e} for loop, gains in PPSTSMC.gain_sets[SEED_TUNED].items()}
+PPSTSMC_LAG = Named(
+    "ppstsmc-lag",
+    "Proposed, lag-aware",
+    "#BB5566",
+    "prescribed-performance funnel, terminal surface, super-twisting with the exponential gain capped, observer",
+    _ppstsmc_lag_loop,
+    space(_ppstsmc_lag_space("outer"), _ppstsmc_lag_space("inner")),
+    {
+        ROBUST: {
+            "outer": {
+                "c": 0.7405232567951763,
+                "L": 24.340130079448073,
+                "kp1": 1.4908378872601544,
+                "kp2": 1.5742294220863493,
+                "c1": 1.2605450357704995,
+                "c4": 3.3254238795348305,
+                "a": 1.0931235197841833,
+                "kappa_max": 2.2727582639927784,
+            },
+            "inner": {
+                "c": 31.193407622147003,
+                "L": 2.035679902214201,
+                "kp1": 17.31977268234543,
+                "kp2": 118.01404777194394,
+                "c1": 1.998259329509103,
+                "c4": 10.666891822154652,
+                "a": 1.621005837579772,
+                "kappa_max": 4.233376182238982,
+            },
+        }
+    },
+    ablations=("cap", "observer"),
+    reference="the seed paper's method with a bounded gain (docs/lag-aware.md)",
+    start=_PPSTSMC_LAG_START,
 )
 EERL = Named(
     "eerl",
@@ -394,5 +454,17 @@ def table(*records: Named) -> dict:
     return dict(zip(names, records))
 
 
-CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3)
+CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3, PPSTSMC_LAG)
 """Base controller name -> its record."""
+
+
+def split_name(name: str) -> tuple:
+    """``(base, variant)`` of a controller name: the longest base of ``CONTROLLERS`` that ``name`` is or
+    starts with followed by "-" (a base's own name may hold "-": ``ppstsmc-lag``), and what follows that
+    "-" ("" for a base itself, or the name's first part and the rest when no base fits)."""
+    fits = [b for b in CONTROLLERS if name == b or name.startswith(f"{b}-")]
+    if not fits:
+        base, _, variant = name.partition("-")
+        return base, variant
+    base = max(fits, key=len)
+    return base, name[len(base) + 1 :]
