@@ -27,7 +27,7 @@ from quadtrack import __version__, output
 from quadtrack import study as study_module
 from quadtrack.cli import main, parser, progress
 from quadtrack.config import Config, FieldError
-from quadtrack.layout import STATUS_NAMES, STATUS_TEXT
+from quadtrack.layout import N_DIAG, STATUS_NAMES, STATUS_TEXT
 from quadtrack.metrics import DEFINITIONS
 from quadtrack.montecarlo import storage
 from quadtrack.study import run_study
@@ -386,9 +386,77 @@ BAD_INPUTS = [
     ),
     ("tune without cma installed", "", ["tune", "pid"], "pip install 'quadtrack[tune]'"),
     ("envelope: one point per axis", "", ["envelope", "--out", "env", "--points", "1"], "--points: must be"),
+    (
+        "envelope: a grid beyond what one envelope holds",
+        "",
+        ["envelope", "--out", "env", "--points", "1000000000"],
+        "points: too large a grid for one envelope",
+    ),
+    (
+        "envelope: a grid of a huge integer",
+        "",
+        ["envelope", "--out", "env", "--points", str(10**30)],
+        "points: too large a grid for one envelope",
+    ),
+    (
+        "envelope: a grid of too much flight",
+        "[simulation]\nduration = 3600.0",
+        ["envelope", CONFIG, "--out", "env", "--points", "3000", "--mass-points", "2", "--controllers", "pid"],
+        "points: too much flight for one envelope",
+    ),
+    ("a key 100,000 levels deep", None, ["simulate", "deep.toml"], "deep.toml: nested too deeply"),
+    ("arrays 100,000 levels deep", None, ["simulate", "arrays.toml"], "arrays.toml: nested too deeply"),
+    ("a saved run that is a FIFO", None, ["plot", "fifo.npz", "--out", "figures"], "fifo.npz: not a regular file"),
+    (
+        "tune: its state file a planted link",
+        "",
+        ["tune", "pid", "--out", "tuned", "--evaluations", "2", "--population", "2"],
+        "pid.state.json is a symbolic link",
+    ),
+    (
+        "tune: its state file a FIFO",
+        "",
+        ["tune", "pid", "--out", "tuned", "--evaluations", "2", "--population", "2"],
+        "tuned/pid.state.json: not a regular file",
+    ),
+    (
+        "simulate: a figure folder a planted link",
+        "",
+        ["simulate", CONFIG, "--out", "res"],
+        "res/figures is a symbolic link",
+    ),
+    (
+        "envelope: its table a planted link",
+        "",
+        ["envelope", "--out", "env"],
+        "env/envelope.md is a symbolic link",
+    ),
 ]
 
+
+def _planted(link: str):
+    """A setup: ``link`` a symbolic link to victim.txt, the file an attacker wants overwritten."""
+
+    def plant(m):
+        Path("victim.txt").write_text("precious\n")
+        Path(link).parent.mkdir(parents=True, exist_ok=True)
+        Path(link).symlink_to(Path("victim.txt").absolute())
+
+    return plant
+
+
+BOUND = 5.0
+"""Seconds of this process's CPU within which every bad input is refused (no work that grows with the
+input; CPU time, so that a machine loaded by other work does not fail the bound)."""
+
 SETUPS = {
+    "a key 100,000 levels deep": lambda m: Path("deep.toml").write_text("a" + ".b" * 100_000 + " = 1\n"),
+    "arrays 100,000 levels deep": lambda m: Path("arrays.toml").write_text("a = " + "[" * 100_000 + "]" * 100_000),
+    "a saved run that is a FIFO": lambda m: os.mkfifo("fifo.npz"),
+    "tune: its state file a planted link": _planted("tuned/pid.state.json"),
+    "simulate: a figure folder a planted link": _planted("res/figures"),
+    "tune: its state file a FIFO": lambda m: (Path("tuned").mkdir(), os.mkfifo("tuned/pid.state.json")),
+    "envelope: its table a planted link": _planted("env/envelope.md"),
     "tune: --scenarios files that do not share [simulation]": lambda m: Path("other.toml").write_text(
         "[uncertainty]\nmass_scale = [0.9, 1.1]\n"
     ),
@@ -430,7 +498,7 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
     of them are docs/bad-inputs.md."""
     monkeypatch.setattr(run_module, "run_batch", _no_simulation)
     monkeypatch.setattr("quadtrack.reports.bundle.draw", _no_simulation)
-    rows = []
+    rows, took = [], {}
     for i, (what, text, argv, expected) in enumerate(BAD_INPUTS):
         case = tmp_path / f"case{i}"
         case.mkdir()
@@ -438,7 +506,11 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
         _setup(case, text)
         with monkeypatch.context() as m:
             SETUPS.get(what, lambda m: None)(m)
+            started = time.process_time()
             err = _refused(capsys, what, *argv, expected=expected)
+            took[what] = time.process_time() - started
+        if Path("victim.txt").exists():  # a planted link: the file it points to is untouched
+            assert Path("victim.txt").read_text() == "precious\n", what
         shown = "(no file)" if text is None else ("(empty)" if text == "" else text)
         rows.append(f"| {i + 1} | {what} | {_cell(shown)} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
     foreign = []
@@ -447,10 +519,26 @@ def test_bad_inputs_table(tmp_path, monkeypatch, capsys, made):  # noqa: F811 - 
         case.mkdir()
         monkeypatch.chdir(case)
         monkeypatch.setattr(output, "_written", [])
+        started = time.process_time()
         err = run_case(case, made, make, argv, partial(_refused, capsys, what, expected=expected))
+        took[what] = time.process_time() - started
+        if (case / "elsewhere").exists():  # a planted link: nothing was written where it points
+            assert sorted(p.name for p in (case / "elsewhere").iterdir()) == ["victim.txt"], what
+            assert (case / "elsewhere" / "victim.txt").read_text() == "precious\n", what
         foreign.append(f"| {i + 1} | {what} | {how} | {_cell('quadtrack ' + ' '.join(argv))} | {_cell(err)} |")
     assert len(rows) >= 25 and len(rows) + len(foreign) >= 90
-    text = _document(rows, foreign)
+    slow = {what: round(t, 1) for what, t in took.items() if t > BOUND}
+    assert not slow, f"refused after more than {BOUND} s: {slow}"
+    from test_validation import API_CASES, refusal, warm_up  # here: it needs gymnasium, an extra
+
+    monkeypatch.undo()  # the API cases fly runs (the bad return values of a controller of one's own)
+    monkeypatch.chdir(tmp_path)
+    warm_up()
+    api = [
+        f"| {i + 1} | {what} | `{kind.__name__}` | {_cell(refusal(what, call, kind, expected))} |"
+        for i, (what, call, kind, expected) in enumerate(API_CASES)
+    ]
+    text = _document(rows, foreign, api)
     if os.environ.get("QUADTRACK_WRITE_DOCS") == "1":
         output.write_text(DOC, text, force=True)
     assert DOC.exists() and DOC.read_text(encoding="utf-8") == text, (
@@ -463,7 +551,7 @@ def _no_simulation(*args, **kwargs):
     raise AssertionError("a refused command must not simulate")
 
 
-def _document(rows, foreign) -> str:
+def _document(rows, foreign, api) -> str:
     ci = settings.get_profile("ci")
     statuses = "\n".join(f"| `{n}` | {t} |" for n, t in zip(STATUS_NAMES, STATUS_TEXT))
     return f"""# Bad inputs and the messages they get
@@ -473,7 +561,10 @@ def _document(rows, foreign) -> str:
      (without the variable the test fails when this file is out of date). -->
 
 Every row below is run by the test suite: the command exits with status 2 and prints the one line
-shown on stderr, without a traceback, and no simulation starts. A message about the configuration has
+shown on stderr, without a traceback, and no simulation starts, within 5 s of CPU time (`BOUND`; a FIFO, a nesting
+100,000 levels deep or a grid of a billion points is refused before any work that grows with it).
+A symbolic link found where quadtrack writes (a result, a figure folder, a study's `chunks/` or `.lock`,
+a tuning state file) is refused, and the file it points to is left as it was. A message about the configuration has
 the form `<field>: <problem> (got <value>; allowed <range>)`, the field as a dotted path
 (`controller.outer.surface.a`, `initial.position[0]`); an unknown key gets the closest valid name.
 Numbers must be finite numbers: strings, booleans and TOML's `nan` and `inf` are refused.
@@ -511,6 +602,30 @@ correct result.
 | # | file from elsewhere | how it was made | command | message |
 |---:|---|---|---|---|
 {chr(10).join(foreign)}
+
+## The Python API
+
+The objects and functions of `import quadtrack` and `quadtrack.envs` check what they are handed in one
+layer (`quadtrack/validation.py`): numbers real (not complex, strings or booleans) and finite, arrays of
+the shape the layout gives, whole numbers where a count or a seed is meant. A wrong type raises a
+`TypeError`, a wrong shape or value a `ValueError`, each in one line that names the argument and what it
+takes, within 5 s of CPU time; an environment stepped before its reset, or a `Plant` stepped after its
+state left the monitor's sanity limits (its `status`), raises a `RuntimeError`. A refused call changes no
+state: the next good step of a `Controller` gives the thrusts it would have given without the refused one
+(`tests/test_validation.py::test_a_refused_step_changes_nothing_and_the_next_good_one_is_the_same`). A
+controller of one's own flown by `simulate` is held to its contract after every step: 4 real thrusts
+(NaN or infinity end the run as `non_finite_state`, an outcome), `diagnostics` of {N_DIAG} real numbers
+(NaN: not reported) and a `status` among the codes below. The compiled kernel checks none of this
+itself; `Controller.step`'s scan for NaN and infinity runs inside its compiled entry point, before the
+controller's step touches any state. The property tests of `tests/test_validation.py` hand every door
+arrays of any dtype and shape with NaN, infinity and huge values, and find a clean refusal or a finite
+result.
+
+{len(api)} bad arguments, each held by `tests/test_validation.py::test_a_bad_argument_is_refused_in_one_line_naming_it`:
+
+| # | bad argument | exception | message |
+|---:|---|---|---|
+{chr(10).join(api)}
 
 ## Runs that go wrong
 
@@ -832,6 +947,7 @@ def test_sigint_to_a_running_simulation(tmp_path, signum):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_sigint_default,
     )
     assert proc.stderr.readline() == "ready\n"
     time.sleep(1.0)
@@ -842,6 +958,13 @@ def test_sigint_to_a_running_simulation(tmp_path, signum):
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
 
 
+def _sigint_default() -> None:
+    """In a child before it runs Python: SIGINT to its default, as a shell's foreground job has it, even
+    when the suite itself runs with SIGINT ignored (``nohup``, a background job ``&``), which the child
+    would inherit and, like any well-behaved command, keep."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
     """``python -m quadtrack ARGV`` in ``tmp_path``, as a user starts it (SIGINT not ignored)."""
     return subprocess.Popen(
@@ -850,6 +973,7 @@ def _quadtrack(tmp_path, *argv) -> subprocess.Popen:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_sigint_default,
     )
 
 
@@ -882,8 +1006,17 @@ def test_a_signal_during_start_up_exits_130_in_one_line(tmp_path, signum, delay)
     assert sorted(p.name for p in tmp_path.iterdir()) == [CONFIG]
 
 
+@pytest.fixture
+def sigint_handled():
+    """SIGINT raising KeyboardInterrupt in this process (Python's default) for one test, also when the
+    suite was started with SIGINT ignored; the disposition it found is restored after."""
+    found = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, found)
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_a_signal_while_the_subcommands_import_is_held_until_the_imports_end(signum):
+def test_a_signal_while_the_subcommands_import_is_held_until_the_imports_end(signum, sigint_handled):
     """A signal inside ``cli._held`` (main's imports of the subcommands) does not interrupt what runs
     there, so no extension module is left half-loaded; it is raised as KeyboardInterrupt once they end."""
     from quadtrack import cli

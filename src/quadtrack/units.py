@@ -7,6 +7,7 @@ measurement is (N_MEAS,) (``measurement`` builds one), a reference (4, 3), rotor
 """
 
 import math
+import os
 
 import numpy as np
 
@@ -29,6 +30,7 @@ from .model.plants import PL_SEED
 from .simulation import entry
 from .simulation.kernel import CODE_REFERENCE
 from .simulation.stepped import world
+from .validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
 
 
 def as_config(config) -> Config:
@@ -39,6 +41,11 @@ def as_config(config) -> Config:
         return Config.model_validate(config)
     if isinstance(config, str) and config in PRESETS:
         return Config.model_validate({"controller": {"name": config}})
+    if not isinstance(config, str | os.PathLike):
+        raise TypeError(
+            "config must be a Config, a dict of sections, a TOML file's path or a preset's name, "
+            f"got {type(config).__name__}"
+        )
     return load(config)
 
 
@@ -54,13 +61,6 @@ def measurement(
     out = np.zeros(N_MEAS)
     entry.plant_reset(PL_SEED, x, np.zeros(N_PLANT_STATE), out)
     return out
-
-
-def _vector(a, shape, what):
-    a = np.asarray(a, dtype=np.float64)
-    if a.shape != shape:
-        raise ValueError(f"{what} must have shape {shape}, got {a.shape}")
-    return a
 
 
 class Controller:
@@ -94,32 +94,36 @@ class Controller:
     def reset(self, measurement, t: float = 0.0) -> None:
         """Start at time t for a vehicle measured ``measurement``: integrals at 0, command filter on the
         measured roll and pitch, observers at rest (d_hat = 0)."""
-        meas = _vector(measurement, (N_MEAS,), "measurement")
-        entry.controller_reset(self.code, self.params, self.settings, self.state, meas, float(t))
+        meas = finite_array("measurement", measurement, (N_MEAS,))
+        entry.controller_reset(self.code, self.params, self.settings, self.state, meas, finite_number("t", t))
         self.status = ST_OK
 
     def step(self, t: float, measurement, reference) -> np.ndarray:
         """Rotor thrust commands (N) at time t for ``measurement`` (N_MEAS,) and ``reference`` (4, 3)."""
-        self.status = int(
-            entry.controller_step(
-                self.code,
-                self.params,
-                self.settings,
-                self.state,
-                float(t),
-                _vector(measurement, (N_MEAS,), "measurement"),
-                _vector(reference, (4, 3), "reference"),
-                self._f,
-                self.diagnostics,
-            )
+        meas, ref = real_array("measurement", measurement, (N_MEAS,)), real_array("reference", reference, (4, 3))
+        code = entry.controller_step(
+            self.code,
+            self.params,
+            self.settings,
+            self.state,
+            finite_number("t", t),
+            meas,
+            ref,
+            self._f,
+            self.diagnostics,
         )
+        if code == NONFINITE_INPUT:
+            refuse_nonfinite(measurement=meas, reference=ref)
+        self.status = int(code)
         return self._f.copy() if self.status == ST_OK else np.full(4, math.nan)
 
 
 class Plant:
     """The plant of a configuration (its vehicle, rotor limits and disturbance), one control period at
     a time on its own clock t = k dt: ``reset()`` and ``step(thrusts)`` return the true measurement
-    (layout MS_*). It steps as the kernel does (``simulation/step.py``), without the monitor."""
+    (layout MS_*). It steps as the kernel does (``simulation/step.py``), without the monitor's funnels:
+    after each step ``status`` is ST_OK, or ``non_finite_state`` / ``state_limit`` when the state left
+    the monitor's sanity limits, and a plant so stopped steps no further until ``reset()``."""
 
     def __init__(self, config=None):
         self.config = as_config(Config() if config is None else config)
@@ -143,20 +147,28 @@ class Plant:
     def reset(self) -> np.ndarray:
         """Back to the configured initial state at t = 0; returns its measurement."""
         entry.run_start(self._world, self._vehicle, self._spec.x0)
-        self.k = 0
+        self.k, self.status = 0, ST_OK
         return self.measurement.copy()
+
+    @property
+    def status_name(self) -> str:
+        """The name of ``status`` (``layout.STATUS_NAMES``)."""
+        return STATUS_NAMES[self.status]
 
     def step(self, thrusts) -> np.ndarray:
         """Apply the rotor thrust commands ``thrusts`` (4,) at the plant's time t for one control period;
         returns the measurement at t + dt. The rotors clip the commands to the plant's limits
         (``thrusts`` and ``inputs`` say what they gave)."""
-        f_cmd = _vector(thrusts, (4,), "thrusts")
+        f_cmd = finite_array("thrusts", thrusts, (4,))
+        if self.status != ST_OK:
+            raise RuntimeError(f"the plant stopped at t = {self.t:g} s ({self.status_name}); reset() it first")
         code = entry.run_act(
             self._world, self._vehicle, self._idle, self.k, self.k + 1, _NO_REFERENCE, f_cmd, _NO_DIAG, ST_OK
         )
         if code != ST_OK:
             raise ValueError(f"thrusts {f_cmd} ask the rotors for non-finite inputs; give 4 finite rotor thrusts (N)")
         self.k += 1
+        self.status = int(entry.monitor_status(self.measurement))
         return self.measurement.copy()
 
 
@@ -175,5 +187,5 @@ class Reference:
 
     def __call__(self, t: float) -> np.ndarray:
         out = np.zeros((4, 3))
-        entry.reference_at(self._code, float(t), self._params, out)
+        entry.reference_at(self._code, finite_number("t", t), self._params, out)
         return out

@@ -6,6 +6,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..layout import ST_OK, STATUS_NAMES
+from ..validation import whole_number
 from .episodes import Scenario, Vehicle, allocate, check_actions
 from .task import OBS_BOUND
 
@@ -74,11 +75,13 @@ class TrackingEnv(gym.Env):
 
     def action_of(self, thrusts) -> np.ndarray:
         """The action that commands the rotor ``thrusts`` (N), clipped to the rotor range."""
-        return self.scenario.action_of(thrusts)
+        return self.scenario.action_of(thrusts, (4,))
 
     def reset(self, *, seed=None, options=None):
         """Start the next episode; with ``seed``, episode 0 of that seed (the draws of run 0 of the
         Monte-Carlo study of that seed), then 1, 2... at each reset without one."""
+        if seed is not None:
+            whole_number("seed", seed, 0, 2**63 - 1)
         super().reset(seed=seed)
         if seed is not None or self._seed is None:
             self._seed = seed if seed is not None else int(self.np_random.integers(2**63))
@@ -91,6 +94,8 @@ class TrackingEnv(gym.Env):
     def step(self, action):
         """One control period with ``action`` (4,) on the rotors; returns (observation, reward, terminated,
         truncated, info)."""
+        if self._seed is None:
+            raise RuntimeError("step() before reset(): call reset() to start an episode first")
         reward, self._status = self.vehicle.step(check_actions(action, (4,)))
         terminated = self._status != ST_OK
         truncated = not terminated and self.vehicle.k >= self.steps
