@@ -170,8 +170,8 @@ class _Simulation(_Table):
 
 
 class _Plant(_Table):
-    rotor_min: Finite | None
-    rotor_max: Finite | None
+    rotor_min: Finite | None = None  # the seed plant's instant rotors; other plants set theirs elsewhere
+    rotor_max: Finite | None = None
 
 
 class _Config(_Table):

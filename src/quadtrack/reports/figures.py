@@ -466,7 +466,7 @@ def inputs(runs) -> Figure:
         _runs(ax, runs, (f"F{i + 1}",), band=True)
         ax.set_ylabel(_ylabel(f"F_{i + 1}", "N"))
         for key in ("rotor_min", "rotor_max"):
-            limits = {r.metadata["config"]["plant"][key] for r in runs}
+            limits = {r.metadata["config"]["plant"].get(key) for r in runs}
             if len(limits) == 1 and None not in limits:
                 ax.axhline(limits.pop(), color=BOUND, linestyle=":", linewidth=0.9, label="rotor limit")
     axes[0, 0].set_title("inputs $U_i$")
