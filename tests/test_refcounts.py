@@ -47,7 +47,7 @@ def test_every_unit_of_a_step_is_free_of_reference_counting():
     ps, meas, seen, obs = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS), np.zeros(N_MEAS), np.zeros(N_OBSERVABLE)
     r, cfg, state, diag = np.zeros((4, 3)), np.zeros(cascade.N_CFG), np.zeros(cascade.N_MEMORY), np.zeros(N_DIAG)
     f_cmd, f, u, u_prev, d = np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(6)
-    m, rec, out = np.zeros(N_METRIC), np.zeros((1, 1, N_REC)), np.zeros(6, dtype=np.bool_)
+    m, rec, out = np.zeros(N_METRIC), np.zeros((1, k + 1, N_REC)), np.zeros(6, dtype=np.bool_)
     history = np.zeros((2, N_OBSERVABLE))
     plants.reset(plant_code, spec.x0, ps)
     plants.measure(plant_code, ps, meas)
