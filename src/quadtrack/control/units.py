@@ -29,7 +29,7 @@ import numpy as np
 from ..jit import jit
 from ..layout import ST_NONFINITE
 from ..piece import Piece, Table, dispatcher
-from . import cascade
+from . import cascade, lqr
 
 
 @jit
@@ -70,6 +70,14 @@ CONTROLLERS = Table(
             _with_workspace(cascade),
             "the two-loop cascade of per-channel laws: error transform, surface, reaching law, observer",
             module=cascade,
+        ),
+        Piece(
+            CONTROLLER,
+            "lqr",
+            1,
+            _with_workspace(lqr),
+            "an LQR about hover of the belief, in the heading frame, with feed-forward (control/lqr.py)",
+            module=lqr,
         ),
     ),
     _unknown_step,

@@ -1,0 +1,110 @@
+"""A compiled LQR about hover: a controller of another shape than the cascade, one module and one record.
+
+The worked example of ``control/units.py``'s contract (docs/architecture.md, "A controller"). The
+belief's hover dynamics, per axis in the heading frame: x'' = g theta, y'' = -g phi, z'' = dU1 / m,
+phi'' = U2 / Ix, theta'' = U3 / Iy, psi'' = U4 / Iz. ``gains`` solves the continuous Riccati equation
+(scipy) for K (4 x 12); the step is U = U_ff - K e on the 12 errors (position and velocity in the
+heading frame, the attitude against the attitude that gives the reference's horizontal acceleration,
+the Euler rates), U_ff = (m (g + z_d''), 0, 0, 0), and the rotor thrusts are the belief's allocation
+of U. It has no integral action and no funnel of its own (``REPORTS_FUNNEL`` False): the monitor judges
+it against the run's prescribed funnel.
+"""
+
+import math
+
+import numpy as np
+
+from ..jit import alive, jit
+from ..layout import (
+    DG_ATT,
+    DG_E,
+    DG_U,
+    MS_EULER,
+    MS_EULER_RATE,
+    MS_POS,
+    MS_VEL,
+    P_ARM,
+    P_GRAV,
+    P_IX,
+    P_IY,
+    P_IZ,
+    P_KYAW,
+    P_MASS,
+    ST_OK,
+)
+from ..model.allocation import thrusts_from_inputs
+
+N_PARAM = 48
+"""K, row-major (4, 12)."""
+N_CFG = 4
+"""The belief's mass, gravity, arm and yaw coefficient."""
+N_MEMORY = 1
+"""No state is carried (one unused slot)."""
+REPORTS_FUNNEL = False
+"""The monitor writes the prescribed funnel into the diagnostics."""
+
+Q_DEFAULT = (1e3, 1e3, 1e3, 10.0, 10.0, 100.0, 100.0, 100.0, 100.0, 0.1, 0.1, 1.0)
+"""State weights: position, attitude, velocity, Euler rates."""
+R_DEFAULT = (1.0, 2e3, 2e3, 1e3)
+"""Input weights on U1..U4."""
+
+
+def gains(model, q=Q_DEFAULT, r=R_DEFAULT) -> np.ndarray:
+    """The parameter row (N_PARAM,): K = R^-1 B^T P of the belief ``model`` (layout P_*) linearised about
+    hover, P the solution of the continuous algebraic Riccati equation for weights ``q`` (12) and ``r`` (4)."""
+    from scipy.linalg import solve_continuous_are
+
+    a, b = np.zeros((12, 12)), np.zeros((12, 4))
+    a[0:6, 6:12] = np.eye(6)
+    a[6, 4], a[7, 3] = model[P_GRAV], -model[P_GRAV]
+    b[8, 0], b[9, 1], b[10, 2], b[11, 3] = 1 / model[P_MASS], 1 / model[P_IX], 1 / model[P_IY], 1 / model[P_IZ]
+    qm, rm = np.diag(q), np.diag(r)
+    return np.linalg.solve(rm, b.T @ solve_continuous_are(a, b, qm, rm)).reshape(-1)
+
+
+@jit
+def setup(params, model, dt, cfg):
+    """The belief's constants the step needs."""
+    cfg[0], cfg[1], cfg[2], cfg[3] = model[P_MASS], model[P_GRAV], model[P_ARM], model[P_KYAW]
+
+
+@jit
+def reset(params, cfg, state, meas, t0):
+    """Nothing to carry."""
+    state[:] = 0.0
+
+
+@jit
+def workspace(params):
+    """K as a (4, 12) view of the parameter row (made once per run), the errors (12) and U (4)."""
+    return params[:N_PARAM].reshape((4, 12)), np.zeros(12), np.zeros(4)
+
+
+@jit
+def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
+    """U = U_ff - K e, allocated to rotor thrusts; the errors, the attitude references and U into ``diag``."""
+    k_gain, e, u = work
+    mass, g = cfg[0], cfg[1]
+    psi = meas[MS_EULER + 2]
+    c, s = math.cos(psi), math.sin(psi)
+    theta_ff = (c * r[0, 2] + s * r[1, 2]) / g  # the attitude giving the reference's acceleration
+    phi_ff = -(-s * r[0, 2] + c * r[1, 2]) / g
+    dx, dy = meas[MS_POS] - r[0, 0], meas[MS_POS + 1] - r[1, 0]
+    dvx, dvy = meas[MS_VEL] - r[0, 1], meas[MS_VEL + 1] - r[1, 1]
+    e[0], e[1], e[2] = c * dx + s * dy, -s * dx + c * dy, meas[MS_POS + 2] - r[2, 0]
+    e[6], e[7], e[8] = c * dvx + s * dvy, -s * dvx + c * dvy, meas[MS_VEL + 2] - r[2, 1]
+    e[3], e[4], e[5] = meas[MS_EULER] - phi_ff, meas[MS_EULER + 1] - theta_ff, psi - r[3, 0]
+    e[9], e[10], e[11] = meas[MS_EULER_RATE], meas[MS_EULER_RATE + 1], meas[MS_EULER_RATE + 2] - r[3, 1]
+    for i in range(4):
+        u[i] = 0.0
+        for j in range(12):
+            u[i] -= k_gain[i, j] * e[j]
+    u[0] += mass * (g + r[2, 2])
+    thrusts_from_inputs(u, cfg[2], cfg[3], f_cmd)
+    for i in range(3):
+        diag[DG_E + i] = meas[MS_POS + i] - r[i, 0]
+        diag[DG_E + 3 + i] = e[3 + i]
+    diag[DG_ATT], diag[DG_ATT + 1], diag[DG_ATT + 2] = phi_ff, theta_ff, r[3, 0]
+    for i in range(4):
+        diag[DG_U + i] = u[i]
+    return alive(ST_OK, params, cfg, state, meas, r, f_cmd, diag)

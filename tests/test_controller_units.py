@@ -1,0 +1,105 @@
+"""Contract tests over every compiled controller of ``control/units.CONTROLLERS``, and the worked example
+of a controller of another shape than the cascade: the compiled LQR (``control/lqr.py``), one module and
+one record, flown by the kernel and from Python without other edits."""
+
+import dataclasses
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadtrack.config import Config, build_spec
+from quadtrack.control import lqr, units
+from quadtrack.layout import DG_ATT, DG_RHO, N_DIAG, ST_OK
+from quadtrack.simulation import entry
+from quadtrack.simulation.run import SimSettings, simulate_batch
+from quadtrack.simulation.stepped import fly
+
+SHORT = SimSettings(dt=1e-3, duration=3.0)
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("piece", units.CONTROLLERS.pieces, ids=lambda p: p.name)
+def test_every_controller_module_keeps_the_contract(piece):
+    module = units.MODULES[piece.code]
+    assert piece.doc and module.__doc__
+    assert 0 < module.N_PARAM <= units.N_CPARAM and module.N_CFG <= units.N_CCFG
+    assert module.N_MEMORY <= units.N_CMEMORY and isinstance(module.REPORTS_FUNNEL, bool)
+    for name in ("setup", "reset", "step", "workspace"):
+        assert callable(getattr(module, name)), name
+
+
+def _lqr_spec(config=None):
+    """A run of ``config`` (the seed's disturbed scenario) with the compiled LQR in the cascade's place."""
+    spec = build_spec(config or Config(disturbance={"kind": "seed"}))
+    structure = spec.structure._replace(controller=units.CONTROLLERS.by_name("lqr").code)
+    return dataclasses.replace(spec, structure=structure, params=units.param_row(lqr.gains(spec.model)))
+
+
+class _Compiled:
+    """The compiled controller ``code`` called one step at a time from Python (``simulation/entry.py``)."""
+
+    def __init__(self, spec, dt):
+        self.code, self.params, self.model, self.dt = spec.structure.controller, spec.params, spec.model, dt
+        self.funnel, self.reports_funnel = spec.funnel, units.MODULES[self.code].REPORTS_FUNNEL
+        self.cfg, self.state = np.zeros(units.N_CCFG), np.zeros(units.N_CMEMORY)
+        self.diagnostics, self.status = np.full(N_DIAG, np.nan), ST_OK
+
+    def reset(self, meas, t):
+        entry.controller_setup(self.code, self.params, self.model, self.dt, self.cfg)
+        entry.controller_reset(self.code, self.params, self.cfg, self.state, meas, t)
+
+    def step(self, t, meas, r):
+        f = np.zeros(4)
+        self.status = entry.controller_step(
+            self.code, self.params, self.cfg, self.state, t, meas, r, f, self.diagnostics
+        )
+        if not self.reports_funnel:  # as the kernel does
+            entry.monitor_prescribe(t, self.funnel, self.diagnostics)
+        return f
+
+
+def test_the_kernel_flies_the_lqr_and_the_python_loop_reproduces_it_bit_for_bit():
+    spec = _lqr_spec()
+    kernel = simulate_batch([spec], SHORT, record=(0,))
+    stepped = fly(spec, SHORT, _Compiled(spec, SHORT.dt))
+    assert kernel.status_name(0) == "ok"
+    np.testing.assert_array_equal(kernel.metrics, stepped.metrics)
+    series, again = kernel.series(0), stepped.series(0)
+    for column in series:
+        np.testing.assert_array_equal(series[column], again[column], err_msg=column)
+    assert abs(series["e_x"][-1]) < 0.1 * abs(series["e_x"][0])  # it tracks: from 0.2 m to about 0.01 m in 3 s
+
+
+def test_the_compiled_lqr_is_the_python_lqr_of_the_example():
+    """The compiled module against examples/lqr_controller.py's HoverLQR (numpy), same weights: the same
+    thrusts to round-off, so the same run."""
+    loaded = importlib.util.spec_from_file_location("lqr_example", ROOT / "examples" / "lqr_controller.py")
+    example = importlib.util.module_from_spec(loaded)
+    loaded.loader.exec_module(example)
+    config = Config(disturbance={"kind": "seed"})
+    spec = _lqr_spec(config)
+    compiled = simulate_batch([spec], SHORT, record=(0,)).series(0)
+    python = fly(spec, SHORT, example.HoverLQR(config)).series(0)
+    for column in ("x", "y", "z", "psi", "F1", "F4"):
+        np.testing.assert_allclose(compiled[column], python[column], rtol=0, atol=1e-9)
+
+
+def test_a_controller_without_its_own_funnel_is_judged_against_the_prescribed_one():
+    spec = _lqr_spec()
+    result = simulate_batch([spec], SHORT, record=(0,))
+    series = result.series(0)
+    bounds = np.zeros((6, 3))
+    entry.funnel_bounds(SHORT.duration, _funnel_rows_as_gains(spec.funnel), bounds)
+    assert series["rho_x"][-1] == pytest.approx(bounds[0, 0], rel=1e-12)
+    assert DG_RHO != DG_ATT  # the monitor's reference for phi, theta comes from the LQR's DG_ATT
+
+
+def _funnel_rows_as_gains(funnel):
+    """The prescribed funnel rows in the gain-row slots ``cascade.funnels`` reads."""
+    from quadtrack import layout as L
+
+    gains = np.zeros((6, L.N_GAIN))
+    gains[:, [L.G_RHO0, L.G_RHOINF, L.G_KAPPA, L.G_DPLUS, L.G_DMINUS]] = funnel
+    return gains
