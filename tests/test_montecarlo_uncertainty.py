@@ -67,7 +67,7 @@ def _perturbed(nominal_spec, **changed):
 
 def test_nominal_draws_give_the_nominal_run(nominal_spec):
     run = _perturbed(nominal_spec)
-    for field in ("plant", "model", "dist", "x0", "gains", "ctrl", "ref"):
+    for field in ("plant", "model", "dist", "x0", "params", "funnel", "ref"):
         np.testing.assert_array_equal(getattr(run, field), getattr(nominal_spec, field))
     assert run.seed == 17
 
@@ -77,7 +77,7 @@ def test_a_draw_changed_alone_changes_exactly_its_target_by_the_value_drawn(nomi
     field, slots, how = TARGETS[column]
     value = 0.043 if how == "offset" else 1.37
     run, base = _perturbed(nominal_spec, **{column: value}), _perturbed(nominal_spec)
-    for name in ("plant", "model", "dist", "x0", "gains", "ctrl", "ref"):
+    for name in ("plant", "model", "dist", "x0", "params", "funnel", "ref"):
         got, nominal = getattr(run, name), getattr(base, name)
         expected = nominal.copy()
         if name == field:

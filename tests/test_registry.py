@@ -185,7 +185,8 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
         "attitude error",
         "plant",
     ]
-    assert len(RECORDS) == 22
+    assert len(RECORDS) == 21  # the pieces; the controllers are held by tests/test_controller_units.py
+    assert registry.CONTROLLERS.names == ("cascade", "lqr")
     assert PLANTS.names == ("seed", "rigid_body")
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
     assert reaching.REACHING_NAMES == (
