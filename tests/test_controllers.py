@@ -20,7 +20,7 @@ from quadtrack.units import measurement
 
 BASES = tuple(CONTROLLERS)
 SEED_TUNED = tuple(n for n in (f"{b}{presets.SEED_TUNED_SUFFIX}" for b in BASES) if n in presets.PRESETS)
-"""The seed-tuned presets: every base that has the seed-tuned gain set (ppstsmc-lag was tuned only on the realistic vehicle)."""
+"""The seed-tuned presets: every base that has that gain set (ppstsmc-lag was tuned on the realistic vehicle only)."""
 OBSERVERLESS = tuple(n for n in presets.PRESETS if n.endswith("-observer"))
 ALL = tuple(presets.PRESETS)
 

@@ -215,7 +215,7 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
     assert disturbances.PARAMETERS == (
         ("a", "b", "omega", "phase", "decay", "offset", "t_on"),
         ("amplitude", "t_on", "t_off"),
-        ("amplitude", "f0", "f1", "sweep", "t_on"),
+        ("amplitude", "f0", "f1", "duration", "t_on"),
         ("scale", "t_on"),
     )
     assert geometric.ATTITUDE_NAMES == ("euler", "geometric")
