@@ -40,8 +40,9 @@ def first_nonfinite(a) -> int:
     return -1
 
 
-nonfinite_at = cached_jit(first_nonfinite.py_func)
-"""``first_nonfinite`` compiled for Python callers (cached, not inlined)."""
+nonfinite_at = cached_jit(getattr(first_nonfinite, "py_func", first_nonfinite))
+"""``first_nonfinite`` compiled for Python callers (cached, not inlined); the same function with
+``NUMBA_DISABLE_JIT=1``, where the decorators return it as it is."""
 
 
 def real_array(name: str, a, shape: tuple) -> np.ndarray:
