@@ -26,9 +26,9 @@ ROTORPY_STEPS_PER_S = 32_000
 def runs(n: int):
     """``n`` run specs of the disturbed seed scenario with the plant's mass and inertia scaled by draws
     in [0.8, 1.2] (seeded), and their simulation settings (only API every revision has)."""
-    from quadtrack import layout as L
     from quadtrack.config import build_spec
-    from quadtrack.scenarios import scenario_config
+    from quadtrack.core import layout as L
+    from quadtrack.studies.paper import scenario_config
 
     config = scenario_config("disturbed")
     spec = build_spec(config)

@@ -1,5 +1,5 @@
 """``quadtrack.Plant.step`` called from Python: microseconds a call, with the checks of its argument and
-its status (``quadtrack.validation``, ``entry.monitor_status``) and without them (the compiled step it
+its status (``quadtrack.core.validation``, ``entry.monitor_status``) and without them (the compiled step it
 wraps called directly with the same arrays), all in this invocation.
 
     python benchmarks/plant_step.py [--calls 1000] [--repeat 30]
@@ -34,9 +34,9 @@ def main():
     import numba
 
     import quadtrack
-    from quadtrack.layout import ST_OK
+    from quadtrack.core.layout import ST_OK
+    from quadtrack.objects import _NO_DIAG, _NO_REFERENCE
     from quadtrack.simulation import entry
-    from quadtrack.units import _NO_DIAG, _NO_REFERENCE
 
     numba.set_num_threads(1)
     plant = quadtrack.Plant(quadtrack.load_config({"disturbance": {"kind": "seed"}}))

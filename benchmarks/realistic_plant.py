@@ -37,7 +37,7 @@ def controller() -> str:
 
 
 def plants() -> dict:
-    from quadtrack.scenarios import REALISTIC_PLANT
+    from quadtrack.studies.paper import REALISTIC_PLANT
 
     windy = {
         **REALISTIC_PLANT,
@@ -54,9 +54,9 @@ def plants() -> dict:
 
 def specs(plant: dict, n: int):
     """``n`` runs of the disturbed seed scenario by seed-tuned PID on ``plant``, 2 sub-steps, mass and inertia drawn."""
-    from quadtrack import layout as L
     from quadtrack.config import Config, build_spec
-    from quadtrack.scenarios import scenario_config
+    from quadtrack.core import layout as L
+    from quadtrack.studies.paper import scenario_config
 
     base = Config.model_validate({"plant": plant, "simulation": {"substeps": 2}})
     config = scenario_config("disturbed", controller(), base)

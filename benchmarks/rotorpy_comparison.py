@@ -27,7 +27,7 @@ import numpy as np
 
 from quadtrack.adapters import rotorpy as adapter
 from quadtrack.control.controllers import CONTROLLERS as NAMED
-from quadtrack.layout import CHANNELS, DG_E, DG_RHO, ST_FUNNEL_EXIT, ST_OK
+from quadtrack.core.layout import CHANNELS, DG_E, DG_RHO, ST_FUNNEL_EXIT, ST_OK
 
 SIM_RATE = 1000
 """RotorPy's simulator rate (Hz): the presets' control rate (dt = 1 ms)."""

@@ -20,7 +20,7 @@ import numpy as np
 
 def seed_run(controller: str = "ppstsmc"):
     from quadtrack.config import build_spec
-    from quadtrack.scenarios import scenario_config
+    from quadtrack.studies.paper import scenario_config
 
     config = scenario_config("disturbed", controller)
     return build_spec(config), config.simulation.settings()

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_are
 
 import quadtrack
-from quadtrack.layout import MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL
+from quadtrack.core.layout import MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL
 from quadtrack.model.allocation import mixer
 
 

@@ -3,7 +3,7 @@ script: its ``# %%`` cells run one by one in Jupyter or VS Code).
 
     python examples/tune_gains.py [OUT_FOLDER]   (the folder is not used: nothing is written)
 
-``quadtrack.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the seed-tuned
+``quadtrack.studies.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the seed-tuned
 gains, every candidate flying every training scenario in one parallel batch, success inside the budget
 (rotor thrust in [0, 15] N, tilt at most 0.6 rad) as a constraint, mean error + CVaR as the objective.
 Here 24 candidates on 8 scenarios drawn from examples/robust-tune.toml, then a held-out test.
@@ -14,8 +14,8 @@ from pathlib import Path
 
 from quadtrack import config
 from quadtrack.montecarlo import StudyConfig
-from quadtrack.scenario_sets import drawn_set
-from quadtrack.tuning import START, Evaluator, dimension, tune
+from quadtrack.studies.scenario_sets import drawn_set
+from quadtrack.studies.tuning import START, Evaluator, dimension, tune
 
 here = Path(__file__).resolve().parent
 train = drawn_set(StudyConfig.model_validate(config.read(here / "robust-tune.toml")), runs=8, seed=0)

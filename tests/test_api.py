@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import quadtrack
-from quadtrack import saved
-from quadtrack.layout import REC_COLUMNS
+from quadtrack.core.layout import REC_COLUMNS
+from quadtrack.results import saved
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SHORT = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 1.0}}

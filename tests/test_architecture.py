@@ -13,9 +13,9 @@ from quadtrack.config import plant as plant_config
 from quadtrack.config.kinds import choose
 from quadtrack.control import reaching
 from quadtrack.control.reaching import LAWS
-from quadtrack.layout import G_R0, N_GAIN, N_PLANT, N_PLANT_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW
+from quadtrack.core.layout import G_R0, N_GAIN, N_PLANT, N_PLANT_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW
+from quadtrack.core.piece import Table, dispatcher
 from quadtrack.model import plants
-from quadtrack.piece import Table, dispatcher
 
 ARCHITECTURE = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
 

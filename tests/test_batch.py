@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from quadtrack import layout as L
 from quadtrack.config import build_spec
 from quadtrack.control import cascade
-from quadtrack.counter_rng import normal_quad, philox, polar
-from quadtrack.metrics import run_metrics
-from quadtrack.scenarios import scenario_config
+from quadtrack.core import layout as L
+from quadtrack.core.counter_rng import normal_quad, philox, polar
+from quadtrack.simulation.metrics import run_metrics
 from quadtrack.simulation.run import SimSettings, simulate_batch
+from quadtrack.studies.paper import scenario_config
 
 SHORT = SimSettings(duration=2.0)
 SIGMA = np.repeat([1e-3, 1e-3, 1e-2, 1e-2], 3)  # position, attitude, velocity, rates
@@ -169,11 +169,11 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     """The step avoids transcendental functions where algebra gives the same number to round-off."""
     import math
 
-    from quadtrack.angle_sum import add_angle
     from quadtrack.control import funnel, surfaces
-    from quadtrack.disturbances import channel_disturbance, disturbance, sources
+    from quadtrack.core.angle_sum import add_angle
     from quadtrack.model.dynamics import derivative
-    from quadtrack.references import seed
+    from quadtrack.scenario.disturbances import channel_disturbance, disturbance, sources
+    from quadtrack.scenario.references import seed
     from quadtrack.simulation.kernel import _spread
 
     g = cascade.gain_rows(build_spec(scenario_config("normal")).params)[0].copy()
@@ -214,7 +214,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
 
 
 def test_max_rise_is_unknown_when_a_channel_never_rises():
-    from quadtrack.layout import CHANNELS, M_E0, M_N_SAMPLES, M_T10, M_T90, M_T_END, N_METRIC
+    from quadtrack.core.layout import CHANNELS, M_E0, M_N_SAMPLES, M_T10, M_T90, M_T_END, N_METRIC
     from quadtrack.simulation.monitor import init_metrics as _init_metrics
 
     m = np.zeros(N_METRIC)

@@ -23,14 +23,15 @@ from hypothesis import settings
 from test_untrusted import FOREIGN, made, run_case  # noqa: F401 - made is the fixture of the FOREIGN cases
 
 import quadtrack.simulation.run as run_module
-from quadtrack import __version__, output
-from quadtrack import study as study_module
+from quadtrack import __version__
+from quadtrack import api as study_module
+from quadtrack.api import simulate_grid
 from quadtrack.cli import main, parser, progress
 from quadtrack.config import Config, FieldError
-from quadtrack.layout import N_DIAG, STATUS_NAMES, STATUS_TEXT
-from quadtrack.metrics import DEFINITIONS
+from quadtrack.core.layout import N_DIAG, STATUS_NAMES, STATUS_TEXT
 from quadtrack.montecarlo import storage
-from quadtrack.study import run_study
+from quadtrack.results import output
+from quadtrack.simulation.metrics import DEFINITIONS
 
 DOC = Path(__file__).parents[1] / "docs" / "bad-inputs.md"
 CONFIG = "config.toml"
@@ -586,7 +587,7 @@ when it is killed outright (`tests/test_cli.py::test_the_drawing_workers_end_wit
 
 A saved run (`.npz`) and a study folder (`montecarlo --out`) may come from another machine, another
 version or another person, so they are read as untrusted input. A saved run is validated whole before
-anything is drawn: its metadata (`quadtrack.saved.Metadata`, a pydantic model), the shape, dtype and
+anything is drawn: its metadata (`quadtrack.results.saved.Metadata`, a pydantic model), the shape, dtype and
 length of every column, and its scenario and controller names, which become folder and file names and
 must be plain file names. A study is resumed only from chunks that prove they belong: each carries the
 study's identity (a digest of `study.json`), its run range and a digest of its rows, and must hold one
@@ -606,7 +607,7 @@ correct result.
 ## The Python API
 
 The objects and functions of `import quadtrack` and `quadtrack.envs` check what they are handed in one
-layer (`quadtrack/validation.py`): numbers real (not complex, strings or booleans) and finite, arrays of
+layer (`quadtrack/core/validation.py`): numbers real (not complex, strings or booleans) and finite, arrays of
 the shape the layout gives, whole numbers where a count or a seed is meant. A wrong type raises a
 `TypeError`, a wrong shape or value a `ValueError`, each in one line that names the argument and what it
 takes, within 5 s of CPU time; an environment stepped before its reset, or a `Plant` stepped after its
@@ -853,7 +854,9 @@ def test_a_faulty_run_reports_its_cause_and_time(status, tmp_path, monkeypatch, 
     assert m["status_time"] == pytest.approx(t_status) and m["valid_until"] == pytest.approx(t_valid)
     assert f"{status} at {t_status:.3f} s" in out
     # the recorded series stop at the last recorded sample and hold finite numbers only
-    outcome = run_study({"s": {"c": Config.model_validate({**data, "simulation": {"duration": 0.5}})}}).runs["s"]["c"]
+    outcome = simulate_grid({"s": {"c": Config.model_validate({**data, "simulation": {"duration": 0.5}})}}).runs["s"][
+        "c"
+    ]
     t = outcome.series["t"]
     assert len(t) == round(t_status / 0.001)
     assert all(abs(v).max() < float("inf") for v in outcome.series.values() if len(v))
@@ -1115,7 +1118,7 @@ def test_a_cold_kernel_cache_is_announced_on_stderr(tmp_path, monkeypatch, capsy
 def test_kernel_cached_reads_the_index_of_numbas_cache(tmp_path, monkeypatch):
     from quadtrack.simulation.kernel import run_batch
 
-    run_study({"s": {"c": Config.model_validate({"simulation": {"duration": 0.01}})}}, record=False)
+    simulate_grid({"s": {"c": Config.model_validate({"simulation": {"duration": 0.01}})}}, record=False)
     assert progress.kernel_cached()
     if not hasattr(run_batch, "_cache"):  # NUMBA_DISABLE_JIT=1: nothing to compile, nothing to say
         return

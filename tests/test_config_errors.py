@@ -11,11 +11,11 @@ import pytest
 from pydantic import BaseModel, ValidationError
 
 from quadtrack import config as C
-from quadtrack import layout as L
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import PARAMETERS, REACHING_NAMES
-from quadtrack.disturbances import DISTURBANCES
-from quadtrack.references import DEFAULTS, REFERENCE_NAMES, reference
+from quadtrack.core import layout as L
+from quadtrack.scenario.disturbances import DISTURBANCES
+from quadtrack.scenario.references import DEFAULTS, REFERENCE_NAMES, reference
 
 HARMONIC = DISTURBANCES.by_name("harmonic")
 LOOP_CHANNELS = {"outer": ("x", "y", "z"), "inner": ("phi", "theta", "psi")}

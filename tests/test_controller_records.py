@@ -19,7 +19,7 @@ from quadtrack.control import presets
 from quadtrack.control.geometric import ATTITUDE_NAMES
 from quadtrack.control.ranges import LOOPS
 from quadtrack.reports import figures, labels
-from quadtrack.scenarios import scenario_config
+from quadtrack.studies.paper import scenario_config
 
 RECORDS = tuple(C.CONTROLLERS.values())
 NAMES = tuple(C.CONTROLLERS)
@@ -140,7 +140,7 @@ pd = replace(C.SE3, name="pd", label="PD", colour="#000000", description="PD wit
 C.CONTROLLERS = C.table(*C.CONTROLLERS.values(), pd)
 
 import quadtrack
-from quadtrack import tuning
+from quadtrack.studies import tuning
 from quadtrack.cli import reproduce
 from quadtrack.config import Config
 from quadtrack.control import presets

@@ -5,18 +5,18 @@ import math
 import numpy as np
 import pytest
 
-from quadtrack import layout as L
+from quadtrack.api import simulate_grid
 from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade, presets
 from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.control.design import Design
 from quadtrack.control.geometric import euler_errors, geometric_errors
 from quadtrack.control.reaching import REACHING_NAMES, reaching_law
+from quadtrack.core import layout as L
+from quadtrack.objects import measurement
 from quadtrack.reports.tables import seed_claim
-from quadtrack.scenarios import SCENARIOS, scenario_config
-from quadtrack.study import run_study
-from quadtrack.tuning import failure
-from quadtrack.units import measurement
+from quadtrack.studies.paper import SCENARIOS, scenario_config
+from quadtrack.studies.tuning import failure
 
 BASES = tuple(CONTROLLERS)
 SEED_TUNED = tuple(n for n in (f"{b}{presets.SEED_TUNED_SUFFIX}" for b in BASES) if n in presets.PRESETS)
@@ -163,7 +163,7 @@ def test_se3_matches_an_independent_implementation_of_lee_et_al():
         x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + deriv(x + dt * k3, u))
     cfg = scenario_config("normal", "se3-observer").model_dump()
     cfg["simulation"]["duration"] = n * dt
-    series = run_study({"n": {"se3": Config(**cfg)}}).runs["n"]["se3"].series
+    series = simulate_grid({"n": {"se3": Config(**cfg)}}).runs["n"]["se3"].series
     got = np.stack([series[c] for c in ("U1", "U2", "U3", "U4")], axis=1)
     np.testing.assert_allclose(got, np.array(expected), rtol=0, atol=1e-10)
     assert np.abs(got[:, 1:]).max() > 0.1  # the attitude loop is working, not trivially zero
@@ -186,7 +186,7 @@ def test_every_controller_holds_hover_without_disturbance():
             n: Config(controller={"name": n}, reference=ref, initial=start, simulation={"duration": 3.0}) for n in ALL
         }
     }
-    study = run_study(configs, record=True)
+    study = simulate_grid(configs, record=True)
     for name, outcome in study.runs["hover"].items():
         assert outcome.metrics["status"] == "ok", name
         worst = max(np.abs(outcome.series["e_" + c]).max() for c in L.CHANNELS)
@@ -198,7 +198,9 @@ def test_every_controller_holds_hover_without_disturbance():
 def seed_runs():
     """Every controller in both seed scenarios (20 s), one batch."""
     configs = {s: {n: scenario_config(s, n) for n in ALL} for s in SCENARIOS}
-    return {s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in run_study(configs, record=False).runs.items()}
+    return {
+        s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in simulate_grid(configs, record=False).runs.items()
+    }
 
 
 @pytest.fixture(scope="module")
@@ -206,7 +208,9 @@ def budget_runs():
     """Every base controller, with either gain set, in both seed scenarios on rotors of the tuning budget."""
     base = Config(plant={"rotor_min": presets.ROTOR_BUDGET[0], "rotor_max": presets.ROTOR_BUDGET[1]})
     configs = {s: {n: scenario_config(s, n, base) for n in BASES + SEED_TUNED + OBSERVERLESS} for s in SCENARIOS}
-    return {s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in run_study(configs, record=False).runs.items()}
+    return {
+        s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in simulate_grid(configs, record=False).runs.items()
+    }
 
 
 def test_every_controller_tracks_the_seed_trajectory(seed_runs):

@@ -10,9 +10,9 @@ import pytest
 from pydantic import ValidationError
 
 from quadtrack import config as C
-from quadtrack import layout as L
 from quadtrack.api import simulate
-from quadtrack.disturbances import DISTURBANCES, channel_disturbance
+from quadtrack.core import layout as L
+from quadtrack.scenario.disturbances import DISTURBANCES, channel_disturbance
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
 

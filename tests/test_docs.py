@@ -9,14 +9,14 @@ from typing import Literal, get_args, get_origin
 from annotated_types import Ge, Gt, Le, Lt
 
 from quadtrack import config as C
-from quadtrack import output
 from quadtrack.control import controllers as named
 from quadtrack.control.presets import ABLATIONS, PRESETS, design
 from quadtrack.model import vehicles
 from quadtrack.model.vehicles import VEHICLES
 from quadtrack.montecarlo import UncertaintyConfig
-from quadtrack.references import REFERENCE_NAMES, REFERENCES
-from quadtrack.registry import TABLES
+from quadtrack.results import output
+from quadtrack.scenario.references import REFERENCE_NAMES, REFERENCES
+from quadtrack.simulation.registry import TABLES
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "configuration.md"
 CONTROLLERS_DOC = DOC.parent / "controllers.md"
@@ -167,7 +167,7 @@ def _pieces() -> list:
     out = [
         "## Plug-in pieces",
         "",
-        "Every piece the kernel can fly, by kind, from its registry record (`quadtrack.registry`): its code",
+        "Every piece the kernel can fly, by kind, from its registry record (`quadtrack.simulation.registry`): its code",
         "(the kernel's `Structure`), its name in the configuration, and its parameters in slot order.",
         "",
     ]

@@ -9,10 +9,10 @@ import pytest
 from quadtrack.cli import main
 from quadtrack.config import Config, build_spec
 from quadtrack.control.controllers import CONTROLLERS
-from quadtrack.envelope import AXES, Axis, envelope, markdown
-from quadtrack.metrics import run_metrics
+from quadtrack.simulation.metrics import run_metrics
 from quadtrack.simulation.run import simulate
-from quadtrack.tuning import error
+from quadtrack.studies.envelope import AXES, Axis, envelope, markdown
+from quadtrack.studies.tuning import error
 
 SHORT = {"simulation": {"duration": 0.5}, "plant": {"rotor_max": 15.0}, "disturbance": {"kind": "seed"}}
 

@@ -12,9 +12,9 @@ gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import quadtrack  # noqa: E402
+from quadtrack.core.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_OBSERVABLE  # noqa: E402
 from quadtrack.envs import ENV_ID, PDPolicy, TrackingEnv, TrackingVectorEnv  # noqa: E402
 from quadtrack.envs.task import N_OBS, OB_PREVIEW, OB_R, OB_RATES, OB_VEL, OB_YAW, OBS_BOUND, OBS_NAMES  # noqa: E402
-from quadtrack.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_OBSERVABLE  # noqa: E402
 from quadtrack.montecarlo import draw  # noqa: E402
 
 HOVER = {"reference": {"kind": "hover", "params": {"z": 1.0}}, "simulation": {"duration": 3.0}}

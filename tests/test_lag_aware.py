@@ -12,7 +12,7 @@ from quadtrack.config.feasibility import DF_C1, predicted_oscillation, sta_limit
 from quadtrack.control.controllers import PPSTSMC, ROBUST, STA, split_name
 from quadtrack.control.funnel import inverse_transform
 from quadtrack.control.presets import SEED_FUNNELS_INNER, design
-from quadtrack.layout import G_CLIP
+from quadtrack.core.layout import G_CLIP
 from quadtrack.reports import labels
 
 

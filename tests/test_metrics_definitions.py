@@ -1,4 +1,4 @@
-"""Every figure of a run's metrics against its definition (``quadtrack.metrics``), recomputed here from
+"""Every figure of a run's metrics against its definition (``quadtrack.simulation.metrics``), recomputed here from
 the run's recorded time series: the monitor folds the metrics in on the fly and the recorder writes the
 series, so a wrong fold, a wrong slot or a wrong definition shows as a disagreement. And every recorded
 column against the quantity it names, taken from the units stepped by hand."""
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import quadtrack
-from quadtrack.layout import CHANNELS, DG_ATT, DG_DHAT, DG_RHO, DG_S, FUNNEL_CLOSED, REC_COLUMNS, STATE_NAMES
+from quadtrack.core.layout import CHANNELS, DG_ATT, DG_DHAT, DG_RHO, DG_S, FUNNEL_CLOSED, REC_COLUMNS, STATE_NAMES
 
 PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")
 # rotor limits (N; hover takes 4.9 N a rotor): at 12 N the start transient clips some rotors; at 6 and 7 N

@@ -5,10 +5,10 @@ changes exactly its draws. The targets are written here (the oracle), one per dr
 import numpy as np
 import pytest
 
-from quadtrack import layout as L
 from quadtrack import montecarlo as mc
 from quadtrack.config import build_spec
-from quadtrack.disturbances import PARAMETERS
+from quadtrack.core import layout as L
+from quadtrack.scenario.disturbances import PARAMETERS
 from quadtrack.simulation.monitor import TILT_LIMIT
 
 A, B, OMEGA, PHASE, OFFSET = (PARAMETERS[0].index(n) for n in ("a", "b", "omega", "phase", "offset"))

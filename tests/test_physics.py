@@ -21,12 +21,10 @@ import numpy as np
 import pytest
 
 import quadtrack
-from quadtrack import registry
-from quadtrack.angle_sum import add_angle
 from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade, command_filter
-from quadtrack.disturbances import SERIES_D, SERIES_N, SERIES_T
-from quadtrack.layout import (
+from quadtrack.core.angle_sum import add_angle
+from quadtrack.core.layout import (
     CS_ZOBS,
     DG_DHAT,
     G_KAPPA,
@@ -59,7 +57,8 @@ from quadtrack.layout import (
     STATE_NAMES,
 )
 from quadtrack.model import attitude
-from quadtrack.simulation import entry
+from quadtrack.scenario.disturbances import SERIES_D, SERIES_N, SERIES_T
+from quadtrack.simulation import entry, registry
 from quadtrack.simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from quadtrack.simulation.run import SimSettings, simulate_batch
 from quadtrack.simulation.stepped import fly

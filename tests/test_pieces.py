@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from quadtrack.control import funnel, observer, reaching
 from quadtrack.control.surfaces import cosh_terms, surface
-from quadtrack.layout import (
+from quadtrack.core.layout import (
     G_A,
     G_C1,
     G_C2,

@@ -9,7 +9,7 @@ import pytest
 from pydantic import ValidationError
 
 from quadtrack import config as C
-from quadtrack import layout as L
+from quadtrack.core import layout as L
 from quadtrack.model.plants import PLANTS
 
 

@@ -14,12 +14,12 @@ from hypothesis import strategies as st
 from test_config_errors import LEAVES, _bounds, _models, nested, refused
 
 from quadtrack import config as C
+from quadtrack.api import simulate_grid
 from quadtrack.cli import main
 from quadtrack.control.presets import PRESETS, design
-from quadtrack.layout import CHANNELS, STATUS_NAMES
-from quadtrack.references import PARAMETERS as REF_PARAMETERS
-from quadtrack.references import REFERENCE_NAMES, reference
-from quadtrack.study import run_study
+from quadtrack.core.layout import CHANNELS, STATUS_NAMES
+from quadtrack.scenario.references import PARAMETERS as REF_PARAMETERS
+from quadtrack.scenario.references import REFERENCE_NAMES, reference
 
 DTS = (5e-4, 1e-3, 2e-3)
 
@@ -170,7 +170,7 @@ def _finite_or_null(value) -> bool:
 @given(admissible())
 def test_admissible_configurations_run_and_give_finite_results(data):
     cfg = C.Config.model_validate(data)
-    study = run_study({"s": {"c": cfg}}, record=True)
+    study = simulate_grid({"s": {"c": cfg}}, record=True)
     outcome = study.runs["s"]["c"]
     m = outcome.metrics
     json.dumps(study.to_json(), allow_nan=False)

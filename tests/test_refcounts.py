@@ -14,16 +14,16 @@ from numba import typeof
 
 from quadtrack.config import build_spec
 from quadtrack.control import cascade
-from quadtrack.disturbances import sources
-from quadtrack.layout import N_DIAG, N_MEAS, N_METRIC, N_OBSERVABLE, N_PLANT_STATE, N_REC
+from quadtrack.core.layout import N_DIAG, N_MEAS, N_METRIC, N_OBSERVABLE, N_PLANT_STATE, N_REC
 from quadtrack.model import plants
 from quadtrack.model.dynamics import rigid_body
 from quadtrack.model.integrator import workspace
-from quadtrack.references import reference
-from quadtrack.scenarios import realistic_config
+from quadtrack.scenario.disturbances import sources
+from quadtrack.scenario.references import reference
 from quadtrack.simulation import monitor, step
 from quadtrack.simulation.recorder import record
 from quadtrack.simulation.sensors import sense
+from quadtrack.studies.paper import realistic_config
 
 
 def refops(unit, *args) -> int:
@@ -102,7 +102,7 @@ def test_every_unit_of_a_step_is_free_of_reference_counting():
 @pytest.mark.parametrize("shape", ["branch", "break", "short_circuit"])
 def test_the_check_sees_the_shapes_that_leave_reference_counting(shape):
     """The shapes the module docstring names do leave pairs that ``refops`` counts (the check can fail)."""
-    from quadtrack.jit import jit
+    from quadtrack.core.jit import jit
 
     @jit
     def branch(a, b, x):

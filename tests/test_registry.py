@@ -14,14 +14,12 @@ import pytest
 from pydantic import Field, TypeAdapter, ValidationError
 
 from quadtrack import config as C
-from quadtrack import disturbances, references, registry
 from quadtrack.control import cascade, funnel, geometric, reaching
 from quadtrack.control.funnel import TRANSFORMS
 from quadtrack.control.geometric import ATTITUDES, collective_thrust
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import LAWS
-from quadtrack.disturbances import DISTURBANCES, sources
-from quadtrack.layout import (
+from quadtrack.core.layout import (
     G_DMINUS,
     G_DPLUS,
     G_R0,
@@ -37,7 +35,10 @@ from quadtrack.model import seed_plant
 from quadtrack.model.dynamics import attitude_trig, rigid_body
 from quadtrack.model.integrator import workspace
 from quadtrack.model.plants import PLANTS
-from quadtrack.references import REFERENCES
+from quadtrack.scenario import disturbances, references
+from quadtrack.scenario.disturbances import DISTURBANCES, sources
+from quadtrack.scenario.references import REFERENCES
+from quadtrack.simulation import registry
 from quadtrack.simulation.kernel import Structure
 from quadtrack.simulation.run import SimSettings, simulate
 

@@ -19,18 +19,18 @@ import numpy as np
 import pytest
 
 import quadtrack
-from quadtrack import saved
+from quadtrack.api import simulate_grid
 from quadtrack.cli import main
 from quadtrack.cli.progress import Phases
 from quadtrack.cli.reproduce import CONTROLLERS, realistic
 from quadtrack.config import with_overrides
 from quadtrack.control.presets import PRESETS
-from quadtrack.layout import CHANNELS, REC_COLUMNS
-from quadtrack.output import OutputExists, atomic_folder
+from quadtrack.core.layout import CHANNELS, REC_COLUMNS
 from quadtrack.reports import bundle, figures, labels, report
 from quadtrack.reports.tables import claim_rows, claim_verdict, markdown_claim_table, markdown_table, study_claims
-from quadtrack.scenarios import SCENARIOS, scenario_config
-from quadtrack.study import run_study
+from quadtrack.results import saved
+from quadtrack.results.output import OutputExists, atomic_folder
+from quadtrack.studies.paper import SCENARIOS, scenario_config
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -97,7 +97,7 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
             assert len(run.series["t"]) <= saved.SAVED_POINTS + 1, c
             if m["status"] == "ok":
                 assert run.series["t"][-1] == m["valid_until"] == 20.0, c
-            else:  # the sample of the failing step is in the metrics but not recorded (saved.from_outcome)
+            else:  # the sample of the failing step is in the metrics but not recorded (saved.from_run)
                 assert 0.0 <= m["valid_until"] - run.series["t"][-1] <= 1e-3 + 1e-9, (c, m["valid_until"])
     results = json.loads(
         (reproduced / "results.json").read_text(), parse_constant=lambda c: pytest.fail(f"{c} in results.json")
@@ -190,8 +190,8 @@ def test_simulate_out_and_plot_give_the_same_figures(tmp_path, monkeypatch):
 
 def test_figures_from_memory_and_from_the_file_plot_the_same_arrays(tmp_path):
     config = with_overrides(scenario_config("disturbed"), simulation={"duration": 0.5})
-    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
-    live = saved.from_outcome("disturbed", "ppstsmc", outcome)
+    outcome = simulate_grid({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    live = saved.from_run("disturbed", "ppstsmc", outcome)
     saved.save(live, tmp_path / "r", ("npz",))
     loaded = saved.load(tmp_path / "r.npz")
     for name in ("tracking", "errors"):
@@ -205,8 +205,8 @@ def test_figures_from_memory_and_from_the_file_plot_the_same_arrays(tmp_path):
 def test_funnel_figure_encloses_the_error_it_shows(tmp_path):
     """In the errors figure, every plotted error lies between the funnel bounds drawn in its panel."""
     config = with_overrides(scenario_config("disturbed"), simulation={"duration": 1.0})
-    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
-    fig = figures.errors([saved.from_outcome("disturbed", "ppstsmc", outcome)])
+    outcome = simulate_grid({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    fig = figures.errors([saved.from_run("disturbed", "ppstsmc", outcome)])
     for ax in fig.axes[0:18:3] + fig.axes[1:18:3]:  # whole run and zoomed panels
         bound_lines = [l.get_ydata() for l in ax.get_lines() if l.get_color() == figures.BOUND]
         (error,) = [l.get_ydata() for l in ax.get_lines() if l.get_color() == figures.colour("ppstsmc")]
@@ -269,8 +269,8 @@ def _stopped_runs():
     at_once = with_overrides(base, controller={**controller, "outer": {"law_params": {"beta": 1000.0}}})
     seed_funnel = with_overrides(scenario_config("disturbed", "ppstsmc-robust"), simulation={"duration": 0.2})
     pushed = with_overrides(seed_funnel, disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]})
-    study = run_study({"disturbed": {"ppstsmc": at_once, "eerl": pushed}}).runs["disturbed"]
-    empty, early = (saved.from_outcome("disturbed", c, study[c]) for c in ("ppstsmc", "eerl"))
+    study = simulate_grid({"disturbed": {"ppstsmc": at_once, "eerl": pushed}}).runs["disturbed"]
+    empty, early = (saved.from_run("disturbed", c, study[c]) for c in ("ppstsmc", "eerl"))
     one = saved.RecordedRun({k: v[:1] for k, v in early.series.items()}, {**early.metadata, "controller": "sta"})
     return empty, early, one
 

@@ -6,11 +6,11 @@ import os
 import re
 from pathlib import Path
 
-from quadtrack import output
+from quadtrack.api import simulate_grid
 from quadtrack.cli.reproduce import CONTROLLERS, realistic, reproduced
-from quadtrack.metrics import DEFINITIONS
 from quadtrack.reports.tables import markdown_claims, markdown_table, study_claims
-from quadtrack.study import run_study
+from quadtrack.results import output
+from quadtrack.simulation.metrics import DEFINITIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
@@ -21,7 +21,7 @@ def _block(name: str) -> re.Pattern:
 
 
 def _results_block() -> str:
-    study = run_study(reproduced(), record=False)
+    study = simulate_grid(reproduced(), record=False)
     results = study.results()
     parts = [f"**{s}** (ours, the seed's figure in brackets):\n\n{markdown_table(s, r)}" for s, r in results.items()]
     parts.append(
@@ -33,7 +33,7 @@ def _results_block() -> str:
 
 
 def _realistic_block() -> str:
-    results = run_study(realistic(), record=False).results()
+    results = simulate_grid(realistic(), record=False).results()
     return "\n\n".join(f"**{s}**:\n\n{markdown_table(s, r)}" for s, r in results.items()) + "\n"
 
 

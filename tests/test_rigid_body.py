@@ -8,7 +8,7 @@ import pytest
 
 import quadtrack
 from quadtrack.config import Config, build_spec
-from quadtrack.layout import (
+from quadtrack.core.layout import (
     MS_EULER,
     MS_OMEGA,
     MS_R,
@@ -39,10 +39,10 @@ from quadtrack.model.plants import PL_RIGID_BODY, PL_SEED
 from quadtrack.model.rotation import rotation_from_quaternion
 from quadtrack.model.vehicles import VEHICLES
 from quadtrack.model.wrench import ROTOR_DIR, ROTOR_X, ROTOR_Y, body_wrench
-from quadtrack.scenarios import scenario_config
 from quadtrack.simulation import entry
 from quadtrack.simulation.run import simulate_batch
 from quadtrack.simulation.stepped import fly
+from quadtrack.studies.paper import scenario_config
 
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 IDEAL = {"kind": "rigid_body", "rotors": {"tau_m": 0.0}, "aero": AERO_OFF}
@@ -134,7 +134,7 @@ def test_the_recorded_rotor_thrusts_are_the_lagging_rotors(tau):
     solution w(k + 1) = w_s + (w(k) - w_s) exp(-dt / tau_m) towards the speed w_s of the steady thrust
     A^-1 U the recorded U asks (to 1e-12); instant rotors give that steady thrust."""
     from quadtrack.model.allocation import thrusts_from_inputs
-    from quadtrack.scenarios import REALISTIC_PLANT
+    from quadtrack.studies.paper import REALISTIC_PLANT
 
     plant = {**REALISTIC_PLANT, "rotors": {"tau_m": tau, "efficiency": [0.8, 1.0, 1.0, 1.0]}}
     config = scenario_config("disturbed", "pid", Config.model_validate({"plant": plant}))
@@ -263,7 +263,7 @@ def test_a_delay_of_k_periods_shifts_the_measurement_exactly(kind):
     settings = type(settings)(dt=settings.dt, duration=0.2)
     controller = _Seeing(config)
     result = fly(spec, settings, controller)
-    true = np.column_stack([result.series(0)[n] for n in quadtrack.layout.STATE_NAMES])
+    true = np.column_stack([result.series(0)[n] for n in quadtrack.core.layout.STATE_NAMES])
     seen = np.array(controller.seen)
     np.testing.assert_array_equal(seen[3:, :N_OBSERVABLE], true[:-3])
     np.testing.assert_array_equal(seen[:3, :N_OBSERVABLE], np.repeat(true[:1], 3, axis=0))

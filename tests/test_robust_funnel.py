@@ -9,11 +9,11 @@ import pytest
 from pydantic import ValidationError
 
 import quadtrack
-from quadtrack import layout as L
 from quadtrack.control.controllers import ROBUST_FUNNEL
 from quadtrack.control.presets import PRESETS
-from quadtrack.metrics import run_metrics, succeeded
+from quadtrack.core import layout as L
 from quadtrack.montecarlo.rows import run_row
+from quadtrack.simulation.metrics import run_metrics, succeeded
 
 FAR = {"position": (1.6, -1.4, -1.2), "attitude": (0.0, 0.0, 0.9)}  # rho0 = 0.7, 0.7, 1.8 m and 0.5 rad
 OUT = {"position": (0.9, -0.9, 0.0), "attitude": (0.0, 0.0, 0.6)}  # outside the seed's funnels in x, y and psi

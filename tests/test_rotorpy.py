@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 import quadtrack
 from quadtrack.adapters import rotorpy as adapter
-from quadtrack.layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL
+from quadtrack.core.layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL
 from quadtrack.model.allocation import mixer
 
 rotorpy = pytest.importorskip("rotorpy")

@@ -7,7 +7,7 @@ import pytest
 
 import quadtrack
 from quadtrack.adapters import rotorpy as adapter
-from quadtrack.layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL
+from quadtrack.core.layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL
 from quadtrack.model.allocation import mixer
 
 pytest.importorskip("rotorpy")

@@ -7,12 +7,13 @@ import numpy as np
 import pytest
 import scipy.io
 
-from quadtrack import __version__, saved
+from quadtrack import __version__
+from quadtrack.api import simulate_grid
 from quadtrack.config import with_overrides
-from quadtrack.layout import CHANNELS, REC_COLUMNS
-from quadtrack.output import OutputExists
-from quadtrack.scenarios import scenario_config
-from quadtrack.study import run_study
+from quadtrack.core.layout import CHANNELS, REC_COLUMNS
+from quadtrack.results import saved
+from quadtrack.results.output import OutputExists
+from quadtrack.studies.paper import scenario_config
 
 SHORT = {"dt": 0.001, "duration": 0.3, "substeps": 1, "record_every": 1}
 
@@ -20,8 +21,8 @@ SHORT = {"dt": 0.001, "duration": 0.3, "substeps": 1, "record_every": 1}
 @pytest.fixture(scope="module")
 def run():
     config = with_overrides(scenario_config("disturbed"), simulation=SHORT)
-    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
-    return saved.from_outcome("disturbed", "ppstsmc", outcome), outcome
+    outcome = simulate_grid({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    return saved.from_run("disturbed", "ppstsmc", outcome), outcome
 
 
 def test_npz_reloads_bit_for_bit(run, tmp_path):
@@ -114,9 +115,9 @@ def test_what_is_not_a_saved_run_is_refused_with_its_name(run, tmp_path):
 
 def test_an_unrecorded_outcome_cannot_be_saved():
     config = with_overrides(scenario_config("normal"), simulation=SHORT)
-    outcome = run_study({"normal": {"ppstsmc": config}}, record=False).runs["normal"]["ppstsmc"]
+    outcome = simulate_grid({"normal": {"ppstsmc": config}}, record=False).runs["normal"]["ppstsmc"]
     with pytest.raises(ValueError, match="without recording"):
-        saved.from_outcome("normal", "ppstsmc", outcome)
+        saved.from_run("normal", "ppstsmc", outcome)
 
 
 def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
@@ -128,8 +129,8 @@ def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
         simulation={**SHORT, "duration": 0.2},
         disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
     )
-    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
-    rec = saved.from_outcome("disturbed", "ppstsmc", outcome)
+    outcome = simulate_grid({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    rec = saved.from_run("disturbed", "ppstsmc", outcome)
     m = rec.metadata["metrics"]
     assert m["status"] == "funnel_exit" and m["status_time"] == m["valid_until"] == pytest.approx(0.075)
     t = rec.series["t"]
@@ -161,7 +162,7 @@ def test_a_decimated_run_keeps_every_kth_sample_and_the_last(run, tmp_path, poin
     """``points`` = 100 of 301 samples keeps samples 0, 3, ..., 300: the recorded values themselves (bit
     for bit), the last sample always, the decimation in the metadata; None or enough points keep all."""
     _, outcome = run
-    rec = saved.from_outcome("disturbed", "ppstsmc", outcome, points)
+    rec = saved.from_run("disturbed", "ppstsmc", outcome, points)
     every = saved.decimation(301, points)
     assert every == {1: 300, 7: 43, 100: 3, 299: 2, 300: 1, 301: 1, None: 1}[points]
     kept = sorted(set(range(0, 301, every)) | {300})

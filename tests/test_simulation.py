@@ -10,17 +10,17 @@ import sys
 import numpy as np
 import pytest
 
+from quadtrack.api import simulate_grid
 from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade, funnel
-from quadtrack.scenarios import SCENARIOS, scenario_config
 from quadtrack.simulation.run import simulate, simulate_batch
-from quadtrack.study import run_study
+from quadtrack.studies.paper import SCENARIOS, scenario_config
 
 
 @pytest.fixture(scope="module")
 def seed_study():
     configs = {s: {"ppstsmc": scenario_config(s)} for s in SCENARIOS}
-    return run_study(configs, record=True)
+    return simulate_grid(configs, record=True)
 
 
 @pytest.mark.parametrize("scenario", list(SCENARIOS))
@@ -56,7 +56,7 @@ def test_observer_estimates_the_seed_disturbance():
     # the observer gains are pinned: the tuned preset runs its inner-loop observer nearly off (L = 0.16)
     cfg = scenario_config("disturbed").model_dump()
     cfg["controller"].update(outer={"observer_gain": 28.0}, inner={"observer_gain": 56.0})
-    s = run_study({"d": {"ppstsmc": Config(**cfg)}}, record=True).runs["d"]["ppstsmc"].series
+    s = simulate_grid({"d": {"ppstsmc": Config(**cfg)}}, record=True).runs["d"]["ppstsmc"].series
     late = s["t"] > 2.0
     for c in ("x", "y", "z", "phi", "theta", "psi"):
         assert np.max(np.abs(s[f"d_hat_{c}"][late] - s[f"d_{c}"][late])) < 0.1
@@ -173,20 +173,20 @@ def test_a_study_refuses_runs_with_different_simulation_settings():
 
     configs = {"a": {"short": Config(simulation={"duration": 0.1}), "long": Config(simulation={"duration": 0.2})}}
     with pytest.raises(ValueError, match=r"share the \[simulation\] settings"):
-        run_study(configs, record=False)
+        simulate_grid(configs, record=False)
 
 
 def test_late_funnel_use_starts_once_the_funnel_has_closed():
     from quadtrack.config import Config
 
-    full = run_study({"d": {"p": scenario_config("disturbed")}}, record=True).runs["d"]["p"]
+    full = simulate_grid({"d": {"p": scenario_config("disturbed")}}, record=True).runs["d"]["p"]
     late, worst = full.metrics["funnel_worst_late"], full.metrics["funnel_worst"]
     series = full.series
     closed = series["rho_x"] <= 1.5 * 0.02  # x's funnel: rhoinf = 0.02 m, delta+ = delta- = 1
     assert late["x"] == pytest.approx(np.max(np.abs(series["e_x"][closed]) / series["rho_x"][closed]), rel=1e-12)
     assert late["x"] < worst["x"]
     # x's funnel closes at t = ln(0.68 / 0.01) / 0.9 = 4.69 s: a 2 s run never gets there
-    short = run_study(
+    short = simulate_grid(
         {"d": {"p": Config(**{**scenario_config("disturbed").model_dump(), "simulation": {"duration": 2.0}})}},
         record=False,
     ).runs["d"]["p"]

@@ -12,11 +12,11 @@ from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
 from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.control.presets import PRESETS
-from quadtrack.metrics import run_metrics, succeeded
 from quadtrack.montecarlo import StudyConfig, draw
-from quadtrack.scenario_sets import drawn_set, with_design
+from quadtrack.simulation.metrics import run_metrics, succeeded
 from quadtrack.simulation.run import simulate, simulate_batch
-from quadtrack.tuning import (
+from quadtrack.studies.scenario_sets import drawn_set, with_design
+from quadtrack.studies.tuning import (
     FAIL_PENALTY,
     SPACES,
     START,

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from quadtrack import output
+from quadtrack.results import output
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIALS = ROOT / "docs" / "tutorials"

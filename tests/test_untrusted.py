@@ -26,13 +26,13 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from quadtrack import montecarlo as mc
-from quadtrack import output, saved
+from quadtrack.api import simulate_grid
 from quadtrack.cli import main
 from quadtrack.config import with_overrides
-from quadtrack.layout import REC_COLUMNS
+from quadtrack.core.layout import REC_COLUMNS
 from quadtrack.reports import bundle
-from quadtrack.scenarios import scenario_config
-from quadtrack.study import run_study
+from quadtrack.results import output, saved
+from quadtrack.studies.paper import scenario_config
 
 STUDY_TOML = '[disturbance]\nkind = "seed"\n[simulation]\nduration = 0.05\n[uncertainty]\nmass_scale = [0.9, 1.1]\n'
 STUDY_RUNS = 3
@@ -68,8 +68,8 @@ class Made:
 def made(tmp_path_factory):
     root = tmp_path_factory.mktemp("made")
     config = with_overrides(scenario_config("disturbed"), simulation={"duration": 0.05})
-    outcome = run_study({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
-    run = saved.from_outcome("disturbed", "ppstsmc", outcome)
+    outcome = simulate_grid({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
+    run = saved.from_run("disturbed", "ppstsmc", outcome)
     run_path = saved.save(run, root / "run", ("npz",))[0]
     (root / "study.toml").write_text(STUDY_TOML)
     for seed in (0, 1):

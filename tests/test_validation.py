@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import quadtrack
-from quadtrack.layout import N_DIAG, N_MEAS, ST_OK, STATUS_NAMES
+from quadtrack.core.layout import N_DIAG, N_MEAS, ST_OK, STATUS_NAMES
 
 gym = pytest.importorskip("gymnasium")
 

@@ -21,8 +21,8 @@ from scipy import signal
 
 import quadtrack
 from quadtrack.config import Config, build_spec
-from quadtrack.counter_rng import normal_quad
-from quadtrack.layout import (
+from quadtrack.core.counter_rng import normal_quad
+from quadtrack.core.layout import (
     MS_VEL,
     N_PLANT_STATE,
     P_AIRSPEED,

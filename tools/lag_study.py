@@ -37,11 +37,11 @@ import numpy as np
 
 import quadtrack
 from quadtrack import config as cfg
-from quadtrack import layout as L
 from quadtrack.config import Config
 from quadtrack.control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
-from quadtrack.scenarios import REALISTIC_PLANT, SCENARIOS, scenario_config
-from quadtrack.units import Controller, Plant, Reference
+from quadtrack.core import layout as L
+from quadtrack.objects import Controller, Plant, Reference
+from quadtrack.studies.paper import REALISTIC_PLANT, SCENARIOS, scenario_config
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}

@@ -16,7 +16,7 @@
 # - `step(t, measurement, reference) -> thrusts`: four rotor thrust commands (N) every control period.
 #
 # A measurement is the array a plant hands out (position, ZYX Euler angles, velocity, Euler-angle rates,
-# body rates, rotation matrix; `quadtrack.layout` names the slots `MS_*`), and a reference is a (4, 3)
+# body rates, rotation matrix; `quadtrack.core.layout` names the slots `MS_*`), and a reference is a (4, 3)
 # array: rows x, y, z, psi, columns value, rate and acceleration.
 #
 # Here a controller of one's own is built from a compiled unit: the tuned PID (`quadtrack.Controller`)

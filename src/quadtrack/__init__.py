@@ -2,23 +2,23 @@
 
 The Python API (``docs/python-api.md``): ``load_config``, ``simulate``, ``simulate_many`` and ``Run``
 (``quadtrack.api``); ``Controller``, ``Plant``, ``Reference`` and ``measurement`` for stepping the
-units one control period at a time (``quadtrack.units``). They load on first use, so ``import
+units one control period at a time (``quadtrack.objects``). They load on first use, so ``import
 quadtrack`` stays cheap.
 """
 
 from typing import TYPE_CHECKING
 
-__version__ = "0.2.0"
+from ._version import __version__
 
 _WHERE = {
     "load_config": "api",
     "simulate": "api",
     "simulate_many": "api",
     "Run": "api",
-    "Controller": "units",
-    "Plant": "units",
-    "Reference": "units",
-    "measurement": "units",
+    "Controller": "objects",
+    "Plant": "objects",
+    "Reference": "objects",
+    "measurement": "objects",
 }
 __all__ = [
     "Controller",
@@ -34,7 +34,7 @@ __all__ = [
 
 if TYPE_CHECKING:
     from .api import Run, load_config, simulate, simulate_many
-    from .units import Controller, Plant, Reference, measurement
+    from .objects import Controller, Plant, Reference, measurement
 
 
 def __getattr__(name: str):

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import units
-from ..layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_MEAS, ST_OK
+from .. import objects as units
+from ..core.layout import DG_ATT, MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_MEAS, ST_OK
 from ..model import rotation
 from ..model.allocation import mixer
 from ..model.vehicles import VEHICLES

@@ -12,7 +12,7 @@ import signal
 import sys
 from contextlib import contextmanager
 
-from .. import __version__
+from .._version import __version__
 from .errors import UserError, describe, internal, interrupted
 
 INTERRUPTED = 130

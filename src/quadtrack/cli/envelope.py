@@ -1,15 +1,15 @@
 """``quadtrack envelope [CONFIG.toml] --out DIR``: success and error of controllers over a grid of start
-offsets and mass scales (quadtrack.envelope), as heat maps, a Markdown table and JSON."""
+offsets and mass scales (quadtrack.studies.envelope), as heat maps, a Markdown table and JSON."""
 
 from pathlib import Path
 
 from .. import config as cfg
 from ..control.controllers import CONTROLLERS
 from ..control.presets import ROTOR_BUDGET
-from ..envelope import AXES, MASS_SCALES, envelope, markdown
-from ..output import check_free, write_json, write_text
 from ..reports.envelope import write
-from ..scenarios import scenario_config
+from ..results.output import check_free, write_json, write_text
+from ..studies.envelope import AXES, MASS_SCALES, envelope, markdown
+from ..studies.paper import scenario_config
 from .arguments import at_least, input_file
 from .montecarlo import _controllers
 from .progress import Phases

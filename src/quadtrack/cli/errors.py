@@ -5,7 +5,7 @@ import os
 import re
 import traceback
 
-from ..output import OutputExists, written
+from ..results.output import OutputExists, written
 
 REPORT = (
     "please report it with the command line, the configuration file and this message at the "

@@ -8,8 +8,8 @@ from pathlib import Path
 from .. import config as cfg
 from ..control.presets import PRESETS
 from ..montecarlo import DASK_MISSING, DEFAULT_CHUNK_SIZE, Plan, StudyConfig, StudyFolderError, hardest, run_study
-from ..output import counted, write_text
 from ..reports.montecarlo import markdown_summary, print_summary
+from ..results.output import counted, write_text
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console

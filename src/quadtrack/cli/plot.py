@@ -4,9 +4,9 @@ Runs of the same scenario are overlaid, in the order given, as ``reproduce --out
 figures land in ``DIR/figures/<scenario>/``, the same paths as in a results folder.
 """
 
-from .. import saved
 from ..config import unreadable
 from ..reports import bundle
+from ..results import saved
 from .arguments import input_file
 from .errors import UserError
 from .progress import Phases

@@ -1,15 +1,15 @@
 """``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's, then
 the same on the realistic seed vehicle (``scenarios.REALISTIC_PLANT``)."""
 
-from .. import saved
+from ..api import simulate_grid
 from ..config import Config
 from ..control import controllers as named
 from ..control.presets import ROTOR_BUDGET
-from ..output import claim, counted, write_json
 from ..reports import bundle
 from ..reports.tables import print_study, study_claims
-from ..scenarios import REALISTIC, SCENARIOS, SEED_TABLES, realistic_config, scenario_config
-from ..study import run_study
+from ..results import saved
+from ..results.output import claim, counted, write_json
+from ..studies.paper import REALISTIC, SCENARIOS, SEED_TABLES, realistic_config, scenario_config
 from . import results
 from .progress import Phases, say_if_compiling
 
@@ -65,7 +65,7 @@ def run(args):
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
         phases.step(f"simulating {counted(sum(map(len, configs.values())), 'run')}")
-        study = run_study(configs, record=stage is not None)
+        study = simulate_grid(configs, record=stage is not None)
         if not args.quiet:
             print_study(study, phases.console)
         data = {**study.to_json(), "seed_claim": study_claims(study.results())}

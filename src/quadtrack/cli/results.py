@@ -3,10 +3,10 @@
 import argparse
 from pathlib import Path
 
-from ..output import STDOUT
 from ..reports.bundle import ENTRIES
 from ..reports.figures import DEFAULT_FORMATS, FORMATS
-from ..saved import EXPORTS, SAVED_POINTS
+from ..results.output import STDOUT
+from ..results.saved import EXPORTS, SAVED_POINTS
 from .errors import UserError
 
 

@@ -4,11 +4,11 @@ import sys
 from pathlib import Path
 
 from .. import config as cfg
-from .. import saved
-from ..output import claim, write_json
+from ..api import simulate_grid
 from ..reports import bundle
 from ..reports.tables import print_run
-from ..study import run_study
+from ..results import saved
+from ..results.output import claim, write_json
 from . import results
 from .arguments import input_file
 from .errors import UserError
@@ -48,7 +48,7 @@ def run(args):
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)
         phases.step("simulating")
-        study = run_study({scenario: {name: config}}, record=stage is not None)
+        study = simulate_grid({scenario: {name: config}}, record=stage is not None)
         outcome = study.runs[scenario][name]
         if not args.quiet:
             print_run(name, outcome.metrics, phases.console)

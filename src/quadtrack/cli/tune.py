@@ -1,5 +1,5 @@
 """``quadtrack tune CONTROLLER... [--scenarios FILE.toml]``: tune gains by the shared CMA-ES procedure
-(quadtrack.tuning) on the seed's scenarios or on scenarios drawn from a study file, and test the
+(quadtrack.studies.tuning) on the seed's scenarios or on scenarios drawn from a study file, and test the
 result on held-out scenarios.
 
 With ``--out DIR`` the folder keeps, per controller, the state of its search (``<name>.state.json``:
@@ -15,12 +15,22 @@ from .. import config as cfg
 from ..config import Config, build_spec
 from ..control.controllers import CONTROLLERS
 from ..control.presets import build
-from ..metrics import run_metrics
 from ..montecarlo import StudyConfig
-from ..output import STDOUT, claim, write_json, write_text
-from ..scenario_sets import ScenarioSet, pooled, seed_set
+from ..results.output import STDOUT, claim, write_json, write_text
+from ..simulation.metrics import run_metrics
 from ..simulation.run import simulate
-from ..tuning import EVALUATIONS, POPULATION, SCENARIO_RUNS, SPACES, START, Evaluator, StateMismatch, overrides, tune
+from ..studies.scenario_sets import ScenarioSet, pooled, seed_set
+from ..studies.tuning import (
+    EVALUATIONS,
+    POPULATION,
+    SCENARIO_RUNS,
+    SPACES,
+    START,
+    Evaluator,
+    StateMismatch,
+    overrides,
+    tune,
+)
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console

@@ -8,15 +8,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import layout as L
 from ..control import cascade
 from ..control.funnel import TR_FUNNEL
-from ..control.units import CASCADE, param_row
+from ..control.modules import CASCADE, param_row
+from ..core import layout as L
 from ..model.plants import PLANTS
-from ..references import REFERENCES
-from ..registry import check_structure
+from ..scenario.references import REFERENCES
 from ..simulation.entry import reference_at
 from ..simulation.kernel import Structure
+from ..simulation.registry import check_structure
 from ..simulation.run import RunSpec, SimSettings
 from .errors import FieldError, _num
 

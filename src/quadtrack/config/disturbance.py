@@ -1,5 +1,5 @@
 """The ``[disturbance]`` table: one section per kind, each derived from a disturbance record
-(``quadtrack.disturbances``): its parameters are keys of the table, ranges and defaults from the record.
+(``quadtrack.scenario.disturbances``): its parameters are keys of the table, ranges and defaults from the record.
 ``kind = "none"`` and ``"seed"`` are rows of the harmonic piece; a time series reads its samples from a
 CSV file (``config/series.py``). A new disturbance record is a new kind here without more code.
 """
@@ -10,9 +10,9 @@ import numpy as np
 from pydantic import BeforeValidator, Field, PrivateAttr, TypeAdapter, ValidationError, create_model, model_validator
 from pydantic_core import PydanticUndefined
 
-from .. import layout as L
-from ..disturbances import DISTURBANCES, SERIES_D, SERIES_N, SERIES_T
-from ..piece import Parameter, Piece
+from ..core import layout as L
+from ..core.piece import Parameter, Piece
+from ..scenario.disturbances import DISTURBANCES, SERIES_D, SERIES_N, SERIES_T
 from .errors import FieldError, _num
 from .explain import field_error
 from .section import Real, _Section, parameter_field
@@ -27,7 +27,7 @@ PER_CHANNEL = "one number for every listed channel, or six: x, y, z, phi, theta,
 
 class DisturbanceConfig(_Section):
     """Additive channel disturbances d_x .. d_psi (m/s^2 on x, y, z; rad/s^2 on phi, theta, psi): one kind,
-    its keys the parameters of its record (``quadtrack.disturbances``)."""
+    its keys the parameters of its record (``quadtrack.scenario.disturbances``)."""
 
     piece: ClassVar[Piece]
     kind: str

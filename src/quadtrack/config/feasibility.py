@@ -25,12 +25,12 @@ import math
 
 import numpy as np
 
-from .. import layout as L
 from ..control import cascade
 from ..control.funnel import TR_FUNNEL, inverse_transform
+from ..control.modules import CASCADE
 from ..control.reaching import RL_CAPPED_STA, RL_EXP_STA, RL_GSTA
-from ..control.units import CASCADE
-from ..disturbances import DISTURBANCES
+from ..core import layout as L
+from ..scenario.disturbances import DISTURBANCES
 from ..simulation.entry import reference_at
 from ..simulation.run import RunSpec
 

@@ -14,7 +14,7 @@ from typing import Annotated, ClassVar, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from .. import layout as L
+from ..core import layout as L
 from ..model.plants import PLANTS
 from ..model.vehicles import VEHICLES
 from .errors import FieldError, _num

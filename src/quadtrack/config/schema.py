@@ -1,7 +1,7 @@
 """The schema of a configuration: one pydantic model per table, every field with its admissible range.
 
 The choices, ranges and defaults of the plug-in pieces (error transforms, reaching laws, references,
-disturbances) come from their registry records (``quadtrack.registry``); ``Config`` checks on validation
+disturbances) come from their registry records (``quadtrack.simulation.registry``); ``Config`` checks on validation
 that the kernel can run it (``build.check_rates``, ``build.check_initial_funnel``).
 """
 
@@ -12,12 +12,12 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from .. import layout as L
 from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
-from ..references import REFERENCES
+from ..core import layout as L
+from ..scenario.references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from ..simulation.run import SimSettings
 from .build import build_spec, check_initial_funnel, check_rates
@@ -248,7 +248,7 @@ def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
 
 
 class ReferenceConfig(_Section):
-    """Reference trajectory by kind with its parameters (see quadtrack.references); a parameter left
+    """Reference trajectory by kind with its parameters (see quadtrack.scenario.references); a parameter left
     out takes its default in references.DEFAULTS (a circle of radius 0.5 m, a figure-eight of 1 m by
     0.5 m, both about the origin at 0.5 rad/s; positions and yaw 0)."""
 

@@ -6,7 +6,7 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field, create_model
 from pydantic_core import PydanticUndefined
 
-from ..piece import Parameter, Piece
+from ..core.piece import Parameter, Piece
 
 Real = Annotated[float, Field(strict=True)]
 """A number: an integer or a float, never a string or a boolean (and finite, see ``_Section``)."""

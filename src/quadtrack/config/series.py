@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import layout as L
+from ..core import layout as L
 from .errors import _NO_VALUE, FieldError, closest
 
 MAX_SERIES_BYTES = 1 << 20

@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from ..jit import jit
-from ..layout import (
+from ..core.jit import jit
+from ..core.layout import (
     C_FILTER_WN,
     C_TILT_MAX,
     C_UZ_MIN,

@@ -8,7 +8,7 @@ s' = s'_target + r (d - d_hat). With the raw-error transform (r = 1, F = -x1d'')
 surface this is the conventional u = 1/G [x1d'' - f - c e' + s'_target - d_hat] of baselines.md.
 """
 
-from ..jit import jit
+from ..core.jit import jit
 from .funnel import error_transform
 from .reaching import reaching_law
 from .surfaces import surface_given

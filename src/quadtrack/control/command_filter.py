@@ -5,7 +5,7 @@ second-order filter x'' = wn^2 (cmd - x) - 2 wn x' gives them from its states; i
 is set well above the outer loop's. Stepped with semi-implicit Euler at the control rate.
 """
 
-from ..jit import jit
+from ..core.jit import jit
 
 
 @jit

@@ -1,6 +1,6 @@
 """The named controllers, one record each (``Named``): everything that names, draws, builds, tunes and
 documents a base controller. The presets (presets.py), the display names (reports/labels.py), the figure
-colours (reports/figures.py), the tuning spaces and starts (tuning.py), the list ``quadtrack reproduce``
+colours (reports/figures.py), the tuning spaces and starts (studies/tuning.py), the list ``quadtrack reproduce``
 flies and docs/controllers.md derive from ``CONTROLLERS``; a named controller assembled from existing
 pieces is one more record there.
 

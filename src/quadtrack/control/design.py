@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..layout import (
+from ..core.layout import (
     G_A,
     G_C1,
     G_C2,

@@ -37,11 +37,11 @@ b1_d = (cos psi_d, sin psi_d, 0) onto the plane normal to b3_d; the two differ a
 
 import math
 
-from ..jit import jit
-from ..layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_R
+from ..core.jit import jit
+from ..core.layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_R
+from ..core.piece import Piece, Table
 from ..model.dynamics import attitude_trig, rotation_terms
 from ..model.seed_plant import rotation_from_trig
-from ..piece import Piece, Table
 
 ATT_EULER, ATT_GEOMETRIC = 0, 1
 

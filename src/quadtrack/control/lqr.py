@@ -1,6 +1,6 @@
 """A compiled LQR about hover: a controller of another shape than the cascade, one module and one record.
 
-The worked example of ``control/units.py``'s contract (docs/architecture.md, "A controller"). The
+The worked example of ``control/modules.py``'s contract (docs/architecture.md, "A controller"). The
 belief's hover dynamics, per axis in the heading frame: x'' = g theta, y'' = -g phi, z'' = dU1 / m,
 phi'' = U2 / Ix, theta'' = U3 / Iy, psi'' = U4 / Iz. ``gains`` solves the continuous Riccati equation
 (scipy) for K (4 x 12); the step is U = U_ff - K e on the 12 errors (position and velocity in the
@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from ..jit import alive, jit
-from ..layout import (
+from ..core.jit import alive, jit
+from ..core.layout import (
     DG_ATT,
     DG_E,
     DG_U,

@@ -5,7 +5,7 @@ It depends only on the channel's state, drift and the input that actually acted 
 control law, so every controller can use it; L = 0 switches it off exactly (d_hat stays 0).
 """
 
-from ..jit import jit
+from ..core.jit import jit
 
 
 @jit

@@ -9,10 +9,10 @@ and reward) on each vehicle's rows, so it gives what N single environments give,
 
 import numpy as np
 
-from ..jit import cached_jit, core_digest
-from ..layout import N_DIAG, N_OBSERVABLE, ST_OK
+from ..core.jit import cached_jit, core_digest
+from ..core.layout import N_DIAG, N_OBSERVABLE, ST_OK
 from ..model.integrator import workspace
-from ..references import reference
+from ..scenario.references import reference
 from ..simulation import step
 from . import task as T
 

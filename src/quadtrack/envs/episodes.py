@@ -13,7 +13,7 @@ import numpy as np
 
 from ..config import Config, build_spec, read
 from ..control.presets import ROTOR_BUDGET
-from ..layout import (
+from ..core.layout import (
     N_DIAG,
     N_DIST,
     N_MEAS,
@@ -28,11 +28,11 @@ from ..layout import (
     P_MASS,
     ST_OK,
 )
+from ..core.validation import finite_array, finite_number, real_array
 from ..montecarlo import StudyConfig, draw, perturbed
 from ..simulation import entry, step
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from ..simulation.stepped import world
-from ..validation import finite_array, finite_number, real_array
 from . import entry as task_entry
 from .task import (
     N_OBS,

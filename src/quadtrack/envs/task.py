@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from ..jit import jit
-from ..layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL
+from ..core.jit import jit
+from ..core.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, VELOCITY_LIMIT
 
 N_PREVIEW = 3

@@ -5,8 +5,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..layout import ST_OK, STATUS_NAMES
-from ..validation import whole_number
+from ..core.layout import ST_OK, STATUS_NAMES
+from ..core.validation import whole_number
 from .episodes import Scenario, Vehicle, allocate, check_actions
 from .task import OBS_BOUND
 

@@ -10,8 +10,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..layout import ST_OK, STATUS_NAMES
-from ..validation import whole_number
+from ..core.layout import ST_OK, STATUS_NAMES
+from ..core.validation import whole_number
 from .entry import step_batch
 from .episodes import Scenario, Vehicle, allocate, check_actions
 from .tracking import DIVERGENCE_PENALTY, EFFORT_WEIGHT, YAW_WEIGHT, spaces_of

@@ -6,7 +6,7 @@ The seed uses k_yaw = L; a real rotor has a drag-to-thrust coefficient of about 
 
 import numpy as np
 
-from ..jit import jit
+from ..core.jit import jit
 
 
 def mixer(arm, yaw_coefficient):

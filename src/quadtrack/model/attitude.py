@@ -2,7 +2,7 @@
 
 import math
 
-from ..jit import jit
+from ..core.jit import jit
 from .dynamics import rotation_terms
 
 

@@ -6,8 +6,8 @@ is the seed's model, kept as the default plant.
 
 import math
 
-from ..jit import jit
-from ..layout import (
+from ..core.jit import jit
+from ..core.layout import (
     DPHI,
     DPSI,
     DTHETA,

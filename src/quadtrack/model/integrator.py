@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from ..angle_sum import add_angle
-from ..disturbances import disturbance
-from ..jit import jit
-from ..layout import N_STATE, N_WORK
+from ..core.angle_sum import add_angle
+from ..core.jit import jit
+from ..core.layout import N_STATE, N_WORK
+from ..scenario.disturbances import disturbance
 from .dynamics import derivative_at
 
 

@@ -9,8 +9,8 @@ run with it ends as non-finite.
 
 import math
 
-from ..jit import jit
-from ..piece import Piece, Table, dispatcher
+from ..core.jit import jit
+from ..core.piece import Piece, Table, dispatcher
 from . import rigid_body, seed_plant
 
 PL_SEED, PL_RIGID_BODY = 0, 1

@@ -20,9 +20,8 @@ moved alone follows the seed model exactly (tests/test_rigid_body.py).
 
 import math
 
-from ..disturbances import disturbance
-from ..jit import jit
-from ..layout import (
+from ..core.jit import jit
+from ..core.layout import (
     MS_EULER,
     MS_EULER_RATE,
     MS_OMEGA,
@@ -43,6 +42,7 @@ from ..layout import (
     PS_VEL,
     PS_WIND,
 )
+from ..scenario.disturbances import disturbance
 from . import rotors, wind
 from .dynamics import attitude_trig
 from .rotation import (

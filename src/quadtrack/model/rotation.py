@@ -3,7 +3,7 @@ map W(eta) between Euler-angle rates and body rates (omega = W(eta) eta')."""
 
 import math
 
-from ..jit import jit
+from ..core.jit import jit
 
 
 @jit

@@ -9,8 +9,8 @@ so a weakened rotor gives eta_i of what it is asked.
 
 import math
 
-from ..jit import jit
-from ..layout import P_ARM, P_EFF, P_FMAX, P_FMIN, P_KETA, P_KYAW, P_TAU_M, PS_ROTOR, PS_ROTOR_TARGET
+from ..core.jit import jit
+from ..core.layout import P_ARM, P_EFF, P_FMAX, P_FMIN, P_KETA, P_KYAW, P_TAU_M, PS_ROTOR, PS_ROTOR_TARGET
 from .allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
 
 NOT_SPINNING = -1.0

@@ -19,8 +19,8 @@ reads it: it reads the measurement (layout MS_*), which any plant can fill.
 ``model/plants.py`` dispatches to them by the plant's code.
 """
 
-from ..jit import jit
-from ..layout import (
+from ..core.jit import jit
+from ..core.layout import (
     MS_EULER_RATE,
     MS_OMEGA,
     MS_R,

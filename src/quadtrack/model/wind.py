@@ -11,9 +11,9 @@ own stream), like the measurement noise: a run's wind is the same alone or in a 
 
 import math
 
-from ..counter_rng import normal_quad
-from ..jit import jit
-from ..layout import P_AIRSPEED, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND, PS_GUST, PS_WIND
+from ..core.counter_rng import normal_quad
+from ..core.jit import jit
+from ..core.layout import P_AIRSPEED, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND, PS_GUST, PS_WIND
 
 WIND_STREAM = 1
 """The counter word that separates the wind's draws from the measurement noise's (stream 0)."""

@@ -15,8 +15,8 @@ U = A F: (U2, U3, U4) as the moment and U1 along body z. Every coefficient may b
 
 import math
 
-from ..jit import jit
-from ..layout import P_ARM, P_CD, P_EFF, P_KD, P_KETA, P_KFLAP, P_KH, P_KYAW, P_KZ
+from ..core.jit import jit
+from ..core.layout import P_ARM, P_CD, P_EFF, P_KD, P_KETA, P_KFLAP, P_KH, P_KYAW, P_KZ
 
 ROTOR_X = (1.0, 0.0, -1.0, 0.0)
 ROTOR_Y = (0.0, -1.0, 0.0, 1.0)

@@ -18,7 +18,7 @@ The rendering of a summary (terminal and Markdown tables) is ``reports.montecarl
 command line: nothing here imports ``reports``.
 """
 
-from ..output import OutputExists
+from ..results.output import OutputExists
 from .draws import DRAW_COLUMNS, DRAWS, LATE_DRAWS, draw, hardest, perturbed
 from .execution import DASK_MISSING, SCHEDULER_TIMEOUT, run_study, simulate_chunk
 from .plan import FORMAT, MAX_ROWS, Chunks, Plan

@@ -7,9 +7,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import layout as L
-from ..disturbances import DIST_HARMONIC
-from ..disturbances import PARAMETERS as DIST_PARAMETERS
+from ..core import layout as L
+from ..scenario.disturbances import DIST_HARMONIC
+from ..scenario.disturbances import PARAMETERS as DIST_PARAMETERS
 from ..simulation.run import RunSpec
 from .uncertainty import UncertaintyConfig
 

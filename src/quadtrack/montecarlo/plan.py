@@ -3,10 +3,10 @@ seed, what identifies its results (``Plan.manifest``), and its chunks of consecu
 
 from dataclasses import dataclass, replace
 
-from .. import layout as L
 from ..config import Config, FieldError, build_spec, shared_settings
-from ..jit import core_digest
-from ..output import counted
+from ..core import layout as L
+from ..core.jit import core_digest
+from ..results.output import counted
 from ..simulation.monitor import TILT_LIMIT
 from ..simulation.run import SimSettings
 from .uncertainty import UncertaintyConfig

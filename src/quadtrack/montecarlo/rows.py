@@ -9,7 +9,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..control.presets import budget_breach
-from ..metrics import run_metrics, worst_channel
+from ..simulation.metrics import run_metrics, worst_channel
 from .draws import DRAW_COLUMNS
 
 

@@ -22,7 +22,7 @@ import pyarrow as pa
 import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
-from ..output import OutputExists, atomic_path, check_folder_free, claim, counted, write_json
+from ..results.output import OutputExists, atomic_path, check_folder_free, claim, counted, write_json
 from .plan import FORMAT, Chunks
 from .rows import csv_text, table
 

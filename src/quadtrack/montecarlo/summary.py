@@ -6,10 +6,10 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from .. import __version__
-from .. import layout as L
+from .._version import __version__
 from ..control.presets import ROTOR_BUDGET, TILT_BUDGET
-from ..metrics import DEFINITIONS
+from ..core import layout as L
+from ..simulation.metrics import DEFINITIONS
 
 PERCENTILES = (5, 95)
 SUMMARY_SKIP = {"run", "noise_seed", "success", "within_budget", "diverged", "status"}

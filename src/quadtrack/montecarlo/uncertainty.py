@@ -7,7 +7,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..config import DISTURBANCE_SECTIONS, Config, FieldError, Real, _Section
-from ..disturbances import DIST_HARMONIC
+from ..scenario.disturbances import DIST_HARMONIC
 from ..simulation.monitor import TILT_LIMIT
 
 Range = tuple[Real, Real]

@@ -6,7 +6,7 @@ Layout (every path relative to the folder)::
     tables.md                         the tables of every scenario
     report.html, report.md            the report (``report.py``)
     figures/<scenario>/<name>.png     the figures of ``figures.plan`` (and .svg on request)
-    runs/<scenario>/<controller>.npz  the saved runs (``saved.py``), decimated unless asked, with .csv and
+    runs/<scenario>/<controller>.npz  the saved runs (``results/saved.py``), decimated unless asked, with .csv and
                                       .mat on request
 
 ``write`` fills a folder that the caller stages with ``staged(path, force)``, so a failed command
@@ -27,9 +27,9 @@ from contextlib import nullcontext
 from functools import lru_cache
 from pathlib import Path
 
-from .. import saved
-from ..metrics import DEFINITIONS
-from ..output import atomic_folder, write_json, write_text
+from ..results import saved
+from ..results.output import atomic_folder, write_json, write_text
+from ..simulation.metrics import DEFINITIONS
 from . import figures, report
 from .tables import CLAIM_NOTE, markdown_claims, markdown_table, study_claims
 
@@ -47,8 +47,8 @@ def staged(path, force: bool, entries=ENTRIES):
 
 def recorded(study, points: int | None = saved.SAVED_POINTS) -> dict:
     """{scenario: [saved.RecordedRun]} of a recorded study, controllers in the study's order, each
-    decimated to about ``points`` samples (None: the full series; ``saved.from_outcome``)."""
-    return {s: [saved.from_outcome(s, c, o, points) for c, o in ctrls.items()] for s, ctrls in study.runs.items()}
+    decimated to about ``points`` samples (None: the full series; ``saved.from_run``)."""
+    return {s: [saved.from_run(s, c, o, points) for c, o in ctrls.items()] for s, ctrls in study.runs.items()}
 
 
 def figure_count(runs: dict) -> int:

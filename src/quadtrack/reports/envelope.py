@@ -1,4 +1,4 @@
-"""Heat maps of an envelope (quadtrack.envelope): one row per controller, one column per start offset,
+"""Heat maps of an envelope (quadtrack.studies.envelope): one row per controller, one column per start offset,
 the mass scale up and the offset across; success in one figure, the error E of the successful runs in
 another (log scale, one colour scale for all). A cell not flown (a start outside a funnel) is blank."""
 

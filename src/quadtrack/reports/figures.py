@@ -31,8 +31,8 @@ from matplotlib.ticker import NullLocator
 
 from ..control.controllers import CONTROLLERS, PROPOSED, SEED_TUNED, split_name
 from ..control.presets import ABLATIONS
-from ..layout import CHANNELS, FUNNEL_CLOSED
-from ..output import atomic_path
+from ..core.layout import CHANNELS, FUNNEL_CLOSED
+from ..results.output import atomic_path
 from .labels import label
 
 STYLE = {

@@ -3,7 +3,7 @@
 from rich.console import Console
 from rich.table import Table
 
-from ..output import counted
+from ..results.output import counted
 from .labels import label
 
 FIGURES = (

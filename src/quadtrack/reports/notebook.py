@@ -10,8 +10,8 @@ import io
 import matplotlib
 from matplotlib.figure import Figure
 
-from ..metrics import TABLE_CHANNELS
-from ..output import counted
+from ..results.output import counted
+from ..simulation.metrics import TABLE_CHANNELS
 from .figures import STYLE, colour
 from .labels import label
 from .montecarlo import FIGURES, OUTCOME_HEADERS, outcome_rows

@@ -11,8 +11,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import __version__
-from ..metrics import DEFINITIONS
+from .._version import __version__
+from ..simulation.metrics import DEFINITIONS
 from .labels import described, label
 from .tables import (
     CLAIM_HEADERS,

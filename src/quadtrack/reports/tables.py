@@ -4,8 +4,8 @@ from rich.console import Console
 from rich.table import Table
 
 from ..control.presets import SEED_TUNED_SUFFIX
-from ..metrics import DEFINITIONS, TABLE_CHANNELS, worst_channel
-from ..scenarios import SEED_TABLES
+from ..simulation.metrics import DEFINITIONS, TABLE_CHANNELS, worst_channel
+from ..studies.paper import SEED_TABLES
 from .labels import label
 
 SEED_METHODS = ("eerl", "ifpprl", "ppstsmc")

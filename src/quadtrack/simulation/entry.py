@@ -9,15 +9,15 @@ recompiles them. Scratch arrays are allocated inside, which keeps the calls' arg
 
 import numpy as np
 
-from ..control import cascade, units
-from ..disturbances import disturbance, sources
-from ..jit import cached_jit, core_digest
-from ..layout import N_OBSERVABLE
+from ..control import cascade, modules
+from ..core.jit import cached_jit, core_digest
+from ..core.layout import N_OBSERVABLE
+from ..core.validation import NONFINITE_INPUT, first_nonfinite
 from ..model import plants
 from ..model.dynamics import rigid_body
 from ..model.integrator import workspace
-from ..references import reference
-from ..validation import NONFINITE_INPUT, first_nonfinite
+from ..scenario.disturbances import disturbance, sources
+from ..scenario.references import reference
 from . import monitor, step
 from .sensors import sense
 
@@ -37,24 +37,24 @@ def _entries(compiled_from):
 
     @cached_jit
     def controller_setup(code, params, model, dt, cfg):
-        """``units.setup``: the settings of controller ``code``."""
+        """``modules.setup``: the settings of controller ``code``."""
         _ = compiled_from
-        units.setup(code, params, model, dt, cfg)
+        modules.setup(code, params, model, dt, cfg)
 
     @cached_jit
     def controller_reset(code, params, cfg, state, meas, t0):
-        """``units.reset``: the state of controller ``code`` at t0."""
+        """``modules.reset``: the state of controller ``code`` at t0."""
         _ = compiled_from
-        units.reset(code, params, cfg, state, meas, t0)
+        modules.reset(code, params, cfg, state, meas, t0)
 
     @cached_jit
     def controller_step(code, params, cfg, state, t, meas, r, f_cmd, diag):
-        """``units.step``: one step of controller ``code`` with its own scratch arrays; returns its status,
+        """``modules.step``: one step of controller ``code`` with its own scratch arrays; returns its status,
         or ``validation.NONFINITE_INPUT`` without a step when ``meas`` or ``r`` holds NaN or infinity."""
         _ = compiled_from
         if first_nonfinite(meas) >= 0 or first_nonfinite(r) >= 0:
             return NONFINITE_INPUT
-        return units.step(code, params, cfg, state, t, meas, r, f_cmd, diag)
+        return modules.step(code, params, cfg, state, t, meas, r, f_cmd, diag)
 
     @cached_jit
     def funnel_bounds(t, gains, out):

@@ -25,16 +25,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import prange
 
-from ..control.units import MODULES
-from ..jit import core_digest, jit, parallel_jit
-from ..layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_NONFINITE, ST_OK
-from ..piece import dispatcher
+from ..control.modules import MODULES
+from ..core.jit import core_digest, jit, parallel_jit
+from ..core.layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_NONFINITE, ST_OK
+from ..core.piece import dispatcher
 from . import monitor, step
 
 
 class Structure(NamedTuple):
-    """Piece codes of one run: its controller (``control/units.py``), plant (``model/plants.py``),
-    reference (``references.py``) and disturbance (``disturbances.py``)."""
+    """Piece codes of one run: its controller (``control/modules.py``), plant (``model/plants.py``),
+    reference (``scenario/references.py``) and disturbance (``scenario/disturbances.py``)."""
 
     controller: int = 0
     plant: int = 0

@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from ..control.funnel import bound_ratio, performance
-from ..jit import jit
-from ..layout import (
+from ..core.jit import jit
+from ..core.layout import (
     DG_ATT,
     DG_BOUND,
     DG_LIMITED,

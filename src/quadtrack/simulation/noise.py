@@ -2,9 +2,9 @@
 (``counter_rng``, stream 0), so a run's noise is a pure function of its seed and the step.
 """
 
-from ..counter_rng import normal_quad
-from ..jit import jit
-from ..layout import N_OBSERVABLE
+from ..core.counter_rng import normal_quad
+from ..core.jit import jit
+from ..core.layout import N_OBSERVABLE
 from ..model import plants
 
 

@@ -1,7 +1,7 @@
 """The recorder: one row of a run's time series (layout R_*, columns ``layout.REC_COLUMNS``)."""
 
-from ..jit import jit
-from ..layout import (
+from ..core.jit import jit
+from ..core.layout import (
     DG_ATT,
     DG_DHAT,
     DG_RHO,

@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..control.units import N_CPARAM
-from ..layout import (
+from ..control.modules import N_CPARAM
+from ..core.layout import (
     M_N_SAMPLES,
     M_T_END,
     M_T_STATUS,
@@ -31,8 +31,8 @@ from ..layout import (
     ST_OK,
     STATUS_NAMES,
 )
-from ..registry import check_structure
 from .kernel import Structure, run_batch
+from .registry import check_structure
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ class SimSettings:
 
 @dataclass(frozen=True, eq=False)
 class RunSpec:
-    """One run in the kernel's terms: structure codes and the numeric arrays (layout.py)."""
+    """One run in the kernel's terms: structure codes and the numeric arrays (core/layout.py)."""
 
     structure: Structure
     plant: np.ndarray  # (N_TRUTH,) truth

@@ -6,8 +6,8 @@ plant does (``plants.observe``). ``history`` (delay + 1, N_OBSERVABLE) keeps the
 observables, row k mod (delay + 1) for step k.
 """
 
-from ..jit import jit
-from ..layout import N_OBSERVABLE
+from ..core.jit import jit
+from ..core.layout import N_OBSERVABLE
 from ..model import plants
 from .noise import measure
 

@@ -23,13 +23,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..disturbances import disturbance, sources
-from ..jit import alive, jit
-from ..layout import N_FUNNEL, N_MEAS, N_OBSERVABLE, N_PLANT_STATE, P_DELAY, ST_NONFINITE, ST_OK
+from ..core.jit import alive, jit
+from ..core.layout import N_FUNNEL, N_MEAS, N_OBSERVABLE, N_PLANT_STATE, P_DELAY, ST_NONFINITE, ST_OK
 from ..model import plants
 from ..model.dynamics import rigid_body
 from ..model.integrator import workspace
-from ..references import reference
+from ..scenario.disturbances import disturbance, sources
+from ..scenario.references import reference
 from . import monitor
 from .recorder import record
 from .sensors import sense, sensed

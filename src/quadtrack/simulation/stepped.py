@@ -22,8 +22,8 @@ The controller contract (``docs/python-api.md``):
 
 import numpy as np
 
-from ..layout import N_DIAG, N_METRIC, N_REC, ST_OK, STATUS_NAMES
-from ..validation import real_array, status_code
+from ..core.layout import N_DIAG, N_METRIC, N_REC, ST_OK, STATUS_NAMES
+from ..core.validation import real_array, status_code
 from . import entry
 from .kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from .run import BatchResult, RunSpec, SimSettings

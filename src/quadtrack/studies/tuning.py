@@ -34,14 +34,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
-from .control.design import Design
-from .control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
-from .jit import core_digest
-from .metrics import TABLE_CHANNELS, run_metrics
-from .output import refuse_link, write_json
+from ..control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
+from ..control.design import Design
+from ..control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
+from ..core.jit import core_digest
+from ..results.output import refuse_link, write_json
+from ..simulation.metrics import TABLE_CHANNELS, run_metrics
+from ..simulation.run import simulate_batch
 from .scenario_sets import ScenarioSet, with_design
-from .simulation.run import simulate_batch
 
 SPACES = {name: r.space for name, r in CONTROLLERS.items()}
 """Controller -> loop -> gain -> search Range (control.ranges.Range): each record's ``space``."""

@@ -9,9 +9,9 @@ its clock, one function for every kind.
 
 import math
 
-from .jit import jit
-from .layout import RP_LOG_AMPLITUDE, RP_LOG_SPEED
-from .piece import Parameter, Piece, Table
+from ..core.jit import jit
+from ..core.layout import RP_LOG_AMPLITUDE, RP_LOG_SPEED
+from ..core.piece import Parameter, Piece, Table
 
 _W5, _W10 = math.pi / 5.0, math.pi / 10.0
 

@@ -28,10 +28,10 @@ import scipy.io
 from numpy.lib import format as npy
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from . import __version__
-from .layout import CHANNELS, REC_COLUMNS
+from .._version import __version__
+from ..core.layout import CHANNELS, REC_COLUMNS
+from ..core.validation import plain_name
 from .output import atomic_path
-from .validation import plain_name
 
 FORMAT = "quadtrack-run/1"
 """Format tag stored in every saved run; the number changes when the layout does."""
@@ -76,16 +76,16 @@ def decimation(samples: int, points: int | None = SAVED_POINTS) -> int:
     return 1 if points is None else max(1, -(-(samples - 1) // points))
 
 
-def from_outcome(scenario: str, controller: str, outcome, points: int | None = None) -> RecordedRun:
-    """The RecordedRun of a study's Outcome (which must have been recorded), decimated to about
+def from_run(scenario: str, controller: str, run, points: int | None = None) -> RecordedRun:
+    """The RecordedRun of a ``quadtrack.Run`` (which must have been recorded), decimated to about
     ``points`` samples (every ``decimation``-th and the last one; None: the full series). The metrics
     are the full run's whatever is kept: the kernel measured every step."""
-    if outcome.series is None:
+    if run.series is None:
         raise ValueError(f"{scenario}/{controller} was run without recording its time series")
-    n = len(outcome.series["t"])
+    n = len(run.series["t"])
     every = decimation(n, points)
     kept = np.unique(np.r_[np.arange(0, n, every), n - 1]) if n and every > 1 else slice(None)
-    design = outcome.config.controller.design()
+    design = run.config.controller.design()
     funnels = design.outer.funnels + design.inner.funnels
     metadata = {
         "format": FORMAT,
@@ -93,15 +93,15 @@ def from_outcome(scenario: str, controller: str, outcome, points: int | None = N
         "controller": controller,
         "scenario": scenario,
         "columns": list(REC_COLUMNS),
-        "config": outcome.config.model_dump(mode="json"),
+        "config": run.config.model_dump(mode="json"),
         "funnel": {c: asdict(f) for c, f in zip(CHANNELS, funnels)},
         "transform": {"outer": design.outer.transform, "inner": design.inner.transform},
         "design": json.loads(json.dumps(asdict(design))),  # its tuples as the lists they reload as
-        "metrics": outcome.metrics,
+        "metrics": run.metrics,
         "decimation": every,
-        **_recorded(outcome.series["t"][kept]),
+        **_recorded(run.series["t"][kept]),
     }
-    return RecordedRun({c: np.ascontiguousarray(outcome.series[c][kept]) for c in REC_COLUMNS}, metadata)
+    return RecordedRun({c: np.ascontiguousarray(run.series[c][kept]) for c in REC_COLUMNS}, metadata)
 
 
 def _recorded(t) -> dict:

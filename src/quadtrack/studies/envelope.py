@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import Config, FieldError, build_spec, check_initial_funnel
-from .metrics import run_metrics
-from .montecarlo import UncertaintyConfig, draw, perturbed
-from .simulation.run import simulate_batch
+from ..config import Config, FieldError, build_spec, check_initial_funnel
+from ..montecarlo import UncertaintyConfig, draw, perturbed
+from ..simulation.metrics import run_metrics
+from ..simulation.run import simulate_batch
 from .tuning import error
 
 

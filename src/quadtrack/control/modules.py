@@ -26,9 +26,9 @@ import types
 
 import numpy as np
 
-from ..jit import jit
-from ..layout import ST_NONFINITE
-from ..piece import Piece, Table, dispatcher
+from ..core.jit import jit
+from ..core.layout import ST_NONFINITE
+from ..core.piece import Piece, Table, dispatcher
 from . import cascade, lqr
 
 

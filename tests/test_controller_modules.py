@@ -1,4 +1,4 @@
-"""Contract tests over every compiled controller of ``control/units.CONTROLLERS``, and the worked example
+"""Contract tests over every compiled controller of ``control/modules.CONTROLLERS``, and the worked example
 of a controller of another shape than the cascade: the compiled LQR (``control/lqr.py``), one module and
 one record, flown by the kernel and from Python without other edits."""
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from quadtrack.config import Config, build_spec
-from quadtrack.control import lqr, units
-from quadtrack.layout import DG_ATT, DG_RHO, N_DIAG, ST_OK
+from quadtrack.control import lqr, modules
+from quadtrack.core.layout import DG_ATT, DG_RHO, N_DIAG, ST_OK
 from quadtrack.simulation import entry
 from quadtrack.simulation.run import SimSettings, simulate_batch
 from quadtrack.simulation.stepped import fly
@@ -20,12 +20,12 @@ SHORT = SimSettings(dt=1e-3, duration=3.0)
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("piece", units.CONTROLLERS.pieces, ids=lambda p: p.name)
+@pytest.mark.parametrize("piece", modules.CONTROLLERS.pieces, ids=lambda p: p.name)
 def test_every_controller_module_keeps_the_contract(piece):
-    module = units.MODULES[piece.code]
+    module = modules.MODULES[piece.code]
     assert piece.doc and module.__doc__
-    assert 0 < module.N_PARAM <= units.N_CPARAM and module.N_CFG <= units.N_CCFG
-    assert module.N_MEMORY <= units.N_CMEMORY and isinstance(module.REPORTS_FUNNEL, bool)
+    assert 0 < module.N_PARAM <= modules.N_CPARAM and module.N_CFG <= modules.N_CCFG
+    assert module.N_MEMORY <= modules.N_CMEMORY and isinstance(module.REPORTS_FUNNEL, bool)
     for name in ("setup", "reset", "step", "workspace"):
         assert callable(getattr(module, name)), name
 
@@ -33,8 +33,8 @@ def test_every_controller_module_keeps_the_contract(piece):
 def _lqr_spec(config=None):
     """A run of ``config`` (the seed's disturbed scenario) with the compiled LQR in the cascade's place."""
     spec = build_spec(config or Config(disturbance={"kind": "seed"}))
-    structure = spec.structure._replace(controller=units.CONTROLLERS.by_name("lqr").code)
-    return dataclasses.replace(spec, structure=structure, params=units.param_row(lqr.gains(spec.model)))
+    structure = spec.structure._replace(controller=modules.CONTROLLERS.by_name("lqr").code)
+    return dataclasses.replace(spec, structure=structure, params=modules.param_row(lqr.gains(spec.model)))
 
 
 class _Compiled:
@@ -42,8 +42,8 @@ class _Compiled:
 
     def __init__(self, spec, dt):
         self.code, self.params, self.model, self.dt = spec.structure.controller, spec.params, spec.model, dt
-        self.funnel, self.reports_funnel = spec.funnel, units.MODULES[self.code].REPORTS_FUNNEL
-        self.cfg, self.state = np.zeros(units.N_CCFG), np.zeros(units.N_CMEMORY)
+        self.funnel, self.reports_funnel = spec.funnel, modules.MODULES[self.code].REPORTS_FUNNEL
+        self.cfg, self.state = np.zeros(modules.N_CCFG), np.zeros(modules.N_CMEMORY)
         self.diagnostics, self.status = np.full(N_DIAG, np.nan), ST_OK
 
     def reset(self, meas, t):
@@ -98,7 +98,7 @@ def test_a_controller_without_its_own_funnel_is_judged_against_the_prescribed_on
 
 def _funnel_rows_as_gains(funnel):
     """The prescribed funnel rows in the gain-row slots ``cascade.funnels`` reads."""
-    from quadtrack import layout as L
+    from quadtrack.core import layout as L
 
     gains = np.zeros((6, L.N_GAIN))
     gains[:, [L.G_RHO0, L.G_RHOINF, L.G_KAPPA, L.G_DPLUS, L.G_DMINUS]] = funnel

@@ -5,14 +5,14 @@ boundary, a code that no piece has (the compiled dispatch functions give NaN for
 kernel cannot raise reliably).
 """
 
-from .control.funnel import TRANSFORMS
-from .control.geometric import ATTITUDES
-from .control.reaching import LAWS
-from .control.units import CONTROLLERS
-from .disturbances import DISTURBANCES
-from .model.plants import PLANTS
-from .piece import Piece, Table
-from .references import REFERENCES
+from ..control.funnel import TRANSFORMS
+from ..control.geometric import ATTITUDES
+from ..control.modules import CONTROLLERS
+from ..control.reaching import LAWS
+from ..core.piece import Piece, Table
+from ..model.plants import PLANTS
+from ..scenario.disturbances import DISTURBANCES
+from ..scenario.references import REFERENCES
 
 TABLES = {table.kind: table for table in (CONTROLLERS, TRANSFORMS, LAWS, REFERENCES, DISTURBANCES, ATTITUDES, PLANTS)}
 """The table of every kind of piece, by kind."""

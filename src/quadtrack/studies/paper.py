@@ -6,7 +6,7 @@ so that x, y, z and psi all start off the reference. ``normal`` has no disturban
 the seed's d_i = sin t + 0.5 cos t exp(-0.001 t) on all six channels.
 """
 
-from .config import Config
+from ..config import Config
 
 SCENARIOS = {
     "normal": {"disturbance": {"kind": "none"}},

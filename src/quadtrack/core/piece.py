@@ -4,7 +4,7 @@ A piece is one compiled function of a kind (error transform, reaching law, refer
 inner-loop attitude error); the kernel chooses it by an integer code through one dispatch function per
 kind. Its record, kept beside the function, is the one place that names it: the code tables, the
 configuration's choices, parameter ranges and defaults, and docs/configuration.md are derived from the
-records. ``quadtrack.registry`` gathers the tables of every kind.
+records. ``quadtrack.simulation.registry`` gathers the tables of every kind.
 """
 
 import inspect

@@ -2,7 +2,7 @@
 
 They call the compiled units of the kernel (``simulation/entry.py``), so a Python loop of
 ``Plant.step`` and ``Controller.step`` is the kernel's run, bit for bit; the same ``Controller`` can be
-handed measurements from another simulator or a vehicle. Arrays follow ``quadtrack.layout``: a
+handed measurements from another simulator or a vehicle. Arrays follow ``quadtrack.core.layout``: a
 measurement is (N_MEAS,) (``measurement`` builds one), a reference (4, 3), rotor thrusts (4,).
 """
 
@@ -12,9 +12,9 @@ import os
 import numpy as np
 
 from .config import Config, build_spec, load
+from .control.modules import N_CCFG, N_CMEMORY
 from .control.presets import PRESETS
-from .control.units import N_CCFG, N_CMEMORY
-from .layout import (
+from .core.layout import (
     MS_EULER,
     MS_EULER_RATE,
     MS_POS,
@@ -26,11 +26,11 @@ from .layout import (
     ST_OK,
     STATUS_NAMES,
 )
+from .core.validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
 from .model.plants import PL_SEED
 from .simulation import entry
 from .simulation.kernel import CODE_REFERENCE
 from .simulation.stepped import world
-from .validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
 
 
 def as_config(config) -> Config:
@@ -70,7 +70,7 @@ class Controller:
     thrust commands (4,) for that instant and advances ``state`` (layout CS_*) by the configuration's
     control period ``dt``. After each step ``diagnostics`` (layout DG_*) holds s, d_hat, the funnel and
     the attitude references, and ``status`` is ST_OK or why the law gave up (the thrusts are then NaN).
-    ``code`` is its compiled controller (``control/units.py``) and ``params`` its parameter row.
+    ``code`` is its compiled controller (``control/modules.py``) and ``params`` its parameter row.
     """
 
     def __init__(self, config="ppstsmc"):

@@ -10,13 +10,13 @@ its draws come from other generators and never repeat a training scenario, which
 
 from dataclasses import dataclass, replace
 
-from .config import build_spec, shared_settings
-from .control import cascade
-from .control.design import Design
-from .control.units import param_row
-from .montecarlo import Plan, StudyConfig, draw, perturbed
-from .scenarios import SCENARIOS, scenario_config
-from .simulation.run import SimSettings
+from ..config import build_spec, shared_settings
+from ..control import cascade
+from ..control.design import Design
+from ..control.modules import param_row
+from ..montecarlo import Plan, StudyConfig, draw, perturbed
+from ..simulation.run import SimSettings
+from .paper import SCENARIOS, scenario_config
 
 
 @dataclass(frozen=True)

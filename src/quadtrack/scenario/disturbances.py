@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from .jit import jit
-from .layout import N_CHANNEL, N_DIST, N_KNOT
-from .piece import Parameter, Piece, Table
+from ..core.jit import jit
+from ..core.layout import N_CHANNEL, N_DIST, N_KNOT
+from ..core.piece import Parameter, Piece, Table
 
 
 @jit

@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from .layout import (
+from ..core.layout import (
     CHANNELS,
     FUNNEL_CLOSED,
     M_E0,
