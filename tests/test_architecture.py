@@ -12,10 +12,12 @@ import pytest
 from quadtrack.config import plant as plant_config
 from quadtrack.config.kinds import choose
 from quadtrack.control import reaching
+from quadtrack.control.cascade_slots import G_R0, N_GAIN
 from quadtrack.control.reaching import LAWS
-from quadtrack.core.layout import G_R0, N_GAIN, N_PLANT, N_PLANT_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW
+from quadtrack.core.layout import N_PLANT, P_ARM, P_FMAX, P_FMIN, P_KYAW
 from quadtrack.core.piece import Table, dispatcher
 from quadtrack.model import plants
+from quadtrack.model.plants import N_PLANT_STATE
 
 ARCHITECTURE = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
 

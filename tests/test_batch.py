@@ -10,6 +10,7 @@ from scipy import stats
 
 from quadtrack.config import build_spec
 from quadtrack.control import cascade
+from quadtrack.control.cascade_slots import G_C1, G_C3, G_C4, G_DMINUS, G_DPLUS, G_LOBS, G_R0, N_GAIN
 from quadtrack.core import layout as L
 from quadtrack.core.counter_rng import normal_quad, philox, polar
 from quadtrack.simulation.metrics import run_metrics
@@ -32,7 +33,7 @@ def _with(spec, **changes):
 
 def _gain(c, slot) -> int:
     """The position of channel c's gain ``slot`` in the cascade's parameter row."""
-    return cascade.CP_GAINS + c * L.N_GAIN + slot
+    return cascade.CP_GAINS + c * N_GAIN + slot
 
 
 @pytest.fixture(scope="module")
@@ -46,8 +47,8 @@ def specs():
         "pid": pid,
         "noisy": dataclasses.replace(ppstsmc, noise=SIGMA, seed=12345),
         "fast_start": _with(seed_funnel, x0=(L.VX, 5.0)),  # runs out of its x funnel
-        "observer_unstable": _with(ppstsmc, params=(_gain(3, L.G_LOBS), 3000.0)),  # L dt = 3: Euler blows up
-        "negative_gain": _with(pid, params=(_gain(3, L.G_R0), -50.0)),  # a roll loop that pushes away
+        "observer_unstable": _with(ppstsmc, params=(_gain(3, G_LOBS), 3000.0)),  # L dt = 3: Euler blows up
+        "negative_gain": _with(pid, params=(_gain(3, G_R0), -50.0)),  # a roll loop that pushes away
         "spinning": _with(pid, x0=(L.DPHI, 900.0)),  # starts just below the rate sanity limit
     }
 
@@ -177,13 +178,13 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     from quadtrack.simulation.kernel import _spread
 
     g = cascade.gain_rows(build_spec(scenario_config("normal")).params)[0].copy()
-    g[L.G_DPLUS], g[L.G_DMINUS] = 0.8, 1.3
+    g[G_DPLUS], g[G_DMINUS] = 0.8, 1.3
     for alpha in (-0.79, -0.3, -1e-9, 0.0, 0.25, 0.25 + 1e-12, 0.4, 1.29):  # 0.25: the centre, lam = 0
         lam, *_, m = funnel.funnel_error_at(alpha * 0.5, 0.1, 0.0, (0.5, -0.2, 0.1), g)
         assert m == pytest.approx(math.expm1(-2 * abs(lam)), rel=1e-12, abs=1e-15)
     lin = g.copy()
-    lin[L.G_C1], lin[L.G_C4] = 0.0, 0.0
-    assert surfaces.surface(0.3, -0.2, lin) == (-0.2 + lin[L.G_C3] * 0.3, lin[L.G_C3])
+    lin[G_C1], lin[G_C4] = 0.0, 0.0
+    assert surfaces.surface(0.3, -0.2, lin) == (-0.2 + lin[G_C3] * 0.3, lin[G_C3])
     for angle in (0.3, -2.0, 3.1):
         for delta in (1e-4, -0.02, 0.029, 0.5, -1.0):
             c, s = add_angle(math.cos(angle), math.sin(angle), delta)

@@ -2,7 +2,6 @@
 of a controller of another shape than the cascade: the compiled LQR (``control/lqr.py``), one module and
 one record, flown by the kernel and from Python without other edits."""
 
-import dataclasses
 import importlib.util
 from pathlib import Path
 
@@ -30,11 +29,15 @@ def test_every_controller_module_keeps_the_contract(piece):
         assert callable(getattr(module, name)), name
 
 
+LQR = {"controller": {"name": "lqr"}, "disturbance": {"kind": "seed"}}
+"""The seed's disturbed scenario flown by the compiled LQR, chosen by its name as any controller is."""
+
+
 def _lqr_spec(config=None):
-    """A run of ``config`` (the seed's disturbed scenario) with the compiled LQR in the cascade's place."""
-    spec = build_spec(config or Config(disturbance={"kind": "seed"}))
-    structure = spec.structure._replace(controller=modules.CONTROLLERS.by_name("lqr").code)
-    return dataclasses.replace(spec, structure=structure, params=modules.param_row(lqr.gains(spec.model)))
+    """A run of ``config`` (default ``LQR``): the configuration builds it on the LQR's own module."""
+    spec = build_spec(config or Config(**LQR))
+    assert spec.structure.controller == modules.CONTROLLERS.by_name("lqr").code
+    return spec
 
 
 class _Compiled:
@@ -78,10 +81,11 @@ def test_the_compiled_lqr_is_the_python_lqr_of_the_example():
     loaded = importlib.util.spec_from_file_location("lqr_example", ROOT / "examples" / "lqr_controller.py")
     example = importlib.util.module_from_spec(loaded)
     loaded.loader.exec_module(example)
-    config = Config(disturbance={"kind": "seed"})
+    config = Config(**LQR)
     spec = _lqr_spec(config)
     compiled = simulate_batch([spec], SHORT, record=(0,)).series(0)
-    python = fly(spec, SHORT, example.HoverLQR(config)).series(0)
+    d = config.controller.design()
+    python = fly(spec, SHORT, example.HoverLQR(config, *lqr.weights(d.outer, d.inner))).series(0)
     for column in ("x", "y", "z", "psi", "F1", "F4"):
         np.testing.assert_allclose(compiled[column], python[column], rtol=0, atol=1e-9)
 
@@ -94,6 +98,49 @@ def test_a_controller_without_its_own_funnel_is_judged_against_the_prescribed_on
     entry.funnel_bounds(SHORT.duration, _funnel_rows_as_gains(spec.funnel), bounds)
     assert series["rho_x"][-1] == pytest.approx(bounds[0, 0], rel=1e-12)
     assert DG_RHO != DG_ATT  # the monitor's reference for phi, theta comes from the LQR's DG_ATT
+
+
+def test_the_lqr_weights_of_the_configuration_reach_its_gains():
+    """``[controller.inner] q_yaw`` is the Q entry of the yaw error: K's yaw row grows with it, the
+    other inputs' rows stay (the yaw decouples from the rest about hover)."""
+    base, stiff = (
+        _lqr_spec(Config(**{**LQR, "controller": {"name": "lqr", "inner": over}})) for over in ({}, {"q_yaw": 1e3})
+    )
+    k, k_stiff = (s.params[: lqr.N_PARAM].reshape(4, 12) for s in (base, stiff))
+    assert abs(k_stiff[3, 5]) > 2 * abs(k[3, 5])
+    np.testing.assert_allclose(k_stiff[:3], k[:3], rtol=1e-9, atol=1e-12)
+
+
+def test_the_lqr_flies_a_monte_carlo_study_by_its_name(tmp_path):
+    """Chosen by ``[controller] name``, the LQR flies the Monte-Carlo engine with no other edit, and its
+    runs are those of the kernel."""
+    from quadtrack.montecarlo import Plan, StudyConfig, read_rows, run_study
+
+    study = StudyConfig.model_validate(
+        {**LQR, "simulation": {"duration": 2.0}, "uncertainty": {"mass_scale": [0.9, 1.1]}}
+    )
+    run_study(Plan({"lqr": study.nominal()}, study.uncertainty, 3, 0), out=tmp_path / "study")
+    rows = read_rows(tmp_path / "study")
+    assert [r["controller"] for r in rows] == ["lqr"] * 3 and all(r["status"] == "ok" for r in rows)
+
+
+def test_the_lqr_flies_the_gymnasium_environment_as_a_quadtrack_controller():
+    """The environment's vehicle flown by ``quadtrack.Controller`` of the LQR (docs/envs.md, "Info")."""
+    pytest.importorskip("gymnasium")
+    import quadtrack
+    from quadtrack.envs import TrackingEnv
+
+    env = TrackingEnv({**LQR, "simulation": {"duration": 1.0}})
+    controller = quadtrack.Controller(env.config.nominal())
+    _, info = env.reset(seed=0)
+    controller.reset(info["measurement"], 0.0)
+    steps, done = 0, False
+    while not done:
+        thrusts = controller.step(info["t"], info["measurement"], info["reference"])
+        _, _, terminated, truncated, info = env.step(env.action_of(thrusts))
+        steps, done = steps + 1, terminated or truncated
+    assert not terminated and steps == env.steps and info["status"] == "ok"
+    assert abs(info["measurement"][0] - info["reference"][0, 0]) < 0.2
 
 
 def _funnel_rows_as_gains(funnel):

@@ -90,7 +90,10 @@ def test_the_records_on_a_range_edge_are_those_named():
 
 @pytest.mark.parametrize("r", RECORDS, ids=NAMES)
 def test_a_record_offers_known_ablations_and_the_observer_one(r):
-    assert "observer" in r.ablations and set(r.ablations) <= set(presets.ABLATIONS)
+    """A cascade controller offers its flight without the observer; a controller of its own module (the
+    LQR) has no cascade ingredient to drop."""
+    cascade = presets.design(r.name).module == "cascade"
+    assert ("observer" in r.ablations) == cascade and set(r.ablations) <= set(presets.ABLATIONS)
     assert len(set(r.ablations)) == len(r.ablations)
 
 

@@ -8,6 +8,21 @@ import pytest
 from quadtrack.api import simulate_grid
 from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade, presets
+from quadtrack.control.cascade_slots import (
+    G_A,
+    G_C1,
+    G_C3,
+    G_C4,
+    G_DMINUS,
+    G_HOLD,
+    G_LOBS,
+    G_R0,
+    G_RHO0,
+    G_START,
+    G_WDECAY,
+    N_GAIN,
+    N_REACH,
+)
 from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.control.design import Design
 from quadtrack.control.geometric import euler_errors, geometric_errors
@@ -26,8 +41,8 @@ ALL = tuple(presets.PRESETS)
 
 
 def _row(*params):
-    g = np.zeros(L.N_GAIN)
-    g[L.G_R0 : L.G_R0 + len(params)] = params
+    g = np.zeros(N_GAIN)
+    g[G_R0 : G_R0 + len(params)] = params
     return g
 
 
@@ -276,12 +291,12 @@ def test_seed_claim_ratios(seed_runs, suffix):
 # --- ablations: exactly one ingredient, read from the assembled configuration -----------------------
 INGREDIENTS = {
     "transform": None,  # structure codes outer_transform, inner_transform
-    "funnel parameters": slice(L.G_RHO0, L.G_DMINUS + 1),
-    "surface": slice(L.G_C1, L.G_A + 1),
-    "reaching law": slice(L.G_R0, L.G_R0 + L.N_REACH),
-    "observer": slice(L.G_LOBS, L.G_LOBS + 1),
-    "funnel options": slice(L.G_START, L.G_WDECAY + 1),
-    "antiwindup": slice(L.G_HOLD, L.G_HOLD + 1),
+    "funnel parameters": slice(G_RHO0, G_DMINUS + 1),
+    "surface": slice(G_C1, G_A + 1),
+    "reaching law": slice(G_R0, G_R0 + N_REACH),
+    "observer": slice(G_LOBS, G_LOBS + 1),
+    "funnel options": slice(G_START, G_WDECAY + 1),
+    "antiwindup": slice(G_HOLD, G_HOLD + 1),
 }
 
 
@@ -332,9 +347,9 @@ def test_ablations_change_the_expected_slots():
     full = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc"})).params)
     surface = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc-surface"})).params)
     expgain = cascade.gain_rows(build_spec(Config(controller={"name": "ppstsmc-expgain"})).params)
-    assert np.all(full[:, L.G_C1] > 0) and np.all(surface[:, [L.G_C1, L.G_C4]] == 0)
-    np.testing.assert_array_equal(surface[:, L.G_C3], full[:, L.G_C3])  # the slope is kept
-    assert np.all(full[:, L.G_R0 + 3] == 1.0) and np.all(expgain[:, L.G_R0 + 3] == 0.0)  # beta
+    assert np.all(full[:, G_C1] > 0) and np.all(surface[:, [G_C1, G_C4]] == 0)
+    np.testing.assert_array_equal(surface[:, G_C3], full[:, G_C3])  # the slope is kept
+    assert np.all(full[:, G_R0 + 3] == 1.0) and np.all(expgain[:, G_R0 + 3] == 0.0)  # beta
 
 
 def test_baselines_share_the_funnel_used_for_monitoring():

@@ -9,10 +9,10 @@ import pytest
 import quadtrack
 from quadtrack.config import build_spec, oscillation_feasibility
 from quadtrack.config.feasibility import DF_C1, predicted_oscillation, sta_limit_cycle
+from quadtrack.control.cascade_slots import G_CLIP
 from quadtrack.control.controllers import PPSTSMC, ROBUST, STA, split_name
 from quadtrack.control.funnel import inverse_transform
 from quadtrack.control.presets import SEED_FUNNELS_INNER, design
-from quadtrack.core.layout import G_CLIP
 from quadtrack.reports import labels
 
 

@@ -23,23 +23,17 @@ import pytest
 import quadtrack
 from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade, command_filter
+from quadtrack.control.cascade_slots import CS_ZOBS, G_KAPPA, G_LOBS, G_RHO0, G_RHOINF, N_GAIN
 from quadtrack.core.angle_sum import add_angle
 from quadtrack.core.layout import (
-    CS_ZOBS,
     DG_DHAT,
-    G_KAPPA,
-    G_LOBS,
-    G_RHO0,
-    G_RHOINF,
     MS_OMEGA,
     MS_R,
     MS_VEL,
     N_DIST,
-    N_GAIN,
     N_MEAS,
     N_NOISE,
     N_OBSERVABLE,
-    N_PLANT_STATE,
     N_REF,
     P_ARM,
     P_FMAX,
@@ -57,6 +51,7 @@ from quadtrack.core.layout import (
     STATE_NAMES,
 )
 from quadtrack.model import attitude
+from quadtrack.model.plants import N_PLANT_STATE
 from quadtrack.scenario.disturbances import SERIES_D, SERIES_N, SERIES_T
 from quadtrack.simulation import entry, registry
 from quadtrack.simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT

@@ -8,8 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from quadtrack.control import funnel, observer, reaching
-from quadtrack.control.surfaces import cosh_terms, surface
-from quadtrack.core.layout import (
+from quadtrack.control.cascade_slots import (
     G_A,
     G_C1,
     G_C2,
@@ -24,6 +23,7 @@ from quadtrack.core.layout import (
     G_RHOINF,
     N_GAIN,
 )
+from quadtrack.control.surfaces import cosh_terms, surface
 from quadtrack.model.allocation import inputs_from_thrusts, mixer, thrusts_from_inputs
 from quadtrack.model.attitude import extract, virtual_inputs
 

@@ -14,10 +14,10 @@ from numba import typeof
 
 from quadtrack.config import build_spec
 from quadtrack.control import cascade
-from quadtrack.core.layout import N_DIAG, N_MEAS, N_METRIC, N_OBSERVABLE, N_PLANT_STATE, N_REC
+from quadtrack.core.layout import N_DIAG, N_MEAS, N_METRIC, N_OBSERVABLE, N_REC
 from quadtrack.model import plants
 from quadtrack.model.dynamics import rigid_body
-from quadtrack.model.integrator import workspace
+from quadtrack.model.plants import N_PLANT_STATE, workspace
 from quadtrack.scenario.disturbances import sources
 from quadtrack.scenario.references import reference
 from quadtrack.simulation import monitor, step

@@ -15,26 +15,15 @@ from pydantic import Field, TypeAdapter, ValidationError
 
 from quadtrack import config as C
 from quadtrack.control import cascade, funnel, geometric, reaching
+from quadtrack.control.cascade_slots import G_DMINUS, G_DPLUS, G_R0, N_GAIN
 from quadtrack.control.funnel import TRANSFORMS
 from quadtrack.control.geometric import ATTITUDES, collective_thrust
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import LAWS
-from quadtrack.core.layout import (
-    G_DMINUS,
-    G_DPLUS,
-    G_R0,
-    M_T_STATUS,
-    N_DIST,
-    N_GAIN,
-    N_MEAS,
-    N_PLANT_STATE,
-    N_REF,
-    N_STATE,
-)
+from quadtrack.core.layout import M_T_STATUS, N_DIST, N_MEAS, N_REF, N_STATE
 from quadtrack.model import seed_plant
 from quadtrack.model.dynamics import attitude_trig, rigid_body
-from quadtrack.model.integrator import workspace
-from quadtrack.model.plants import PLANTS
+from quadtrack.model.plants import N_PLANT_STATE, PLANTS, workspace
 from quadtrack.scenario import disturbances, references
 from quadtrack.scenario.disturbances import DISTURBANCES, sources
 from quadtrack.scenario.references import REFERENCES

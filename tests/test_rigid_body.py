@@ -14,7 +14,6 @@ from quadtrack.core.layout import (
     MS_R,
     N_MEAS,
     N_OBSERVABLE,
-    N_PLANT_STATE,
     N_TRUTH,
     P_AIRSPEED,
     P_ARM,
@@ -28,14 +27,10 @@ from quadtrack.core.layout import (
     P_KH,
     P_KYAW,
     P_KZ,
-    PS_OMEGA,
-    PS_QUAT,
-    PS_ROTOR,
-    PS_ROTOR_TARGET,
-    PS_WIND,
 )
 from quadtrack.model import rotors, wind
-from quadtrack.model.plants import PL_RIGID_BODY, PL_SEED
+from quadtrack.model.plants import N_PLANT_STATE, PL_RIGID_BODY, PL_SEED
+from quadtrack.model.rigid_body_slots import PS_OMEGA, PS_QUAT, PS_ROTOR, PS_ROTOR_TARGET, PS_WIND
 from quadtrack.model.rotation import rotation_from_quaternion
 from quadtrack.model.vehicles import VEHICLES
 from quadtrack.model.wrench import ROTOR_DIR, ROTOR_X, ROTOR_Y, body_wrench

@@ -204,7 +204,9 @@ def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file
 LAG_AWARE = "ppstsmc-lag"
 """The record whose defaults are its tuning on the realistic vehicle (examples/realistic-tuned/), not the
 robust one: it was not tuned on the robust distributions (docs/lag-aware.md)."""
-ROBUST_TUNED = tuple(n for n in CONTROLLERS if n != LAG_AWARE)
+COMPARED = tuple(n for n, r in CONTROLLERS.items() if r.compared)
+"""The controllers tuned by the common procedures (the LQR is not: its record says why)."""
+ROBUST_TUNED = tuple(n for n in COMPARED if n != LAG_AWARE)
 DEFAULTS_FROM = {n: "realistic-tuned" if n == LAG_AWARE else "robust-tuned" for n in CONTROLLERS}
 
 
@@ -220,7 +222,7 @@ def test_the_published_robust_gains_fly_as_they_are(name, folder):
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
 
 
-@pytest.mark.parametrize("name", tuple(CONTROLLERS))
+@pytest.mark.parametrize("name", COMPARED)
 def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
     """examples/realistic-tuned/<controller>.toml (docs/tuning.md): that controller on the realistic seed
     vehicle (rigid body, 15 ms rotor lag, aerodynamics, sensor noise), whose nominal run succeeds."""
@@ -232,7 +234,7 @@ def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
     assert run_metrics(run.metrics[0], int(run.status[0]), settings.dt)["success"]
 
 
-@pytest.mark.parametrize("name", tuple(CONTROLLERS))
+@pytest.mark.parametrize("name", COMPARED)
 def test_the_presets_defaults_are_the_published_robust_gains(name):
     """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (its record's robust gain set;
     ``ppstsmc-lag``'s: examples/realistic-tuned/): the TOML's run without its gain tables is the same run, to

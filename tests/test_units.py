@@ -13,8 +13,9 @@ import pytest
 import quadtrack
 from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade
+from quadtrack.control.cascade_slots import CS_ZOBS, G_LOBS
 from quadtrack.control.presets import PRESETS
-from quadtrack.core.layout import CS_ZOBS, DG_DHAT, G_LOBS, MS_VEL, N_NOISE, ST_FUNNEL_EXIT, ST_OK
+from quadtrack.core.layout import DG_DHAT, MS_VEL, N_NOISE, ST_FUNNEL_EXIT, ST_OK
 from quadtrack.simulation.run import simulate_batch
 from quadtrack.simulation.stepped import fly
 

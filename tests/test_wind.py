@@ -22,21 +22,10 @@ from scipy import signal
 import quadtrack
 from quadtrack.config import Config, build_spec
 from quadtrack.core.counter_rng import normal_quad
-from quadtrack.core.layout import (
-    MS_VEL,
-    N_PLANT_STATE,
-    P_AIRSPEED,
-    P_GRAV,
-    P_GUST_LENGTH,
-    P_GUST_SIGMA,
-    P_MASS,
-    P_WIND,
-    PS_GUST,
-    PS_QUAT,
-    PS_VEL,
-    PS_WIND,
-)
+from quadtrack.core.layout import MS_VEL, P_AIRSPEED, P_GRAV, P_GUST_LENGTH, P_GUST_SIGMA, P_MASS, P_WIND
 from quadtrack.model import dynamics, rigid_body, wind
+from quadtrack.model.plants import N_PLANT_STATE
+from quadtrack.model.rigid_body_slots import PS_GUST, PS_QUAT, PS_VEL, PS_WIND
 
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 DRAG = {**AERO_OFF, "c_d": [0.02, 0.05, 0.1]}

@@ -14,20 +14,9 @@ import numpy as np
 from .config import Config, build_spec, load
 from .control.modules import N_CCFG, N_CMEMORY
 from .control.presets import PRESETS
-from .core.layout import (
-    MS_EULER,
-    MS_EULER_RATE,
-    MS_POS,
-    MS_VEL,
-    N_DIAG,
-    N_MEAS,
-    N_PLANT_STATE,
-    N_STATE,
-    ST_OK,
-    STATUS_NAMES,
-)
+from .core.layout import MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_DIAG, N_MEAS, N_STATE, ST_OK, STATUS_NAMES
 from .core.validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
-from .model.plants import PL_SEED
+from .model.plants import N_PLANT_STATE, PL_SEED
 from .simulation import entry
 from .simulation.kernel import CODE_REFERENCE
 from .simulation.stepped import world

@@ -15,7 +15,7 @@ from .montecarlo import _controllers
 from .progress import Phases
 from .results import add_formats
 
-DEFAULT_CONTROLLERS = ",".join(CONTROLLERS)
+DEFAULT_CONTROLLERS = ",".join(n for n, r in CONTROLLERS.items() if r.compared)
 
 
 def register(sub):

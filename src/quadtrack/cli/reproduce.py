@@ -18,7 +18,7 @@ def _flown() -> tuple:
     """The presets in table order: the bases (those in the seed's tables first, each part by name), then
     each other gain set's bases in that order, then the ablations: the proposed controller's, then each
     baseline's by name."""
-    records = named.CONTROLLERS
+    records = {n: r for n, r in named.CONTROLLERS.items() if r.compared}
     seed = {n for table in SEED_TABLES.values() for n in table}
     bases = sorted(records, key=lambda n: (n not in seed, n))
     sets = dict.fromkeys(s for r in records.values() for s in r.gain_sets if s != named.ROBUST)

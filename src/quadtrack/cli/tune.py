@@ -287,9 +287,11 @@ def _print(console, r: dict) -> None:
         f"objective {s['objective']:.5f}" + (f" (first failure {s['reason']})" if s["reason"] else "")
     )
     for loop, table in r["overrides"].items():
-        flat = {**{f"law_params.{k}": v for k, v in table["law_params"].items()}}
-        flat.update({f"surface.{k}": v for k, v in table["surface"].items()})
-        flat["observer_gain"] = table["observer_gain"]
+        flat = {
+            f"{k}.{sub}" if isinstance(v, dict) else k: x
+            for k, v in table.items()
+            for sub, x in (v.items() if isinstance(v, dict) else [(None, v)])
+        }
         console.print(f"  [controller.{loop}] " + ", ".join(f"{k}={v:.6g}" for k, v in flat.items()), markup=False)
     if "held_out" in r:
         for which, h in r["held_out"].items():

@@ -9,8 +9,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..control import cascade
+from ..control.cascade_slots import G_DMINUS, G_DPLUS, G_RHO0, G_START
 from ..control.funnel import TR_FUNNEL
-from ..control.modules import CASCADE, param_row
+from ..control.modules import CASCADE, CONTROLLERS, param_row
 from ..core import layout as L
 from ..model.plants import PLANTS
 from ..scenario.references import REFERENCES
@@ -35,6 +36,8 @@ def check_rates(controller: ControllerConfig, dt: float) -> None:
     needs L dt < 1, the saturation-aware widening k dt < 1, the command filter wn dt < 0.5
     (``OBSERVER_STEP_LIMIT``, ``FILTER_STEP_LIMIT``)."""
     d = controller.design()
+    if d.module != "cascade":
+        return  # the observer, the widening and the command filter are the cascade's
     for where, loop in (("outer", d.outer), ("inner", d.inner)):
         if not loop.observer_gain * dt < OBSERVER_STEP_LIMIT:
             raise FieldError(
@@ -64,17 +67,18 @@ def build_spec(config: Config) -> RunSpec:
     """The kernel's view of a configuration; ValueError if a piece code of its structure is unknown."""
     d = config.controller.design()
     structure = Structure(
-        controller=CASCADE,
+        controller=CONTROLLERS.by_name(d.module).code,
         plant=PLANTS.by_name(config.plant.kind).code,
         reference=REFERENCES.by_name(config.reference.kind).code,
         disturbance=config.disturbance.piece.code,
     )
     check_structure(structure)
+    model = config.model.resolve(config.plant).belief()
     return RunSpec(
         structure=structure,
         plant=config.plant.array(),
-        model=config.model.resolve(config.plant).belief(),
-        params=param_row(d.params(config.controller.array())),
+        model=model,
+        params=param_row(d.params(config.controller.array(), model)),
         funnel=d.funnel_rows(),
         ref=config.reference.array(),
         dist=config.disturbance.array(),
@@ -105,10 +109,10 @@ def check_initial_funnel(spec: RunSpec) -> None:
     transforms = (p[cascade.CP_OUTER_TRANSFORM],) * 3 + (p[cascade.CP_INNER_TRANSFORM],) * 3
     for c, row in zip((0, 1, 2, 5), (0, 1, 2, 3)):
         g = gains[c]
-        if transforms[c] != TR_FUNNEL or g[L.G_START] > 0.0:
+        if transforms[c] != TR_FUNNEL or g[G_START] > 0.0:
             continue
         x0, x_d = spec.x0[c], r[row, 0]
-        lo, hi = -g[L.G_DPLUS] * g[L.G_RHO0], g[L.G_DMINUS] * g[L.G_RHO0]
+        lo, hi = -g[G_DPLUS] * g[G_RHO0], g[G_DMINUS] * g[G_RHO0]
         if not lo < x0 - x_d < hi:
             name = L.CHANNELS[c]
             field = ("initial", "position", c) if c < 3 else ("initial", "attitude", 2)

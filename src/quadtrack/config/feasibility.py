@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from ..control import cascade
+from ..control.cascade_slots import C_TILT_MAX, G_C1, G_C2, G_C3, G_DMINUS, G_DPLUS, G_R0
 from ..control.funnel import TR_FUNNEL, inverse_transform
 from ..control.modules import CASCADE
 from ..control.reaching import RL_CAPPED_STA, RL_EXP_STA, RL_GSTA
@@ -43,7 +44,7 @@ def tilt_bound(spec: RunSpec) -> float:
     the cascade for every configuration), else no bound below a right angle."""
     if spec.structure.controller != CASCADE:
         return math.pi / 2
-    return float(spec.params[cascade.CP_CTRL + L.C_TILT_MAX])
+    return float(spec.params[cascade.CP_CTRL + C_TILT_MAX])
 
 
 def reference_acceleration(spec: RunSpec, duration: float) -> np.ndarray:
@@ -97,7 +98,7 @@ DF_C1 = 1.1128
 def _sta_gains(law: int, g: np.ndarray):
     """Small-signal gains (k1, k2) of a super-twisting law in Levant's form s' = -k1 |s|^1/2 sign s + v,
     v' = -k2 sign s (its gains at s -> 0), or None for a law that is not a super-twisting one."""
-    p = g[L.G_R0 : L.G_R0 + 3]
+    p = g[G_R0 : G_R0 + 3]
     if law in (RL_EXP_STA, RL_CAPPED_STA):
         return p[1] * p[0], p[2] * p[0] ** 2
     if law == RL_GSTA:
@@ -153,10 +154,10 @@ def predicted_oscillation(spec: RunSpec, dt: float) -> np.ndarray:
         if k is None:
             continue
         a, w = sta_limit_cycle(k[0], k[1], tau, delay)
-        slope = (1.0 + g[L.G_C1] * math.log(g[L.G_C2])) * g[L.G_C3]
+        slope = (1.0 + g[G_C1] * math.log(g[G_C2])) * g[G_C3]
         amp = a / math.hypot(w, slope) if a > 0.0 else 0.0
         if spec.params[cascade.CP_INNER_TRANSFORM] == TR_FUNNEL:
-            amp = spec.funnel[3 + j, L.FN_RHOINF] * inverse_transform(amp, g[L.G_DPLUS], g[L.G_DMINUS])
+            amp = spec.funnel[3 + j, L.FN_RHOINF] * inverse_transform(amp, g[G_DPLUS], g[G_DMINUS])
         out[j] = amp
     return out
 

@@ -5,13 +5,15 @@ disturbances) come from their registry records (``quadtrack.simulation.registry`
 that the kernel can run it (``build.check_rates``, ``build.check_initial_funnel``).
 """
 
+import dataclasses
 import math
 from dataclasses import asdict, replace
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, create_model, field_validator, model_validator
 
+from ..control.cascade_slots import C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, N_CTRL
 from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
@@ -203,16 +205,17 @@ class ControllerConfig(_Section):
 
     def design(self) -> Design:
         base = design(self.name)
-        outer = _loop(base.outer, self.outer, ("x", "y", "z"), "outer")
-        inner = _loop(base.inner, self.inner, ("phi", "theta", "psi"), "inner")
+        build = _loop if base.module == "cascade" else _own_loop
+        outer = build(base.outer, self.outer, ("x", "y", "z"), "outer")
+        inner = build(base.inner, self.inner, ("phi", "theta", "psi"), "inner")
         try:
             return replace(base, outer=outer, inner=inner)
         except ValueError as exc:  # the loops do not fit the preset's structure
             raise FieldError((), str(exc)) from None
 
     def array(self) -> np.ndarray:
-        c = np.zeros(L.N_CTRL)
-        c[L.C_FILTER_WN], c[L.C_UZ_MIN], c[L.C_TILT_MAX] = self.filter_wn, self.uz_min, self.tilt_max
+        c = np.zeros(N_CTRL)
+        c[C_FILTER_WN], c[C_UZ_MIN], c[C_TILT_MAX] = self.filter_wn, self.uz_min, self.tilt_max
         return c
 
 
@@ -223,14 +226,46 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
-def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
-    """The preset loop with the user's overrides merged in and validated."""
+def _loop_dict(base, override: dict, channels, where: str) -> dict:
+    """The preset loop as a dict of the configuration's names (its funnels by channel), its overrides'
+    funnel channels checked."""
     funnels = override.get("funnel")
     for key in funnels if isinstance(funnels, dict) else ():
         if key not in channels:
             raise _unknown((where, "funnel", key), channels, "channel of this loop")
     d = asdict(base)
     d["funnel"] = dict(zip(channels, d.pop("funnels")))
+    return d
+
+
+_OWN_LOOP_MODELS: dict = {}
+
+
+def _own_loop_model(kind: type) -> type[_Section]:
+    """The configuration model of a loop record of another compiled controller than the cascade (a
+    dataclass of positive numbers and its funnels, such as lqr.Translation), made once per record."""
+    if kind not in _OWN_LOOP_MODELS:
+        fields: dict[str, Any] = {f.name: (Real, Field(gt=0)) for f in dataclasses.fields(kind) if f.name != "funnels"}
+        fields["funnel"] = (dict[str, FunnelConfig], ...)
+        _OWN_LOOP_MODELS[kind] = create_model(f"{kind.__name__}Config", __base__=_Section, **fields)
+    return _OWN_LOOP_MODELS[kind]
+
+
+def _own_loop(base, override: dict, channels, where: str):
+    """The preset loop of another compiled controller than the cascade with the user's overrides merged
+    in and validated."""
+    model = _own_loop_model(type(base))
+    with _located((where,), model):
+        merged = model.model_validate(_merge(_loop_dict(base, override, channels, where), override))
+    values = merged.model_dump()
+    rows = values.pop("funnel")
+    funnels = tuple(Funnel(**rows[c]) for c in channels)
+    return type(base)(**values, funnels=funnels)
+
+
+def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
+    """The preset loop with the user's overrides merged in and validated."""
+    d = _loop_dict(base, override, channels, where)
     if override.get("law", base.law) != base.law:
         d["law_params"] = {}
     with _located((where,), LoopConfig):

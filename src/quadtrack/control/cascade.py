@@ -24,6 +24,33 @@ import numpy as np
 
 from ..core.jit import jit
 from ..core.layout import (
+    DG_ATT,
+    DG_BOUND,
+    DG_DHAT,
+    DG_E,
+    DG_LIMITED,
+    DG_REOPEN,
+    DG_RHO,
+    DG_S,
+    DG_U,
+    MS_EULER,
+    MS_R,
+    MS_VEL,
+    N_PLANT,
+    P_ARM,
+    P_FMAX,
+    P_FMIN,
+    P_KYAW,
+    ST_FUNNEL_EXIT,
+    ST_GAIN_OVERFLOW,
+    ST_NONFINITE,
+    ST_OK,
+)
+from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
+from ..model.attitude import extract, virtual_inputs
+from ..model.dynamics import drift, input_gain, rigid_body
+from . import command_filter, observer
+from .cascade_slots import (
     C_FILTER_WN,
     C_TILT_MAX,
     C_UZ_MIN,
@@ -36,15 +63,6 @@ from ..core.layout import (
     CS_WIDE,
     CS_ZLAW,
     CS_ZOBS,
-    DG_ATT,
-    DG_BOUND,
-    DG_DHAT,
-    DG_E,
-    DG_LIMITED,
-    DG_REOPEN,
-    DG_RHO,
-    DG_S,
-    DG_U,
     G_DMINUS,
     G_DPLUS,
     G_HOLD,
@@ -63,27 +81,11 @@ from ..core.layout import (
     K_GIN,
     K_MODEL,
     K_TAN_TILT,
-    MS_EULER,
-    MS_R,
-    MS_VEL,
     N_CSTATE,
     N_CTRL,
     N_GAIN,
     N_KCFG,
-    N_PLANT,
-    P_ARM,
-    P_FMAX,
-    P_FMIN,
-    P_KYAW,
-    ST_FUNNEL_EXIT,
-    ST_GAIN_OVERFLOW,
-    ST_NONFINITE,
-    ST_OK,
 )
-from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
-from ..model.attitude import extract, virtual_inputs
-from ..model.dynamics import drift, input_gain, rigid_body
-from . import command_filter, observer
 from .channel import control
 from .funnel import TR_FUNNEL, bound_ratio, opening_width, performance_from_decay, widened
 from .geometric import attitude_errors, collective_thrust
@@ -101,6 +103,12 @@ N_MEMORY = N_CSTATE
 """Length of the state the cascade carries from step to step (layout CS_*)."""
 REPORTS_FUNNEL = True
 """The cascade reports the funnel each channel's law holds itself to (DG_RHO, DG_BOUND)."""
+
+
+def row(design, ctrl, model) -> np.ndarray:
+    """The parameter row of ``design`` (design.Design: its pieces' codes and gain rows) with the loop
+    settings ``ctrl`` (layout C_*); the belief ``model`` enters at ``setup``."""
+    return pack(tuple(design.codes().values()), ctrl, design.gain_rows())
 
 
 def pack(codes, ctrl, gains) -> np.ndarray:

@@ -41,7 +41,9 @@ more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
+from . import lqr
 from .design import FunnelOptions, Loop, Surface
 from .ranges import KAPPA_MAX, REACHING, STA1, STA2, Range, space
 
@@ -91,7 +93,11 @@ class Named:
     key of ``GAIN_SETS``) -> loop -> gain -> value, ``ROBUST`` the default; ``ablations`` the
     ingredients (presets.ABLATIONS) it is also flown without, as ``<name>-<ingredient>``; ``label`` its
     display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from;
-    ``start`` where the tuner starts (loop -> gain -> value; None: the seed-tuned set, else the default).
+    ``start`` where the tuner starts (loop -> gain -> value; None: the seed-tuned set, else the default);
+    ``inner_loop`` builds the inner loop where it is not ``loop`` (a controller whose loops differ, lqr);
+    ``compared``: whether ``quadtrack reproduce`` and the envelope fly it beside the others by default
+    (False for a controller the common tuning procedure cannot tune; its record says why).
+    The loops' records name the compiled controller that flies them (design.Loop: the cascade).
     """
 
     name: str
@@ -105,6 +111,8 @@ class Named:
     attitude: str = "euler"
     reference: str = ""
     start: dict | None = None
+    inner_loop: Callable | None = None
+    compared: bool = True
 
 
 # --- one loop of each controller from that loop's gains (the names the tuner searches) --------------
@@ -164,6 +172,11 @@ def _se3_loop(g, funnels):
 
 
 # --- the own gains of each search space, per loop (c and L are every controller's: ranges.space) ----
+def _own_loop(kind, g, funnels):
+    """A loop of a compiled controller of its own shape: its record ``kind`` from the gains by name."""
+    return kind(**g, funnels=funnels)
+
+
 def _ppstsmc_space(loop: str) -> dict:
     c4_hi = {"outer": 5.0, "inner": 20.0}[loop]
     return {
@@ -444,6 +457,37 @@ SE3 = Named(
     reference="Lee, Leok, McClamroch, IEEE CDC 2010 (docs/baselines.md)",
 )
 
+LQR = Named(
+    "lqr",
+    "LQR",
+    "#999999",
+    "LQR about hover of the belief with feed-forward, no integral action (control/lqr.py); hand-set weights, "
+    "not compared: without integral action no weights of a 360-evaluation robust search hold the prescribed "
+    "funnel under the disturbance (0/32 training scenarios)",
+    partial(_own_loop, lqr.Translation),
+    {
+        "outer": {"q": Range(1.0, 1e5), "q_rate": Range(0.1, 1e4), "r": Range(1e-2, 1e2)},
+        "inner": {
+            "q": Range(0.1, 1e4),
+            "q_rate": Range(1e-3, 1e2),
+            "r": Range(10.0, 1e5),
+            "q_yaw": Range(0.1, 1e4),
+            "q_yaw_rate": Range(1e-3, 1e2),
+            "r_yaw": Range(10.0, 1e5),
+        },
+    },
+    {
+        ROBUST: {
+            "outer": {"q": 1e3, "q_rate": 100.0, "r": 1.0},
+            "inner": {"q": 10.0, "q_rate": 0.1, "r": 2e3, "q_yaw": 100.0, "q_yaw_rate": 1.0, "r_yaw": 1e3},
+        },
+    },
+    ablations=(),
+    reference="the linear-quadratic regulator about hover (docs/architecture.md, the worked controller example)",
+    inner_loop=partial(_own_loop, lqr.Rotation),
+    compared=False,
+)
+
 
 def table(*records: Named) -> dict:
     """The records by name, in the order given (the order of the presets and of the docs)."""
@@ -454,7 +498,7 @@ def table(*records: Named) -> dict:
     return dict(zip(names, records))
 
 
-CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3, PPSTSMC_LAG)
+CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3, PPSTSMC_LAG, LQR)
 """Base controller name -> its record."""
 
 

@@ -6,11 +6,13 @@ kernel then uses them only to monitor funnel exits, so every controller is judge
 prescribed performance.
 """
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..core.layout import (
+from ..core.layout import N_FUNNEL
+from .cascade_slots import (
     G_A,
     G_C1,
     G_C2,
@@ -30,12 +32,11 @@ from ..core.layout import (
     G_RHOINF,
     G_START,
     G_WDECAY,
-    N_FUNNEL,
     N_GAIN,
 )
-from . import cascade
 from .funnel import TRANSFORM_NAMES
 from .geometric import ATTITUDE_NAMES
+from .modules import CONTROLLERS, MODULES
 from .reaching import PARAMETERS, REACHING_NAMES
 
 
@@ -111,6 +112,15 @@ class Loop:
     observer_gain: float = 0.0  # L; 0 switches the observer off
     funnel_options: FunnelOptions = FunnelOptions()  # the kernel uses them with the funnel transform only
     antiwindup: bool = False  # the law's integral holds while it would push further into saturation
+    MODULE: ClassVar[str] = "cascade"  # the compiled controller that flies it (modules.CONTROLLERS)
+
+    def gains(self) -> dict:
+        """The tuned values by their configuration names (``[controller.outer]``, ``[controller.inner]``)."""
+        return {
+            "law_params": dict(self.law_params),
+            "surface": asdict(self.surface),
+            "observer_gain": self.observer_gain,
+        }
 
     def codes(self):
         return TRANSFORM_NAMES.index(self.transform), REACHING_NAMES.index(self.law)
@@ -146,7 +156,9 @@ class Loop:
 @dataclass(frozen=True)
 class Design:
     """A two-loop controller: its name, its outer and inner loop, and the attitude errors its inner
-    loop acts on (a name of geometric.ATTITUDE_NAMES: per-channel Euler errors or Lee's SO(3) errors)."""
+    loop acts on (a name of geometric.ATTITUDE_NAMES: per-channel Euler errors or Lee's SO(3) errors).
+    The loops are ``Loop`` for the cascade, or the loop records of another compiled controller (such as
+    lqr.Translation and lqr.Rotation); their ``MODULE`` names the controller that flies the design."""
 
     name: str
     outer: Loop
@@ -157,11 +169,18 @@ class Design:
     def __post_init__(self):
         if self.attitude not in ATTITUDE_NAMES:
             raise ValueError(f"attitude must be one of {', '.join(ATTITUDE_NAMES)}, not {self.attitude!r}")
+        if self.outer.MODULE != self.inner.MODULE:
+            raise ValueError(f"the outer loop is {self.outer.MODULE}'s and the inner loop {self.inner.MODULE}'s")
         if self.attitude == "geometric" and self.inner.transform != "raw":
             raise ValueError(
                 "geometric attitude errors need the raw transform in the inner loop "
                 "(the funnel is defined on the Euler-angle errors)"
             )
+
+    @property
+    def module(self) -> str:
+        """The name of the compiled controller that flies it (a record of modules.CONTROLLERS)."""
+        return self.outer.MODULE
 
     def gain_rows(self) -> np.ndarray:
         """The six channels' gain rows (6, N_GAIN), outer loop first."""
@@ -173,9 +192,10 @@ class Design:
         attitude = ATTITUDE_NAMES.index(self.attitude)
         return {"outer_transform": ot, "outer_law": ol, "inner_transform": it, "inner_law": il, "attitude": attitude}
 
-    def params(self, ctrl) -> np.ndarray:
-        """The cascade's parameter row (``cascade.pack``) with the loop settings ``ctrl`` (layout C_*)."""
-        return cascade.pack(tuple(self.codes().values()), ctrl, self.gain_rows())
+    def params(self, ctrl, model) -> np.ndarray:
+        """Its compiled controller's parameter row (that module's ``row``), with the cascade's loop settings
+        ``ctrl`` (layout C_*) on the belief ``model`` (layout P_*)."""
+        return MODULES[CONTROLLERS.by_name(self.module).code].row(self, ctrl, model)
 
     def funnel_rows(self) -> np.ndarray:
         """The prescribed funnel (6, N_FUNNEL) of its six channels, outer loop first: what the monitor

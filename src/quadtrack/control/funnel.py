@@ -8,8 +8,8 @@ real line; a controller that keeps lambda bounded keeps e inside the funnel.
 import math
 
 from ..core.jit import jit
-from ..core.layout import G_CLIP, G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF
 from ..core.piece import Piece, Table
+from .cascade_slots import G_CLIP, G_DMINUS, G_DPLUS, G_KAPPA, G_RHO0, G_RHOINF
 
 
 @jit

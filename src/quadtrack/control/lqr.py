@@ -8,9 +8,15 @@ heading frame, the attitude against the attitude that gives the reference's hori
 the Euler rates), U_ff = (m (g + z_d''), 0, 0, 0), and the rotor thrusts are the belief's allocation
 of U. It has no integral action and no funnel of its own (``REPORTS_FUNNEL`` False): the monitor judges
 it against the run's prescribed funnel.
+
+Its record (``controllers.LQR``) names its weights per loop, ``Translation`` (x, y, z) and ``Rotation``
+(phi, theta, psi), which the tuner searches and the configuration's ``[controller.outer]`` and
+``[controller.inner]`` tables override; ``row`` turns them into the parameter row.
 """
 
 import math
+from dataclasses import asdict, dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -43,13 +49,58 @@ N_MEMORY = 1
 REPORTS_FUNNEL = False
 """The monitor writes the prescribed funnel into the diagnostics."""
 
-Q_DEFAULT = (1e3, 1e3, 1e3, 10.0, 10.0, 100.0, 100.0, 100.0, 100.0, 0.1, 0.1, 1.0)
-"""State weights: position, attitude, velocity, Euler rates."""
-R_DEFAULT = (1.0, 2e3, 2e3, 1e3)
-"""Input weights on U1..U4."""
+
+@dataclass(frozen=True)
+class Translation:
+    """The outer loop's weights: ``q`` on the position errors (1/m^2), ``q_rate`` on the velocity errors
+    ((s/m)^2), ``r`` on U1 (1/N^2); ``funnels`` the three (x, y, z) the monitor judges it against."""
+
+    q: float
+    q_rate: float
+    r: float
+    funnels: tuple
+    MODULE: ClassVar[str] = "lqr"
+    transform: ClassVar[str] = "raw"
+
+    def gains(self) -> dict:
+        """The weights by their configuration names (``[controller.outer]``)."""
+        return {k: v for k, v in asdict(self).items() if k != "funnels"}
 
 
-def gains(model, q=Q_DEFAULT, r=R_DEFAULT) -> np.ndarray:
+@dataclass(frozen=True)
+class Rotation:
+    """The inner loop's weights: ``q``, ``q_rate`` on the roll and pitch errors and rates (1/rad^2,
+    (s/rad)^2), ``r`` on U2 and U3 (1/(N m)^2), and the yaw's own ``q_yaw``, ``q_yaw_rate``, ``r_yaw``
+    (U4); ``funnels`` the three (phi, theta, psi) the monitor judges it against."""
+
+    q: float
+    q_rate: float
+    r: float
+    q_yaw: float
+    q_yaw_rate: float
+    r_yaw: float
+    funnels: tuple
+    MODULE: ClassVar[str] = "lqr"
+    transform: ClassVar[str] = "raw"
+
+    def gains(self) -> dict:
+        """The weights by their configuration names (``[controller.inner]``)."""
+        return {k: v for k, v in asdict(self).items() if k != "funnels"}
+
+
+def weights(outer: Translation, inner: Rotation) -> tuple:
+    """The diagonals of Q (12: position, attitude, velocity, Euler rates) and R (4: U1..U4)."""
+    q = (*(outer.q,) * 3, inner.q, inner.q, inner.q_yaw, *(outer.q_rate,) * 3, inner.q_rate, inner.q_rate)
+    return (*q, inner.q_yaw_rate), (outer.r, inner.r, inner.r, inner.r_yaw)
+
+
+def row(design, ctrl, model) -> np.ndarray:
+    """The parameter row of ``design`` (its loops a ``Translation`` and a ``Rotation``) on the belief
+    ``model``; the cascade's loop settings ``ctrl`` do not apply."""
+    return gains(model, *weights(design.outer, design.inner))
+
+
+def gains(model, q, r) -> np.ndarray:
     """The parameter row (N_PARAM,): K = R^-1 B^T P of the belief ``model`` (layout P_*) linearised about
     hover, P the solution of the continuous algebraic Riccati equation for weights ``q`` (12) and ``r`` (4)."""
     from scipy.linalg import solve_continuous_are

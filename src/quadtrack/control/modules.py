@@ -14,7 +14,9 @@ A compiled controller is a module with the lengths of its three arrays and four 
   ``f_cmd`` (4), diagnostics into ``diag`` (layout DG_*, NaN where it has none), the state advanced to
   t + dt; returns ST_OK or why it gave up;
 - ``workspace(params)``: its scratch arrays for the parameter row ``params``, of any shape (made once
-  per run by the kernel; views of ``params`` made here cost the step nothing).
+  per run by the kernel; views of ``params`` made here cost the step nothing);
+- ``row(design, ctrl, model)`` (Python): the parameter row of a ``design.Design`` whose loops are its
+  own (their ``MODULE`` names it), with the cascade's loop settings ``ctrl``, on the belief ``model``.
 
 The kernel flies each one in its own copy of the run's loop (``simulation/kernel.py``), so its
 arrays can be of its own shapes; the dispatches below, derived from the records, serve Python

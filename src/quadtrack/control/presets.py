@@ -61,7 +61,7 @@ def build(named: Named, gains: dict) -> Design:
     return Design(
         named.name,
         named.loop(gains["outer"], SEED_FUNNELS_OUTER),
-        named.loop(gains["inner"], SEED_FUNNELS_INNER),
+        (named.inner_loop or named.loop)(gains["inner"], SEED_FUNNELS_INNER),
         named.description,
         named.attitude,
     )

@@ -10,8 +10,8 @@ The slot meanings and admissible ranges of each law are in its registry record (
 import math
 
 from ..core.jit import jit
-from ..core.layout import G_R0
 from ..core.piece import Parameter, Piece, Table
+from .cascade_slots import G_R0
 
 # beta sqrt|s| beyond which exp(2 beta sqrt|s|) would come close to overflowing a double (e^709).
 _EXP_ARG_MAX = 300.0

@@ -8,7 +8,7 @@ c1 = c4 = 0 gives the linear surface s = lam' + c3 lam with K = c3; one function
 import math
 
 from ..core.jit import jit
-from ..core.layout import G_A, G_C1, G_C2, G_C3, G_C4
+from .cascade_slots import G_A, G_C1, G_C2, G_C3, G_C4
 
 
 @jit

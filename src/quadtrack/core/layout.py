@@ -11,22 +11,6 @@ VX, VY, VZ, DPHI, DTHETA, DPSI = 6, 7, 8, 9, 10, 11
 N_STATE = 12
 STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "dphi", "dtheta", "dpsi")
 
-# --- seed plant's state: the 12 states above, then the sines and cosines of its attitude ------
-PS_TRIG = N_STATE  # (cos phi, sin phi, cos theta, sin theta, cos psi, sin psi) of the state's attitude
-
-# --- rigid-body plant's state (model/rigid_body.py): the integrated part first, then the held parts ----
-PS_POS, PS_VEL, PS_QUAT, PS_OMEGA = 0, 3, 6, 10  # world position, world velocity, unit quaternion (w, x, y, z)
-# body -> world, body rates
-N_RIGID = PS_OMEGA + 3  # the slots RK4 integrates
-PS_ROTOR = N_RIGID  # rotor speeds (rad/s)
-PS_ROTOR_TARGET = PS_ROTOR + 4  # the speeds the rotors are commanded over the current period
-PS_GUST = PS_ROTOR_TARGET + 4  # Dryden filter states: two per world axis (model/wind.py)
-PS_WIND = PS_GUST + 6  # the wind velocity held over the current period (world, m/s)
-PS_PSI = PS_WIND + 3  # the unwrapped yaw of the last measurement
-N_PLANT_STATE = max(PS_TRIG + 6, PS_PSI + 1)
-N_WORK = max(N_STATE, N_RIGID)
-"""Length of each of the integrators' scratch arrays (``integrator.workspace``), the longest plant's."""
-
 # --- measurement: what a plant hands out and every controller reads (never plant slots) ----------
 # The first 12 slots are the observables in the seed state's order, so noise acts on them alike.
 MS_POS, MS_EULER, MS_VEL, MS_EULER_RATE = 0, 3, 6, 9  # position, ZYX Euler angles, velocity, Euler rates
@@ -61,49 +45,6 @@ N_TRUTH = P_DELAY + 1
 # rho(t) = (rho0 - rhoinf) exp(-kappa t) + rhoinf, -delta_plus rho < e < delta_minus rho (controller-math section 3)
 FN_RHO0, FN_RHOINF, FN_KAPPA, FN_DPLUS, FN_DMINUS = 0, 1, 2, 3, 4
 N_FUNNEL = 5
-
-# --- per-channel controller gains: one row per channel ---------------------------------------
-G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS = 0, 1, 2, 3, 4  # funnel, section 3
-G_C1, G_C2, G_C3, G_C4, G_A = 5, 6, 7, 8, 9  # sliding surface, section 4
-G_R0 = 10  # first of the reaching law's slots, section 5 (meaning per law: control/reaching.py)
-N_REACH = 6
-G_LOBS = G_R0 + N_REACH  # observer gain L, section 7 (0 switches the observer off exactly)
-# funnel options (control/funnel.py, docs/controller-math.md section 9); 0 switches each off exactly
-G_START = G_LOBS + 1  # share |e(0)| / rho(0) of a funnel opened from the first error (0: rho(0) = rho0)
-G_KCHI = G_START + 1  # rate k of the saturation-aware widening's auxiliary system (1/s)
-G_RECOVER = G_KCHI + 1  # share |e| / bound at which the funnel is re-opened from the error
-G_REOPEN = G_RECOVER + 1  # share |e| / bound of a funnel re-opened from the error
-G_WDECAY = G_REOPEN + 1  # decay rate of the width added at the start or at a recovery (1/s)
-G_HOLD = G_WDECAY + 1  # 1: the law's integral holds while it would push further into saturation (anti-windup)
-G_CLIP = G_HOLD + 1  # share of delta at which the funnel transform's alpha = e / rho is clipped (0: no clip)
-N_GAIN = G_CLIP + 1
-
-# --- loop-level controller settings ----------------------------------------------------------
-C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
-C_UZ_MIN = 1  # floor on the vertical virtual input u_z before the thrust extraction (N)
-C_TILT_MAX = 2  # bound on the commanded tilt acos(cos phi_d cos theta_d) (rad)
-N_CTRL = 3
-
-# --- the cascade controller's settings as its step reads them (control/cascade.setup) ----------
-K_CTRL = 0  # the N_CTRL loop settings above
-K_MODEL = K_CTRL + N_CTRL  # the belief's N_PLANT physical parameters
-K_BODY = K_MODEL + N_PLANT  # the belief's dynamics.rigid_body constants (8)
-K_GIN = K_BODY + 8  # input gains 1/m, 1/I of the six channels
-K_DT = K_GIN + 6  # control period (s): the controller's states are stepped by Euler over it
-K_TAN_TILT = K_DT + 1  # tan of the commanded tilt's bound C_TILT_MAX
-N_KCFG = K_TAN_TILT + 1
-
-# --- the cascade controller's state: everything it carries from one step to the next -------------
-CS_ZLAW = 0  # reaching-law states of the six channels (super-twisting integral, PI integrator)
-CS_ZOBS = CS_ZLAW + N_CHANNEL  # disturbance-observer states z of the six channels
-CS_FILTER = CS_ZOBS + N_CHANNEL  # command filter: phi_d, phi_d', theta_d, theta_d'
-CS_T0 = CS_FILTER + 4  # time of the reset: the funnels run on t - t0
-CS_WIDE = CS_T0 + 1  # width added to each funnel when it was opened from the error, at time CS_TWIDE
-CS_TWIDE = CS_WIDE + N_CHANNEL  # time (on the funnels' clock t - t0) at which each width CS_WIDE was added
-CS_CHI = CS_TWIDE + N_CHANNEL  # saturation-aware widening: chi1 of the six channels, then chi2
-CS_DU = CS_CHI + 2 * N_CHANNEL  # the last step's G (u_realised - u_commanded) of the six channels
-CS_OPENED = CS_DU + N_CHANNEL  # 1 once the first step has opened the funnels, else 0
-N_CSTATE = CS_OPENED + 1
 
 # --- a controller's diagnostics of one step (for the monitor, the metrics and the recorder) -------
 DG_S = 0  # sliding variables s of the six channels

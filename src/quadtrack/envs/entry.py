@@ -11,7 +11,7 @@ import numpy as np
 
 from ..core.jit import cached_jit, core_digest
 from ..core.layout import N_DIAG, N_OBSERVABLE, ST_OK
-from ..model.integrator import workspace
+from ..model.plants import workspace
 from ..scenario.references import reference
 from ..simulation import step
 from . import task as T

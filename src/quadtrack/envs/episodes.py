@@ -19,7 +19,6 @@ from ..core.layout import (
     N_MEAS,
     N_NOISE,
     N_OBSERVABLE,
-    N_PLANT_STATE,
     N_TRUTH,
     P_DELAY,
     P_FMAX,
@@ -29,6 +28,7 @@ from ..core.layout import (
     ST_OK,
 )
 from ..core.validation import finite_array, finite_number, real_array
+from ..model.plants import N_PLANT_STATE
 from ..montecarlo import StudyConfig, draw, perturbed
 from ..simulation import entry, step
 from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE

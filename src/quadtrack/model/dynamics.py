@@ -7,22 +7,7 @@ is the seed's model, kept as the default plant.
 import math
 
 from ..core.jit import jit
-from ..core.layout import (
-    DPHI,
-    DPSI,
-    DTHETA,
-    P_GRAV,
-    P_IX,
-    P_IY,
-    P_IZ,
-    P_MASS,
-    PHI,
-    PSI,
-    THETA,
-    VX,
-    VY,
-    VZ,
-)
+from ..core.layout import DPHI, DPSI, DTHETA, P_GRAV, P_IX, P_IY, P_IZ, P_MASS, PHI, PSI, THETA, VX, VY, VZ
 
 
 @jit

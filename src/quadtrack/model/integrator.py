@@ -1,10 +1,8 @@
 """Fixed-step RK4 of the plant with the input held over the step (zero-order hold)."""
 
-import numpy as np
-
 from ..core.angle_sum import add_angle
 from ..core.jit import jit
-from ..core.layout import N_STATE, N_WORK
+from ..core.layout import N_STATE
 from ..scenario.disturbances import disturbance
 from .dynamics import derivative_at
 
@@ -50,17 +48,3 @@ def rk4(x, u, t, h, body, dist_code, dist, src, d, w, trig):
     derivative_at(xs, _stage_trig(trig, k3, h), u, d, body, k4)
     for i in range(N_STATE):
         x[i] += (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-
-
-@jit
-def workspace():
-    """The integrators' scratch, handed to every plant's ``advance``: six arrays of length N_WORK, the
-    longest state any plant integrates (``rk4``'s six)."""
-    return (
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-        np.zeros(N_WORK),
-    )

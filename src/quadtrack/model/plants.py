@@ -9,6 +9,8 @@ run with it ends as non-finite.
 
 import math
 
+import numpy as np
+
 from ..core.jit import jit
 from ..core.piece import Piece, Table, dispatcher
 from . import rigid_body, seed_plant
@@ -92,3 +94,25 @@ measure = dispatcher(_units("measure_state"), _unknown_measure)
 observe = dispatcher(_units("measurement_of"), _unknown_measurement_of)
 """``observe(code, obs, out)``: the measurement (layout MS_*) plant ``code`` hands out for the 12 observables
 ``obs`` (a noisy or delayed copy of its true ones)."""
+
+
+_MODULES = [p.module for p in PLANTS.pieces if p.module is not None]
+N_PLANT_STATE = max(m.N_PS for m in _MODULES)
+"""Length of a run's plant state array: the longest any plant uses (each plant's own slots are beside its
+module: seed_plant.PS_TRIG, rigid_body_slots)."""
+N_WORK = max(m.N_INTEGRATED for m in _MODULES)
+"""Length of each of the integrators' scratch arrays (``workspace``): the longest state any plant integrates."""
+
+
+@jit
+def workspace():
+    """The integrators' scratch, handed to every plant's ``advance``: six arrays of length N_WORK
+    (``integrator.rk4``'s six)."""
+    return (
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+        np.zeros(N_WORK),
+    )

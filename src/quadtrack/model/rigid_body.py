@@ -21,30 +21,11 @@ moved alone follows the seed model exactly (tests/test_rigid_body.py).
 import math
 
 from ..core.jit import jit
-from ..core.layout import (
-    MS_EULER,
-    MS_EULER_RATE,
-    MS_OMEGA,
-    MS_POS,
-    MS_R,
-    MS_VEL,
-    N_OBSERVABLE,
-    N_PLANT_STATE,
-    N_RIGID,
-    P_IX,
-    P_IY,
-    P_IZ,
-    PS_OMEGA,
-    PS_POS,
-    PS_PSI,
-    PS_QUAT,
-    PS_ROTOR,
-    PS_VEL,
-    PS_WIND,
-)
+from ..core.layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_OBSERVABLE, P_IX, P_IY, P_IZ
 from ..scenario.disturbances import disturbance
 from . import rotors, wind
 from .dynamics import attitude_trig
+from .rigid_body_slots import N_PS, N_RIGID, PS_OMEGA, PS_POS, PS_PSI, PS_QUAT, PS_ROTOR, PS_VEL, PS_WIND
 from .rotation import (
     body_rates,
     euler_from_rotation,
@@ -58,6 +39,9 @@ from .rotation import (
 from .seed_plant import rotation_from_trig
 from .wrench import body_wrench
 
+N_INTEGRATED = N_RIGID
+"""The slots its RK4 steps."""
+
 actuate = rotors.actuate
 
 
@@ -65,7 +49,7 @@ actuate = rotors.actuate
 def reset(x0, ps):
     """The state at t = 0 from the 12 seed states ``x0`` (Euler angles and their rates: the body rates are
     W(eta) eta'); the rotors start at their first command (``rotors.NOT_SPINNING``)."""
-    for i in range(N_PLANT_STATE):
+    for i in range(N_PS):
         ps[i] = 0.0
     for i in range(3):
         ps[PS_POS + i] = x0[i]

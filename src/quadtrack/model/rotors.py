@@ -10,8 +10,9 @@ so a weakened rotor gives eta_i of what it is asked.
 import math
 
 from ..core.jit import jit
-from ..core.layout import P_ARM, P_EFF, P_FMAX, P_FMIN, P_KETA, P_KYAW, P_TAU_M, PS_ROTOR, PS_ROTOR_TARGET
+from ..core.layout import P_ARM, P_EFF, P_FMAX, P_FMIN, P_KETA, P_KYAW, P_TAU_M
 from .allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
+from .rigid_body_slots import PS_ROTOR, PS_ROTOR_TARGET
 
 NOT_SPINNING = -1.0
 """Rotor speed of a plant just reset: the first period starts its rotors at their first target (the vehicle

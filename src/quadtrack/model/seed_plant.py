@@ -20,21 +20,18 @@ reads it: it reads the measurement (layout MS_*), which any plant can fill.
 """
 
 from ..core.jit import jit
-from ..core.layout import (
-    MS_EULER_RATE,
-    MS_OMEGA,
-    MS_R,
-    N_OBSERVABLE,
-    N_STATE,
-    P_ARM,
-    P_FMAX,
-    P_FMIN,
-    P_KYAW,
-    PS_TRIG,
-)
+from ..core.layout import MS_EULER_RATE, MS_OMEGA, MS_R, N_OBSERVABLE, N_STATE, P_ARM, P_FMAX, P_FMIN, P_KYAW
 from .allocation import inputs_from_thrusts, limit_thrusts
 from .dynamics import attitude_trig, thrust_direction
 from .integrator import rk4
+
+PS_TRIG = N_STATE
+"""First of (cos phi, sin phi, cos theta, sin theta, cos psi, sin psi) of the state's attitude, after
+the 12 states (layout X ... DPSI)."""
+N_PS = PS_TRIG + 6
+"""Length of its state."""
+N_INTEGRATED = N_STATE
+"""The slots its RK4 steps."""
 
 
 @jit

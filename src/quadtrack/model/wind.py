@@ -13,7 +13,8 @@ import math
 
 from ..core.counter_rng import normal_quad
 from ..core.jit import jit
-from ..core.layout import P_AIRSPEED, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND, PS_GUST, PS_WIND
+from ..core.layout import P_AIRSPEED, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND
+from .rigid_body_slots import PS_GUST, PS_WIND
 
 WIND_STREAM = 1
 """The counter word that separates the wind's draws from the measurement noise's (stream 0)."""

@@ -15,7 +15,7 @@ from ..core.layout import N_OBSERVABLE
 from ..core.validation import NONFINITE_INPUT, first_nonfinite
 from ..model import plants
 from ..model.dynamics import rigid_body
-from ..model.integrator import workspace
+from ..model.plants import workspace
 from ..scenario.disturbances import disturbance, sources
 from ..scenario.references import reference
 from . import monitor, step

@@ -24,10 +24,10 @@ from typing import NamedTuple
 import numpy as np
 
 from ..core.jit import alive, jit
-from ..core.layout import N_FUNNEL, N_MEAS, N_OBSERVABLE, N_PLANT_STATE, P_DELAY, ST_NONFINITE, ST_OK
+from ..core.layout import N_FUNNEL, N_MEAS, N_OBSERVABLE, P_DELAY, ST_NONFINITE, ST_OK
 from ..model import plants
 from ..model.dynamics import rigid_body
-from ..model.integrator import workspace
+from ..model.plants import N_PLANT_STATE, workspace
 from ..scenario.disturbances import disturbance, sources
 from ..scenario.references import reference
 from . import monitor

@@ -137,11 +137,9 @@ def dimension(name: str) -> int:
 
 def overrides(d: Design) -> dict:
     """The ``[controller.outer]`` and ``[controller.inner]`` tables that give a preset the gains of the
-    design ``d`` (the configuration's names: ``law_params``, ``surface``, ``observer_gain``)."""
-    return {
-        loop: {"law_params": dict(lp.law_params), "surface": asdict(lp.surface), "observer_gain": lp.observer_gain}
-        for loop, lp in (("outer", d.outer), ("inner", d.inner))
-    }
+    design ``d`` (the configuration's names: the cascade's ``law_params``, ``surface``, ``observer_gain``;
+    another controller's own, such as the LQR's weights)."""
+    return {"outer": d.outer.gains(), "inner": d.inner.gains()}
 
 
 class Evaluator:
