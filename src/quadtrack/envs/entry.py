@@ -17,7 +17,9 @@ from ..simulation import step
 from . import task as T
 
 
-def _entries(compiled_from):
+def _task(compiled_from):
+    """The task's pieces; ``compiled_from`` (the core's digest) in their closure keys their cache."""
+
     @cached_jit
     def thrust_commands(action, task, f_cmd):
         """``task.thrust_commands``."""
@@ -35,6 +37,12 @@ def _entries(compiled_from):
         """``task.reward``."""
         _ = compiled_from
         return T.reward(meas, r, f, task)
+
+    return thrust_commands, observation, step_reward
+
+
+def _batch(compiled_from):
+    """The vector environment's batch step; ``compiled_from`` (the core's digest) keys its cache."""
 
     @cached_jit
     def step_batch(
@@ -87,7 +95,8 @@ def _entries(compiled_from):
             T.observe(seen[j], r[j], preview, obs[j])
             reward[j] = T.reward(meas[j], r[j], f[j], task) if status[j] == ST_OK else -task[T.TK_PENALTY]
 
-    return thrust_commands, observation, step_reward, step_batch
+    return step_batch
 
 
-thrust_commands, observation, step_reward, step_batch = _entries(core_digest())
+thrust_commands, observation, step_reward = _task(core_digest())
+step_batch = _batch(core_digest())

@@ -45,35 +45,14 @@ def summarize(schema: pa.Schema, column, plan) -> dict:
     for name in plan.controllers:
         mine = pc.equal(controller, name).to_numpy(zero_copy_only=False)
         kept = mine & ~diverged
-        stats: dict[str, dict] = {}
-        for col in numeric:
-            values = column(col).filter(pa.array(kept)).drop_null().to_numpy(zero_copy_only=False).astype(float)
-            values = values[np.isfinite(values)]
-            if values.size == 0:
-                stats[col] = {"mean": None, "median": None, "p5": None, "p95": None, "n": 0}
-                continue
-            lo, hi = np.percentile(values, PERCENTILES)
-            stats[col] = {
-                "mean": float(values.mean()),
-                "median": float(np.median(values)),
-                "p5": float(lo),
-                "p95": float(hi),
-                "n": int(values.size),
-            }
         n = int(mine.sum())
-        statuses, first, counts = np.unique(
-            column("status").filter(pa.array(mine)).to_numpy(zero_copy_only=False),
-            return_index=True,
-            return_counts=True,
-        )
-        order = np.argsort(first)  # in the order of their first run, as the table lists them
         out[name] = {
             "runs": n,
             "success_rate": _count(column("success"), mine) / n,
             "within_budget_rate": _count(column("within_budget"), mine) / n,
             "diverged": n - int(kept.sum()),
-            "statuses": {str(statuses[k]): int(counts[k]) for k in order},
-            "metrics": stats,
+            "statuses": _statuses(column("status"), mine),
+            "metrics": {col: _spread(column(col), kept) for col in numeric},
         }
     return {
         "controllers": out,
@@ -84,6 +63,24 @@ def summarize(schema: pa.Schema, column, plan) -> dict:
         "definitions": {**DEFINITIONS, **SUMMARY_DEFINITIONS},
         "version": __version__,
     }
+
+
+def _spread(values, kept) -> dict:
+    """Mean, median, 5th and 95th percentile and count of the finite ``values`` of the runs ``kept``."""
+    v = values.filter(pa.array(kept)).drop_null().to_numpy(zero_copy_only=False).astype(float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return {"mean": None, "median": None, "p5": None, "p95": None, "n": 0}
+    lo, hi = np.percentile(v, PERCENTILES)
+    return {"mean": float(v.mean()), "median": float(np.median(v)), "p5": float(lo), "p95": float(hi), "n": int(v.size)}
+
+
+def _statuses(status, mine) -> dict:
+    """Status -> count over the runs ``mine``, in the order of their first run, as the table lists them."""
+    names, first, counts = np.unique(
+        status.filter(pa.array(mine)).to_numpy(zero_copy_only=False), return_index=True, return_counts=True
+    )
+    return {str(names[k]): int(counts[k]) for k in np.argsort(first)}
 
 
 def _count(flags, mask) -> int:

@@ -97,28 +97,35 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
             Text(claim_verdict(claims)),
         ]
     for scenario, part in scenarios.items():
-        names = ", ".join(described(c) for c in part["results"])
-        blocks += [
-            Heading(2, f"Scenario: {scenario}", f"scenario-{scenario}"),
-            Text(f"Controllers: {names}."),
-            Table(scenario if seed_tables else "", part["results"]),
-            Text(
-                "Status: "
-                + "; ".join(
-                    f"{label(c)}: {m['status_text']}" + (f" at t = {m['status_time']:.3f} s" if m["diverged"] else "")
-                    for c, m in part["results"].items()
-                )
-                + "."
-            ),
-        ]
-        if seed_tables:
-            blocks.append(Text("Each cell: ours, the seed's published figure in brackets."))
-        blocks += [Picture(_shown(paths), caption) for _, caption, paths in part["figures"]]
-        blocks += [
-            Heading(3, "Saved runs"),
-            Items({f"{c}.{Path(p).suffix[1:]}": str(p) for c, ps in part["runs"].items() for p in ps}, links=True),
-        ]
-    blocks += [
+        blocks += _scenario(scenario, part, seed_tables)
+    return blocks + _settings(settings)
+
+
+def _scenario(scenario: str, part: dict, seed_tables: bool) -> list:
+    """The blocks of one scenario: its controllers, table, statuses, figures and saved runs."""
+    names = ", ".join(described(c) for c in part["results"])
+    statuses = "; ".join(
+        f"{label(c)}: {m['status_text']}" + (f" at t = {m['status_time']:.3f} s" if m["diverged"] else "")
+        for c, m in part["results"].items()
+    )
+    blocks = [
+        Heading(2, f"Scenario: {scenario}", f"scenario-{scenario}"),
+        Text(f"Controllers: {names}."),
+        Table(scenario if seed_tables else "", part["results"]),
+        Text(f"Status: {statuses}."),
+    ]
+    if seed_tables:
+        blocks.append(Text("Each cell: ours, the seed's published figure in brackets."))
+    blocks += [Picture(_shown(paths), caption) for _, caption, paths in part["figures"]]
+    return blocks + [
+        Heading(3, "Saved runs"),
+        Items({f"{c}.{Path(p).suffix[1:]}": str(p) for c, ps in part["runs"].items() for p in ps}, links=True),
+    ]
+
+
+def _settings(settings: dict) -> list:
+    """The blocks of the definitions and of the settings, gains and configurations flown."""
+    blocks = [
         Heading(2, "Definitions", "definitions"),
         Items(DEFINITIONS),
         Heading(2, "Settings", "settings"),
@@ -130,14 +137,13 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
         Heading(3, "Gains flown"),
         Items({key: flown(design) for key, design in settings["designs"].items()}),
     ]
-    blocks += [
+    return blocks + [
         Code(
             f"configuration and design as flown of {key}",
             json.dumps({"configuration": cfg, "design": settings["designs"][key]}, indent=2, sort_keys=True),
         )
         for key, cfg in settings["configs"].items()
     ]
-    return blocks
 
 
 def flown(design: dict) -> str:

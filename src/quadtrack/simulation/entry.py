@@ -22,7 +22,10 @@ from . import monitor, step
 from .sensors import sense
 
 
-def _entries(compiled_from):
+def _scenario_and_controller(compiled_from):
+    """The entry points of the reference, the disturbance, the controller modules and the cascade's funnels;
+    ``compiled_from`` (the core's digest) in their closure keys their cache."""
+
     @cached_jit
     def reference_at(code, t, p, out):
         """``references.reference``: the reference of kind ``code`` at t into ``out`` (4, 3)."""
@@ -62,6 +65,13 @@ def _entries(compiled_from):
         _ = compiled_from
         cascade.funnels(t, gains, out)
 
+    return reference_at, disturbance_at, controller_setup, controller_reset, controller_step, funnel_bounds
+
+
+def _plant(compiled_from):
+    """The entry points of the plants and the sensors; ``compiled_from`` (the
+    core's digest) in their closure keys their cache."""
+
     @cached_jit
     def plant_reset(code, x0, ps, meas):
         """``plants.reset`` and the true measurement of the state it gives."""
@@ -88,6 +98,13 @@ def _entries(compiled_from):
         _ = compiled_from
         sense(code, meas, sigma, seed, k, delay, history, np.zeros(N_OBSERVABLE), out)
 
+    return plant_reset, plant_actuate, plant_advance, sensed_measurement
+
+
+def _monitor(compiled_from):
+    """The entry points of the monitor; ``compiled_from`` (the
+    core's digest) in their closure keys their cache."""
+
     @cached_jit
     def monitor_status(meas):
         """``monitor.state_status``."""
@@ -112,6 +129,13 @@ def _entries(compiled_from):
         """``monitor.finish``."""
         _ = compiled_from
         monitor.finish(m, code, t)
+
+    return monitor_status, monitor_prescribe, monitor_start, monitor_finish
+
+
+def _step(compiled_from):
+    """The entry points of the step's parts (simulation/step.py); ``compiled_from`` (the
+    core's digest) in their closure keys their cache."""
 
     @cached_jit
     def run_world(plant_code, ref_code, dist_code, plant, refp, dist, sigma, seed, dt, nsub):
@@ -149,30 +173,10 @@ def _entries(compiled_from):
         _ = compiled_from
         return step.act(world, vehicle, judge, k, nstep, r, f_cmd, diag, code)
 
-    return (
-        reference_at,
-        disturbance_at,
-        controller_setup,
-        controller_reset,
-        controller_step,
-        funnel_bounds,
-        plant_reset,
-        plant_actuate,
-        plant_advance,
-        sensed_measurement,
-        monitor_status,
-        monitor_prescribe,
-        monitor_start,
-        monitor_finish,
-        run_world,
-        run_vehicle,
-        run_unjudged,
-        run_start,
-        run_perceive,
-        run_act,
-    )
+    return run_world, run_vehicle, run_unjudged, run_start, run_perceive, run_act
 
 
+_DIGEST = core_digest()
 (
     reference_at,
     disturbance_at,
@@ -194,4 +198,4 @@ def _entries(compiled_from):
     run_start,
     run_perceive,
     run_act,
-) = _entries(core_digest())
+) = (*_scenario_and_controller(_DIGEST), *_plant(_DIGEST), *_monitor(_DIGEST), *_step(_DIGEST))

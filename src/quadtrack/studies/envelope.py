@@ -124,22 +124,7 @@ def envelope(configs: dict, axes=AXES, points: int = 13, masses=MASS_SCALES, mas
     """
     first: Config = next(iter(configs.values()))
     settings = first.simulation.settings()
-    grid = len(configs) * len(axes) * points * mass_points
-    if grid > MAX_RUNS:
-        raise FieldError(
-            ("points",),
-            f"too large a grid for one envelope ({grid:,} runs of {len(configs)} controller(s) x {len(axes)} axes "
-            f"x points x mass_points)",
-            points,
-            f"controllers x axes x points x mass_points <= {MAX_RUNS:,}",
-        )
-    if grid * settings.n_steps * settings.n_sub > MAX_PLANT_STEPS:
-        raise FieldError(
-            ("points",),
-            f"too much flight for one envelope ({grid:,} runs of {settings.n_steps:,} steps)",
-            points,
-            f"runs x duration / dt x substeps <= {MAX_PLANT_STEPS:.0e}; fewer points or a shorter run",
-        )
+    _check_size(len(configs) * len(axes) * points * mass_points, len(configs), len(axes), points, settings)
     mass_values = np.linspace(masses[0], masses[1], mass_points)
     offsets = {a.name: a.values(points) for a in axes}
     batch, where = [], []
@@ -166,6 +151,26 @@ def envelope(configs: dict, axes=AXES, points: int = 13, masses=MASS_SCALES, mas
             if m["success"]:
                 err[name][axis][i, j] = error(m)
     return Envelope(tuple(configs), tuple(axes), offsets, mass_values, ok, err)
+
+
+def _check_size(grid: int, controllers: int, axes: int, points: int, settings) -> None:
+    """Refuse, before any run is planned, a grid of more than ``MAX_RUNS`` runs or ``MAX_PLANT_STEPS``
+    plant steps."""
+    if grid > MAX_RUNS:
+        raise FieldError(
+            ("points",),
+            f"too large a grid for one envelope ({grid:,} runs of {controllers} controller(s) x {axes} axes "
+            f"x points x mass_points)",
+            points,
+            f"controllers x axes x points x mass_points <= {MAX_RUNS:,}",
+        )
+    if grid * settings.n_steps * settings.n_sub > MAX_PLANT_STEPS:
+        raise FieldError(
+            ("points",),
+            f"too much flight for one envelope ({grid:,} runs of {settings.n_steps:,} steps)",
+            points,
+            f"runs x duration / dt x substeps <= {MAX_PLANT_STEPS:.0e}; fewer points or a shorter run",
+        )
 
 
 def markdown(env: Envelope) -> str:

@@ -273,7 +273,7 @@ def tune(
         raise ValueError(f"cannot tune {name!r}; tunable controllers: {', '.join(SPACES)}")
     if population < 2 or evaluations < population or evaluations % population:
         raise ValueError(
-            f"evaluations ({evaluations}) must be a positive multiple of the population ({population}), which is >= 2"
+            f"evaluations ({evaluations}) must be a positive multiple of the population ({population}) >= 2"
         )
     evaluate = Evaluator(name, scenarios)
     ident = manifest(name, scenarios, population, seed)
@@ -283,12 +283,7 @@ def tune(
     best_u, best_j, history = None, math.inf, []
     for g in range(evaluations // population):
         x = np.asarray(es.ask())
-        if g < len(saved):
-            if not np.array_equal(x, np.asarray(saved[g]["x"])):
-                raise StateMismatch(f"{state}: generation {g} does not replay (another version of cma or numpy?)")
-            f = saved[g]["f"]
-        else:
-            f = [s.objective for s in evaluate([gains_at(name, u) for u in x])]
+        f = _objectives(g, x, saved, state, lambda x: [s.objective for s in evaluate([gains_at(name, u) for u in x])])
         es.tell(list(x), f)
         done.append({"x": x.tolist(), "f": list(f)})
         if g >= len(saved) and state is not None:
@@ -304,6 +299,16 @@ def tune(
     return TuneResult(
         name, gains, score(metrics, evaluate.names), dict(zip(evaluate.names, metrics)), evaluations, seed, history
     )
+
+
+def _objectives(g: int, x, saved: list, state, fly) -> list:
+    """The objectives of generation ``g``'s candidates ``x``: replayed from ``saved`` (which must have asked
+    the same candidates), else flown by ``fly``."""
+    if g >= len(saved):
+        return fly(x)
+    if not np.array_equal(x, np.asarray(saved[g]["x"])):
+        raise StateMismatch(f"{state}: generation {g} does not replay (another version of cma or numpy?)")
+    return saved[g]["f"]
 
 
 def _load(state, ident: dict) -> list:
