@@ -62,7 +62,7 @@ nav:
       - The baselines: baselines.md
       - Named controllers: controllers.md
       - Definitions and scenarios: definitions.md
-      - Where quadtrack differs from the seed: seed-differences.md
+      - Where quadtrack differs from the paper: paper-differences.md
       - Architecture, units and plug-ins: architecture.md
   - How-to guides:
       - Commands: commands.md
@@ -75,7 +75,7 @@ nav:
       - Development: development.md
       - Mutation testing: mutation-testing.md
   - Results:
-      - The seed's tables: results/seed.md
+      - The paper's tables: results/paper.md
       - The realistic vehicle: results/realistic.md
       - RotorPy, both ways: results/rotorpy.md
       - Monte-Carlo studies: results/montecarlo.md

@@ -37,7 +37,7 @@ def main():
     from quadtrack.simulation.run import simulate
 
     numba.set_num_threads(1)
-    config = quadtrack.load_config({"disturbance": {"kind": "seed"}})
+    config = quadtrack.load_config({"disturbance": {"kind": "paper"}})
     controller, reference = quadtrack.Controller(config), quadtrack.Reference(config)
     meas = quadtrack.Plant(config).reset()
     r = reference(0.0)

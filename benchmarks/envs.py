@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-CONFIG = {"disturbance": {"kind": "seed"}, "uncertainty": {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2]}}
+CONFIG = {"disturbance": {"kind": "paper"}, "uncertainty": {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2]}}
 
 
 def time_steps(env, action, steps: int, repeat: int) -> float:

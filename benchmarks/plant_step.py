@@ -4,7 +4,7 @@ wraps called directly with the same arrays), all in this invocation.
 
     python benchmarks/plant_step.py [--calls 1000] [--repeat 30]
 
-Each repeat starts from the reset plant and steps it ``calls`` times at hover (1 s at the seed's dt,
+Each repeat starts from the reset plant and steps it ``calls`` times at hover (1 s at the paper's dt,
 well before its disturbance drives it out of its limits); the figure is the fastest repeat's.
 """
 
@@ -39,7 +39,7 @@ def main():
     from quadtrack.simulation import entry
 
     numba.set_num_threads(1)
-    plant = quadtrack.Plant(quadtrack.load_config({"disturbance": {"kind": "seed"}}))
+    plant = quadtrack.Plant(quadtrack.load_config({"disturbance": {"kind": "paper"}}))
     hover = np.full(4, plant.config.plant.mass * plant.config.plant.gravity / 4)
 
     def unchecked():  # Plant.step's body without the checks

@@ -1,18 +1,18 @@
-"""Batch throughput of the realistic vehicle against the seed plant, in one process.
+"""Batch throughput of the realistic vehicle against the paper's plant, in one process.
 
     python benchmarks/realistic_plant.py [--runs 400] [--repeat 3] [--threads 2] [--baseline REV [--rounds 2]]
 
-The disturbed seed scenario flown by PID with its seed-tuned gains (the controller that completes it on
+The disturbed seed scenario flown by PID with its paper-tuned gains (the controller that completes it on
 every plant, so every run lasts its 20 s; the robust defaults' PID diverges on the realistic vehicle) at
 1 kHz control with 2 plant sub-steps per period, the plant's mass and inertia drawn within +-20 %, on:
-the seed plant; the rigid body of the realistic seed vehicle (rotor lag, speed limits,
+the paper's plant; the rigid body of the realistic paper vehicle (rotor lag, speed limits,
 aerodynamics, sensor noise: ``scenarios.REALISTIC_PLANT``); the same with Dryden wind and a weakened rotor
-(``examples/montecarlo-realistic.toml``'s plant); and the seed plant with the realistic vehicle's sensor
+(``examples/montecarlo-realistic.toml``'s plant); and the paper's plant with the realistic vehicle's sensor
 noise, which separates the plant's cost from the noise's. Each figure is the median of ``--repeat``
 timings of one compiled batch call, in wall time and in the process's CPU time (control steps per CPU
 second: on a loaded machine the threads wait for a core, which wall time counts and CPU time does not, so
 the CPU figure times the threads is what a quiet machine gives if the threads scale); the ratios to the
-seed plant are measured in the same process, so the machine's load cancels in them. With ``--baseline REV``
+paper plant are measured in the same process, so the machine's load cancels in them. With ``--baseline REV``
 the same figures are measured alternately on this tree and on REV (child processes, ``baseline.py``), and
 the ratios this tree / REV printed per case. Floor: 1.5 M control steps/s on 2 threads for the realistic
 vehicle, judged only when every run lasted its 20 s.
@@ -29,11 +29,11 @@ FLOOR = 1.5e6
 
 
 def controller() -> str:
-    """PID's seed-tuned gains: ``pid-seedtuned``, or ``pid`` in a tree from before the robust defaults (a
+    """PID's paper-tuned gains: ``pid-papertuned``, or ``pid`` in a tree from before the robust defaults (a
     ``--baseline`` revision), where those were its defaults: the same controller either way."""
     from quadtrack.control.presets import PRESETS
 
-    return "pid-seedtuned" if "pid-seedtuned" in PRESETS else "pid"
+    return "pid-papertuned" if "pid-papertuned" in PRESETS else "pid"
 
 
 def plants() -> dict:
@@ -45,15 +45,16 @@ def plants() -> dict:
         "wind": {"mean": [2.0, 0.0, 0.0], "w20": 7.7, "altitude": 10.0, "airspeed": 5.0},
     }
     return {
-        "seed plant": {},
-        "seed plant + the sensor noise": {"sensors": REALISTIC_PLANT["sensors"]},
+        "paper plant": {},
+        "paper plant + the sensor noise": {"sensors": REALISTIC_PLANT["sensors"]},
         "realistic vehicle": REALISTIC_PLANT,
         "realistic + Dryden, weak rotor": windy,
     }
 
 
 def specs(plant: dict, n: int):
-    """``n`` runs of the disturbed seed scenario by seed-tuned PID on ``plant``, 2 sub-steps, mass and inertia drawn."""
+    """``n`` runs of the paper's disturbed scenario by paper-tuned PID on ``plant``, 2 sub-steps, mass and
+    inertia drawn."""
     from quadtrack.config import Config, build_spec
     from quadtrack.core import layout as L
     from quadtrack.studies.paper import scenario_config
@@ -150,7 +151,7 @@ def main():
 
 
 def _print(rates: dict) -> None:
-    seed, seed_cpu = rates["seed plant"]["rate"], rates["seed plant"]["cpu"]
+    seed, seed_cpu = rates["paper plant"]["rate"], rates["paper plant"]["cpu"]
     for name, r in rates.items():
         realistic = name.startswith("realistic")
         verdict = (

@@ -1,10 +1,10 @@
-"""Every tuned quadtrack controller and RotorPy's own SE3Control on RotorPy's vehicle matched to the seed's,
+"""Every tuned quadtrack controller and RotorPy's own SE3Control on RotorPy's vehicle matched to the paper's,
 on one figure-eight, aerodynamics off and on: the RMS position error of each, measured alike.
 
     python benchmarks/rotorpy_comparison.py [--duration 20] [--controllers ppstsmc pid SE3Control ...]
 
 Needs ``pip install 'quadtrack[crosscheck]'`` (rotorpy 3.0.0). The vehicle is
-``quadtrack.adapters.rotorpy.seed_vehicle_params()`` flown by RotorPy's ``Multirotor`` (rotor lag always;
+``quadtrack.adapters.rotorpy.paper_vehicle_params()`` flown by RotorPy's ``Multirotor`` (rotor lag always;
 ``aero`` switches parasitic drag, rotor drag and translational lift) in RotorPy's ``Environment`` at
 1 kHz, the control rate of the presets. The reference is RotorPy's ``TwoDLissajous``: x = sin 0.8t,
 y = 0.5 sin 1.6t, z = 0.5 m, yaw 0; every run starts on it (its position and velocity, level, rotors at
@@ -12,7 +12,7 @@ hover speed). The quadtrack presets fly with their tuned gains through ``adapter
 which gives them the vehicle's mass, inertia, allocation, rotor limits and RotorPy's g = 9.81 as their
 model. RotorPy's SE3Control reads the same parameters: its gains are accelerations per unit error (force
 m (-kp e_x - kd e_v + ...), moment J (-kp_att e_R - kd_att e_w)), so its hummingbird gains carried over
-unchanged are scaled by the mass and inertia ratios and give the seed vehicle the hummingbird's
+unchanged are scaled by the mass and inertia ratios and give the paper's vehicle the hummingbird's
 closed-loop error dynamics. Nothing is retuned for RotorPy.
 
 The metric (``rms_position_error``): sqrt of the mean of |p - p_d|^2 over RotorPy's samples, one per
@@ -95,12 +95,12 @@ def rms_position_error(p, p_d, duration: float) -> tuple:
 
 
 def fly_rotorpy(name: str, aero: bool, duration: float) -> Flight:
-    """Fly controller ``name`` on RotorPy's Multirotor of the seed vehicle along the figure-eight for
+    """Fly controller ``name`` on RotorPy's Multirotor of the paper's vehicle along the figure-eight for
     ``duration`` s, in RotorPy's Environment at SIM_RATE."""
     from rotorpy.environments import Environment
     from rotorpy.vehicles.multirotor import Multirotor
 
-    params = adapter.seed_vehicle_params()
+    params = adapter.paper_vehicle_params()
     trajectory = figure_eight()
     vehicle = Multirotor(params, initial_state=start_on(trajectory, params), aero=aero)
     controller = controller_for(name, params)
@@ -112,14 +112,14 @@ def fly_rotorpy(name: str, aero: bool, duration: float) -> Flight:
 
 
 def quadtrack_config(name: str, aero: bool, duration: float) -> dict:
-    """quadtrack's configuration of the same flight: the seed vehicle as RotorPy's (``plant_section``,
+    """quadtrack's configuration of the same flight: the paper's vehicle as RotorPy's (``plant_section``,
     the rigid body under g = 9.81), the figure-eight, started on it, control at SIM_RATE."""
     flat = figure_eight().update(0.0)
     return {
         # RotorPy's controller flies in the place of the configured one, which then only gives the funnels
         # the monitor holds the run to (every preset has the same ones)
         "controller": {"name": "pid" if name == ROTORPY_SE3 else name},
-        "plant": adapter.plant_section(adapter.seed_vehicle_params(), aero=aero),
+        "plant": adapter.plant_section(adapter.paper_vehicle_params(), aero=aero),
         "reference": {
             "kind": "figure_eight",
             "params": {"ax": FIGURE_EIGHT["A"], "by": FIGURE_EIGHT["B"], "omega": FIGURE_EIGHT["a"], "z0": 0.5},
@@ -139,7 +139,7 @@ def fly_quadtrack(name: str, aero: bool, duration: float) -> Flight:
     if name == ROTORPY_SE3:
         plant = config.model.resolve(config.plant)
         controller = adapter.RotorPyController(
-            controller_for(name, adapter.seed_vehicle_params()), adapter.seed_vehicle_params(), plant.arm, plant.yaw()
+            controller_for(name, adapter.paper_vehicle_params()), adapter.paper_vehicle_params(), plant.arm, plant.yaw()
         )
     run = quadtrack.simulate(config, controller=controller)
     s = run.series
@@ -174,7 +174,7 @@ def cell(f: Flight) -> str:
 
 
 PLANTS = {"RotorPy": fly_rotorpy, "quadtrack": fly_quadtrack}
-"""The simulators of the table, each the seed vehicle (RotorPy's Multirotor, quadtrack's rigid body)."""
+"""The simulators of the table, each the paper's vehicle (RotorPy's Multirotor, quadtrack's rigid body)."""
 
 
 def main():

@@ -16,7 +16,7 @@ import quadtrack
 from quadtrack.control.controllers import CONTROLLERS
 
 # %% the scenario and the controllers: every base preset, the same configuration otherwise
-SCENARIO = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 5.0}}
+SCENARIO = {"disturbance": {"kind": "paper"}, "simulation": {"duration": 5.0}}
 runs = quadtrack.simulate_many([{**SCENARIO, "controller": {"name": name}} for name in CONTROLLERS], record=True)
 
 # %% the table

@@ -15,7 +15,7 @@ import gymnasium as gym
 import quadtrack
 from quadtrack.envs import ENV_ID, PDPolicy  # importing quadtrack.envs registers ENV_ID
 
-CONFIG = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 5.0}, "uncertainty": {"mass_scale": [0.9, 1.1]}}
+CONFIG = {"disturbance": {"kind": "paper"}, "simulation": {"duration": 5.0}, "uncertainty": {"mass_scale": [0.9, 1.1]}}
 
 
 def episode(env, act, seed: int) -> tuple:

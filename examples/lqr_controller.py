@@ -1,16 +1,16 @@
 """A controller of one's own, flown on quadtrack's plant, monitor and metrics without editing the package.
 
-An LQR on the seed model linearised about hover (not a sliding-mode controller): per axis the hover
+An LQR on the paper's model linearised about hover (not a sliding-mode controller): per axis the hover
 dynamics are x'' = g theta, y'' = -g phi, z'' = dU1 / m, phi'' = U2 / Ix, theta'' = U3 / Iy,
 psi'' = U4 / Iz. scipy's continuous Riccati solver gives the gain K; the law is U = U_ff - K e on the
 12 errors (position, attitude against the attitude that gives the reference's acceleration, velocity,
-rates), with U_ff = (m (g + z_d''), 0, 0, 0), and the seed's allocation turns U into rotor thrusts.
+rates), with U_ff = (m (g + z_d''), 0, 0, 0), and the paper's allocation turns U into rotor thrusts.
 
     python examples/lqr_controller.py
 
 It prints the LQR's metrics beside the proposed controller's on the disturbed seed scenario. The weights are
 chosen by hand to stay inside the 15 N rotor budget, not tuned by the search the presets had; with no
-integral action the LQR keeps a steady error under the seed's disturbance.
+integral action the LQR keeps a steady error under the paper's disturbance.
 """
 
 import numpy as np
@@ -59,7 +59,7 @@ class HoverLQR:
 
 
 def main():
-    config = quadtrack.load_config({"disturbance": {"kind": "seed"}})
+    config = quadtrack.load_config({"disturbance": {"kind": "paper"}})
     lqr = quadtrack.simulate(config, controller=HoverLQR(config))
     proposed = quadtrack.simulate(config)
     print(f"{'':10} {'status':8} {'mean |e| x, y, z (m)':28} {'psi (rad)':10} {'peak F (N)':10}")

@@ -19,7 +19,7 @@ import quadtrack
 
 
 def main(out: Path):
-    sections = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 5.0}}
+    sections = {"disturbance": {"kind": "paper"}, "simulation": {"duration": 5.0}}
     config = quadtrack.load_config(sections)
     run = quadtrack.simulate(config)
     print(

@@ -3,7 +3,7 @@ script: its ``# %%`` cells run one by one in Jupyter or VS Code).
 
     python examples/tune_gains.py [OUT_FOLDER]   (the folder is not used: nothing is written)
 
-``quadtrack.studies.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the seed-tuned
+``quadtrack.studies.tuning.tune`` is what ``quadtrack tune`` runs (docs/tuning.md): CMA-ES from the paper-tuned
 gains, every candidate flying every training scenario in one parallel batch, success inside the budget
 (rotor thrust in [0, 15] N, tilt at most 0.6 rad) as a constraint, mean error + CVaR as the objective.
 Here 24 candidates on 8 scenarios drawn from examples/robust-tune.toml, then a held-out test.
@@ -27,7 +27,7 @@ print(f"pid: {dimension('pid')} gains, training scenarios passed {result.score.p
 for loop, gains in result.gains.items():
     print(f"  {loop}: " + ", ".join(f"{g}={v:.4g}" for g, v in gains.items()))
 
-# %% the held-out test: the tuned gains against the start's (the seed-tuned gains)
+# %% the held-out test: the tuned gains against the start's (the paper-tuned gains)
 tuned, start = Evaluator("pid", held_out)([result.gains, START["pid"]])
-for label, s in (("tuned", tuned), ("seed-tuned", start)):
+for label, s in (("tuned", tuned), ("paper-tuned", start)):
     print(f"  held-out, {label} gains: success {s.passed}/{s.scenarios}, mean error {s.mean_error:.4f}")

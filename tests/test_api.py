@@ -13,7 +13,7 @@ from quadtrack.core.layout import REC_COLUMNS
 from quadtrack.results import saved
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-SHORT = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 1.0}}
+SHORT = {"disturbance": {"kind": "paper"}, "simulation": {"duration": 1.0}}
 
 
 def test_the_package_exports_the_documented_api():

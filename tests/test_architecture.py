@@ -59,11 +59,11 @@ def test_a_plant_is_one_module_and_one_record(monkeypatch):
     assert not actuate(piece.code, ps, p, np.full(4, 5.0), f, u)
     assert f.tolist() == [4.0, 5.0, 5.0, 5.0] and u[0] == 19.0
     actuate(0, ps, p, np.full(4, 5.0), f, u)
-    assert f.tolist() == [5.0] * 4  # the seed plant unchanged
+    assert f.tolist() == [5.0] * 4  # the paper's plant unchanged
     for name in ("reset", "advance", "measure_state", "measurement_of"):
-        assert getattr(weak_rotor, name) is getattr(plants.seed_plant, name)
+        assert getattr(weak_rotor, name) is getattr(plants.paper_plant, name)
     scope = dict(vars(plant_config))
     exec(section, scope)
     sections = {**plant_config.PLANT_SECTIONS, "weak_rotor": scope["WeakRotorPlantConfig"]}
-    chosen = choose(sections, "seed", {"kind": "weak_rotor", "rotor_max": 15.0})
+    chosen = choose(sections, "paper", {"kind": "weak_rotor", "rotor_max": 15.0})
     assert chosen.kind == "weak_rotor" and chosen.array()[[P_FMIN, P_FMAX, P_KYAW]].tolist() == [0.0, 15.0, 0.2]

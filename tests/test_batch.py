@@ -40,8 +40,8 @@ def _gain(c, slot) -> int:
 def specs():
     ppstsmc = build_spec(scenario_config("disturbed"))
     seed_funnel = build_spec(scenario_config("disturbed", "ppstsmc-robust"))
-    # the seed-tuned PID: from 900 rad/s of roll its loop passes the rate limit (the robust one's does not)
-    pid = build_spec(scenario_config("disturbed", "pid-seedtuned"))
+    # the paper-tuned PID: from 900 rad/s of roll its loop passes the rate limit (the robust one's does not)
+    pid = build_spec(scenario_config("disturbed", "pid-papertuned"))
     return {
         "ppstsmc": ppstsmc,
         "pid": pid,

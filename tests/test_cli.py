@@ -221,13 +221,13 @@ BAD_INPUTS = [
         "simulation.record_every",
     ),
     (
-        "initial x outside the seed's funnel",
+        "initial x outside the paper's funnel",
         '[controller]\nname = "ppstsmc-robust"\n[initial]\nposition = [1.0, 0.0, 0.0]',
         ["simulate", CONFIG],
         "initial.position[0]",
     ),
     (
-        "initial yaw outside the seed's funnel",
+        "initial yaw outside the paper's funnel",
         '[controller]\nname = "ppstsmc-robust"\n[initial]\nattitude = [0.0, 0.0, 0.6]',
         ["simulate", CONFIG],
         "initial.attitude[2]",
@@ -248,7 +248,7 @@ BAD_INPUTS = [
     ),
     (
         "disturbance field its kind ignores",
-        '[disturbance]\nkind = "seed"\na = 2.0',
+        '[disturbance]\nkind = "paper"\na = 2.0',
         ["simulate", CONFIG],
         "disturbance.a",
     ),
@@ -779,7 +779,7 @@ def test_rotor_max_alone_keeps_the_rotors_from_pushing(tmp_path, monkeypatch, ca
     """rotor_max = 5 N without rotor_min: the floor is 0 N (it was none: the rotors pushed at -2e5 N
     and the state left its sanity limits at 0.3 s)."""
     monkeypatch.chdir(tmp_path)
-    # the seed's funnel (ppstsmc-robust): the robust one widens under saturation and keeps all four at 5 N
+    # the paper's funnel (ppstsmc-robust): the robust one widens under saturation and keeps all four at 5 N
     (tmp_path / CONFIG).write_text(
         '[controller]\nname = "ppstsmc-robust"\n[plant]\nrotor_max = 5.0\n[simulation]\nduration = 0.5\n'
     )
@@ -804,7 +804,7 @@ FAULTS = {
         0.004,
         0.003,
     ),
-    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel (the seed's funnel,
+    # 200 m/s^2 pushing along x: more than the rotors can answer, x leaves its funnel (the paper's funnel,
     # ppstsmc-robust: the robust one re-opens instead of ending the run)
     "funnel_exit": (
         {
@@ -1098,7 +1098,7 @@ def test_the_reproduce_tables_break_no_number_at_80_columns(monkeypatch, capsys)
     assert max(map(len, printed[80].splitlines())) <= 80 < max(map(len, printed[200].splitlines()))
     numbers = {w: sorted(re.findall(r"-?\d+\.\d+", text)) for w, text in printed.items()}
     assert len(numbers[200]) > 300 and numbers[80] == numbers[200]
-    assert "(0.0036)" not in printed[80] and "seed's figure" in printed[80]  # the seed's figures: a row of their own
+    assert "(0.0036)" not in printed[80] and "paper's figure" in printed[80]  # the paper's figures: a row of their own
 
 
 def test_a_cold_kernel_cache_is_announced_on_stderr(tmp_path, monkeypatch, capsys):

@@ -242,8 +242,8 @@ def test_cross_field_rules_name_the_field_and_the_range():
     assert refused({"simulation": {"record_every": 20001}}).startswith(
         "simulation.record_every: longer than the run (got 20001; allowed 1 <= record_every <= duration / dt = 20000)"
     )
-    assert refused({"disturbance": {"kind": "seed", "a": 2.0}}) == (
-        "disturbance.a: is not used by kind = 'seed' (got 2.0; allowed only with kind = 'harmonic')"
+    assert refused({"disturbance": {"kind": "paper", "a": 2.0}}) == (
+        "disturbance.a: is not used by kind = 'paper' (got 2.0; allowed only with kind = 'harmonic')"
     )
     assert refused({"initial": {"position": [0.0, 0.0]}}) == (
         "initial.position: wrong number of elements (got [0.0, 0.0]; allowed 3 numbers)"
@@ -300,12 +300,12 @@ def test_command_filter_must_not_ring_at_the_control_rate():
     "channel,field,index", [("x", "position", 0), ("y", "position", 1), ("z", "position", 2), ("psi", "attitude", 2)]
 )
 def test_the_initial_error_must_start_inside_its_funnel(channel, field, index):
-    """-delta+ rho0 < e(0) < delta- rho0, with the seed reference x_d(0) = y_d(0) = psi_d(0) = 0,
+    """-delta+ rho0 < e(0) < delta- rho0, with the paper's reference x_d(0) = y_d(0) = psi_d(0) = 0,
     z_d(0) = 0.5, and the deltas of each side."""
     loop = "inner" if channel == "psi" else "outer"
     funnel = {"rho0": 1.0, "rhoinf": 0.02, "kappa": 1.0, "delta_plus": 0.5, "delta_minus": 2.0}
     ref = 0.5 if channel == "z" else 0.0
-    # the seed's funnel: one that opens from the error (free_start) admits every start, and so does a
+    # the paper's funnel: one that opens from the error (free_start) admits every start, and so does a
     # loop on the raw error, which is only monitored against its funnel
     base = {"controller": {"name": "ppstsmc-robust", loop: {"funnel": {channel: funnel}}}}
     start = list(C.InitialConfig().model_dump()[field])

@@ -29,8 +29,8 @@ def test_every_controller_module_keeps_the_contract(piece):
         assert callable(getattr(module, name)), name
 
 
-LQR = {"controller": {"name": "lqr"}, "disturbance": {"kind": "seed"}}
-"""The seed's disturbed scenario flown by the compiled LQR, chosen by its name as any controller is."""
+LQR = {"controller": {"name": "lqr"}, "disturbance": {"kind": "paper"}}
+"""The paper's disturbed scenario flown by the compiled LQR, chosen by its name as any controller is."""
 
 
 def _lqr_spec(config=None):

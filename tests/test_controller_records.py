@@ -59,7 +59,7 @@ def test_a_record_has_its_own_label_and_a_valid_colour(r):
 @pytest.mark.parametrize("r", RECORDS, ids=NAMES)
 def test_every_gain_set_fits_the_tuning_space(r):
     """The default set is there, every set is a known one, and per loop its gains are the space's, each
-    inside its closed range. (Four seed-tuned gains sit on a range's edge: eerl's inner c = 200 and
+    inside its closed range. (Four paper-tuned gains sit on a range's edge: eerl's inner c = 200 and
     alpha = 100, ifpprl's outer L = 300 and inner k1 = 0.05; the search was bounded there.)"""
     assert C.ROBUST in r.gain_sets and set(r.gain_sets) <= set(C.GAIN_SETS)
     assert tuple(r.space) == LOOPS
@@ -81,10 +81,10 @@ def test_the_records_on_a_range_edge_are_those_named():
         if v in (r.space[lp][g].lo, r.space[lp][g].hi)
     }
     assert edges == {
-        ("eerl", "seedtuned", "inner", "c"),
-        ("eerl", "seedtuned", "inner", "alpha"),
-        ("ifpprl", "seedtuned", "outer", "L"),
-        ("ifpprl", "seedtuned", "inner", "k1"),
+        ("eerl", "papertuned", "inner", "c"),
+        ("eerl", "papertuned", "inner", "alpha"),
+        ("ifpprl", "papertuned", "outer", "L"),
+        ("ifpprl", "papertuned", "inner", "k1"),
     }
 
 
@@ -99,7 +99,7 @@ def test_a_record_offers_known_ablations_and_the_observer_one(r):
 
 @pytest.fixture(scope="module")
 def short_runs():
-    """Every record with every gain set, FLIGHT s of the seed's normal scenario on the budget's rotors
+    """Every record with every gain set, FLIGHT s of the paper's normal scenario on the budget's rotors
     (the robust sets were tuned there), one batch."""
     base = Config(plant={"rotor_min": presets.ROTOR_BUDGET[0], "rotor_max": presets.ROTOR_BUDGET[1]})
     names = [r.name if s == C.ROBUST else f"{r.name}-{s}" for r in RECORDS for s in r.gain_sets]
@@ -180,7 +180,7 @@ def test_one_record_added_to_the_table_is_a_named_controller():
         "pd-observer": {"color": "#000000", "linestyle": [0, [5, 2]]},
     }
     assert got["space"] == {"outer": ["c", "L", "k"], "inner": ["c", "L", "k"]} and got["dimension"] == 6
-    assert got["start"] == C.SE3.gain_sets[C.ROBUST]  # no seed-tuned set: the search starts at its defaults
+    assert got["start"] == C.SE3.gain_sets[C.ROBUST]  # no paper-tuned set: the search starts at its defaults
     assert got["bases"] == ["eerl", "ifpprl", "ppstsmc", "pd", "pid", "ppstsmc-lag", "se3", "sta"]
     assert got["reproduced"] == ["pd", "pd-observer"] and got["last"] == ["se3-observer", "sta-observer"]
     assert got["status"] == "ok"

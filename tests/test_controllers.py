@@ -29,13 +29,13 @@ from quadtrack.control.geometric import euler_errors, geometric_errors
 from quadtrack.control.reaching import REACHING_NAMES, reaching_law
 from quadtrack.core import layout as L
 from quadtrack.objects import measurement
-from quadtrack.reports.tables import seed_claim
+from quadtrack.reports.tables import paper_claim
 from quadtrack.studies.paper import SCENARIOS, scenario_config
 from quadtrack.studies.tuning import failure
 
 BASES = tuple(CONTROLLERS)
-SEED_TUNED = tuple(n for n in (f"{b}{presets.SEED_TUNED_SUFFIX}" for b in BASES) if n in presets.PRESETS)
-"""The seed-tuned presets: every base that has that gain set (ppstsmc-lag was tuned on the realistic vehicle only)."""
+PAPER_TUNED = tuple(n for n in (f"{b}{presets.PAPER_TUNED_SUFFIX}" for b in BASES) if n in presets.PRESETS)
+"""The paper-tuned presets: every base that has that gain set (ppstsmc-lag was tuned on the realistic vehicle only)."""
 OBSERVERLESS = tuple(n for n in presets.PRESETS if n.endswith("-observer"))
 ALL = tuple(presets.PRESETS)
 
@@ -126,7 +126,7 @@ def _rot(phi, theta, psi):
 def test_se3_matches_an_independent_implementation_of_lee_et_al():
     """se3 without observer, normal scenario, 0.2 s: the kernel's U equals Lee's law written out with
     numpy matrices (PD force, ZYX R_d from the filtered commands, f = F_des . R e3, the SO(3) moment)
-    on the seed plant stepped by RK4, to round-off."""
+    on the paper's plant stepped by RK4, to round-off."""
     d = presets.design("se3-observer")
     co, ko, ci, ki = d.outer.surface.c3, d.outer.law_params["k"], d.inner.surface.c3, d.inner.law_params["k"]
     m, g, inertia, wn, dt, n = 2.0, 9.8, np.array([0.0021, 0.0021, 0.0036]), presets.COMMAND_FILTER_WN, 1e-3, 200
@@ -211,7 +211,7 @@ def test_every_controller_holds_hover_without_disturbance():
 
 @pytest.fixture(scope="module")
 def seed_runs():
-    """Every controller in both seed scenarios (20 s), one batch."""
+    """Every controller in both paper scenarios (20 s), one batch."""
     configs = {s: {n: scenario_config(s, n) for n in ALL} for s in SCENARIOS}
     return {
         s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in simulate_grid(configs, record=False).runs.items()
@@ -220,30 +220,30 @@ def seed_runs():
 
 @pytest.fixture(scope="module")
 def budget_runs():
-    """Every base controller, with either gain set, in both seed scenarios on rotors of the tuning budget."""
+    """Every base controller, with either gain set, in both paper scenarios on rotors of the tuning budget."""
     base = Config(plant={"rotor_min": presets.ROTOR_BUDGET[0], "rotor_max": presets.ROTOR_BUDGET[1]})
-    configs = {s: {n: scenario_config(s, n, base) for n in BASES + SEED_TUNED + OBSERVERLESS} for s in SCENARIOS}
+    configs = {s: {n: scenario_config(s, n, base) for n in BASES + PAPER_TUNED + OBSERVERLESS} for s in SCENARIOS}
     return {
         s: {n: o.metrics for n, o in ctrls.items()} for s, ctrls in simulate_grid(configs, record=False).runs.items()
     }
 
 
 def test_every_controller_tracks_the_seed_trajectory(seed_runs):
-    """The seed's scenarios (unlimited rotors, as in the seed): the seed-tuned controllers track to within
+    """The paper's scenarios (unlimited rotors, as in the paper): the paper-tuned controllers track to within
     about a centimetre, and the proposed controller's ablations never diverge. (The robust defaults were
-    tuned on [0, 15] N rotors; on the seed's unlimited ones IFPRRL's diverge, with its observer or
+    tuned on [0, 15] N rotors; on the paper's unlimited ones IFPRRL's diverge, with its observer or
     without: the README's seed tables. Every default flies on the budget's rotors, below.)"""
     for scenario, results in seed_runs.items():
         for name, m in results.items():
-            if name in SEED_TUNED or name.startswith("ppstsmc-"):
+            if name in PAPER_TUNED or name.startswith("ppstsmc-"):
                 assert m["status"] in ("ok", "funnel_exit"), (scenario, name, m["status"])  # never diverges
-            if name in SEED_TUNED:  # the tuned controllers track to within about a centimetre on average
+            if name in PAPER_TUNED:  # the tuned controllers track to within about a centimetre on average
                 assert m["status"] == "ok", (scenario, name)
                 assert max(m["mean_abs_error"][c] for c in ("x", "y", "z", "psi")) < 0.02, (scenario, name)
 
 
 def test_every_default_tracks_the_seed_trajectory_on_the_budgets_rotors(budget_runs):
-    """On the [0, 15] N rotors they were tuned on, every base controller succeeds in both seed scenarios
+    """On the [0, 15] N rotors they were tuned on, every base controller succeeds in both paper scenarios
     with either gain set and tracks to within about a centimetre; without its observer each baseline
     still flies to the end within 6 cm."""
     for scenario, results in budget_runs.items():
@@ -257,26 +257,26 @@ def test_every_default_tracks_the_seed_trajectory_on_the_budgets_rotors(budget_r
 
 
 def test_seed_tuned_gains_respect_the_shared_budget(seed_runs):
-    """Every base controller's seed-tuned gains meet the budget they were tuned under, in both seed
+    """Every base controller's paper-tuned gains meet the budget they were tuned under, in both seed
     scenarios (unlimited rotors)."""
-    for name in SEED_TUNED:
+    for name in PAPER_TUNED:
         for s in SCENARIOS:
             assert failure(seed_runs[s][name]) == "", (name, s)
 
 
 def test_robust_defaults_respect_the_shared_budget_on_its_rotors(budget_runs):
     """Every base controller's robust default gains keep the budget (success, tilt at most 0.6 rad) in
-    both seed scenarios on the [0, 15] N rotors of their tuning."""
+    both paper scenarios on the [0, 15] N rotors of their tuning."""
     for name in BASES:
         for s in SCENARIOS:
             assert failure(budget_runs[s][name]) == "", (name, s)
 
 
-@pytest.mark.parametrize("suffix", ["", presets.SEED_TUNED_SUFFIX])
+@pytest.mark.parametrize("suffix", ["", presets.PAPER_TUNED_SUFFIX])
 def test_seed_claim_ratios(seed_runs, suffix):
     """Each gain set's baselines are compared with the proposed controller of the same gain set."""
     normal = seed_runs["normal"]
-    claim = seed_claim(normal)
+    claim = paper_claim(normal)
     for name in (f"eerl{suffix}", f"ifpprl{suffix}"):
         r = claim[name]["ratios"]
         proposed = normal[f"ppstsmc{suffix}"]
@@ -362,7 +362,7 @@ def test_baselines_share_the_funnel_used_for_monitoring():
 
 
 def test_a_baseline_that_never_rises_loses_that_column_of_the_seed_claim():
-    from quadtrack.reports.tables import seed_claim
+    from quadtrack.reports.tables import paper_claim
 
     def metrics(err, rise_min, rise_max, never=()):
         return {
@@ -371,7 +371,7 @@ def test_a_baseline_that_never_rises_loses_that_column_of_the_seed_claim():
             "rise_time": {"min": rise_min, "max": rise_max, "never": list(never)},
         }
 
-    claim = seed_claim(
+    claim = paper_claim(
         {
             "ppstsmc": metrics(0.001, 0.05, 0.5),
             "eerl": metrics(0.002, 0.1, None, ["psi"]),

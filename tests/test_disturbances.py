@@ -147,8 +147,8 @@ def test_a_relative_csv_path_is_taken_from_the_configuration_file_s_folder(tmp_p
         ),
         ({"kind": "chirp", "duration": 0}, "disturbance.duration: out of range (got 0; allowed duration > 0)"),
         (
-            {"kind": "seed", "a": 2},
-            "disturbance.a: is not used by kind = 'seed' (got 2.0; allowed only with kind = 'harmonic')",
+            {"kind": "paper", "a": 2},
+            "disturbance.a: is not used by kind = 'paper' (got 2.0; allowed only with kind = 'harmonic')",
         ),
         ({"kind": "step", "f0": 1}, "disturbance.f0: unknown key (allowed kind, channels, amplitude, t_on, t_off)"),
     ],
@@ -205,10 +205,10 @@ def test_the_disturbance_draws_of_a_study_vary_the_harmonic_kinds_only():
     from quadtrack.montecarlo import StudyConfig
 
     study = {"uncertainty": {"disturbance_amplitude_scale": [0.5, 1.5]}}
-    assert StudyConfig.model_validate({**study, "disturbance": {"kind": "seed"}}).disturbance.kind == "seed"
+    assert StudyConfig.model_validate({**study, "disturbance": {"kind": "paper"}}).disturbance.kind == "paper"
     with pytest.raises(ValidationError) as exc:
         StudyConfig.model_validate({**study, "disturbance": {"kind": "step", "amplitude": 1.0}})
     assert C.explain(exc.value) == (
         "uncertainty.disturbance_amplitude_scale: varies the harmonic disturbance, not kind = 'step' "
-        "(got (0.5, 1.5); allowed only with [disturbance] kind = 'seed' or 'harmonic')"
+        "(got (0.5, 1.5); allowed only with [disturbance] kind = 'paper' or 'harmonic')"
     )

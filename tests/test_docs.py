@@ -75,7 +75,7 @@ def _doc() -> str:
         "",
         "A configuration is a TOML file for `quadtrack simulate` and `quadtrack montecarlo` (which adds an",
         "`[uncertainty]` section, see `examples/montecarlo.toml`). Every key may be left out: the defaults",
-        "are the seed's normal scenario (no disturbance) flown by the proposed controller. An unknown key, a value",
+        "are the paper's normal scenario (no disturbance) flown by the proposed controller. An unknown key, a value",
         "out of its range, a wrong type, NaN or infinity is refused with one line naming the field",
         "([bad-inputs.md](bad-inputs.md)).",
         "",
@@ -130,7 +130,7 @@ def _plant() -> list:
     for key in ("mass", "ix", "iy", "iz", "arm"):
         out.append(f"| `{key}` | " + " | ".join(f"{VEHICLES[n][key]:g}" for n in names) + " |")
     for table in ("rotors", "aero"):
-        for key in VEHICLES["seed"][table]:
+        for key in VEHICLES["paper"][table]:
             cells = [VEHICLES[n][table][key] for n in names]
             text = [", ".join(f"{v:g}" for v in c) if isinstance(c, tuple) else f"{c:g}" for c in cells]
             out.append(f"| `{table}.{key}` | " + " | ".join(text) + " |")
@@ -143,7 +143,7 @@ CHOSEN_BY = {
     "error transform": "`transform` of `[controller.outer]` and `[controller.inner]`",
     "reaching law": "`law` of `[controller.outer]` and `[controller.inner]`, its parameters in `law_params`",
     "reference": "`kind` of `[reference]`, its parameters in `params`",
-    "disturbance": '`kind` of `[disturbance]` (`"seed"` and `"none"` are rows of the harmonic piece), its '
+    "disturbance": '`kind` of `[disturbance]` (`"paper"` and `"none"` are rows of the harmonic piece), its '
     "parameters as keys of `[disturbance]`",
     "attitude error": "the preset (`attitude` of its design)",
     "plant": "`kind` of `[plant]`, its parameters in `[plant]` and its tables",
@@ -190,7 +190,7 @@ def _pieces() -> list:
 def _controller() -> list:
     out = [
         "`name` is one of the presets. The base controllers and their ablations fly the robust default gains,",
-        "`<base>-seedtuned` the seed-tuned ones (both in the controller's record in",
+        "`<base>-papertuned` the paper-tuned ones (both in the controller's record in",
         "src/quadtrack/control/controllers.py, listed in [controllers.md](controllers.md); docs/tuning.md):",
         "",
         "| preset | what it is |",

@@ -14,7 +14,7 @@ from quadtrack.simulation.run import simulate
 from quadtrack.studies.envelope import AXES, Axis, envelope, markdown
 from quadtrack.studies.tuning import error
 
-SHORT = {"simulation": {"duration": 0.5}, "plant": {"rotor_max": 15.0}, "disturbance": {"kind": "seed"}}
+SHORT = {"simulation": {"duration": 0.5}, "plant": {"rotor_max": 15.0}, "disturbance": {"kind": "paper"}}
 
 
 def _config(name, **changes):
@@ -50,7 +50,7 @@ def test_a_cell_is_the_run_of_its_start_and_mass(name):
 
 def test_the_envelope_command_writes_heat_maps_and_a_table(tmp_path):
     path = tmp_path / "short.toml"
-    path.write_text('[simulation]\nduration = 0.5\n[plant]\nrotor_max = 15.0\n[disturbance]\nkind = "seed"\n')
+    path.write_text('[simulation]\nduration = 0.5\n[plant]\nrotor_max = 15.0\n[disturbance]\nkind = "paper"\n')
     out = tmp_path / "env"
     argv = [
         "envelope",
@@ -77,7 +77,7 @@ def test_the_envelope_command_writes_heat_maps_and_a_table(tmp_path):
 
 
 def test_starts_outside_a_funnel_the_law_needs_are_not_flown_nor_counted():
-    name = "ppstsmc-robust"  # the seed's funnel: x0 = 0.2 -+ 0.95 starts outside rho0 = 0.7
+    name = "ppstsmc-robust"  # the paper's funnel: x0 = 0.2 -+ 0.95 starts outside rho0 = 0.7
     env = envelope({name: _config(name)}, (Axis("x", ("dx0",), 0.95, "m"),), points=3, mass_points=2)
     ok = env.success[name]["x"]
     assert np.isnan(ok[:, [0, 2]]).all() and np.isfinite(ok[:, 1]).all()

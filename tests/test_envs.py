@@ -19,7 +19,7 @@ from quadtrack.montecarlo import draw  # noqa: E402
 
 HOVER = {"reference": {"kind": "hover", "params": {"z": 1.0}}, "simulation": {"duration": 3.0}}
 UNCERTAIN = {
-    "disturbance": {"kind": "seed"},
+    "disturbance": {"kind": "paper"},
     "simulation": {"duration": 0.02},
     "uncertainty": {
         "mass_scale": [0.8, 1.2],
@@ -198,7 +198,7 @@ def test_a_run_shows_its_status_metrics_and_figure_in_a_notebook():
     assert f"{run.metrics['mean_abs_error']['z']:.4f}" in page and f"{run.metrics['peak_tilt']:.3f}" in page
     bare = quadtrack.simulate({"simulation": {"duration": 0.5}}, record=False)._repr_html_()
     assert "<img" not in bare and f"{run.metrics['mean_abs_error']['x']:.4f}" in bare
-    # too heavy for its rotors: the seed's funnel (ppstsmc-robust) ends the run at its exit
+    # too heavy for its rotors: the paper's funnel (ppstsmc-robust) ends the run at its exit
     heavy = {"simulation": {"duration": 0.5}, "plant": {"mass": 8.0, "rotor_max": 4.0}}
     diverged = quadtrack.simulate({**heavy, "controller": {"name": "ppstsmc-robust"}})
     assert diverged.status != "ok" and f"status <b>{diverged.status} at t = " in diverged._repr_html_()

@@ -49,7 +49,7 @@ def history_in(text: str) -> list:
         "measured on the robust-funnel branch",
         "a branch of the project",
         "the previous version's table",
-        "with the seed-tuned gains (the defaults then)",
+        "with the paper-tuned gains (the defaults then)",
         "measured before they became the defaults",
     ],
 )

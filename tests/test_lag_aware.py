@@ -12,7 +12,7 @@ from quadtrack.config.feasibility import DF_C1, predicted_oscillation, sta_limit
 from quadtrack.control.cascade_slots import G_CLIP
 from quadtrack.control.controllers import PPSTSMC, ROBUST, STA, split_name
 from quadtrack.control.funnel import inverse_transform
-from quadtrack.control.presets import SEED_FUNNELS_INNER, design
+from quadtrack.control.presets import PAPER_FUNNELS_INNER, design
 from quadtrack.reports import labels
 
 
@@ -58,7 +58,7 @@ def test_the_predicted_oscillation_under_the_funnel_is_a_share_of_rho_inf():
     inner = PPSTSMC.gain_sets[ROBUST]["inner"]
     a, w = sta_limit_cycle(inner["kp1"], inner["kp2"], 0.03, 0.5 * dt)
     lam = a / math.hypot(w, inner["c"])
-    rho_inf = [f.rhoinf for f in SEED_FUNNELS_INNER]
+    rho_inf = [f.rhoinf for f in PAPER_FUNNELS_INNER]
     expected = [r * inverse_transform(lam, 1.0, 1.0) for r in rho_inf]
     assert list(predicted_oscillation(spec, dt)) == pytest.approx(expected, rel=1e-12)
 
@@ -79,7 +79,7 @@ def test_a_base_whose_name_holds_a_dash_is_labelled_and_split():
     assert split_name("lqr-x") == ("lqr", "x")  # no base: the first part
     assert labels.label("ppstsmc-lag") == "Proposed, lag-aware"
     assert labels.label("ppstsmc-lag-cap") == f"Proposed, lag-aware{labels.VARIANT_SEPARATOR}cap"
-    assert labels.label("ppstsmc-seedtuned") == "Proposed (seed-tuned)"
+    assert labels.label("ppstsmc-papertuned") == "Proposed (paper-tuned)"
 
 
 def test_the_faithful_proposed_controller_keeps_the_uncapped_law_and_no_clip():

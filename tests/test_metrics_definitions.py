@@ -13,16 +13,16 @@ from quadtrack.core.layout import CHANNELS, DG_ATT, DG_DHAT, DG_RHO, DG_S, FUNNE
 
 PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")
 # rotor limits (N; hover takes 4.9 N a rotor): at 12 N the start transient clips some rotors; at 6 and 7 N
-# the seed-tuned PID and super-twisting baseline, which do not stop at a funnel exit, leave their funnels
+# the paper-tuned PID and super-twisting baseline, which do not stop at a funnel exit, leave their funnels
 # and come back (the robust PID keeps its funnel there, the robust STA diverges at 7 N)
-CASES = [(p, 12.0) for p in PRESETS] + [("pid-seedtuned", 6.0), ("sta-seedtuned", 7.0)]
+CASES = [(p, 12.0) for p in PRESETS] + [("pid-papertuned", 6.0), ("sta-papertuned", 7.0)]
 
 
 def _run(preset, rotor_max):
     cfg = quadtrack.load_config(
         {
             "controller": {"name": preset},
-            "disturbance": {"kind": "seed"},
+            "disturbance": {"kind": "paper"},
             "plant": {"rotor_max": rotor_max},
             "simulation": {"duration": 3.0},
         }
@@ -79,13 +79,13 @@ def test_every_metric_is_its_definition_over_the_recorded_run(preset, rotor_max)
 
 
 def test_a_stopped_run_reports_when_and_why():
-    """Rotors limited to 5.5 N cannot follow the seed's climb: the run leaves its funnel (the seed's,
+    """Rotors limited to 5.5 N cannot follow the paper's climb: the run leaves its funnel (the paper's,
     which neither widens nor re-opens); the metrics say when, and the series ends one step before (the
     last step was measured, not flown)."""
     cfg = quadtrack.load_config(
         {
             "controller": {"name": "ppstsmc-robust"},
-            "disturbance": {"kind": "seed"},
+            "disturbance": {"kind": "paper"},
             "plant": {"rotor_max": 5.5},
             "simulation": {"duration": 2.0},
         }
@@ -108,7 +108,7 @@ def _true_error(meas, r, diag, c):
 def test_every_recorded_column_is_what_its_name_says():
     """The recorded series of a run against a hand loop of the same units (plant, reference, controller):
     every column of ``layout.REC_COLUMNS`` is the quantity it names, bit for bit."""
-    cfg = quadtrack.load_config({"disturbance": {"kind": "seed"}, "simulation": {"duration": 0.3}})
+    cfg = quadtrack.load_config({"disturbance": {"kind": "paper"}, "simulation": {"duration": 0.3}})
     series = quadtrack.simulate(cfg).series
     plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)
     meas = plant.reset()

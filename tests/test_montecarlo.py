@@ -15,7 +15,7 @@ from quadtrack import montecarlo as mc
 from quadtrack.cli import main
 
 STUDY = {
-    "disturbance": {"kind": "seed"},
+    "disturbance": {"kind": "paper"},
     "simulation": {"duration": 2.0},
     "uncertainty": {
         "mass_scale": [0.8, 1.2],
@@ -174,7 +174,7 @@ def test_summary_statistics_and_success_rate(tmp_path):
 
 def test_divergent_runs_count_as_failures(tmp_path):
     study = {**STUDY, "uncertainty": {"disturbance_amplitude_scale": [1.0, 60.0]}}  # up to 60 m/s^2
-    # the seed's funnel, which an exit ends (the robust options fly these runs to the end)
+    # the paper's funnel, which an exit ends (the robust options fly these runs to the end)
     rows, summary = _rows(_plan(runs=8, controllers=("ppstsmc-robust",), study=study), tmp_path)
     diverged = [r for r in rows if r["diverged"]]
     s = summary["controllers"]["ppstsmc-robust"]
@@ -194,7 +194,7 @@ def _toml(tmp_path, text, name):
 def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, monkeypatch):
     path = _toml(
         tmp_path,
-        '[disturbance]\nkind = "seed"\n[simulation]\nduration = 1.0\n[uncertainty]\nmass_scale = [0.9, 1.1]\n',
+        '[disturbance]\nkind = "paper"\n[simulation]\nduration = 1.0\n[uncertainty]\nmass_scale = [0.9, 1.1]\n',
         "study",
     )
     out = tmp_path / "mc"
@@ -229,7 +229,7 @@ def test_command_line_writes_the_tables_and_refuses_bad_input(tmp_path, capsys, 
     bad = _toml(tmp_path, "[uncertainty]\nmass_scale = [1.2, 0.8]\n", "bad")
     assert main(["montecarlo", bad, "--runs", "4", "--seed", "1"]) == 2
     assert "uncertainty.mass_scale" in capsys.readouterr().err
-    far = _toml(  # the seed's funnel cannot open from the error (the default controller's can: accepted)
+    far = _toml(  # the paper's funnel cannot open from the error (the default controller's can: accepted)
         tmp_path, '[controller]\nname = "ppstsmc-robust"\n[uncertainty]\ninitial_position = [-1.0, 1.0]\n', "far"
     )
     assert main(["montecarlo", far, "--runs", "4", "--seed", "1"]) == 2

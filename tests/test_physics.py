@@ -9,8 +9,8 @@ a figure of the code under test.
   standard deviation asked for, in the units and in whole runs (compiled and stepped);
 - the observers under saturation: step by step, z' = -L z - L (L x2 + f + G u) with the input the
   rotors realised, not the one commanded, and d_hat = z + L x2;
-- derivatives: the funnels' rho', rho''; the command filter against its exact step response; the seed
-  plant's RK4 step against an independent derivative of the seed equations, and its fourth order;
+- derivatives: the funnels' rho', rho''; the command filter against its exact step response; the paper
+  plant's RK4 step against an independent derivative of the paper's equations, and its fourth order;
 - limits: every sanity limit of the monitor at and beyond its bound; an infinite lateral command.
 """
 
@@ -85,7 +85,7 @@ def _params(piece, rng, size):
 
 # x, y, z, psi of each reference as its record documents it (the oracle; a new reference needs one)
 POSITIONS = {
-    "seed": lambda t, p: (math.sin(math.pi * t / 5), math.cos(math.pi * t / 10) - 1, t + 0.5, 0.0),
+    "paper": lambda t, p: (math.sin(math.pi * t / 5), math.cos(math.pi * t / 10) - 1, t + 0.5, 0.0),
     "hover": lambda t, p: (p[0], p[1], p[2], p[3]),
     "circle": lambda t, p: (p[2] + p[0] * math.cos(p[1] * t), p[3] + p[0] * math.sin(p[1] * t), p[4] + p[5] * t, p[6]),
     "figure_eight": lambda t, p: (p[3] + p[0] * math.sin(p[2] * t), p[4] + p[1] * math.sin(2 * p[2] * t), p[5], p[6]),
@@ -313,7 +313,7 @@ def test_the_recorded_disturbances_are_every_channel_s_own():
 
 # --- measurement noise -----------------------------------------------------------------------------
 
-# the measurement slots derived from each observable beside itself (the seed plant's measurement)
+# the measurement slots derived from each observable beside itself (the paper's plant's measurement)
 DERIVED = {
     3: range(MS_R, MS_R + 9),
     4: range(MS_R, MS_R + 9),
@@ -357,7 +357,7 @@ def test_every_noise_slot_has_its_deviation_and_is_uncorrelated_with_the_others(
 
 
 def _noise_runs(duration):
-    cfg = Config(disturbance={"kind": "seed"}, simulation={"duration": duration})
+    cfg = Config(disturbance={"kind": "paper"}, simulation={"duration": duration})
     spec = build_spec(cfg)
     noisy = []
     for slot in range(N_NOISE):
@@ -406,7 +406,7 @@ def test_every_noise_slot_alone_reaches_a_stepped_controller_on_its_channel():
 
 
 def _drift(rates, p):
-    """The seed model's drift f of the six channels (controller-math section 1) at the Euler ``rates``."""
+    """The paper's model's drift f of the six channels (controller-math section 1) at the Euler ``rates``."""
     ix, iy, iz = p[P_IX], p[P_IY], p[P_IZ]
     dphi, dtheta, dpsi = rates
     return np.array(
@@ -428,7 +428,7 @@ def _input_term(meas, u, p):
 
 
 def _allocated(f, arm, kyaw):
-    """U = A F of the seed's rotor equations."""
+    """U = A F of the paper's rotor equations."""
     return np.array([f.sum(), (f[3] - f[1]) * arm, (f[2] - f[0]) * arm, (f[3] + f[1] - f[0] - f[2]) * kyaw])
 
 
@@ -436,7 +436,7 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
     """Rotors limited to 5.5 N (hover takes 4.9 N each) on the disturbed seed run: they clip on hundreds
     of steps, and at every step each observer moves by its equation with the realised U, which differs
     from the commanded U enough to tell them apart."""
-    cfg = Config(disturbance={"kind": "seed"}, plant={"rotor_max": 5.5}, simulation={"duration": 1.0})
+    cfg = Config(disturbance={"kind": "paper"}, plant={"rotor_max": 5.5}, simulation={"duration": 1.0})
     spec = build_spec(cfg)
     p, dt, lobs = spec.model, cfg.simulation.dt, cascade.gain_rows(spec.params)[:, G_LOBS]
     assert np.all(lobs > 0)
@@ -498,7 +498,7 @@ def test_the_command_filter_follows_its_critically_damped_step_response():
 
 
 def _seed_derivative(x, u, d, p):
-    """The seed equations of motion, written independently: ZYX rotation, thrust along the body z axis,
+    """The paper's equations of motion, written independently: ZYX rotation, thrust along the body z axis,
     Euler-rate rotational dynamics with their gyroscopic terms."""
     phi, theta, psi = x[3:6]
     rz = np.array([[math.cos(psi), -math.sin(psi), 0], [math.sin(psi), math.cos(psi), 0], [0, 0, 1]])
@@ -549,7 +549,7 @@ def _random_plant_case(rng):
 
 
 def test_the_seed_plant_s_step_is_the_seed_equations_to_first_order():
-    """(x(t + h) - x(t - h)) / 2h of the plant's RK4 step against the seed equations at x(t)."""
+    """(x(t + h) - x(t - h)) / 2h of the plant's RK4 step against the paper's equations at x(t)."""
     rng, h = np.random.default_rng(8), 1e-4
     for _ in range(10):
         p, x0, u, dist = _random_plant_case(rng)

@@ -217,7 +217,7 @@ def _law_row(*values):
 
 
 def test_capped_exponential_super_twisting_by_hand():
-    """k = 2, kp1 = 3, kp2 = 0.5, beta = 1, kappa_max = 2: below the cap (|s| = 0.09, e^0.3 < 2) the seed's
+    """k = 2, kp1 = 3, kp2 = 0.5, beta = 1, kappa_max = 2: below the cap (|s| = 0.09, e^0.3 < 2) the paper's
     law; above it (|s| = 4, e^2 > 2) the classic one with k1 = kp1 k kappa_max, k2 = kp2 k^2 kappa_max^2."""
     g = _law_row(2.0, 3.0, 0.5, 1.0, 2.0)
     s_dot, z_dot, ok = reaching.capped_exponential_super_twisting(0.09, 0.0, g, 0.1)

@@ -1,5 +1,5 @@
 """Each plant's configuration section: one per plant record, chosen by ``kind``; a key of another plant's
-section refused naming the kinds that use it; an older seed configuration carrying the rigid body's
+section refused naming the kinds that use it; an older configuration of the paper's plant carrying the rigid body's
 tables still read (checked, then left out with a deprecation warning)."""
 
 import math
@@ -14,7 +14,7 @@ from quadtrack.model.plants import PLANTS
 
 
 def test_every_plant_record_has_one_section_of_its_kind():
-    assert list(C.PLANT_SECTIONS) == list(PLANTS.names) == ["seed", "rigid_body"]
+    assert list(C.PLANT_SECTIONS) == list(PLANTS.names) == ["paper", "rigid_body"]
     for kind, section in C.PLANT_SECTIONS.items():
         plant = C.Config(plant={"kind": kind}).plant
         assert type(plant) is section and C.build_spec(C.Config(plant={"kind": kind})).structure.plant == (
@@ -30,7 +30,7 @@ def test_each_section_gives_its_own_thrust_limits_and_yaw_row():
     assert body.thrust_limits() == (0.0, pytest.approx(10.0, rel=1e-15)) and body.yaw() == pytest.approx(0.3, rel=1e-15)
     p = body.array()
     assert p[L.P_KETA] == 1e-5 and p[L.P_FMAX] == pytest.approx(10.0, rel=1e-15) and p[L.P_TAU_M] == 0.015
-    assert not C.Config().plant.array()[L.P_KETA : L.P_DELAY].any()  # the seed plant has no rotor or aero slots
+    assert not C.Config().plant.array()[L.P_KETA : L.P_DELAY].any()  # the paper's plant has no rotor or aero slots
 
 
 @pytest.mark.parametrize(
@@ -38,11 +38,11 @@ def test_each_section_gives_its_own_thrust_limits_and_yaw_row():
     [
         (
             {"kind": "rigid_body", "rotor_max": 15.0},
-            "plant.rotor_max: is not used by kind = 'rigid_body' (got 15.0; allowed only with kind = 'seed')",
+            "plant.rotor_max: is not used by kind = 'rigid_body' (got 15.0; allowed only with kind = 'paper')",
         ),
         (
             {"kind": "rigid_body", "yaw_coefficient": 0.2},
-            "plant.yaw_coefficient: is not used by kind = 'rigid_body' (got 0.2; allowed only with kind = 'seed')",
+            "plant.yaw_coefficient: is not used by kind = 'rigid_body' (got 0.2; allowed only with kind = 'paper')",
         ),
         ({"rotors": {"tau_m": -0.01}}, "plant.rotors.tau_m: out of range (got -0.01; allowed 0 <= tau_m <= 1)"),
         ({"kind": "rotorpy"}, "plant.kind: unknown choice (got 'rotorpy'; allowed seed, rigid_body)"),
@@ -61,9 +61,9 @@ def test_a_key_of_another_plant_left_out_as_none_is_accepted():
 
 
 def test_an_older_seed_configuration_with_the_rigid_body_s_tables_is_read_with_a_warning():
-    old = {"kind": "seed", "rotor_max": 15.0, "rotors": {"tau_m": 0.02}, "aero": {"k_d": 0.0}, "wind": {"w20": 3.0}}
-    with pytest.warns(DeprecationWarning, match=r"plant.rotors, plant.aero, plant.wind: not used by kind = 'seed'"):
+    old = {"kind": "paper", "rotor_max": 15.0, "rotors": {"tau_m": 0.02}, "aero": {"k_d": 0.0}, "wind": {"w20": 3.0}}
+    with pytest.warns(DeprecationWarning, match=r"plant.rotors, plant.aero, plant.wind: not used by kind = 'paper'"):
         config = C.Config(plant=old)
-    new = C.Config(plant={"kind": "seed", "rotor_max": 15.0})
+    new = C.Config(plant={"kind": "paper", "rotor_max": 15.0})
     np.testing.assert_array_equal(config.plant.array(), new.plant.array())
     assert "rotors" not in config.model_dump()["plant"]

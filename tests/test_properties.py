@@ -85,7 +85,7 @@ def reference_config(draw):
 
 @st.composite
 def disturbance_config(draw):
-    kind = draw(st.sampled_from(["none", "seed", "harmonic"]))
+    kind = draw(st.sampled_from(["none", "paper", "harmonic"]))
     d = {"kind": kind, "channels": draw(st.lists(st.sampled_from(CHANNELS), unique=True))}
     if kind == "harmonic":
         d.update(

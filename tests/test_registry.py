@@ -21,7 +21,7 @@ from quadtrack.control.geometric import ATTITUDES, collective_thrust
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.control.reaching import LAWS
 from quadtrack.core.layout import M_T_STATUS, N_DIST, N_MEAS, N_REF, N_STATE
-from quadtrack.model import seed_plant
+from quadtrack.model import paper_plant
 from quadtrack.model.dynamics import attitude_trig, rigid_body
 from quadtrack.model.plants import N_PLANT_STATE, PLANTS, workspace
 from quadtrack.scenario import disturbances, references
@@ -78,7 +78,7 @@ def _transform(fn, values):
 
 def _law(fn, values):
     # |s| = 2 lies beyond the cap of the capped exponential gain at its frozen parameters (below it, that
-    # law is the seed's exponential one bit for bit)
+    # law is the paper's exponential one bit for bit)
     return fn(2.0, -0.2, _gain_row(values), 0.1)
 
 
@@ -105,7 +105,7 @@ def _frozen_state():
 
 def _attitude(fn, values):
     x = np.zeros(N_MEAS)
-    seed_plant.observe(_frozen_state(), attitude_trig(-0.1, 0.2, 0.3), x)
+    paper_plant.observe(_frozen_state(), attitude_trig(-0.1, 0.2, 0.3), x)
     att = np.array([[0.1, 0.2, -0.1], [-0.05, 0.1, 0.3], [0.2, 0.0, 0.1]])
     out = np.full((3, 3), -7.0)
     fn(x, att, np.zeros(18), out)
@@ -114,7 +114,7 @@ def _attitude(fn, values):
 
 def _plant(fn, values):
     ps, dist, d = np.zeros(N_PLANT_STATE), np.full((6, N_DIST), 0.1), np.full(6, 0.2)
-    seed_plant.reset(_frozen_state(), ps)
+    paper_plant.reset(_frozen_state(), ps)
     p = C.build_spec(C.Config.model_validate({"plant": {"rotor_max": 15.0}})).plant
     fn(
         ps,
@@ -177,7 +177,7 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
     ]
     assert len(RECORDS) == 21  # the pieces; the controllers are held by tests/test_controller_units.py
     assert registry.CONTROLLERS.names == ("cascade", "lqr")
-    assert PLANTS.names == ("seed", "rigid_body")
+    assert PLANTS.names == ("paper", "rigid_body")
     assert funnel.TRANSFORM_NAMES == ("raw", "funnel")
     assert reaching.REACHING_NAMES == (
         "exp_super_twisting",
@@ -191,7 +191,7 @@ def test_the_registry_holds_every_kind_and_its_derived_names():
     assert reaching.PARAMETERS[5] == ("k", "kp1", "kp2", "beta", "kappa_max")
     assert reaching.PARAMETERS[6] == ("k1", "k2", "beta")
     assert reaching.PARAMETERS[1] == ("k", "delta0", "alpha", "p", "e_floor")
-    assert references.REFERENCE_NAMES == ("seed", "hover", "circle", "figure_eight")
+    assert references.REFERENCE_NAMES == ("paper", "hover", "circle", "figure_eight")
     assert references.DEFAULTS[2] == {
         "radius": 0.5,
         "omega": 0.5,
@@ -287,14 +287,14 @@ def test_a_disturbance_peak_bounds_the_piece_on_its_configured_rows(piece):
 
 def test_an_unknown_attitude_code_gives_a_nan_collective_thrust():
     x = np.zeros(N_MEAS)
-    seed_plant.observe(_frozen_state(), attitude_trig(-0.1, 0.2, 0.3), x)
+    paper_plant.observe(_frozen_state(), attitude_trig(-0.1, 0.2, 0.3), x)
     assert collective_thrust(0, 19.6, 0.1, -0.1, 0.2, x) == 19.6
     assert 0.0 < collective_thrust(1, 19.6, 0.1, -0.1, 0.2, x) < 19.6
     assert math.isnan(collective_thrust(len(ATTITUDES.pieces), 19.6, 0.1, -0.1, 0.2, x))
 
 
 def _flown_with_unknown_code(preset, field):
-    spec = C.build_spec(C.Config(controller={"name": preset}, disturbance={"kind": "seed"}))
+    spec = C.build_spec(C.Config(controller={"name": preset}, disturbance={"kind": "paper"}))
     if field in registry.STRUCTURE_KINDS:
         bad = spec.structure._replace(**{field: len(registry.table(registry.STRUCTURE_KINDS[field]).pieces)})
         object.__setattr__(spec, "structure", bad)  # past any Python-side check: the kernel's own answer

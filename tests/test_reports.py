@@ -35,7 +35,7 @@ from quadtrack.studies.paper import SCENARIOS, scenario_config
 PNG = b"\x89PNG\r\n\x1a\n"
 
 REPRODUCED = (*SCENARIOS, *realistic())
-"""The scenarios of ``quadtrack reproduce``: the seed's, then the same on the realistic vehicle."""
+"""The scenarios of ``quadtrack reproduce``: the paper's, then the same on the realistic vehicle."""
 
 
 class Named:
@@ -104,7 +104,7 @@ def test_reproduce_writes_every_figure_table_and_run(reproduced):
     )
     assert {s: sorted(r) for s, r in results["scenarios"].items()} == {s: sorted(CONTROLLERS) for s in REPRODUCED}
     tables = (reproduced / "tables.md").read_text()
-    assert tables.count("| Proposed |") == len(REPRODUCED) and "(0.0018)" in tables  # the seed's figure
+    assert tables.count("| Proposed |") == len(REPRODUCED) and "(0.0018)" in tables  # the paper's figure
 
 
 def test_the_html_report_is_self_contained_and_names_everything(reproduced):
@@ -164,7 +164,7 @@ def test_chromium_renders_the_report(reproduced, tmp_path):
 def test_simulate_out_and_plot_give_the_same_figures(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     Path("hover.toml").write_text(
-        '[controller]\nname = "eerl"\n[simulation]\nduration = 2.0\n[disturbance]\nkind = "seed"\n'
+        '[controller]\nname = "eerl"\n[simulation]\nduration = 2.0\n[disturbance]\nkind = "paper"\n'
     )
     assert (
         main(["simulate", "hover.toml", "--out", "one", "--export", "csv,mat", "--formats", "png,svg", "--quiet"]) == 0
@@ -262,7 +262,7 @@ def test_progress_shows_on_a_terminal_only(monkeypatch, capsys):
 
 def _stopped_runs():
     """A run that stops at its first step (beta = 1000: the gain would overflow at once; no sample
-    recorded), one that leaves its funnel (the seed's, which an exit ends) at 75 ms, and a one-sample
+    recorded), one that leaves its funnel (the paper's, which an exit ends) at 75 ms, and a one-sample
     prefix of it, all 0.2 s long."""
     base = with_overrides(scenario_config("disturbed"), simulation={"duration": 0.2})
     controller = base.model_dump()["controller"]
@@ -345,7 +345,7 @@ def test_every_preset_has_a_display_name_used_by_figures_and_report():
 
 
 def test_the_reports_name_every_controller_and_build_no_table_of_their_own(reproduced):
-    """Every table of report.md is tables.markdown_claim_table's (the seed's claim, first) or
+    """Every table of report.md is tables.markdown_claim_table's (the paper's claim, first) or
     markdown_table's (which escape the pipes in the headers), and both reports name every controller by
     its display name and its key."""
     md = (reproduced / "report.md").read_text()
@@ -358,16 +358,16 @@ def test_the_reports_name_every_controller_and_build_no_table_of_their_own(repro
 
 
 def test_the_report_carries_the_seed_claim_and_the_gains_flown(reproduced):
-    """report.html, report.md and tables.md hold the seed claim's ratios and verdict (the README's, from
+    """report.html, report.md and tables.md hold the paper claim's ratios and verdict (the README's, from
     tables.claim_verdict) and the gains each controller flew (the design, not the empty overrides)."""
     results = json.loads((reproduced / "results.json").read_text())
     claims = study_claims(results["scenarios"])
     verdict = claim_verdict(claims)
-    assert verdict.startswith("Seed's claim (") and ("HOLDS" in verdict or "DOES NOT HOLD" in verdict)
+    assert verdict.startswith("Paper's claim (") and ("HOLDS" in verdict or "DOES NOT HOLD" in verdict)
     texts = {name: (reproduced / name).read_text() for name in ("report.html", "report.md", "tables.md")}
     for name, text in texts.items():
         assert (html_escape(verdict) if name.endswith(".html") else verdict) in text, name
-        for scenario in claims:  # every ratio, as printed in the seed claim's rows
+        for scenario in claims:  # every ratio, as printed in the paper claim's rows
             for s, baseline, cells in claim_rows(claims):
                 row = (scenario, baseline, *cells)
                 if s == scenario and name.endswith(".html"):

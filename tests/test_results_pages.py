@@ -1,4 +1,4 @@
-"""The results pages' tables are this code's results: the blocks of docs/results/seed.md and
+"""The results pages' tables are this code's results: the blocks of docs/results/paper.md and
 docs/results/realistic.md are regenerated from ``quadtrack reproduce``'s study and compared
 (``QUADTRACK_WRITE_DOCS=1 pytest tests/test_results_pages.py`` rewrites them)."""
 
@@ -23,9 +23,9 @@ def _block(name: str) -> re.Pattern:
 def _results_block() -> str:
     study = simulate_grid(reproduced(), record=False)
     results = study.results()
-    parts = [f"**{s}** (ours, the seed's figure in brackets):\n\n{markdown_table(s, r)}" for s, r in results.items()]
+    parts = [f"**{s}** (ours, the paper's figure in brackets):\n\n{markdown_table(s, r)}" for s, r in results.items()]
     parts.append(
-        "**The seed's claim**, ratio baseline / proposed per column (> 1: the proposed controller "
+        "**The paper's claim**, ratio baseline / proposed per column (> 1: the proposed controller "
         f"is better):\n\n{markdown_claims(study_claims(results))}"
     )
     parts.append("Definitions: " + "; ".join(f"*{k}*: {v}" for k, v in DEFINITIONS.items()) + ".")
@@ -53,7 +53,7 @@ def _check(page: Path, name: str, block: str) -> None:
 
 
 def test_the_seed_tables_are_those_of_quadtrack_reproduce():
-    _check(RESULTS / "seed.md", "results", _results_block())
+    _check(RESULTS / "paper.md", "results", _results_block())
 
 
 def test_the_realistic_tables_are_those_of_quadtrack_reproduce():
@@ -79,5 +79,5 @@ def test_reproduce_flies_every_preset():
 def test_the_spelled_out_example_is_the_seed_scenario():
     from quadtrack import config
 
-    example = config.load(ROOT / "examples" / "seed_disturbed.toml")
+    example = config.load(ROOT / "examples" / "paper_disturbed.toml")
     assert example.model_dump() == reproduced()["disturbed"]["ppstsmc"].model_dump()

@@ -29,7 +29,7 @@ from quadtrack.core.layout import (
     P_KZ,
 )
 from quadtrack.model import rotors, wind
-from quadtrack.model.plants import N_PLANT_STATE, PL_RIGID_BODY, PL_SEED
+from quadtrack.model.plants import N_PLANT_STATE, PL_PAPER, PL_RIGID_BODY
 from quadtrack.model.rigid_body_slots import PS_OMEGA, PS_QUAT, PS_ROTOR, PS_ROTOR_TARGET, PS_WIND
 from quadtrack.model.rotation import rotation_from_quaternion
 from quadtrack.model.vehicles import VEHICLES
@@ -41,7 +41,7 @@ from quadtrack.studies.paper import scenario_config
 
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 IDEAL = {"kind": "rigid_body", "rotors": {"tau_m": 0.0}, "aero": AERO_OFF}
-"""The rigid body with instant rotors and no aerodynamics: the seed model's vehicle as a rigid body."""
+"""The rigid body with instant rotors and no aerodynamics: the paper's model's vehicle as a rigid body."""
 
 
 def _truth(plant) -> np.ndarray:
@@ -88,14 +88,14 @@ def test_torque_free_rotation_keeps_its_energy_and_angular_momentum():
 @pytest.mark.parametrize("axis", [1, 2, 3])
 def test_one_axis_alone_follows_the_seed_model(axis):
     """Hover thrust and a torque about one body axis only, held for 1 s from a level start with yaw 0.2
-    rad: the rigid body's measurement equals the seed model's to 1e-10 (the kinematics differ only when
+    rad: the rigid body's measurement equals the paper's model's to 1e-10 (the kinematics differ only when
     the axes move together)."""
     p = _truth(IDEAL)
     u = np.array([19.6, 0.0, 0.0, 0.0])
     u[axis] = 2e-4
     x0 = np.zeros(12)
     x0[5] = 0.2
-    seed, _ = _fly_held(PL_SEED, p, x0, u, 1000)
+    seed, _ = _fly_held(PL_PAPER, p, x0, u, 1000)
     rigid, _ = _fly_held(PL_RIGID_BODY, p, x0, u, 1000)
     assert np.max(np.abs(seed[-1, 3:6] - x0[3:6])) > 0.01  # it did turn
     np.testing.assert_allclose(rigid, seed, rtol=0, atol=1e-10)
@@ -124,7 +124,7 @@ def test_the_rotor_speed_follows_its_lag():
 
 @pytest.mark.parametrize("tau", [0.0, 0.015])
 def test_the_recorded_rotor_thrusts_are_the_lagging_rotors(tau):
-    """A recorded run (the realistic seed vehicle with a weak rotor, PID, the disturbed scenario): each
+    """A recorded run (the realistic paper vehicle with a weak rotor, PID, the disturbed scenario): each
     rotor's recorded thrust F is eta k_eta w^2 of its speed at the sample, which follows the lag's exact
     solution w(k + 1) = w_s + (w(k) - w_s) exp(-dt / tau_m) towards the speed w_s of the steady thrust
     A^-1 U the recorded U asks (to 1e-12); instant rotors give that steady thrust."""
@@ -170,7 +170,7 @@ def test_the_allocation_round_trips_through_the_rotor_speeds():
 
 def _rotorpy_wrench(p, w, omega, va):
     """RotorPy 3.0.0's ``Multirotor.compute_body_wrench`` (aero on), transcribed with numpy, for the
-    rotors of the seed's layout."""
+    rotors of the paper's layout."""
     arm = p[5]
     geometry = arm * np.array([ROTOR_X, ROTOR_Y, [0.0] * 4]).T  # (4, 3)
     w, omega, va = np.asarray(w), np.asarray(omega), np.asarray(va)
@@ -248,7 +248,7 @@ class _Seeing:
         return self.inner.step(t, measurement, reference)
 
 
-@pytest.mark.parametrize("kind", ["seed", "rigid_body"])
+@pytest.mark.parametrize("kind", ["paper", "rigid_body"])
 def test_a_delay_of_k_periods_shifts_the_measurement_exactly(kind):
     """With ``sensors.delay = 3`` the controller sees at step k the true observables of step k - 3 (of
     step 0 before then), bit for bit, and the rest of the measurement derived from them as the plant does."""
@@ -284,8 +284,8 @@ def test_every_vehicle_preset_hovers_on_its_trim(vehicle):
 
 
 def test_every_controller_finishes_the_seed_normal_scenario_on_the_rigid_body():
-    """The rigid body with instant rotors and no aerodynamics (the seed's vehicle, its true kinematics):
-    every controller of ``reproduce`` completes the seed's normal scenario."""
+    """The rigid body with instant rotors and no aerodynamics (the paper's vehicle, its true kinematics):
+    every controller of ``reproduce`` completes the paper's normal scenario."""
     from quadtrack.cli.reproduce import CONTROLLERS
 
     base = Config.model_validate({"plant": IDEAL})
@@ -295,7 +295,7 @@ def test_every_controller_finishes_the_seed_normal_scenario_on_the_rigid_body():
 
 
 def test_the_truth_row_keeps_the_seed_plants_slots():
-    """The default configuration's truth row is the seed's parameters in its first slots (N_TRUTH long)."""
+    """The default configuration's truth row is the paper's parameters in its first slots (N_TRUTH long)."""
     p = _truth({})
     assert p.shape == (N_TRUTH,)
     assert p[:9].tolist() == [2.0, 9.8, 0.0021, 0.0021, 0.0036, 0.2, 0.2, -math.inf, math.inf]

@@ -16,7 +16,7 @@ from quadtrack.montecarlo.rows import run_row
 from quadtrack.simulation.metrics import run_metrics, succeeded
 
 FAR = {"position": (1.6, -1.4, -1.2), "attitude": (0.0, 0.0, 0.9)}  # rho0 = 0.7, 0.7, 1.8 m and 0.5 rad
-OUT = {"position": (0.9, -0.9, 0.0), "attitude": (0.0, 0.0, 0.6)}  # outside the seed's funnels in x, y and psi
+OUT = {"position": (0.9, -0.9, 0.0), "attitude": (0.0, 0.0, 0.6)}  # outside the paper's funnels in x, y and psi
 BUDGET_ROTORS = {"rotor_min": 0.0, "rotor_max": 15.0}
 
 
@@ -39,17 +39,17 @@ def _fly(cfg, steps):
 
 
 def test_a_start_far_outside_the_seed_funnels_is_accepted_and_flown():
-    """The robust funnel admits and flies FAR, with the seed-tuned gains on the seed's unlimited rotors.
+    """The robust funnel admits and flies FAR, with the paper-tuned gains on the paper's unlimited rotors.
     (With the robust defaults that start diverges, at 7 ms on unlimited rotors and at 0.4 s on [0, 15] N
-    ones: a finding, README; they fly OUT, also outside the seed's funnels, on the rotors of their tuning.)"""
-    cfg = {"controller": {"name": "ppstsmc-seedtuned"}, "initial": FAR, "simulation": {"duration": 8.0}}
+    ones: a finding, README; they fly OUT, also outside the paper's funnels, on the rotors of their tuning.)"""
+    cfg = {"controller": {"name": "ppstsmc-papertuned"}, "initial": FAR, "simulation": {"duration": 8.0}}
     with pytest.raises(ValidationError, match="outside its funnel"):
-        quadtrack.load_config({**cfg, "controller": {"name": "ppstsmc-robust"}})  # the seed's funnel refuses it
+        quadtrack.load_config({**cfg, "controller": {"name": "ppstsmc-robust"}})  # the paper's funnel refuses it
     controller = quadtrack.Controller(cfg)
     meas = quadtrack.measurement(position=FAR["position"], attitude=FAR["attitude"])
     controller.reset(meas)
     controller.step(0.0, meas, quadtrack.Reference(cfg)(0.0))
-    e = [1.6, -1.4, -1.2 - 0.5]  # against the seed reference's start (0, 0, 0.5)
+    e = [1.6, -1.4, -1.2 - 0.5]  # against the paper's reference's start (0, 0, 0.5)
     np.testing.assert_allclose(controller.diagnostics[L.DG_BOUND : L.DG_BOUND + 3], np.abs(e) / ROBUST_FUNNEL.margin)
     assert controller.diagnostics[L.DG_BOUND + 5] == pytest.approx((0.9 - 0.0) / ROBUST_FUNNEL.margin)
     # roll: opened against the first attitude command (a steep one for this start), not against the
@@ -67,7 +67,7 @@ def test_a_start_far_outside_the_seed_funnels_is_accepted_and_flown():
 
 
 def test_saturation_widens_the_bound_and_it_returns_after():
-    """Rotors of 7 N (28 N against the 19.6 N of hover) saturate the seed's climb at the start: the
+    """Rotors of 7 N (28 N against the 19.6 N of hover) saturate the paper's climb at the start: the
     saturation-aware option widens the bound while they do, and the bound is the prescribed funnel again
     once they no longer do."""
     opts = {"free_start": False, "recovery": False}
@@ -95,7 +95,7 @@ def test_saturation_widens_the_bound_and_it_returns_after():
 
 
 def test_a_forced_boundary_hit_is_recovered_and_counted():
-    """A 1000 m/s^2 push on x from t = 0.05 s: the seed's funnel ends the run at the exit; the recovery
+    """A 1000 m/s^2 push on x from t = 0.05 s: the paper's funnel ends the run at the exit; the recovery
     option re-opens the x funnel, counts it, and the run goes on to the end with status ok. (The robust
     defaults keep their funnel under 200 and 400 m/s^2.)"""
     push = {"kind": "harmonic", "offset": 1000.0, "channels": ["x"]}
@@ -110,8 +110,8 @@ def test_a_forced_boundary_hit_is_recovered_and_counted():
 
 
 def test_idle_options_change_nothing():
-    """In the seed scenario nothing saturates and every start is inside: the options leave the run bit
-    for bit as the seed's funnel flies it."""
+    """In the paper's scenario nothing saturates and every start is inside: the options leave the run bit
+    for bit as the paper's funnel flies it."""
     runs = quadtrack.simulate_many([{"controller": {"name": n}} for n in ("ppstsmc", "ppstsmc-robust")])
     a, b = (r.metrics for r in runs)
     assert a == b and a["funnel_widened_time"] == 0.0
@@ -136,7 +136,7 @@ def test_success_is_computed_alike_for_every_preset():
     on unlimited rotors the robust IFPRRL diverges at once): success is ``succeeded`` of its status and
     late band for each, in the run's metrics and the study's rows alike."""
     names = sorted(PRESETS)
-    run = {"disturbance": {"kind": "seed"}, "simulation": {"duration": 6.0}, "plant": BUDGET_ROTORS}
+    run = {"disturbance": {"kind": "paper"}, "simulation": {"duration": 6.0}, "plant": BUDGET_ROTORS}
     runs = quadtrack.simulate_many([{**run, "controller": {"name": n}} for n in names])
     for name, run in zip(names, runs):
         m = run.metrics
@@ -155,7 +155,7 @@ def test_feasibility_is_stated_from_the_rotors_the_reference_and_the_start():
         cfg = quadtrack.load_config(sections)
         return funnel_feasibility(build_spec(cfg), cfg.simulation.duration)
 
-    assert warning() == "" and warning(plant={"rotor_max": 15.0}, disturbance={"kind": "seed"}) == ""
+    assert warning() == "" and warning(plant={"rotor_max": 15.0}, disturbance={"kind": "paper"}) == ""
     below_hover = warning(plant={"rotor_max": 4.0})  # 16 N for the 19.6 N of hover
     assert below_hover.startswith("warning: the prescribed funnel cannot be kept") and "16.0 N" in below_hover
     assert "\n" not in below_hover

@@ -1,4 +1,4 @@
-"""quadtrack's controllers in RotorPy (``quadtrack.adapters.rotorpy``): the seed vehicle as RotorPy's
+"""quadtrack's controllers in RotorPy (``quadtrack.adapters.rotorpy``): the paper's vehicle as RotorPy's
 parameters, the conversions of state and flat outputs, the rate at which the adapter steps, and flights
 of the presets on RotorPy's own Multirotor and Environment. Skipped without rotorpy
 (``pip install -e '.[test,crosscheck]'``)."""
@@ -27,7 +27,7 @@ try:
 finally:
     sys.path.remove(BENCHMARKS)
 
-PARAMS = adapter.seed_vehicle_params()
+PARAMS = adapter.paper_vehicle_params()
 RNG = np.random.default_rng(7)
 
 
@@ -36,13 +36,13 @@ def _state(q, w=(0.0, 0.0, 0.0), x=(0.1, -0.2, 0.3), v=(0.4, 0.5, -0.6)):
 
 
 def test_rotorpy_flies_the_seed_allocation_and_quadtracks_seed_vehicle():
-    """RotorPy's allocation of the seed vehicle is the seed's U = A F exactly (rotor r_i is F_i); RotorPy's
-    vehicle read back as quadtrack's plant section is quadtrack's seed vehicle under RotorPy's g, and a
-    controller believing it has the seed's allocation and thrust limits 0..15 N."""
+    """RotorPy's allocation of the paper's vehicle is the paper's U = A F exactly (rotor r_i is F_i); RotorPy's
+    vehicle read back as quadtrack's plant section is quadtrack's paper vehicle under RotorPy's g, and a
+    controller believing it has the paper's allocation and thrust limits 0..15 N."""
     vehicle = Multirotor(PARAMS)
     assert np.allclose(vehicle.f_to_TM, mixer(0.2, 0.2), rtol=0, atol=1e-16)  # k_m / k_eta = 0.2 to rounding
     assert np.array_equal(adapter.allocation(PARAMS), vehicle.f_to_TM)
-    ours = quadtrack.load_config({"plant": {"kind": "rigid_body", "vehicle": "seed", "gravity": 9.81}}).plant
+    ours = quadtrack.load_config({"plant": {"kind": "rigid_body", "vehicle": "paper", "gravity": 9.81}}).plant
     theirs = quadtrack.load_config({"plant": adapter.plant_section(PARAMS)}).plant
     assert theirs == ours and theirs.gravity == vehicle.g
     belief = quadtrack.load_config({"plant": adapter.plant_section(PARAMS)}).model.resolve(theirs)
@@ -160,9 +160,9 @@ def test_the_rms_position_error_is_taken_over_the_samples_up_to_the_duration():
 
 @pytest.mark.parametrize(
     ("name", "aero", "bound"),
-    # the seed-tuned gains (the README's table); the robust proposed controller's 1 s differs by 30 % between
+    # the paper-tuned gains (the README's table); the robust proposed controller's 1 s differs by 30 % between
     # the two integrators (RotorPy's RK45 at rtol 1e-3), and the robust PID diverges with the rotor lag
-    [("pid-seedtuned", False, 2e-3), ("ppstsmc-seedtuned", True, 2e-3), ("SE3Control", True, 0.03)],
+    [("pid-papertuned", False, 2e-3), ("ppstsmc-papertuned", True, 2e-3), ("SE3Control", True, 0.03)],
 )
 def test_a_controller_flies_the_figure_eight_alike_on_rotorpys_multirotor_and_quadtracks_rigid_body(name, aero, bound):
     """1 s of the figure-eight on RotorPy's own Multirotor and Environment at 1 kHz (a quadtrack preset
@@ -176,16 +176,16 @@ def test_a_controller_flies_the_figure_eight_alike_on_rotorpys_multirotor_and_qu
 
 
 def test_ppstsmc_seed_tuned_loses_its_attitude_loop_to_the_rotor_lag_without_aerodynamic_damping():
-    """The seed vehicle's 15 ms rotor lag without aerodynamics, on both plants: with the seed-tuned gains
+    """The paper's vehicle's 15 ms rotor lag without aerodynamics, on both plants: with the paper-tuned gains
     the robust funnel re-opens the roll funnel and the attitude diverges within 1 s (quadtrack's tilt
-    limit, RotorPy's rotor over-spin); the robust defaults fly the second, but with the seed's funnel
+    limit, RotorPy's rotor over-spin); the robust defaults fly the second, but with the paper's funnel
     (ppstsmc-robust) their roll error leaves it at 0.29 s. The robust defaults fly 2 s of the figure-eight
     on quadtrack's rigid body inside the funnel, and so do, with 1 mm, their ablation without the
     exponential gain and the proposed controller on instant rotors (README, RotorPy section)."""
     for fly in (comparison.fly_rotorpy, comparison.fly_quadtrack):
         seed_funnel = fly("ppstsmc-robust", False, 1.0)
         assert seed_funnel.t_end == pytest.approx(0.289, abs=2e-3) and seed_funnel.why == "funnel_exit, phi"
-        seed_tuned = fly("ppstsmc-seedtuned", False, 1.0)
+        seed_tuned = fly("ppstsmc-papertuned", False, 1.0)
         assert seed_tuned.t_end < 1.0 and seed_tuned.exit in ("state_limit", "OVER_SPIN"), seed_tuned
         robust = fly("ppstsmc", False, 1.0)
         assert robust.exit in ("ok", "TIMEOUT") and robust.t_end == pytest.approx(1.0), robust

@@ -1,5 +1,5 @@
 """quadtrack's rigid-body plant against RotorPy's Multirotor (rotorpy 3.0.0), both fed the same rotor
-thrust commands: the seed vehicle (``adapters.rotorpy.seed_vehicle_params``) swung through attitude
+thrust commands: the paper's vehicle (``adapters.rotorpy.paper_vehicle_params``) swung through attitude
 excursions of 0.6 rad on all three axes for 5 s. Skipped without rotorpy."""
 
 import numpy as np
@@ -13,7 +13,7 @@ from quadtrack.model.allocation import mixer
 pytest.importorskip("rotorpy")
 from rotorpy.vehicles.multirotor import Multirotor  # noqa: E402
 
-PARAMS = adapter.seed_vehicle_params()
+PARAMS = adapter.paper_vehicle_params()
 DT, SUBSTEPS, DURATION = 0.005, 5, 5.0  # quadtrack: RK4 at 1 ms, commands held over 5 ms
 AMPLITUDE, FREQUENCIES = 0.6, np.array([1.1, 1.7, 0.7])  # rad, rad/s of phi, theta, psi
 TIGHT = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
@@ -44,7 +44,7 @@ def _swing(measurement, t):
 
 
 def _gaps(lag: bool, aero: bool) -> dict:
-    """Largest differences over the run between quadtrack's rigid body and RotorPy's Multirotor of the seed
+    """Largest differences over the run between quadtrack's rigid body and RotorPy's Multirotor of the paper
     vehicle fed the same thrusts (those ``_swing`` computes from quadtrack's measurement), both under
     RotorPy's g = 9.81: position (m), velocity (m/s), rotation matrix entries, body rates (rad/s); and
     the largest tilt and position reached."""
@@ -84,7 +84,7 @@ def _gaps(lag: bool, aero: bool) -> dict:
 def test_the_rigid_body_plant_moves_as_rotorpys_multirotor_fed_the_same_thrusts(lag, aero, position, angle):
     """Instant rotors (a Multirotor subclass) and no aerodynamics: the two plants agree to integration
     tolerance, 1e-9 m and 1e-10 in R over 5 s (quadtrack RK4 at 1 ms, RotorPy DOP853 at rtol 1e-10);
-    with RotorPy's aerodynamics (the seed vehicle's coefficients) the same; with the seed vehicle's
+    with RotorPy's aerodynamics (the paper's vehicle's coefficients) the same; with the paper's vehicle's
     15 ms rotor lag as well to 1e-6 m and 1e-7 (quadtrack puts the lag's exact solution into its RK4
     stages, RotorPy integrates it as a state). The swing reaches tilts of 0.6 rad and more and tens
     of metres, so the checks cover the whole wrench, not a hover."""

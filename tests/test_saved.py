@@ -61,7 +61,7 @@ def test_metadata_holds_what_a_figure_needs(run):
             "delta_minus": f.delta_minus,
         }
     assert rec.transform("x") == design.outer.transform and rec.transform("psi") == design.inner.transform
-    assert m["config"]["simulation"] == SHORT and m["config"]["disturbance"]["kind"] == "seed"
+    assert m["config"]["simulation"] == SHORT and m["config"]["disturbance"]["kind"] == "paper"
     assert m["metrics"] == outcome.metrics
     # the recorded rho is the funnel of the metadata
     f = rec.funnel("z")
@@ -125,7 +125,7 @@ def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
     sample for it (its inputs were never computed): the series ends one step earlier, and the metadata
     says so in ``recorded_until`` rather than leaving readers to take valid_until for the last sample."""
     config = with_overrides(
-        scenario_config("disturbed", "ppstsmc-robust"),  # the seed's funnel: an exit ends the run
+        scenario_config("disturbed", "ppstsmc-robust"),  # the paper's funnel: an exit ends the run
         simulation={**SHORT, "duration": 0.2},
         disturbance={"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
     )

@@ -1,4 +1,4 @@
-"""Whole runs of the proposed controller: the seed scenarios, hover, compiled against plain Python,
+"""Whole runs of the proposed controller: the paper's scenarios, hover, compiled against plain Python,
 and the transformed error of a recorded run against finite differences."""
 
 import json
@@ -155,15 +155,15 @@ def test_reproduce_json_has_the_documented_shape(tmp_path):
         for key in ("funnel_exits", "diverged", "peak_rotor_thrust", "peak_tilt", "chattering"):
             assert key in m
     assert "settings" in data
-    # the gains flown are recorded, resolved: the defaults' robust gains, and the seed-tuned variant's
-    from quadtrack.control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
+    # the gains flown are recorded, resolved: the defaults' robust gains, and the paper-tuned variant's
+    from quadtrack.control.controllers import CONTROLLERS, PAPER_TUNED, ROBUST
 
-    for name, gain_set in (("eerl", ROBUST), ("eerl-seedtuned", SEED_TUNED)):
+    for name, gain_set in (("eerl", ROBUST), ("eerl-papertuned", PAPER_TUNED)):
         gains = CONTROLLERS["eerl"].gain_sets[gain_set]
         flown = data["settings"]["designs"][f"disturbed/{name}"]
         assert flown["outer"]["observer_gain"] == gains["outer"]["L"]
         assert flown["inner"]["law_params"]["k"] == gains["inner"]["k"]
-    ratio = data["seed_claim"]["disturbed"]["eerl"]["ratios"]["x"]
+    ratio = data["paper_claim"]["disturbed"]["eerl"]["ratios"]["x"]
     errors = {c: data["scenarios"]["disturbed"][c]["mean_abs_error"]["x"] for c in ("eerl", "ppstsmc")}
     assert ratio == pytest.approx(errors["eerl"] / errors["ppstsmc"], rel=1e-12)
 

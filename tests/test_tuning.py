@@ -33,7 +33,7 @@ STUDY = """
 rotor_min = 0.0
 rotor_max = 15.0
 [disturbance]
-kind = "seed"
+kind = "paper"
 [simulation]
 duration = 1.0
 [uncertainty]
@@ -93,7 +93,7 @@ def test_the_objective_keeps_success_as_a_constraint():
 def test_unit_coordinates_invert_the_ranges(name):
     u = np.linspace(0.0, 1.0, sum(len(sp) for sp in SPACES[name].values()))
     np.testing.assert_allclose(unit_of(name, gains_at(name, u)), u, atol=1e-12)
-    start = unit_of(name, START[name])  # the search starts at the seed-tuned gains, inside the cube
+    start = unit_of(name, START[name])  # the search starts at the paper-tuned gains, inside the cube
     assert all(0.0 <= v <= 1.0 for v in start)
 
 
@@ -130,7 +130,7 @@ def test_tuning_is_seeded_and_resumes_where_it_stopped(name, study_file, tmp_pat
     with pytest.raises(StateMismatch, match="seed"):
         tune(name, train, evaluations=6, population=2, seed=4, state=state)
     other = tune(name, train, evaluations=6, population=2, seed=4)
-    assert other.history != whole.history  # the seed matters
+    assert other.history != whole.history  # the paper matters
 
 
 def test_tune_writes_a_configuration_simulate_flies_as_it_is(study_file, tmp_path):
@@ -197,7 +197,7 @@ def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file
     study_file.write_text(study_file.read_text().replace("[-0.3, 0.3]", "[-0.9, 0.9]"))
     train = _train(study_file)
     with pytest.raises(FieldError, match="initial_position"):
-        train.check("ppstsmc-robust")  # the seed's funnel: it starts at rho0 = 0.7 m on x
+        train.check("ppstsmc-robust")  # the paper's funnel: it starts at rho0 = 0.7 m on x
     train.check("ppstsmc")  # its funnel opens from the first error
 
 
@@ -238,10 +238,10 @@ def test_the_gains_tuned_on_the_realistic_vehicle_fly_it_as_they_are(name):
 def test_the_presets_defaults_are_the_published_robust_gains(name):
     """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (its record's robust gain set;
     ``ppstsmc-lag``'s: examples/realistic-tuned/): the TOML's run without its gain tables is the same run, to
-    the bit; ``<name>-seedtuned`` flies others (``ppstsmc-lag`` has no seed-tuned set: ``ppstsmc-seedtuned``)."""
+    the bit; ``<name>-papertuned`` flies others (``ppstsmc-lag`` has no paper-tuned set: ``ppstsmc-papertuned``)."""
     data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / DEFAULTS_FROM[name] / f"{name}.toml")
     untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
-    other = f"{name}-seedtuned" if f"{name}-seedtuned" in PRESETS else "ppstsmc-seedtuned"
+    other = f"{name}-papertuned" if f"{name}-papertuned" in PRESETS else "ppstsmc-papertuned"
     runs = []
     for controller in (data["controller"], untabled, {**untabled, "name": other}):
         config = cfg.Config.model_validate({**data, "controller": controller})

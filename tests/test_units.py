@@ -27,7 +27,7 @@ def _config(preset, **sections):
     rotors clip and some presets stop early: every path of the loop is compared)."""
     base = {
         "controller": {"name": preset},
-        "disturbance": {"kind": "seed"},
+        "disturbance": {"kind": "paper"},
         "simulation": {"duration": 2.0},
         "initial": {"velocity": (0.3, -0.2, 0.1), "rates": (0.05, -0.05, 0.02)},
         "plant": {"rotor_max": 8.0},
@@ -54,7 +54,7 @@ RIGID = {
     "rotors": {"efficiency": [0.8, 1.0, 1.0, 1.0]},
     "wind": {"mean": [1.0, 0.0, 0.0], "w20": 7.7},
 }
-"""The realistic seed vehicle with a weakened rotor in Dryden wind."""
+"""The realistic paper vehicle with a weakened rotor in Dryden wind."""
 
 
 @pytest.mark.parametrize("preset", ["ppstsmc", "pid", "se3"])
@@ -70,11 +70,11 @@ def test_the_stepped_loop_is_the_kernel_bit_for_bit_on_the_rigid_body(preset):
 
 
 BUDGET_ROTORS = {"rotor_min": 0.0, "rotor_max": 15.0}
-"""The seed plant on the tuning budget's rotors: every preset completes the run (on unlimited rotors the
+"""The paper's plant on the tuning budget's rotors: every preset completes the run (on unlimited rotors the
 robust IFPRRL diverges, and a diverged run has no hand loop to compare)."""
 HAND_LOOPS = [(p, BUDGET_ROTORS) for p in PRESETS] + [
     (p, RIGID)
-    for p in ("ppstsmc", "pid-seedtuned", "se3", "sta")  # those complete on RIGID (not pid's robust gains)
+    for p in ("ppstsmc", "pid-papertuned", "se3", "sta")  # those complete on RIGID (not pid's robust gains)
 ]
 
 
@@ -135,7 +135,7 @@ def test_every_preset_holds_hover_on_the_exact_model(preset):
 
 
 def test_a_controller_that_gives_up_returns_no_thrust():
-    controller = quadtrack.Controller({"controller": {"name": "ppstsmc-robust"}})  # the seed's funnel
+    controller = quadtrack.Controller({"controller": {"name": "ppstsmc-robust"}})  # the paper's funnel
     far = quadtrack.measurement(position=(5.0, 0.0, 0.0))  # outside the x funnel (rho0 = 0.7 m)
     controller.reset(far)
     f = controller.step(0.0, far, quadtrack.Reference()(0.0))
@@ -194,10 +194,10 @@ def test_the_lqr_example_tracks_the_disturbed_seed_scenario():
         from lqr_controller import HoverLQR
     finally:
         sys.path.remove(str(EXAMPLES))
-    cfg = quadtrack.load_config({"disturbance": {"kind": "seed"}})
+    cfg = quadtrack.load_config({"disturbance": {"kind": "paper"}})
     run = quadtrack.simulate(cfg, controller=HoverLQR(cfg), record=False)
     m = run.metrics
     assert m["status"] == "ok" and m["peak_rotor_thrust"] < 15.0 and m["min_rotor_thrust"] > 0.0
-    # no integral action: a steady error under the seed's disturbance, well away from the proposed one's
+    # no integral action: a steady error under the paper's disturbance, well away from the proposed one's
     assert 0.03 < m["mean_abs_error"]["x"] < 0.1 and m["mean_abs_error"]["z"] < 0.1
     assert quadtrack.simulate_many([cfg, cfg], controller=HoverLQR)[1].metrics == m

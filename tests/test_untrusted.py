@@ -34,7 +34,7 @@ from quadtrack.reports import bundle
 from quadtrack.results import output, saved
 from quadtrack.studies.paper import scenario_config
 
-STUDY_TOML = '[disturbance]\nkind = "seed"\n[simulation]\nduration = 0.05\n[uncertainty]\nmass_scale = [0.9, 1.1]\n'
+STUDY_TOML = '[disturbance]\nkind = "paper"\n[simulation]\nduration = 0.05\n[uncertainty]\nmass_scale = [0.9, 1.1]\n'
 STUDY_RUNS = 3
 RESUME = [
     "montecarlo",

@@ -76,7 +76,7 @@ class _Own:
 
 
 def _stopped_plant():
-    plant = quadtrack.Plant()  # the seed plant, without rotor limits
+    plant = quadtrack.Plant()  # the paper's plant, without rotor limits
     plant.step([1e80] * 4)
     assert plant.status_name == "state_limit"
     plant.step(np.zeros(4))
@@ -151,7 +151,7 @@ API_CASES = [
         "t must be finite",
     ),
     (
-        "Plant.step: NaN thrusts (seed plant)",
+        "Plant.step: NaN thrusts (paper plant)",
         lambda: _one("plant").step([math.nan] * 4),
         ValueError,
         "thrusts must be finite",

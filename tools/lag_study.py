@@ -2,17 +2,17 @@
 vehicle"): the measurements behind that section, one subcommand each.
 
     python tools/lag_study.py sweep    # every controller and ablation against the rotor lag alone
-    python tools/lag_study.py pieces   # ppstsmc-seedtuned with one gain of one loop changed at a time
+    python tools/lag_study.py pieces   # ppstsmc-papertuned with one gain of one loop changed at a time
     python tools/lag_study.py margin   # phase margin of the linearised super-twisting loop against a lag
-    python tools/lag_study.py flight   # ppstsmc-seedtuned's yaw loop gains measured along a flight with 15 ms of lag
+    python tools/lag_study.py flight   # ppstsmc-papertuned's yaw loop gains measured along a flight with 15 ms of lag
 
-``sweep`` and ``pieces`` fly the seed's two scenarios (20 s) on the rigid body with the seed vehicle's
+``sweep`` and ``pieces`` fly the paper's two scenarios (20 s) on the rigid body with the paper's vehicle's
 rotors and no aerodynamics, with a rotor lag tau_m, and on the realistic vehicle (scenarios.REALISTIC_PLANT).
 A cell is S (a success), the status of a run that stopped, or ok (it completed outside a funnel's band),
 with E (the sum of the mean |e| of x, y, z in m and psi in rad) for a completed run.
 
 ``margin`` is the s-loop of a super-twisting law near a sliding amplitude |s| = sigma, linearised by its
-equivalent gains (x = sqrt(sigma), beta = 1 the seed's exponential gain, beta = 0 Levant's law):
+equivalent gains (x = sqrt(sigma), beta = 1 the paper's exponential gain, beta = 0 Levant's law):
 
     a = kp1 k e^(beta x) / x,   b = kp2 k^2 e^(2 beta x) (1 + beta x) / x^2,
     L(p) = (a p + b) e^(-p T) / (p^2 (tau p + 1)),   T = dt / 2 (the zero-order hold of the 1 ms period),
@@ -22,7 +22,7 @@ lag acts on its thrust with the same time constant, small-signal). It ignores th
 divides it out), the equivalent-control terms and the observer; the flights of ``sweep`` and ``pieces``
 are the test of what it predicts.
 
-``flight`` flies ppstsmc-seedtuned on the seed's normal scenario (rigid body, 15 ms lag, no aerodynamics or noise)
+``flight`` flies ppstsmc-papertuned on the paper's normal scenario (rigid body, 15 ms lag, no aerodynamics or noise)
 with the compiled units from Python and, every 5 ms, differentiates the commanded U4 by the measured yaw
 rate and yaw (central differences on copies of the controller's state): the local PD gains
 Kd = -dU4/dpsi', Kp = -dU4/dpsi, the crossover and phase margin of (Kd p + Kp) / (Iz p^2) e^(-pT) /
@@ -38,7 +38,7 @@ import numpy as np
 import quadtrack
 from quadtrack import config as cfg
 from quadtrack.config import Config
-from quadtrack.control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
+from quadtrack.control.controllers import CONTROLLERS, PAPER_TUNED, ROBUST
 from quadtrack.core import layout as L
 from quadtrack.objects import Controller, Plant, Reference
 from quadtrack.studies.paper import REALISTIC_PLANT, SCENARIOS, scenario_config
@@ -46,10 +46,10 @@ from quadtrack.studies.paper import REALISTIC_PLANT, SCENARIOS, scenario_config
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 AERO_OFF = {"c_d": [0.0, 0.0, 0.0], "k_d": 0.0, "k_z": 0.0, "k_flap": 0.0, "k_h": 0.0}
 LAGS = (0.0, 0.001, 0.002, 0.005, 0.010, 0.015, 0.025)
-SEED = {name: r.gain_sets[SEED_TUNED] for name, r in CONTROLLERS.items()}
-"""The seed-tuned gains: the gains this study explains (docs/tuning.md)."""
+PAPER = {name: r.gain_sets[PAPER_TUNED] for name, r in CONTROLLERS.items()}
+"""The paper-tuned gains: the gains this study explains (docs/tuning.md)."""
 SWEPT = (
-    "ppstsmc-seedtuned",
+    "ppstsmc-papertuned",
     "ppstsmc",
     "ppstsmc-expgain",
     "ppstsmc-funnel",
@@ -64,18 +64,18 @@ SWEPT = (
     "sta",
     "pid",
     "se3",
-    "eerl-seedtuned",
-    "ifpprl-seedtuned",
-    "sta-seedtuned",
-    "pid-seedtuned",
-    "se3-seedtuned",
+    "eerl-papertuned",
+    "ifpprl-papertuned",
+    "sta-papertuned",
+    "pid-papertuned",
+    "se3-papertuned",
 )
-"""The seed-tuned controllers, and the presets and ablations (which build on the robust defaults)."""
+"""The paper-tuned controllers, and the presets and ablations (which build on the robust defaults)."""
 
 
 def lagged(tau: float) -> dict:
-    """The seed vehicle as a rigid body with rotor lag tau (s) and no aerodynamics or noise."""
-    return {"kind": "rigid_body", "vehicle": "seed", "rotors": {"tau_m": tau}, "aero": AERO_OFF}
+    """The paper's vehicle as a rigid body with rotor lag tau (s) and no aerodynamics or noise."""
+    return {"kind": "rigid_body", "vehicle": "paper", "rotors": {"tau_m": tau}, "aero": AERO_OFF}
 
 
 def cell(run) -> str:
@@ -109,17 +109,17 @@ def sweep() -> str:
 
 
 def _law(loop: str, **changed) -> dict:
-    g = {**SEED["ppstsmc"][loop], **changed}
+    g = {**PAPER["ppstsmc"][loop], **changed}
     return {"law_params": {"k": 1.0, "kp1": g["kp1"], "kp2": g["kp2"], "beta": g.get("beta", 1.0)}}
 
 
 def _surface(**changed) -> dict:
-    g = SEED["ppstsmc"]["inner"]
+    g = PAPER["ppstsmc"]["inner"]
     return {"surface": {"c1": g["c1"], "c2": 1.0, "c3": g["c"], "c4": g["c4"], "a": g["a"], **changed}}
 
 
 PIECES = {
-    "seed-tuned": {},
+    "paper-tuned": {},
     "inner beta 0": {"inner": _law("inner", beta=0.0)},
     "outer beta 0": {"outer": _law("outer", beta=0.0)},
     "inner kp2 1.045": {"inner": _law("inner", kp2=1.04505)},
@@ -129,7 +129,7 @@ PIECES = {
     "inner c1 c4 0": {"inner": _surface(c1=0.0, c4=0.0)},
     "inner L 0": {"inner": {"observer_gain": 0.0}},
 }
-"""ppstsmc-seedtuned with one change of its gains (1.045: the inner kp2 the realistic-vehicle tuning found)."""
+"""ppstsmc-papertuned with one change of its gains (1.045: the inner kp2 the realistic-vehicle tuning found)."""
 
 
 def pieces() -> str:
@@ -140,10 +140,10 @@ def pieces() -> str:
         "lag 15 ms": lagged(0.015),
         "lag 25 ms": lagged(0.025),
         "lag 15 ms + noise": {**lagged(0.015), "sensors": REALISTIC_PLANT["sensors"]},
-        "lag 15 ms + aero": {"kind": "rigid_body", "vehicle": "seed"},
+        "lag 15 ms + aero": {"kind": "rigid_body", "vehicle": "paper"},
         "realistic": REALISTIC_PLANT,
     }
-    columns = {name: {"name": "ppstsmc-seedtuned", **change} for name, change in PIECES.items()}
+    columns = {name: {"name": "ppstsmc-papertuned", **change} for name, change in PIECES.items()}
     columns["realistic-tuned"] = cfg.load(EXAMPLES / "realistic-tuned" / "ppstsmc.toml").model_dump()["controller"]
     return table(ps, columns)
 
@@ -160,13 +160,13 @@ def phase_margin(kp1: float, kp2: float, beta: float, sigma: float, tau: float, 
 
 
 SIGMAS = (0.01, 0.1, 0.38, 1.0, 3.0, 7.0, 15.0, 30.0, 60.0)
-_PP, _STA, _RB = SEED["ppstsmc"]["inner"], SEED["sta"]["inner"], CONTROLLERS["ppstsmc"].gain_sets[ROBUST]["inner"]
+_PP, _STA, _RB = PAPER["ppstsmc"]["inner"], PAPER["sta"]["inner"], CONTROLLERS["ppstsmc"].gain_sets[ROBUST]["inner"]
 LAWS = {
-    "ppstsmc inner, seed-tuned (kp1 4.03, kp2 84.0)": (_PP["kp1"], _PP["kp2"], 1),
+    "ppstsmc inner, paper-tuned (kp1 4.03, kp2 84.0)": (_PP["kp1"], _PP["kp2"], 1),
     f"ppstsmc inner, robust default (kp1 {_RB['kp1']:.4g}, kp2 {_RB['kp2']:.4g})": (_RB["kp1"], _RB["kp2"], 1),
     "ppstsmc inner, realistic-tuned (kp1 3.35, kp2 1.045)": (3.35245, 1.04505, 1),
-    "ppstsmc-seedtuned inner, beta 0": (_PP["kp1"], _PP["kp2"], 0),
-    "sta inner, seed-tuned (k1 96.8, k2 2494)": (_STA["k1"], _STA["k2"], 0),
+    "ppstsmc-papertuned inner, beta 0": (_PP["kp1"], _PP["kp2"], 0),
+    "sta inner, paper-tuned (k1 96.8, k2 2494)": (_STA["k1"], _STA["k2"], 0),
 }
 
 
@@ -214,7 +214,7 @@ def _pd_margin(kd: float, kp: float, inertia: float, tau: float, dt: float) -> t
 
 
 def flight(duration: float = 0.3, every: int = 5) -> str:
-    config = scenario_config("normal", "ppstsmc-seedtuned", Config.model_validate({"plant": lagged(0.015)}))
+    config = scenario_config("normal", "ppstsmc-papertuned", Config.model_validate({"plant": lagged(0.015)}))
     plant, reference, ctrl = Plant(config), Reference(config), Controller(config)
     m = plant.reset()
     ctrl.reset(m, 0.0)

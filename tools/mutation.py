@@ -45,7 +45,7 @@ GROUPS = {
         "model/dynamics.py",
         "model/integrator.py",
         "model/plants.py",
-        "model/seed_plant.py",
+        "model/paper_plant.py",
     ],
     "control": [
         "control/cascade.py",

@@ -1,4 +1,4 @@
-"""The README's figure: the proposed controller on the seed's disturbed scenario (rotors of [0, 15] N),
+"""The README's figure: the proposed controller on the paper's disturbed scenario (rotors of [0, 15] N),
 its flown path against the reference and its position errors inside their prescribed funnels.
 
     python tools/readme_figure.py [--out docs/img/tracked-funnel.png]
@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 
 import quadtrack  # noqa: E402
 
-CONFIG = {"plant": {"rotor_min": 0.0, "rotor_max": 15.0}, "disturbance": {"kind": "seed"}}
+CONFIG = {"plant": {"rotor_min": 0.0, "rotor_max": 15.0}, "disturbance": {"kind": "paper"}}
 FLOWN, REFERENCE, BOUND = "#d95f02", "#222222", "#7f7f7f"
 
 
@@ -84,7 +84,7 @@ def figure(run) -> plt.Figure:
     error_panels(right.subplots(3, 1, sharex=True), frame, run.recorded("disturbed").funnel)
     m = run.metrics["mean_abs_error"]
     fig.suptitle(
-        "Proposed controller, seed's disturbed scenario, rotors of [0, 15] N: "
+        "Proposed controller, paper's disturbed scenario, rotors of [0, 15] N: "
         f"mean |e| x {m['x'] * 1e3:.1f}, y {m['y'] * 1e3:.1f}, z {m['z'] * 1e3:.1f} mm over 20 s",
         fontsize=10,
     )

@@ -20,7 +20,7 @@
 # array: rows x, y, z, psi, columns value, rate and acceleration.
 #
 # Here a controller of one's own is built from a compiled unit: the tuned PID (`quadtrack.Controller`)
-# with a limit of its own on every rotor command, flown on the seed's disturbed scenario on unlimited
+# with a limit of its own on every rotor command, flown on the paper's disturbed scenario on unlimited
 # rotors, next to the PID alone.
 
 # %%
@@ -47,7 +47,7 @@ class LimitedPID:
 # object around it:
 
 # %%
-config = {"controller": {"name": "pid"}, "disturbance": {"kind": "seed"}, "simulation": {"duration": 10.0}}
+config = {"controller": {"name": "pid"}, "disturbance": {"kind": "paper"}, "simulation": {"duration": 10.0}}
 for label, controller in (("PID", None), ("PID, commands in [0, 15] N", LimitedPID(0.0, 15.0))):
     run = quadtrack.simulate(config, controller=controller, record=False)
     e_z, peak = run.metrics["mean_abs_error"]["z"], run.metrics["peak_rotor_thrust"]

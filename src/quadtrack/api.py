@@ -1,7 +1,7 @@
 """The Python API: configurations in, runs out.
 
 >>> import quadtrack
->>> run = quadtrack.simulate(quadtrack.load_config({"disturbance": {"kind": "seed"}}))
+>>> run = quadtrack.simulate(quadtrack.load_config({"disturbance": {"kind": "paper"}}))
 >>> run.status, round(run.metrics["mean_abs_error"]["z"], 4)
 ('ok', 0.0098)
 
@@ -26,7 +26,7 @@ from .simulation.stepped import fly
 
 def load_config(source) -> Config:
     """A validated configuration from a TOML file's path, a dict of sections, a controller preset's
-    name (``"ppstsmc"``, ``"pid"``, ...) or a ``Config``; every field left out takes the seed's value.
+    name (``"ppstsmc"``, ``"pid"``, ...) or a ``Config``; every field left out takes the paper's value.
 
     Raises pydantic's ``ValidationError`` (``quadtrack.config.explain`` gives its one line) or
     ``ConfigFileError`` for a file that cannot be read."""

@@ -16,7 +16,7 @@ from .control.modules import N_CCFG, N_CMEMORY
 from .control.presets import PRESETS
 from .core.layout import MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_DIAG, N_MEAS, N_STATE, ST_OK, STATUS_NAMES
 from .core.validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
-from .model.plants import N_PLANT_STATE, PL_SEED
+from .model.plants import N_PLANT_STATE, PL_PAPER
 from .simulation import entry
 from .simulation.kernel import CODE_REFERENCE
 from .simulation.stepped import world
@@ -43,12 +43,12 @@ def measurement(
 ) -> np.ndarray:
     """The measurement (layout MS_*) of a vehicle at ``position`` (m) with ZYX Euler angles ``attitude``
     (phi, theta, psi; rad), ``velocity`` (m/s) and Euler-angle ``rates`` (rad/s): the rotation matrix
-    and body rates derived as the seed plant does."""
+    and body rates derived as the paper's plant does."""
     x = np.zeros(N_STATE)
     x[MS_POS : MS_POS + 3], x[MS_EULER : MS_EULER + 3] = position, attitude
     x[MS_VEL : MS_VEL + 3], x[MS_EULER_RATE : MS_EULER_RATE + 3] = velocity, rates
     out = np.zeros(N_MEAS)
-    entry.plant_reset(PL_SEED, x, np.zeros(N_PLANT_STATE), out)
+    entry.plant_reset(PL_PAPER, x, np.zeros(N_PLANT_STATE), out)
     return out
 
 

@@ -1,11 +1,11 @@
-"""quadtrack's controllers flown in RotorPy (rotorpy 3.0.0), and the seed vehicle as RotorPy's parameters.
+"""quadtrack's controllers flown in RotorPy (rotorpy 3.0.0), and the paper's vehicle as RotorPy's parameters.
 
 RotorPy (``pip install 'quadtrack[crosscheck]'``) is a Python quadrotor simulator of its own: a rigid
 body with rotor lag, rotor drag, parasitic drag and translational lift. This module joins it to
 quadtrack without importing it (it only speaks RotorPy's dictionaries):
 
-- ``seed_vehicle_params()`` (``vehicle_params(name)``): RotorPy's ``quad_params`` of the seed vehicle
-  (quadtrack's vehicle presets, ``model/vehicles.py``), rotor r1..r4 of RotorPy the seed's F1..F4;
+- ``paper_vehicle_params()`` (``vehicle_params(name)``): RotorPy's ``quad_params`` of the paper's vehicle
+  (quadtrack's vehicle presets, ``model/vehicles.py``), rotor r1..r4 of RotorPy the paper's F1..F4;
 - ``plant_section(quad_params)``: RotorPy's vehicle as quadtrack's ``[plant]`` section (the rigid body);
 - ``measurement_of(state, psi_prev)`` and ``reference_of(flat_output)``: RotorPy's state and flat outputs
   as quadtrack's measurement (layout MS_*) and reference rows; ``state_of`` and ``flat_output_of`` the
@@ -28,7 +28,7 @@ from ..model.vehicles import VEHICLES
 from ..model.wrench import ROTOR_DIR, ROTOR_X, ROTOR_Y
 
 ROTORPY_GRAVITY = 9.81
-"""RotorPy's gravity (m/s^2), hard-coded in its Multirotor and SE3Control (the seed uses 9.8)."""
+"""RotorPy's gravity (m/s^2), hard-coded in its Multirotor and SE3Control (the paper uses 9.8)."""
 HUMMINGBIRD_ATTITUDE_GAINS = {"kp_att": 544.0, "kd_att": 46.64, "k_w": 1.0, "k_v": 10.0}
 """RotorPy's hummingbird gains of its attitude loops (SE3Control's, and the Multirotor's own loops of the
 higher control abstractions). RotorPy multiplies them by the inertia (moment = J (-kp_att e_R - kd_att
@@ -36,9 +36,9 @@ e_w)), so carried over unchanged to another vehicle they are scaled by the inert
 hummingbird's closed-loop attitude error dynamics."""
 
 
-def vehicle_params(vehicle: str = "seed") -> dict:
+def vehicle_params(vehicle: str = "paper") -> dict:
     """RotorPy's ``quad_params`` of quadtrack's vehicle preset ``vehicle`` (``model/vehicles.py``): its
-    mass, inertia, rotors (k_eta, k_m, speed limits, lag tau_m) and aerodynamics, in the seed's + layout
+    mass, inertia, rotors (k_eta, k_m, speed limits, lag tau_m) and aerodynamics, in the paper's + layout
     of quadtrack's rigid body (``model/wrench.py``): RotorPy's rotor r_i is quadtrack's F_i, at (+L, 0, 0),
     (0, -L, 0), (-L, 0, 0), (0, +L, 0) (body frame, x forward, z up) with reaction torques of sign -1, +1,
     -1, +1 about body z, so RotorPy's
@@ -76,11 +76,11 @@ def vehicle_params(vehicle: str = "seed") -> dict:
     }
 
 
-def seed_vehicle_params() -> dict:
-    """RotorPy's ``quad_params`` of the seed vehicle (``vehicle_params("seed")``): m = 2 kg, the seed's
+def paper_vehicle_params() -> dict:
+    """RotorPy's ``quad_params`` of the paper's vehicle (``vehicle_params("paper")``): m = 2 kg, the paper's
     inertia, arm 0.2 m and allocation, k_eta = 1e-5, k_m = 2e-6, rotor speeds 0..1224.7 rad/s (0..15 N a
-    rotor), quadtrack's stated rotor lag and aerodynamics of the seed vehicle."""
-    return vehicle_params("seed")
+    rotor), quadtrack's stated rotor lag and aerodynamics of the paper's vehicle."""
+    return vehicle_params("paper")
 
 
 def plant_section(quad_params: dict, gravity: float = ROTORPY_GRAVITY, aero: bool = True) -> dict:
@@ -199,7 +199,7 @@ class Controller:
 
     The controller's rotor thrusts (its own rotor order and allocation) become the wrench U it means,
     which RotorPy's allocation of ``quad_params`` turns into RotorPy's rotor thrusts: for
-    ``seed_vehicle_params()`` the identity. The control dict holds ``cmd_motor_thrusts`` (N),
+    ``paper_vehicle_params()`` the identity. The control dict holds ``cmd_motor_thrusts`` (N),
     ``cmd_motor_speeds`` (rad/s, sign(f) sqrt(|f| / k_eta), as RotorPy converts thrusts), and
     ``cmd_thrust`` and ``cmd_moment`` (N, N m): the control abstractions cmd_motor_speeds,
     cmd_motor_thrusts and cmd_ctbm; and ``cmd_q``, the attitude the inner loop tracks (phi_d, theta_d,
@@ -279,8 +279,8 @@ class RotorPyController:
     The measurement becomes RotorPy's state (``state_of``, no rotor speeds), the reference its flat
     outputs (``flat_output_of``); the control dict's ``cmd_motor_thrusts`` (RotorPy's rotor order, the
     allocation of ``quad_params``) become the wrench U they produce and then quadtrack's rotor thrusts
-    F = A^-1 U (the seed's layout at the plant's arm and yaw coefficient ``arm``, ``yaw_coefficient``;
-    for ``seed_vehicle_params()`` the identity)."""
+    F = A^-1 U (the paper's layout at the plant's arm and yaw coefficient ``arm``, ``yaw_coefficient``;
+    for ``paper_vehicle_params()`` the identity)."""
 
     def __init__(self, controller, quad_params: dict, arm: float, yaw_coefficient: float):
         self.controller = controller

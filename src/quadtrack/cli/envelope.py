@@ -27,7 +27,7 @@ def register(sub):
         metavar="CONFIG.toml",
         nargs="?",
         type=input_file,
-        help=f"nominal run (default: the seed's disturbed scenario on rotors of {list(ROTOR_BUDGET)} N)",
+        help=f"nominal run (default: the paper's disturbed scenario on rotors of {list(ROTOR_BUDGET)} N)",
     )
     p.add_argument(
         "--controllers", type=_controllers, default=DEFAULT_CONTROLLERS, metavar="A,B", help="presets to fly"

@@ -18,6 +18,7 @@ from .progress import counting_bar, say_if_compiling
 
 def _controllers(text: str) -> list:
     names = [n.strip() for n in text.split(",") if n.strip()]
+    names = [cfg.preset_name(n) for n in names]
     unknown = [n for n in names if n not in PRESETS]
     if unknown or not names:
         name = unknown[0] if unknown else text

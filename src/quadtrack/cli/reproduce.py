@@ -1,5 +1,5 @@
-"""``quadtrack reproduce``: the seed's two scenarios for every controller, tables beside the seed's, then
-the same on the realistic seed vehicle (``scenarios.REALISTIC_PLANT``)."""
+"""``quadtrack reproduce``: the paper's two scenarios for every controller, tables beside the paper's, then
+the same on the realistic paper vehicle (``scenarios.REALISTIC_PLANT``)."""
 
 from ..api import simulate_grid
 from ..config import Config
@@ -9,17 +9,17 @@ from ..reports import bundle
 from ..reports.tables import print_study, study_claims
 from ..results import saved
 from ..results.output import claim, counted, write_json
-from ..studies.paper import REALISTIC, SCENARIOS, SEED_TABLES, realistic_config, scenario_config
+from ..studies.paper import PAPER_TABLES, REALISTIC, SCENARIOS, realistic_config, scenario_config
 from . import results
 from .progress import Phases, say_if_compiling
 
 
 def _flown() -> tuple:
-    """The presets in table order: the bases (those in the seed's tables first, each part by name), then
+    """The presets in table order: the bases (those in the paper's tables first, each part by name), then
     each other gain set's bases in that order, then the ablations: the proposed controller's, then each
     baseline's by name."""
     records = {n: r for n, r in named.CONTROLLERS.items() if r.compared}
-    seed = {n for table in SEED_TABLES.values() for n in table}
+    seed = {n for table in PAPER_TABLES.values() for n in table}
     bases = sorted(records, key=lambda n: (n not in seed, n))
     sets = dict.fromkeys(s for r in records.values() for s in r.gain_sets if s != named.ROBUST)
     ablated = sorted(records, key=lambda n: (n != named.PROPOSED, n))
@@ -31,28 +31,28 @@ def _flown() -> tuple:
 
 
 CONTROLLERS = _flown()
-"""Controllers that ``reproduce`` flies, in table order: every preset (``presets.PRESETS``), the seed's
-three and what users would pick instead with the robust default gains, the same six with the seed-tuned
+"""Controllers that ``reproduce`` flies, in table order: every preset (``presets.PRESETS``), the paper's
+three and what users would pick instead with the robust default gains, the same six with the paper-tuned
 gains, the ablations of the proposed controller, then every baseline without its observer."""
 
 
 def register(sub):
-    p = sub.add_parser("reproduce", help="run the seed's normal and disturbed scenarios and print its two tables")
+    p = sub.add_parser("reproduce", help="run the paper's normal and disturbed scenarios and print its two tables")
     p.add_argument("--json", metavar="PATH", help="write the results as JSON (- : onto standard output)")
     results.add_options(p, "saved runs")
     p.set_defaults(run=run)
 
 
 def reproduced() -> dict:
-    """What ``reproduce`` flies on the seed's model: {scenario: {controller: Config}} for the seed's scenarios,
-    on rotors limited to the tuning budget (``presets.ROTOR_BUDGET``; the seed states no limit): the rotors
+    """What ``reproduce`` flies on the paper's model: {scenario: {controller: Config}} for the paper's scenarios,
+    on rotors limited to the tuning budget (``presets.ROTOR_BUDGET``; the paper's state no limit): the rotors
     every controller was tuned for, with either gain set."""
     base = Config(plant={"rotor_min": ROTOR_BUDGET[0], "rotor_max": ROTOR_BUDGET[1]})
     return {s: {c: scenario_config(s, c, base) for c in CONTROLLERS} for s in SCENARIOS}
 
 
 def realistic() -> dict:
-    """The seed's scenarios on the realistic seed vehicle: {"<scenario>-realistic": {controller: Config}}."""
+    """The paper's scenarios on the realistic paper vehicle: {"<scenario>-realistic": {controller: Config}}."""
     return {f"{s}-{REALISTIC}": {c: realistic_config(s, c) for c in CONTROLLERS} for s in SCENARIOS}
 
 
@@ -68,7 +68,7 @@ def run(args):
         study = simulate_grid(configs, record=stage is not None)
         if not args.quiet:
             print_study(study, phases.console)
-        data = {**study.to_json(), "seed_claim": study_claims(study.results())}
+        data = {**study.to_json(), "paper_claim": study_claims(study.results())}
         if args.json:
             write_json(args.json, data, args.force)
         if stage is not None:
@@ -78,9 +78,9 @@ def run(args):
                 stage,
                 runs,
                 data,
-                "Reproduction of the seed's scenarios",
+                "Reproduction of the paper's scenarios",
                 f"quadtrack reproduce --out {args.out}",
-                seed_tables=True,
+                paper_tables=True,
                 exports=args.export,
                 step=phases.step,
                 workers=bundle.cpus(),

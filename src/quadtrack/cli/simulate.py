@@ -18,7 +18,7 @@ from .progress import Phases, say_if_compiling
 def register(sub):
     p = sub.add_parser("simulate", help="simulate one run configured by a TOML file")
     p.add_argument(
-        "config", metavar="CONFIG.toml", type=input_file, help="configuration (every field defaults to the seed)"
+        "config", metavar="CONFIG.toml", type=input_file, help="configuration (every field defaults to the paper)"
     )
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON (- : onto standard output)")
     results.add_options(p, "the saved run")
@@ -65,7 +65,7 @@ def run(args):
                 study.to_json(),
                 f"Run {scenario} ({name})",
                 f"quadtrack simulate {args.config} --out {args.out}",
-                seed_tables=False,
+                paper_tables=False,
                 exports=args.export,
                 step=phases.step,
                 workers=bundle.cpus(),

@@ -1,5 +1,5 @@
 """``quadtrack tune CONTROLLER... [--scenarios FILE.toml]``: tune gains by the shared CMA-ES procedure
-(quadtrack.studies.tuning) on the seed's scenarios or on scenarios drawn from a study file, and test the
+(quadtrack.studies.tuning) on the paper's scenarios or on scenarios drawn from a study file, and test the
 result on held-out scenarios.
 
 With ``--out DIR`` the folder keeps, per controller, the state of its search (``<name>.state.json``:
@@ -56,7 +56,7 @@ def register(sub):
         nargs="+",
         type=input_file,
         help="study file(s) whose [uncertainty] the training scenarios are drawn from, pooled (e.g. one file "
-        "per reference; they must share [simulation]; default: the seed's two scenarios)",
+        "per reference; they must share [simulation]; default: the paper's two scenarios)",
     )
     p.add_argument(
         "--runs",
@@ -111,7 +111,7 @@ def _studies(paths, single: str, prefix: str = "") -> dict:
 
 
 def _scenario_sets(args) -> tuple:
-    """The training set (the pooled --scenarios files, or the seed's two) and the held-out set (the pooled
+    """The training set (the pooled --scenarios files, or the paper's two) and the held-out set (the pooled
     --held-out files, by default the --scenarios files, at run indices after the training's; None without
     a file)."""
     train = seed_set()
@@ -219,7 +219,7 @@ def _tune_one(name: str, train: ScenarioSet, test: ScenarioSet | None, args, out
 
 
 def _toml_header(name: str, args) -> str:
-    source = "the seed's two scenarios"
+    source = "the paper's two scenarios"
     if args.scenarios:
         source = f"--scenarios {' '.join(args.scenarios)} --runs {args.runs}"
     return (
@@ -274,8 +274,8 @@ def markdown(summary: dict) -> str:
         "",
         "E: sum of the mean |e| of x, y, z (m) and psi (rad) of a run; mean and CVaR (mean of the worst 20 %) "
         "over the scenarios passed (a success inside the rotor and tilt budget). J: the tuning objective "
-        "(docs/tuning.md). Start: the gains the search starts from, the seed-tuned ones (tuned on the "
-        "seed's scenarios).",
+        "(docs/tuning.md). Start: the gains the search starts from, the paper-tuned ones (tuned on the "
+        "paper's scenarios).",
     ]
     return "\n".join(lines) + "\n"
 

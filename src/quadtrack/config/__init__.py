@@ -1,4 +1,4 @@
-"""Validated configuration of one run, read from TOML; every field defaults to the seed.
+"""Validated configuration of one run, read from TOML; every field defaults to the paper.
 
 Sections: ``[plant]`` (the truth), ``[model]`` (the controller's belief; a key left out takes the
 plant's value, so model mismatch is one line), ``[controller]`` (a preset by name, with any gain
@@ -39,13 +39,14 @@ from .files import MAX_FILE_BYTES, ConfigFileError, dumps, load, read, unreadabl
 from .plant import (
     PLANT_SECTIONS,
     AeroConfig,
+    PaperPlantConfig,
     PlantConfig,
     RigidBodyPlantConfig,
     RotorsConfig,
-    SeedPlantConfig,
     SensorsConfig,
     WindConfig,
 )
+from .renamed import preset_name
 from .schema import (
     DT_MIN,
     LAW_PARAMS,
@@ -95,16 +96,17 @@ __all__ = [
     "InitialConfig",
     "LoopConfig",
     "ModelConfig",
+    "PaperPlantConfig",
     "PlantConfig",
     "Real",
     "ReferenceConfig",
     "RigidBodyPlantConfig",
     "RotorsConfig",
-    "SeedPlantConfig",
     "SensorsConfig",
     "SimulationConfig",
     "SurfaceConfig",
     "WindConfig",
+    "preset_name",
     "build_spec",
     "check_initial_funnel",
     "check_rates",

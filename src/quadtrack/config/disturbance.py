@@ -1,6 +1,6 @@
 """The ``[disturbance]`` table: one section per kind, each derived from a disturbance record
 (``quadtrack.scenario.disturbances``): its parameters are keys of the table, ranges and defaults from the record.
-``kind = "none"`` and ``"seed"`` are rows of the harmonic piece; a time series reads its samples from a
+``kind = "none"`` and ``"paper"`` are rows of the harmonic piece; a time series reads its samples from a
 CSV file (``config/series.py``). A new disturbance record is a new kind here without more code.
 """
 
@@ -18,9 +18,9 @@ from .explain import field_error
 from .section import Real, _Section, parameter_field
 from .series import read_series
 
-NAMED_ROWS = {"none": {}, "seed": {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}}
+NAMED_ROWS = {"none": {}, "paper": {"a": 1.0, "b": 0.5, "omega": 1.0, "decay": 0.001}}
 """The named rows of the harmonic piece, as its parameters (the others at their default): ``"none"`` is zero,
-``"seed"`` the seed's d_i = sin t + 0.5 cos t exp(-0.001 t)."""
+``"paper"`` the paper's d_i = sin t + 0.5 cos t exp(-0.001 t)."""
 PER_CHANNEL = "one number for every listed channel, or six: x, y, z, phi, theta, psi"
 """How a parameter of a section on listed channels is given."""
 
@@ -154,7 +154,7 @@ class _SeriesFile(DisturbanceConfig):
 
 
 _BASES: dict[str, tuple[type[DisturbanceConfig], tuple[str, ...]]] = {
-    "harmonic": (_HarmonicKinds, ("none", "seed", "harmonic")),
+    "harmonic": (_HarmonicKinds, ("none", "paper", "harmonic")),
     "step": (_StepTimes, ("step",)),
     "series": (_SeriesFile, ("series",)),
 }
@@ -162,7 +162,7 @@ _BASES: dict[str, tuple[type[DisturbanceConfig], tuple[str, ...]]] = {
 it is chosen by (the record's name last); any other record gets ``_OnChannels``."""
 _DOCS = {
     "none": "no disturbance",
-    "seed": "the seed's sin t + 0.5 cos t exp(-0.001 t)",
+    "paper": "the paper's sin t + 0.5 cos t exp(-0.001 t)",
 }
 
 

@@ -2,7 +2,7 @@
 
 ``PlantConfig`` holds what every plant has (its vehicle preset, mass, inertia, arm and sensors) and the
 contract a section keeps: its rotors' thrust limits, the yaw row of its allocation, and its own slots of
-the truth row. Each plant's section adds its own keys: the seed plant its instant rotors' limits, the rigid
+the truth row. Each plant's section adds its own keys: the paper's plant its instant rotors' limits, the rigid
 body its ``rotors``, ``aero`` and ``wind`` tables. A new plant is one more section in ``PLANT_SECTIONS``;
 a key of another plant's section is refused naming the kinds that use it.
 """
@@ -104,7 +104,7 @@ class PlantConfig(_Section):
     OLD_TABLES: ClassVar[tuple[str, ...]] = ()
     """Tables an older configuration of this kind carries that the section no longer has."""
     kind: str
-    vehicle: Literal[tuple(VEHICLES)] = "seed"  # type: ignore[valid-type]
+    vehicle: Literal[tuple(VEHICLES)] = "paper"  # type: ignore[valid-type]
     mass: Real = Field(gt=0, description="kg")
     gravity: Real = Field(9.8, gt=0, description="m/s^2")
     ix: Real = Field(gt=0, description="moment of inertia about the body x axis (kg m^2)")
@@ -120,7 +120,7 @@ class PlantConfig(_Section):
         if not isinstance(data, dict):
             return data
         data = _not_used(cls, data)
-        preset = {k: v for k, v in VEHICLES.get(data.get("vehicle", "seed"), {}).items() if k in cls.model_fields}
+        preset = {k: v for k, v in VEHICLES.get(data.get("vehicle", "paper"), {}).items() if k in cls.model_fields}
         data = {**preset, **data}
         for table in cls.TABLES:
             if isinstance(data.get(table), dict) and table in preset:
@@ -153,18 +153,19 @@ class PlantConfig(_Section):
         return self.array()[: L.N_PLANT]
 
 
-class SeedPlantConfig(PlantConfig):
-    """kind = "seed": the seed's model, its rotors instant and clipped to their thrust limits (none unless
+class PaperPlantConfig(PlantConfig):
+    """kind = "paper": the paper's model, its rotors instant and clipped to their thrust limits (none unless
     given; rotor_max alone also sets rotor_min = 0)."""
 
     OLD_TABLES: ClassVar[tuple[str, ...]] = ("rotors", "aero", "wind")
-    """The rigid body's tables, which an older seed configuration carries: checked, then left out (a warning)."""
-    kind: Literal["seed"] = "seed"
+    """The rigid body's tables, which an older configuration of the paper's plant carries: checked, then left
+    out (a warning)."""
+    kind: Literal["paper"] = "paper"
     yaw_coefficient: Real | None = Field(
         None,
         gt=0,
         description="coefficient of the allocation's yaw row U4 = k (F4 + F2 - F1 - F3) (m); defaults to arm, "
-        "as in the seed",
+        "as in the paper",
     )
     rotor_min: Real | None = Field(
         None,
@@ -182,7 +183,7 @@ class SeedPlantConfig(PlantConfig):
             RigidBodyPlantConfig.model_validate({**_common(data), "kind": "rigid_body"})
         old = [t for t in cls.OLD_TABLES if t in data]
         warnings.warn(
-            f"plant.{', plant.'.join(old)}: not used by kind = 'seed' (left out; the rigid body's tables)",
+            f"plant.{', plant.'.join(old)}: not used by kind = 'paper' (left out; the rigid body's tables)",
             DeprecationWarning,
             stacklevel=2,
         )
@@ -241,15 +242,15 @@ class RigidBodyPlantConfig(PlantConfig):
 
 
 PLANT_SECTIONS: dict[str, type[PlantConfig]] = {
-    s.model_fields["kind"].default: s for s in (SeedPlantConfig, RigidBodyPlantConfig)
+    s.model_fields["kind"].default: s for s in (PaperPlantConfig, RigidBodyPlantConfig)
 }
 """The section of every plant record, by its kind (a test ties them to ``model.plants.PLANTS``)."""
 PLANT_KINDS = tuple(PLANTS.names)
 
 
 def _common(data: dict) -> dict:
-    """``data`` without the seed section's own keys."""
-    return {k: v for k, v in data.items() if k in PlantConfig.model_fields or k not in SeedPlantConfig.model_fields}
+    """``data`` without the paper's section's own keys."""
+    return {k: v for k, v in data.items() if k in PlantConfig.model_fields or k not in PaperPlantConfig.model_fields}
 
 
 def _not_used(section: type[PlantConfig], data: dict) -> dict:

@@ -27,7 +27,8 @@ from .disturbance import DISTURBANCE_SECTIONS, DisturbanceConfig
 from .errors import FieldError, _num, _unknown
 from .explain import _located
 from .kinds import by_kind
-from .plant import PLANT_SECTIONS, PlantConfig, SeedPlantConfig, Triple
+from .plant import PLANT_SECTIONS, PaperPlantConfig, PlantConfig, Triple
+from .renamed import preset_name, renamed
 from .section import Count, Real, _Section, parameters_model
 
 MAX_PLANT_STEPS = 10**8
@@ -52,8 +53,8 @@ class ModelConfig(_Section):
     rotor_min: Real | None = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max is given")
     rotor_max: Real | None = Field(None, gt=0)
 
-    def resolve(self, plant: PlantConfig) -> SeedPlantConfig:
-        """The believed plant: the seed kind with the plant's values (its thrust limits and yaw coefficient
+    def resolve(self, plant: PlantConfig) -> PaperPlantConfig:
+        """The believed plant: the paper's kind with the plant's values (its thrust limits and yaw coefficient
         as the plant's rotors give them), the fields given here overriding them."""
         values = plant.model_dump(include=set(PlantConfig.model_fields) - {"kind"})
         lo, hi = plant.thrust_limits()
@@ -63,7 +64,7 @@ class ModelConfig(_Section):
             yaw_coefficient=plant.yaw(),
         )
         values.update({k: v for k, v in self.model_dump().items() if v is not None})
-        return SeedPlantConfig(**values)
+        return PaperPlantConfig(**values)
 
 
 class FunnelConfig(_Section):
@@ -191,9 +192,10 @@ class ControllerConfig(_Section):
     outer: dict = Field(default_factory=dict)
     inner: dict = Field(default_factory=dict)
 
-    @field_validator("name")
+    @field_validator("name", mode="before")
     @classmethod
     def _known(cls, v):
+        v = preset_name(v)
         if v not in PRESETS:
             raise _unknown((), list(PRESETS), "controller", v)
         return v
@@ -287,7 +289,7 @@ class ReferenceConfig(_Section):
     out takes its default in references.DEFAULTS (a circle of radius 0.5 m, a figure-eight of 1 m by
     0.5 m, both about the origin at 0.5 rad/s; positions and yaw 0)."""
 
-    kind: Literal[REFERENCES.names] = "seed"  # type: ignore[valid-type, name-defined]
+    kind: Literal[REFERENCES.names] = "paper"  # type: ignore[valid-type, name-defined]
     params: dict[str, Real] = Field(default_factory=dict)
 
     @model_validator(mode="before")
@@ -397,8 +399,8 @@ class SimulationConfig(_Section):
 class Config(_Section):
     """One configured run."""
 
-    plant: by_kind(PlantConfig, PLANT_SECTIONS, "seed") = Field(  # type: ignore[valid-type]
-        default_factory=lambda: SeedPlantConfig.model_validate({})
+    plant: by_kind(PlantConfig, PLANT_SECTIONS, "paper") = Field(  # type: ignore[valid-type]
+        default_factory=lambda: PaperPlantConfig.model_validate({})
     )
     model: ModelConfig = Field(default_factory=ModelConfig)
     controller: ControllerConfig = Field(default_factory=ControllerConfig)
@@ -409,9 +411,14 @@ class Config(_Section):
     initial: InitialConfig = Field(default_factory=InitialConfig)
     simulation: SimulationConfig = Field(default_factory=SimulationConfig)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data):
+        return renamed(data)
+
     @model_validator(mode="after")
     def _consistent(self):
-        with _located(("model",), SeedPlantConfig):
+        with _located(("model",), PaperPlantConfig):
             self.model.resolve(self.plant)
         check_rates(self.controller, self.simulation.dt)
         check_initial_funnel(build_spec(self))

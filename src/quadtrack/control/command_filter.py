@@ -1,6 +1,6 @@
 """Command filter for the attitude references of the inner loop (controller-math section 2).
 
-The seed does not say where phi_d', phi_d'', theta_d', theta_d'' come from. A critically damped
+The paper does not say where phi_d', phi_d'', theta_d', theta_d'' come from. A critically damped
 second-order filter x'' = wn^2 (cmd - x) - 2 wn x' gives them from its states; its bandwidth wn
 is set well above the outer loop's. Stepped with semi-implicit Euler at the control rate.
 """

@@ -6,7 +6,7 @@ pieces is one more record there.
 
 Every controller is an assembly (design.py) on the same cascade, plant, metrics and observer:
 
-- ``ppstsmc``: the seed's method: funnel, terminal surface, exponential-gain super-twisting, observer.
+- ``ppstsmc``: the paper's method: funnel, terminal surface, exponential-gain super-twisting, observer.
 - ``eerl``: enhanced exponential reaching law (Mozayan et al., IEEE TIE 63(10), 2016) on s = e' + c e.
 - ``ifpprl``: improved fixed-time power reaching law, ASSUMED FORM (no source defines the name; see
   reaching.fixed_time_power and docs/baselines.md) on s = e' + c e.
@@ -17,7 +17,7 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
 - ``se3``: the geometric tracking controller of Lee, Leok, McClamroch (CDC 2010): outer loop the PD
   with feed-forward e'' = -c e' - k e (k_x = m k, k_v = m c; reaching.error_feedback), attitude loop
   the SO(3) law with k_R = k, k_Omega = c normalised by J (control/geometric.py).
-- ``ppstsmc-lag``: the seed's method with the exponential gain capped (reaching.capped_exponential_super_twisting,
+- ``ppstsmc-lag``: the paper's method with the exponential gain capped (reaching.capped_exponential_super_twisting,
   kappa_max tuned per loop), for vehicles with lagging rotors (docs/lag-aware.md). Its default gains are its
   tuning on the realistic vehicle, ``quadtrack tune ppstsmc-lag --scenarios examples/realistic-tune.toml
   --runs 32 --evaluations 240 --population 12 --seed 0`` from its ``start`` (examples/realistic-tuned/).
@@ -29,12 +29,12 @@ Gain sets (docs/tuning.md): every record has the two sets of ``GAIN_SETS``, each
 one budget for all six (presets.ROTOR_BUDGET, presets.TILT_BUDGET). The defaults (``ROBUST``) come from
 the robust CMA-ES tuning, ``quadtrack tune ppstsmc eerl ifpprl sta pid se3 --scenarios
 examples/robust-tune.toml --runs 32 --evaluations 360 --population 12 --seed 0`` (starts +-0.3 m and
-+-0.2 rad, mass and inertia +-25 %, the seed disturbance's amplitude x0.5-1.5, frequency x0.5-2 and any
-phase, [0, 15] N rotors, 10 s), started at the seed-tuned gains; the values are those of
-examples/robust-tuned/<controller>.toml (ppstsmc's tuned with the robust funnel). The seed-tuned set
-(``SEED_TUNED``) comes from the earlier seeded search on the seed's two scenarios only (docs/tuning.md,
++-0.2 rad, mass and inertia +-25 %, the paper's disturbance's amplitude x0.5-1.5, frequency x0.5-2 and any
+phase, [0, 15] N rotors, 10 s), started at the paper-tuned gains; the values are those of
+examples/robust-tuned/<controller>.toml (ppstsmc's tuned with the robust funnel). The paper-tuned set
+(``PAPER_TUNED``) comes from the earlier seeded search on the paper's two scenarios only (docs/tuning.md,
 "The earlier search"), 3 x 3000 candidates per controller, seeds 0, 1, 2, the best kept. The robust
-gains ask more than 15 N of the seed scenarios' unlimited rotors. A set tuned for another vehicle is one
+gains ask more than 15 N of the paper's scenarios' unlimited rotors. A set tuned for another vehicle is one
 more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
 """
 
@@ -49,15 +49,15 @@ from .ranges import KAPPA_MAX, REACHING, STA1, STA2, Range, space
 
 ROBUST = "robust"
 """The gain set of the presets' defaults."""
-SEED_TUNED = "seedtuned"
-"""The seed-tuned gain set, flown by ``<base>-seedtuned``."""
+PAPER_TUNED = "papertuned"
+"""The paper-tuned gain set, flown by ``<base>-papertuned``."""
 PROPOSED = "ppstsmc"
-"""The seed's controller: its ablations come first, its runs are drawn on top."""
+"""The paper's controller: its ablations come first, its runs are drawn on top."""
 
 
 @dataclass(frozen=True)
 class GainSet:
-    """A tuned gain set: ``label`` follows a base's display name in brackets ("Proposed (seed-tuned)";
+    """A tuned gain set: ``label`` follows a base's display name in brackets ("Proposed (paper-tuned)";
     "" for the default set), ``description`` says how it was tuned."""
 
     label: str
@@ -70,7 +70,7 @@ GAIN_SETS = {
         "the defaults: robust CMA-ES tuning over a distribution of starts, masses, inertias and "
         "disturbances on [0, 15] N rotors",
     ),
-    SEED_TUNED: GainSet("seed-tuned", "the earlier seeded search on the seed's two scenarios only"),
+    PAPER_TUNED: GainSet("paper-tuned", "the earlier seeded search on the paper's two scenarios only"),
 }
 """Gain set -> its record. ``ROBUST`` is every base's default; every other set of a record is the
 preset ``<base>-<set>``."""
@@ -93,7 +93,7 @@ class Named:
     key of ``GAIN_SETS``) -> loop -> gain -> value, ``ROBUST`` the default; ``ablations`` the
     ingredients (presets.ABLATIONS) it is also flown without, as ``<name>-<ingredient>``; ``label`` its
     display name and ``colour`` its colour in figures (``#RRGGBB``); ``reference`` where its law is from;
-    ``start`` where the tuner starts (loop -> gain -> value; None: the seed-tuned set, else the default);
+    ``start`` where the tuner starts (loop -> gain -> value; None: the paper-tuned set, else the default);
     ``inner_loop`` builds the inner loop where it is not ``loop`` (a controller whose loops differ, lqr);
     ``compared``: whether ``quadtrack reproduce`` and the envelope fly it beside the others by default
     (False for a controller the common tuning procedure cannot tune; its record says why).
@@ -239,7 +239,7 @@ PPSTSMC = Named(
                 "a": 1.551944619541139,
             },
         },
-        SEED_TUNED: {
+        PAPER_TUNED: {
             "outer": {
                 "c": 0.59839,
                 "L": 41.9417,
@@ -261,9 +261,9 @@ PPSTSMC = Named(
         },
     },
     ablations=("funnel", "surface", "expgain", "observer", "freestart", "satwiden", "recovery", "antiwindup", "robust"),
-    reference="the seed paper's method, derived in docs/controller-math.md",
+    reference="the paper's method, derived in docs/controller-math.md",
 )
-_PPSTSMC_LAG_START = {loop: {**gains, "kappa_max": math.e} for loop, gains in PPSTSMC.gain_sets[SEED_TUNED].items()}
+_PPSTSMC_LAG_START = {loop: {**gains, "kappa_max": math.e} for loop, gains in PPSTSMC.gain_sets[PAPER_TUNED].items()}
 PPSTSMC_LAG = Named(
     "ppstsmc-lag",
     "Proposed, lag-aware",
@@ -296,7 +296,7 @@ PPSTSMC_LAG = Named(
         }
     },
     ablations=("cap", "observer"),
-    reference="the seed paper's method with a bounded gain (docs/lag-aware.md)",
+    reference="the paper's method with a bounded gain (docs/lag-aware.md)",
     start=_PPSTSMC_LAG_START,
 )
 EERL = Named(
@@ -325,7 +325,7 @@ EERL = Named(
                 "p": 1.883248407193231,
             },
         },
-        SEED_TUNED: {
+        PAPER_TUNED: {
             "outer": {"c": 6.34749, "L": 185.866, "k": 15.4096, "delta0": 0.231332, "alpha": 0.455, "p": 0.269404},
             "inner": {"c": 200.0, "L": 0.283017, "k": 50.8316, "delta0": 0.158258, "alpha": 100.0, "p": 1.84255},
         },
@@ -360,7 +360,7 @@ IFPPRL = Named(
                 "a2": 1.8233250243198302,
             },
         },
-        SEED_TUNED: {
+        PAPER_TUNED: {
             "outer": {
                 "c": 5.84079,
                 "L": 300.0,
@@ -400,7 +400,7 @@ STA = Named(
                 "k2": 7913.308367194662,
             },
         },
-        SEED_TUNED: {
+        PAPER_TUNED: {
             "outer": {"c": 5.32308, "L": 39.0766, "k1": 5.37473, "k2": 9.90921},
             "inner": {"c": 85.4474, "L": 0.100506, "k1": 96.7608, "k2": 2493.87},
         },
@@ -429,7 +429,7 @@ PID = Named(
                 "ki": 8.450750143688808,
             },
         },
-        SEED_TUNED: {
+        PAPER_TUNED: {
             "outer": {"c": 2.74835, "L": 32.2801, "kp": 4.868, "ki": 31.9957},
             "inner": {"c": 66.3253, "L": 8.85633, "kp": 22.4577, "ki": 0.226412},
         },
@@ -448,7 +448,7 @@ SE3 = Named(
             "outer": {"c": 7.946076490561484, "L": 122.42341437385004, "k": 23.81747101393304},
             "inner": {"c": 198.70762798052877, "L": 12.259355785888049, "k": 14718.7915755417},
         },
-        SEED_TUNED: {
+        PAPER_TUNED: {
             "outer": {"c": 5.88972, "L": 252.447, "k": 22.536},
             "inner": {"c": 54.1454, "L": 31.3998, "k": 1538.22},
         },

@@ -6,14 +6,14 @@ the error the channel law acts on, its rate and the reference acceleration. The 
 the same channel law as every other loop (``channel.control``) with the raw-error transform, which
 gives lam = e, lam' = e', F = -a_d, that is u_j = I_j [a_d - K e' + s'_target - f_j - d_hat_j].
 
-Euler (code 0): e = angle - angle_d, e' = rate - rate_d, a_d = angle_d'' (the seed's channels).
+Euler (code 0): e = angle - angle_d, e' = rate - rate_d, a_d = angle_d'' (the paper's channels).
 
 Geometric (code 1), the attitude errors and moment of Lee et al.:
 
     e_R = 1/2 vee(R_d^T R - R^T R_d),   e_Omega = Omega - R^T R_d Omega_d,
     a_d = R^T R_d Omega_d' - Omega x (R^T R_d Omega_d)
 
-The seed's rotational drift is f = -J^-1 (Omega x J Omega), so with the linear surface (c = k_Omega)
+The paper's rotational drift is f = -J^-1 (Omega x J Omega), so with the linear surface (c = k_Omega)
 and the ``pd`` law s' = -k_R e_R the channel law is Lee's moment
 
     M = -k_R e_R - k_Omega e_Omega + Omega x J Omega - J (hat(Omega) R^T R_d Omega_d - R^T R_d Omega_d')
@@ -22,10 +22,10 @@ with its gains normalised by J (Lee's k_R, k_Omega are J k_R, J k_Omega here, as
 SE3Control), plus - J d_hat when the observer runs. ``collective_thrust`` gives Lee's thrust
 f = F_des . R e3.
 
-Rates. The seed's plant integrates the Euler angles with (phi', theta', psi') and uses the same three
-numbers as the body rates in Euler's equations, J Omega' = M - Omega x J Omega. Here, as in the seed,
+Rates. The paper's plant integrates the Euler angles with (phi', theta', psi') and uses the same three
+numbers as the body rates in Euler's equations, J Omega' = M - Omega x J Omega. Here, as in the paper,
 Omega := (phi', theta', psi') and Omega_d := (phi_d', theta_d', psi_d'), Omega_d' likewise, and
-R = R(phi, theta, psi) with the ZYX convention of the seed's translational equations. The approximation:
+R = R(phi, theta, psi) with the ZYX convention of the paper's translational equations. The approximation:
 on this plant R' = R hat(Omega) does not hold (true body rates are W(phi, theta) times the Euler rates,
 W = I + O(angle)), so e_R evolves with an error of order |angle| |rate| against Lee's kinematics; his
 almost-global exponential stability is not claimed here, only its first-order behaviour about hover.
@@ -41,7 +41,7 @@ from ..core.jit import jit
 from ..core.layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_R
 from ..core.piece import Piece, Table
 from ..model.dynamics import attitude_trig, rotation_terms
-from ..model.seed_plant import rotation_from_trig
+from ..model.paper_plant import rotation_from_trig
 
 ATT_EULER, ATT_GEOMETRIC = 0, 1
 
@@ -102,7 +102,7 @@ ATTITUDE = "attitude error"
 ATTITUDES = Table(
     ATTITUDE,
     (
-        Piece(ATTITUDE, "euler", ATT_EULER, euler_errors, "per-channel Euler-angle errors, the seed's"),
+        Piece(ATTITUDE, "euler", ATT_EULER, euler_errors, "per-channel Euler-angle errors, the paper's"),
         Piece(
             ATTITUDE,
             "geometric",

@@ -4,21 +4,21 @@ budget and performance specification.
 From each record of ``controllers.CONTROLLERS`` (``presets``):
 
 - ``<base>``: the base controller with its default gains (the ``ROBUST`` set);
-- ``<base>-<set>``: the base with another of its gain sets, e.g. ``<base>-seedtuned`` with the seed-tuned
+- ``<base>-<set>``: the base with another of its gain sets, e.g. ``<base>-papertuned`` with the paper-tuned
   gains: a gain set, not an ablation (no ingredient is dropped), named alike for every base;
 - ``<base>-<ingredient>``: the base with its default gains and exactly one ingredient dropped
   (``ABLATIONS``; the record names those it offers): ``funnel`` (raw error), ``surface`` (linear,
   c1 = c4 = 0), ``expgain`` (constant-gain super-twisting, beta = 0), ``observer`` (L = 0), ``cap`` (the
-  seed's uncapped exponential gain), the robust
+  paper's uncapped exponential gain), the robust
   funnel's options (``freestart``, ``satwiden``, ``recovery``, ``antiwindup``) or all four (``robust``:
-  the seed's funnel). Every base offers ``observer``, which measures the observer's share.
+  the paper's funnel). Every base offers ``observer``, which measures the observer's share.
 
 Budget (docs/tuning.md): every gain set is tuned under one shared budget: rotor thrust within
 ``ROTOR_BUDGET`` (thrust-to-weight about 3; hover is 4.9 N a rotor), peak tilt at most ``TILT_BUDGET``, no
 divergence, and no funnel exit for the controllers that stop at one; among the candidates inside the
-budget, the smallest sum of the seed's four mean errors (x, y, z, psi).
+budget, the smallest sum of the paper's four mean errors (x, y, z, psi).
 
-The funnel of every preset is the same performance specification (``SEED_FUNNELS_*``): controllers
+The funnel of every preset is the same performance specification (``PAPER_FUNNELS_*``): controllers
 that do not transform their error are monitored against it.
 """
 
@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import partial
 
-from .controllers import CONTROLLERS, GAIN_SETS, ROBUST, SEED_TUNED, Named
+from .controllers import CONTROLLERS, GAIN_SETS, PAPER_TUNED, ROBUST, Named
 from .design import Design, Funnel, FunnelOptions, Loop
 
 ROTOR_BUDGET = (0.0, 15.0)
@@ -45,12 +45,12 @@ def budget_breach(m: dict) -> str:
     return ""
 
 
-# Funnels: rho0 well above the seed's initial errors (0.2 m, -0.2 m, -0.5 m, 0.2 rad), rhoinf 0.02.
-SEED_FUNNELS_OUTER = (Funnel(0.7, 0.02, 0.9), Funnel(0.7, 0.02, 0.9), Funnel(1.8, 0.02, 0.9))
-SEED_FUNNELS_INNER = (Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.02, 1.3))
+# Funnels: rho0 well above the paper's initial errors (0.2 m, -0.2 m, -0.5 m, 0.2 rad), rhoinf 0.02.
+PAPER_FUNNELS_OUTER = (Funnel(0.7, 0.02, 0.9), Funnel(0.7, 0.02, 0.9), Funnel(1.8, 0.02, 0.9))
+PAPER_FUNNELS_INNER = (Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.05, 0.9), Funnel(0.5, 0.02, 1.3))
 
-SEED_TUNED_SUFFIX = f"-{SEED_TUNED}"
-"""``<base>-seedtuned`` is the base controller with the seed-tuned gains."""
+PAPER_TUNED_SUFFIX = f"-{PAPER_TUNED}"
+"""``<base>-papertuned`` is the base controller with the paper-tuned gains."""
 
 COMMAND_FILTER_WN = 57.0
 """Bandwidth (rad/s) of the attitude command filter, part of the cascade every controller shares (not tuned)."""
@@ -60,8 +60,8 @@ def build(named: Named, gains: dict) -> Design:
     """The base controller of the record ``named`` with the gains ``{"outer": {...}, "inner": {...}}``."""
     return Design(
         named.name,
-        named.loop(gains["outer"], SEED_FUNNELS_OUTER),
-        (named.inner_loop or named.loop)(gains["inner"], SEED_FUNNELS_INNER),
+        named.loop(gains["outer"], PAPER_FUNNELS_OUTER),
+        (named.inner_loop or named.loop)(gains["inner"], PAPER_FUNNELS_INNER),
         named.description,
         named.attitude,
     )
@@ -91,7 +91,7 @@ ABLATIONS = {
     ),
     "observer": Ablation("no disturbance observer (L = 0)", lambda lp: replace(lp, observer_gain=0.0)),
     "cap": Ablation(
-        "the seed's uncapped exponential gain instead of the capped one",
+        "the paper's uncapped exponential gain instead of the capped one",
         lambda lp: replace(
             lp, law="exp_super_twisting", law_params={k: v for k, v in lp.law_params.items() if k != "kappa_max"}
         ),
@@ -111,7 +111,7 @@ ABLATIONS = {
     ),
     "antiwindup": Ablation("the law's integral runs on under saturation", lambda lp: replace(lp, antiwindup=False)),
     "robust": Ablation(
-        "the seed's funnel: fixed start, no widening, no recovery, no anti-windup",
+        "the paper's funnel: fixed start, no widening, no recovery, no anti-windup",
         lambda lp: replace(lp, funnel_options=FunnelOptions(), antiwindup=False),
     ),
 }
@@ -158,7 +158,7 @@ def presets(controllers: dict) -> dict:
 
 PRESETS = presets(CONTROLLERS)
 """Controller name (the JSON key) -> function returning its Design. The bases fly the robust gains,
-and so do their ablations; ``<base>-seedtuned`` flies the seed-tuned ones."""
+and so do their ablations; ``<base>-papertuned`` flies the paper-tuned ones."""
 
 
 def design(name: str) -> Design:

@@ -28,11 +28,11 @@ def _sign(s):
 
 @jit
 def exponential_super_twisting(s, e, g, z):
-    """Super-twisting with exponential gain (seed's reaching law; controller-math section 5).
+    """Super-twisting with exponential gain (paper's reaching law; controller-math section 5).
 
     Lambda1 = k exp(beta |s|^1/2) |s|^1/2 sign s,
     Lambda2' = -kp2 k^2 exp(2 beta |s|^1/2) sign(s) (1 + beta |s|^1/2),   s' = -kp1 Lambda1 + Lambda2.
-    beta = 1 is the seed's law; beta = 0 is the constant-gain generalized super-twisting algorithm,
+    beta = 1 is the paper's law; beta = 0 is the constant-gain generalized super-twisting algorithm,
     equal to Levant's classic s' = -k1 |s|^1/2 sign s + v, v' = -k2 sign s with k1 = kp1 k, k2 = kp2 k^2.
     Slots: k, kp1, kp2, beta.
     """
@@ -97,13 +97,13 @@ def capped_exponential_super_twisting(s, e, g, z):
     """Super-twisting with the exponential gain capped: kappa(s) = min(exp(beta |s|^1/2), kappa_max).
 
     phi1 = k kappa(s) |s|^1/2 sign s and phi2 = phi1' phi1, the generalized super-twisting pair of
-    the seed's law (``exponential_super_twisting``) with its gain bounded:
+    the paper's law (``exponential_super_twisting``) with its gain bounded:
     Lambda1 = phi1, Lambda2' = -kp2 k^2 kappa^2 sign(s) (1 + beta |s|^1/2) below the cap and
     -kp2 k^2 kappa_max^2 sign s above it (there phi1 = k kappa_max |s|^1/2 sign s, so phi1' phi1 = k^2
-    kappa_max^2 / 2, the 1/2 folded into kp2 as in the seed's law): beyond |s| = (ln kappa_max / beta)^2 the
+    kappa_max^2 / 2, the 1/2 folded into kp2 as in the paper's law): beyond |s| = (ln kappa_max / beta)^2 the
     law is Levant's classic one with k1 = kp1 k kappa_max, k2 = kp2 k^2 kappa_max^2, whose limit cycle
     under a rotor lag is attracting (docs/lag-aware.md). kappa_max = 1 is the constant-gain law; below the
-    cap it equals the seed's law bit for bit. Slots: k, kp1, kp2, beta, kappa_max.
+    cap it equals the paper's law bit for bit. Slots: k, kp1, kp2, beta, kappa_max.
     """
     k, kp1, kp2, beta, kmax = g[G_R0], g[G_R0 + 1], g[G_R0 + 2], g[G_R0 + 3], g[G_R0 + 4]
     sq = math.sqrt(abs(s))
@@ -156,7 +156,7 @@ LAWS = Table(
             "exp_super_twisting",
             RL_EXP_STA,
             exponential_super_twisting,
-            "super-twisting with exponential gain, the seed's (beta = 0: constant gain)",
+            "super-twisting with exponential gain, the paper's (beta = 0: constant gain)",
             (Parameter("k", gt=0), Parameter("kp1", gt=0), Parameter("kp2", gt=0), Parameter("beta", ge=0)),
         ),
         Piece(

@@ -5,16 +5,16 @@ holds which quantity. Python code builds and reads the arrays through these name
 moves in one line. Module-level integers are compile-time constants for numba.
 """
 
-# --- state vector (seed model, controller-math section 1) -------------------------------------
+# --- state vector (paper model, controller-math section 1) -------------------------------------
 X, Y, Z, PHI, THETA, PSI = 0, 1, 2, 3, 4, 5
 VX, VY, VZ, DPHI, DTHETA, DPSI = 6, 7, 8, 9, 10, 11
 N_STATE = 12
 STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "dphi", "dtheta", "dpsi")
 
 # --- measurement: what a plant hands out and every controller reads (never plant slots) ----------
-# The first 12 slots are the observables in the seed state's order, so noise acts on them alike.
+# The first 12 slots are the observables in the paper's state's order, so noise acts on them alike.
 MS_POS, MS_EULER, MS_VEL, MS_EULER_RATE = 0, 3, 6, 9  # position, ZYX Euler angles, velocity, Euler rates
-MS_OMEGA = 12  # body rates (the seed plant identifies them with the Euler-angle rates)
+MS_OMEGA = 12  # body rates (the paper's plant identifies them with the Euler-angle rates)
 MS_R = 15  # rotation matrix body -> world, row-major: R[i, k] at MS_R + 3 i + k
 N_OBSERVABLE = 12
 N_MEAS = MS_R + 9
@@ -28,7 +28,7 @@ P_MASS, P_GRAV, P_IX, P_IY, P_IZ, P_ARM, P_KYAW, P_FMIN, P_FMAX = range(9)
 N_PLANT = 9
 
 # --- the truth's further parameters: the first N_PLANT slots as above, then rotors, aerodynamics, wind
-# and sensors (model/rigid_body.py reads them; the seed plant reads the first N_PLANT only) -------------
+# and sensors (model/rigid_body.py reads them; the paper's plant reads the first N_PLANT only) -------------
 P_KETA = N_PLANT  # rotor thrust coefficient k_eta (N/(rad/s)^2): thrust k_eta w^2, reaction torque k_yaw k_eta w^2
 P_TAU_M = P_KETA + 1  # rotor speed time constant (s); 0: instant rotors
 P_EFF = P_TAU_M + 1  # the four rotors' efficiencies: the fraction of k_eta w^2 (and k_m w^2) each gives

@@ -17,7 +17,7 @@ from ..simulation import step
 from . import task as T
 
 
-def _task(compiled_from):
+def _task(compiled_from) -> tuple:
     """The task's pieces; ``compiled_from`` (the core's digest) in their closure keys their cache."""
 
     @cached_jit

@@ -1,7 +1,7 @@
-"""Rotor allocation U = A F and its inverse (seed's rotor equations; controller-math section 2).
+"""Rotor allocation U = A F and its inverse (paper's rotor equations; controller-math section 2).
 
 Rows of A, seed order: U1 = F1+F2+F3+F4, U2 = (F4-F2) L, U3 = (F3-F1) L, U4 = (F4+F2-F1-F3) k_yaw.
-The seed uses k_yaw = L; a real rotor has a drag-to-thrust coefficient of about 0.01-0.02 m.
+The paper uses k_yaw = L; a real rotor has a drag-to-thrust coefficient of about 0.01-0.02 m.
 """
 
 import numpy as np

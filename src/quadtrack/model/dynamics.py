@@ -1,7 +1,7 @@
-"""Seed Newton-Euler model of the quadrotor (seed equations of motion; controller-math section 1).
+"""The paper's Newton-Euler model of the quadrotor (paper equations of motion; controller-math section 1).
 
-The seed writes the rotational equations with the Euler-angle rates in place of the body rates; that
-is the seed's model, kept as the default plant.
+The paper writes the rotational equations with the Euler-angle rates in place of the body rates; that
+is the paper's model, kept as the default plant.
 """
 
 import math
@@ -62,9 +62,9 @@ def rigid_body(p):
 
 @jit
 def derivative(x, u, d, p, xdot):
-    """Time derivative of the 12-state seed model for inputs ``u = (U1..U4)`` and disturbance ``d``.
+    """Time derivative of the 12-state paper model for inputs ``u = (U1..U4)`` and disturbance ``d``.
 
-    ``d`` holds the six additive channel disturbances d_x .. d_psi (accelerations, as in the seed).
+    ``d`` holds the six additive channel disturbances d_x .. d_psi (accelerations, as in the paper).
     """
     derivative_at(x, attitude_trig(x[PHI], x[THETA], x[PSI]), u, d, rigid_body(p), xdot)
 

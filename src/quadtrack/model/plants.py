@@ -1,4 +1,4 @@
-"""The plants, chosen by code: one dispatch per unit function (``model/seed_plant.py`` documents them).
+"""The plants, chosen by code: one dispatch per unit function (``model/paper_plant.py`` documents them).
 
 Every plant keeps its state in an array of length ``layout.N_PLANT_STATE`` (its own slots) and hands
 out the measurement (layout MS_*). A plant is one module with the five unit functions ``reset``,
@@ -13,9 +13,9 @@ import numpy as np
 
 from ..core.jit import jit
 from ..core.piece import Piece, Table, dispatcher
-from . import rigid_body, seed_plant
+from . import paper_plant, rigid_body
 
-PL_SEED, PL_RIGID_BODY = 0, 1
+PL_PAPER, PL_RIGID_BODY = 0, 1
 
 
 @jit
@@ -52,11 +52,11 @@ PLANTS = Table(
     (
         Piece(
             PLANT,
-            "seed",
-            PL_SEED,
-            seed_plant.advance,
-            "the seed's Newton-Euler model: Euler-angle kinematics, instant rotors clipped to their limits",
-            module=seed_plant,
+            "paper",
+            PL_PAPER,
+            paper_plant.advance,
+            "the paper's Newton-Euler model: Euler-angle kinematics, instant rotors clipped to their limits",
+            module=paper_plant,
         ),
         Piece(
             PLANT,
@@ -81,7 +81,8 @@ def _units(name: str) -> dict:
 
 
 reset = dispatcher(_units("reset"), _unknown_reset)
-"""``reset(code, x0, ps)``: the state ``ps`` of plant ``code`` at t = 0 from the 12 seed states ``x0``."""
+"""``reset(code, x0, ps)``: the state ``ps`` of plant ``code`` at t = 0 from the 12 states ``x0`` of the paper's
+model."""
 actuate = dispatcher(_units("actuate"), _unknown_actuate)
 """``actuate(code, ps, p, f_cmd, f, u)``: the inputs ``u`` the commands ``f_cmd`` ask of plant ``code``
 (state ``ps``, parameters ``p``) and the rotor thrusts ``f`` it gives at the period's start; returns whether
@@ -99,7 +100,7 @@ observe = dispatcher(_units("measurement_of"), _unknown_measurement_of)
 _MODULES = [p.module for p in PLANTS.pieces if p.module is not None]
 N_PLANT_STATE = max(m.N_PS for m in _MODULES)
 """Length of a run's plant state array: the longest any plant uses (each plant's own slots are beside its
-module: seed_plant.PS_TRIG, rigid_body_slots)."""
+module: paper_plant.PS_TRIG, rigid_body_slots)."""
 N_WORK = max(m.N_INTEGRATED for m in _MODULES)
 """Length of each of the integrators' scratch arrays (``workspace``): the longest state any plant integrates."""
 

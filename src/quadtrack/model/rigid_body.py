@@ -8,14 +8,14 @@ held over the period and the unwrapped yaw. Equations of motion, v_a = R^T (v - 
     J omega' = M(w, omega, v_a) - omega x J omega + J d_phi,theta,psi
 
 with (F, M) the body wrench of ``wrench.body_wrench`` (thrust along body z; mass, inertia, arm and
-allocation those of the seed model) and d the channel disturbances (the rotational ones as body angular
+allocation those of the paper's model) and d the channel disturbances (the rotational ones as body angular
 accelerations). Each control period the rotors are given targets from the inputs (``rotors.command``), the
 wind is drawn for the period (``wind.hold``), and ``nsub`` RK4 steps integrate the body with the rotor
 speeds on the lag's exact solution at the stage times.
 
 The measurement: position, ZYX Euler angles of R (psi unwrapped), velocity, Euler-angle rates
 W(eta)^-1 omega, the body rates and R itself. With instant rotors, no aerodynamics and no wind, one axis
-moved alone follows the seed model exactly (tests/test_rigid_body.py).
+moved alone follows the paper's model exactly (tests/test_rigid_body.py).
 """
 
 import math
@@ -25,6 +25,7 @@ from ..core.layout import MS_EULER, MS_EULER_RATE, MS_OMEGA, MS_POS, MS_R, MS_VE
 from ..scenario.disturbances import disturbance
 from . import rotors, wind
 from .dynamics import attitude_trig
+from .paper_plant import rotation_from_trig
 from .rigid_body_slots import N_PS, N_RIGID, PS_OMEGA, PS_POS, PS_PSI, PS_QUAT, PS_ROTOR, PS_VEL, PS_WIND
 from .rotation import (
     body_rates,
@@ -36,7 +37,6 @@ from .rotation import (
     unwrap,
     yaw_from_rotation,
 )
-from .seed_plant import rotation_from_trig
 from .wrench import body_wrench
 
 N_INTEGRATED = N_RIGID
@@ -47,8 +47,8 @@ actuate = rotors.actuate
 
 @jit
 def reset(x0, ps):
-    """The state at t = 0 from the 12 seed states ``x0`` (Euler angles and their rates: the body rates are
-    W(eta) eta'); the rotors start at their first command (``rotors.NOT_SPINNING``)."""
+    """The state at t = 0 from the 12 states ``x0`` of the paper's model (Euler angles and their rates: the
+    body rates are W(eta) eta'); the rotors start at their first command (``rotors.NOT_SPINNING``)."""
     for i in range(N_PS):
         ps[i] = 0.0
     for i in range(3):

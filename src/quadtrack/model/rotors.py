@@ -1,6 +1,6 @@
 """Rotors with speed dynamics: a first-order lag w' = (w_target - w) / tau_m on each rotor's speed, speeds
 within [w_min, w_max], thrust eta_i k_eta w^2 and reaction torque eta_i k_m w^2 (k_m = k_yaw k_eta, so the
-allocation is the seed's), eta_i the rotor's efficiency (1 nominal, below 1 weakened, 0 failed).
+allocation is the paper's), eta_i the rotor's efficiency (1 nominal, below 1 weakened, 0 failed).
 
 The speed limits are held as thrust limits of the parameter row (P_FMIN = k_eta w_min^2, P_FMAX =
 k_eta w_max^2). The speed controller maps a commanded thrust to the speed the nominal rotor needs for it,

@@ -2,12 +2,12 @@
 
 Each preset gives the ``[plant]`` fields it sets (mass, inertia, arm) and its ``rotors`` and ``aero``
 tables; a configuration's own values override them. Wind and sensors are not the vehicle's and have no
-preset. RotorPy's vehicles and PX4's iris are X frames; here every vehicle flies in the seed's + layout with
+preset. RotorPy's vehicles and PX4's iris are X frames; here every vehicle flies in the paper's + layout with
 the same arm (the same vehicle with its body axes turned 45 degrees about z; their inertias are symmetric in
 x and y to 1 %), so every controller's allocation fits every vehicle.
 """
 
-SEED = {
+PAPER = {
     "mass": 2.0,
     "ix": 0.0021,
     "iy": 0.0021,
@@ -15,7 +15,7 @@ SEED = {
     "arm": 0.2,
     "rotors": {
         "k_eta": 1e-5,  # hover at 700 rad/s for 2 kg
-        "k_m": 2e-6,  # the seed's yaw-row coefficient k = L: k_m = L k_eta
+        "k_m": 2e-6,  # the paper's yaw-row coefficient k = L: k_m = L k_eta
         "speed_min": 0.0,
         "speed_max": 1224.7,  # 15 N per rotor
         "tau_m": 0.015,  # between RotorPy's hummingbird (5 ms, 0.5 kg) and PX4's iris (12.5 ms up, 25 ms down, 1.5 kg)
@@ -30,8 +30,8 @@ SEED = {
         "k_h": 1.36e-2,
     },
 }
-"""The seed's vehicle (its mass, inertia, arm and allocation) on the full plant; its rotor lag and
-aerodynamic coefficients are stated here, not the seed's (the comments give the reasoning)."""
+"""The paper's vehicle (its mass, inertia, arm and allocation) on the full plant; its rotor lag and
+aerodynamic coefficients are stated here, not the paper's (the comments give the reasoning)."""
 
 HUMMINGBIRD = {
     "mass": 0.5,
@@ -80,5 +80,5 @@ link inertial, rotor joint poses, the ``gazebo_motor_model`` plugins' parameters
 rotor drag). Its X frame with unequal front and back arms is flown in the + layout with their mean arm, and
 its thrust's fall with the inflow along the rotor axis (to zero at 25 m/s) is not modelled."""
 
-VEHICLES = {"seed": SEED, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, "iris": IRIS}
+VEHICLES = {"paper": PAPER, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, "iris": IRIS}
 """The presets by name."""

@@ -8,8 +8,8 @@ frame and v_i = v_a + omega x r_i the airspeed at hub i:
 - flapping moment M_i = -k_flap w_i (v_i x e3);
 - translational lift: k_h (v_ix^2 + v_iy^2) added to T_i.
 
-The rotors sit in the seed's layout (F1 at +x, F2 at -y, F3 at -x, F4 at +y, arm L; reaction torques
--, +, -, + about body z), so with the aerodynamic coefficients at zero the wrench is the seed's
+The rotors sit in the paper's layout (F1 at +x, F2 at -y, F3 at -x, F4 at +y, arm L; reaction torques
+-, +, -, + about body z), so with the aerodynamic coefficients at zero the wrench is the paper's
 U = A F: (U2, U3, U4) as the moment and U1 along body z. Every coefficient may be zero.
 """
 
@@ -22,7 +22,7 @@ ROTOR_X = (1.0, 0.0, -1.0, 0.0)
 ROTOR_Y = (0.0, -1.0, 0.0, 1.0)
 """Hub positions in units of the arm L (body frame)."""
 ROTOR_DIR = (-1.0, 1.0, -1.0, 1.0)
-"""Sign of each rotor's reaction torque about body z (the seed's yaw row)."""
+"""Sign of each rotor's reaction torque about body z (the paper's yaw row)."""
 
 
 @jit

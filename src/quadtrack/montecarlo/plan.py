@@ -20,7 +20,7 @@ row), so this bounds its memory to about 80 MB a column whatever --runs asks."""
 @dataclass(frozen=True)
 class Plan:
     """A study: the nominal configuration of each controller (same draws for all), the uncertainty,
-    the number of runs and the seed."""
+    the number of runs and the paper."""
 
     configs: dict  # controller name -> nominal Config, in table order
     uncertainty: UncertaintyConfig

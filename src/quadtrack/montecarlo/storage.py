@@ -36,7 +36,7 @@ CHUNK_KEY = b"quadtrack-chunk"
 """Key of a chunk's Parquet metadata: the study identity, the run range [start, stop) and the rows' digest."""
 BYTES_PER_ROW = 4096
 """Disk a table row (one run of one controller) takes at most: its chunk, runs.parquet and runs.csv
-(about 1,500, 1,200 and 800 bytes with the seed's metrics and chunks of 7 runs)."""
+(about 1,500, 1,200 and 800 bytes with the paper's metrics and chunks of 7 runs)."""
 ROW_GROUP = 2**14
 """Rows per row group of runs.parquet. A row group is gathered in memory from the chunks (about 10 MB of
 columns, 50 MB of process memory), and the writer keeps the metadata of every row group until it

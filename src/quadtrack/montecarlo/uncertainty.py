@@ -26,7 +26,7 @@ class UncertaintyConfig(_Section):
     offset, disturbance_frequency_scale its omega, and disturbance_phase (rad) is added to its phase,
     one draw per run for every disturbed channel. initial_position (m) and initial_attitude (rad) are
     offsets added to each coordinate of the initial position and of (phi, theta, psi), one draw per
-    coordinate. rotor_limit_scale multiplies the rotors' thrust ceiling (the seed plant's rotor_max; the
+    coordinate. rotor_limit_scale multiplies the rotors' thrust ceiling (the paper's plant's rotor_max; the
     rigid body's k_eta speed_max^2, as if speed_max were multiplied by its square root); the controller's
     belief keeps the nominal limits, as it keeps the nominal mass. reference_amplitude_scale multiplies
     the reference's excursion from its start and reference_speed_scale its clock, on every reference

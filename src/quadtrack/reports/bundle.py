@@ -142,7 +142,7 @@ def write(
     results: dict,
     title: str,
     command: str,
-    seed_tables: bool,
+    paper_tables: bool,
     exports=(),
     step=None,
     workers: int = 1,
@@ -151,7 +151,7 @@ def write(
     """Fill ``folder`` (see the module docstring).
 
     runs: {scenario: [saved.RecordedRun]}, in the order to show them; results: the JSON of the
-    command (with "settings"); seed_tables: show the seed's published figures beside ours; exports:
+    command (with "settings"); paper_tables: show the paper's published figures beside ours; exports:
     "csv", "mat" to save each run in those formats too (a 20 s run at 1 kHz is about 7 MB as .npz
     or .mat and 23 MB as CSV, so they are not written by default); workers: processes that draw the
     figures (``draw``); formats: the figures' files (``figures.FORMATS``)."""
@@ -169,10 +169,10 @@ def write(
     tick("writing the report")
     write_json(folder / "results.json", results)
     metrics = {s: {r.controller: r.metadata["metrics"] for r in group} for s, group in runs.items()}
-    tables = [f"## {s}\n\n{markdown_table(s if seed_tables else '', m)}" for s, m in metrics.items()]
-    claims = study_claims(metrics) if seed_tables else {}
+    tables = [f"## {s}\n\n{markdown_table(s if paper_tables else '', m)}" for s, m in metrics.items()]
+    claims = study_claims(metrics) if paper_tables else {}
     if claims:
-        tables.insert(0, f"## The seed's claim\n\n{CLAIM_NOTE}\n\n{markdown_claims(claims)}")
+        tables.insert(0, f"## The paper's claim\n\n{CLAIM_NOTE}\n\n{markdown_claims(claims)}")
     definitions = "\n".join(f"- **{k}**: {v}" for k, v in DEFINITIONS.items())
     write_text(
         folder / "tables.md", f"# {title}: tables\n\n" + "\n\n".join(tables) + f"\n\n## Definitions\n\n{definitions}\n"
@@ -185,6 +185,6 @@ def write(
         }
         for s in runs
     }
-    blocks = report.contents(title, command, scenarios, results["settings"], seed_tables, claims)
+    blocks = report.contents(title, command, scenarios, results["settings"], paper_tables, claims)
     write_text(folder / "report.html", report.html(blocks, folder))
     write_text(folder / "report.md", report.markdown(blocks))

@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
-from ..control.controllers import CONTROLLERS, PROPOSED, SEED_TUNED, split_name
+from ..control.controllers import CONTROLLERS, PAPER_TUNED, PROPOSED, split_name
 from ..control.presets import ABLATIONS
 from ..core.layout import CHANNELS, FUNNEL_CLOSED
 from ..results.output import atomic_path
@@ -64,7 +64,7 @@ COLOURS = {name: r.colour for name, r in CONTROLLERS.items()}
 """Colour of each base controller, its record's (Okabe-Ito, readable with colour-blindness)."""
 VARIANT_COLOURS = {i: a.colour for i, a in ABLATIONS.items() if a.colour is not None}
 """Colour of an ablation ``<base>-<ingredient>`` by its ingredient (presets.ABLATIONS); ``<base>-observer``
-is the base's colour dashed, ``<base>-seedtuned`` (the seed-tuned gains) the base's colour dotted."""
+is the base's colour dashed, ``<base>-papertuned`` (the paper-tuned gains) the base's colour dotted."""
 _SPARE = ("#44AA99", "#AA4499", "#8C564B", "#CC6677", "#117733", "#6699CC", "#661100")
 """Colours for any other name, chosen by a stable hash of it (Tol's palettes, less those in use)."""
 DASHED = (0, (5, 2))
@@ -99,7 +99,7 @@ def style(controller: str) -> dict:
         return {"color": COLOURS[controller], "linestyle": "-"}
     if variant == "observer" and base in COLOURS:
         return {"color": COLOURS[base], "linestyle": DASHED}
-    if variant == SEED_TUNED and base in COLOURS:
+    if variant == PAPER_TUNED and base in COLOURS:
         return {"color": COLOURS[base], "linestyle": DOTTED}
     if variant in VARIANT_COLOURS:
         return {"color": VARIANT_COLOURS[variant], "linestyle": "-"}

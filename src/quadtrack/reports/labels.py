@@ -1,11 +1,11 @@
 """Display names of the controllers: one for every preset (``control.presets.PRESETS``), shared by the
 figures, the report and the tables, so a controller is called the same everywhere.
 
-A base controller is called by its record's ``label`` (control/controllers.py: the seed's methods keep
-the seed's names, the proposed controller, EERL, IFPRRL; the other bases their usual abbreviations); a
+A base controller is called by its record's ``label`` (control/controllers.py: the paper's methods keep
+the paper's names, the proposed controller, EERL, IFPRRL; the other bases their usual abbreviations); a
 variant ``<base>-<ingredient>`` (its base with one ingredient dropped) is named "<base's name> −
 <ingredient>" (U+2212, a minus sign), and ``<base>-<set>`` (its base with another gain set than the
-robust defaults) "<base's name> (<set's label>)", e.g. "Proposed (seed-tuned)". A name that is not a
+robust defaults) "<base's name> (<set's label>)", e.g. "Proposed (paper-tuned)". A name that is not a
 preset (a controller of one's own configuration) shows as it is, or as a variant of a known base.
 """
 

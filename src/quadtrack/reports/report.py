@@ -50,8 +50,8 @@ class Table:
 
 @dataclass(frozen=True)
 class Claims:
-    """The seed's claim: per seed scenario and baseline, the ratios baseline / proposed
-    ({scenario: tables.seed_claim(...)})."""
+    """The paper's claim: per paper scenario and baseline, the ratios baseline / proposed
+    ({scenario: tables.paper_claim(...)})."""
 
     claims: dict
 
@@ -76,11 +76,11 @@ class Code:
     text: str
 
 
-def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tables: bool, claims=None) -> list:
+def contents(title: str, command: str, scenarios: dict, settings: dict, paper_tables: bool, claims=None) -> list:
     """The blocks of a report. ``scenarios``: {scenario: {"results": {controller: metrics},
     "figures": [(name, caption, paths)], "runs": {controller: [paths]}}} with paths relative to the
     folder; ``settings``: the study's settings (simulation, each run's configuration and its design as
-    flown); ``claims``: the seed's claim ({scenario: tables.seed_claim(...)}), shown first when given."""
+    flown); ``claims``: the paper's claim ({scenario: tables.paper_claim(...)}), shown first when given."""
     blocks = [
         Heading(1, title),
         Text(f"quadtrack {__version__}. Command: {command}"),
@@ -91,17 +91,17 @@ def contents(title: str, command: str, scenarios: dict, settings: dict, seed_tab
     ]
     if claims:
         blocks += [
-            Heading(2, "The seed's claim", "seed-claim"),
+            Heading(2, "The paper's claim", "paper-claim"),
             Text(CLAIM_NOTE),
             Claims(claims),
             Text(claim_verdict(claims)),
         ]
     for scenario, part in scenarios.items():
-        blocks += _scenario(scenario, part, seed_tables)
+        blocks += _scenario(scenario, part, paper_tables)
     return blocks + _settings(settings)
 
 
-def _scenario(scenario: str, part: dict, seed_tables: bool) -> list:
+def _scenario(scenario: str, part: dict, paper_tables: bool) -> list:
     """The blocks of one scenario: its controllers, table, statuses, figures and saved runs."""
     names = ", ".join(described(c) for c in part["results"])
     statuses = "; ".join(
@@ -111,11 +111,11 @@ def _scenario(scenario: str, part: dict, seed_tables: bool) -> list:
     blocks = [
         Heading(2, f"Scenario: {scenario}", f"scenario-{scenario}"),
         Text(f"Controllers: {names}."),
-        Table(scenario if seed_tables else "", part["results"]),
+        Table(scenario if paper_tables else "", part["results"]),
         Text(f"Status: {statuses}."),
     ]
-    if seed_tables:
-        blocks.append(Text("Each cell: ours, the seed's published figure in brackets."))
+    if paper_tables:
+        blocks.append(Text("Each cell: ours, the paper's published figure in brackets."))
     blocks += [Picture(_shown(paths), caption) for _, caption, paths in part["figures"]]
     return blocks + [
         Heading(3, "Saved runs"),

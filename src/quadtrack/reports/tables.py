@@ -1,18 +1,18 @@
-"""Terminal and Markdown tables of a study, the seed's figure beside each of ours."""
+"""Terminal and Markdown tables of a study, the paper's figure beside each of ours."""
 
 from rich.console import Console
 from rich.table import Table
 
-from ..control.presets import SEED_TUNED_SUFFIX
+from ..control.presets import PAPER_TUNED_SUFFIX
 from ..simulation.metrics import DEFINITIONS, TABLE_CHANNELS, worst_channel
-from ..studies.paper import SEED_TABLES
+from ..studies.paper import PAPER_TABLES
 from .labels import label
 
-SEED_METHODS = ("eerl", "ifpprl", "ppstsmc")
-"""The seed's rows, first in every table; the other controllers follow in the study's order."""
+PAPER_METHODS = ("eerl", "ifpprl", "ppstsmc")
+"""The paper's rows, first in every table; the other controllers follow in the study's order."""
 
-GAIN_SETS = (("", "the robust default gains"), (SEED_TUNED_SUFFIX, "the seed-tuned gains"))
-"""The gain sets the seed's claim is judged on: (suffix of the controllers' names, words)."""
+GAIN_SETS = (("", "the robust default gains"), (PAPER_TUNED_SUFFIX, "the paper-tuned gains"))
+"""The gain sets the paper's claim is judged on: (suffix of the controllers' names, words)."""
 
 COLUMNS = ("x", "y", "z", "psi", "min", "max")
 HEADERS = ("avg |e_x| m", "avg |e_y| m", "avg |e_z| m", "avg |e_psi| rad", "min rise s", "max rise s")
@@ -23,17 +23,17 @@ def _fmt(v, digits=4):
 
 
 def _seed_columns(m: dict) -> list:
-    """One run's figures in the seed's columns (COLUMNS)."""
+    """One run's figures in the paper's columns (COLUMNS)."""
     return [m["mean_abs_error"][c] for c in TABLE_CHANNELS] + [m["rise_time"]["min"], m["rise_time"]["max"]]
 
 
-def _seed_cells(values) -> list:
-    """Figures in the seed's columns (COLUMNS): errors with 4 decimals, rise times with 2."""
+def _paper_cells(values) -> list:
+    """Figures in the paper's columns (COLUMNS): errors with 4 decimals, rise times with 2."""
     return [_fmt(v, 2 if col in ("min", "max") else 4) for col, v in zip(COLUMNS, values)]
 
 
 def _order(results: dict) -> list:
-    return [c for c in SEED_METHODS if c in results] + [c for c in results if c not in SEED_METHODS]
+    return [c for c in PAPER_METHODS if c in results] + [c for c in results if c not in PAPER_METHODS]
 
 
 def _extra_cells(m: dict) -> list:
@@ -50,21 +50,21 @@ def _extra_cells(m: dict) -> list:
 
 
 def _seed_figures(scenario: str, name: str):
-    """The seed's published figures of ``name`` in ``scenario`` (COLUMNS), or None; those of its base
-    for a seed-tuned variant."""
-    seed = SEED_TABLES.get(scenario, {}).get(name.removesuffix(SEED_TUNED_SUFFIX))
+    """The paper's published figures of ``name`` in ``scenario`` (COLUMNS), or None; those of its base
+    for a paper-tuned variant."""
+    seed = PAPER_TABLES.get(scenario, {}).get(name.removesuffix(PAPER_TUNED_SUFFIX))
     return None if seed is None else [seed[col] for col in COLUMNS]
 
 
 def table_rows(scenario: str, results: dict):
-    """Rows (label, cells) for one scenario: ours with the seed's in brackets, then the fairness columns."""
+    """Rows (label, cells) for one scenario: ours with the paper's in brackets, then the fairness columns."""
     rows = []
     for name in _order(results):
         m = results[name]
-        ours = _seed_cells(_seed_columns(m))
+        ours = _paper_cells(_seed_columns(m))
         seed = _seed_figures(scenario, name)
         if seed is not None:
-            ours = [f"{o} ({s})" for o, s in zip(ours, _seed_cells(seed))]
+            ours = [f"{o} ({s})" for o, s in zip(ours, _paper_cells(seed))]
         rows.append((label(name), ours + _extra_cells(m)))
     return rows
 
@@ -106,36 +106,36 @@ def _width(first: int, widths) -> int:
     return first + 4 + sum(w + 3 for w in widths)
 
 
-SEED_ROW = "  seed's figure"
-"""Label of the row under a seed method that holds the seed's published figures, in the terminal."""
+PAPER_ROW = "  paper's figure"
+"""Label of the row under a seed method that holds the paper's published figures, in the terminal."""
 
 
 def _print_tables(title: str, scenario: str, results: dict, console: Console) -> None:
-    """Two tables: the seed's columns (ours, with the seed's figures in a dimmed row below for a seed
+    """Two tables: the paper's columns (ours, with the paper's figures in a dimmed row below for a seed
     scenario), then budget, chattering and status, under ``title`` and "``title``: budget, chattering,
     status"; each split to fit the terminal (``_print_fitted``)."""
-    seed_rows: list[tuple[str, list, str | None]] = []
+    paper_rows: list[tuple[str, list, str | None]] = []
     extra_rows: list[tuple[str, list, str | None]] = []
     for name in _order(results):
-        seed_rows.append((label(name), _seed_cells(_seed_columns(results[name])), None))
+        paper_rows.append((label(name), _paper_cells(_seed_columns(results[name])), None))
         extra_rows.append((label(name), _extra_cells(results[name]), None))
         seed = _seed_figures(scenario, name)
         if seed is not None:
-            seed_rows.append((SEED_ROW, _seed_cells(seed), "dim"))
-    below = " (the seed's figures in the row below ours)" if scenario in SEED_TABLES else ""
-    _print_fitted(console, title + below, ("Method",) + HEADERS, seed_rows)
+            paper_rows.append((PAPER_ROW, _paper_cells(seed), "dim"))
+    below = " (the paper's figures in the row below ours)" if scenario in PAPER_TABLES else ""
+    _print_fitted(console, title + below, ("Method",) + HEADERS, paper_rows)
     _print_fitted(console, f"{title}: budget, chattering, status", ("Method",) + EXTRA_HEADERS, extra_rows)
 
 
-def seed_claim(results: dict) -> dict:
-    """The seed's claim on one scenario's results {controller: metrics}, for each gain set (GAIN_SETS):
-    for EERL and IFPRRL (``eerl``, ``eerl-seedtuned``, ...), the ratio baseline / proposed of the same
+def paper_claim(results: dict) -> dict:
+    """The paper's claim on one scenario's results {controller: metrics}, for each gain set (GAIN_SETS):
+    for EERL and IFPRRL (``eerl``, ``eerl-papertuned``, ...), the ratio baseline / proposed of the same
     gain set in each seed column (> 1: the proposed controller is better; None when a figure is missing
     or the proposed one is 0) and whether the proposed controller is better in every column (every
     average error and both rise times) with a run that ended normally. A column the baseline has no
     figure for while the proposed controller has one (a channel of the baseline that never rises)
     counts for the proposed controller; ``baseline_diverged`` says when the baseline's run stopped (a
-    win that is not one on tracking). Empty without ppstsmc (or ppstsmc-seedtuned)."""
+    win that is not one on tracking). Empty without ppstsmc (or ppstsmc-papertuned)."""
     out = {}
     for suffix, _ in GAIN_SETS:
         proposed = results.get(f"ppstsmc{suffix}")
@@ -183,7 +183,7 @@ CLAIM_NOTE = (
 
 
 def _print_claims(claims: dict, console: Console) -> None:
-    """Per scenario, the ratios baseline / proposed, then whether the seed's claim holds overall."""
+    """Per scenario, the ratios baseline / proposed, then whether the paper's claim holds overall."""
     for scenario in claims:
         rows = [(name, cells, None) for s, name, cells in claim_rows(claims) if s == scenario]
         title = f"{scenario}: baseline / proposed (> 1: proposed better)"
@@ -198,7 +198,7 @@ def _verdict(claims: dict, suffix: str) -> str:
         (s, n): c["proposed_better_in_every_column"]
         for s, claim in claims.items()
         for n, c in claim.items()
-        if n.endswith(SEED_TUNED_SUFFIX) == bool(suffix)
+        if n.endswith(PAPER_TUNED_SUFFIX) == bool(suffix)
     }
     if not verdicts:
         return ""
@@ -209,20 +209,20 @@ def _verdict(claims: dict, suffix: str) -> str:
 
 
 def claim_verdict(claims: dict) -> str:
-    """One sentence: whether the seed's claim holds on ``claims`` ({scenario: seed_claim(...)}) with each
+    """One sentence: whether the paper's claim holds on ``claims`` ({scenario: paper_claim(...)}) with each
     gain set flown (GAIN_SETS), and against which baselines it fails; "" without claims."""
     parts = [f"with {words}, {v}" for suffix, words in GAIN_SETS if (v := _verdict(claims, suffix))]
     if not parts:
         return ""
     return (
-        "Seed's claim (proposed better than EERL and IFPRRL in every average error and rise time, in "
+        "Paper's claim (proposed better than EERL and IFPRRL in every average error and rise time, in "
         "both scenarios): " + "; ".join(parts)
     )
 
 
 def study_claims(results: dict) -> dict:
-    """``seed_claim`` of each seed scenario in ``results`` ({scenario: {controller: metrics}})."""
-    claims = {s: seed_claim(r) for s, r in results.items() if s in SEED_TABLES}
+    """``paper_claim`` of each paper scenario in ``results`` ({scenario: {controller: metrics}})."""
+    claims = {s: paper_claim(r) for s, r in results.items() if s in PAPER_TABLES}
     return {s: c for s, c in claims.items() if c}
 
 
@@ -257,7 +257,7 @@ def markdown_claims(claims: dict) -> str:
 
 
 def markdown_table(scenario: str, results: dict) -> str:
-    """The scenario's table in Markdown, ours with the seed's figure in brackets."""
+    """The scenario's table in Markdown, ours with the paper's figure in brackets."""
     lines = [_md(("Method",) + HEADERS + EXTRA_HEADERS), "|---|" + "---:|" * (len(HEADERS) + len(EXTRA_HEADERS))]
     for name, cells in table_rows(scenario, results):
         lines.append(_md([name, *cells]))

@@ -170,7 +170,7 @@ class _Simulation(_Table):
 
 
 class _Plant(_Table):
-    rotor_min: Finite | None = None  # the seed plant's instant rotors; other plants set theirs elsewhere
+    rotor_min: Finite | None = None  # the paper's plant's instant rotors; other plants set theirs elsewhere
     rotor_max: Finite | None = None
 
 

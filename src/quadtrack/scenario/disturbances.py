@@ -1,4 +1,4 @@
-"""External disturbances d_x .. d_psi, added to the channel accelerations as in the seed.
+"""External disturbances d_x .. d_psi, added to the channel accelerations as in the paper.
 
 Every kind gives one channel's value, ``kind(t, row) -> d``: ``row`` is that channel's row of the
 disturbance parameters (``PARAMETERS``, then the kind's own slots). A new kind is one more function and
@@ -20,7 +20,7 @@ from ..core.piece import Parameter, Piece, Table
 def harmonic(t, row):
     """d = a sin(w t + phase) + b cos(w t + phase) exp(-c t) + d0 for t >= t_on, else 0.
 
-    The seed's d_i = sin t + 0.5 cos t exp(-0.001 t) is a = 1, b = 0.5, w = 1, c = 0.001; a constant
+    The paper's d_i = sin t + 0.5 cos t exp(-0.001 t) is a = 1, b = 0.5, w = 1, c = 0.001; a constant
     disturbance is d0 alone; all zero is no disturbance.
     """
     a, b, w, ph, c, d0, t_on = row[0], row[1], row[2], row[3], row[4], row[5], row[6]
@@ -180,7 +180,7 @@ DISTURBANCE_NAMES = DISTURBANCES.names
 @jit
 def sources(p):
     """For each channel, the first channel with the same parameters (itself if none before it has):
-    computed once per run, so that ``disturbance`` evaluates each distinct row once (the seed puts
+    computed once per run, so that ``disturbance`` evaluates each distinct row once (the paper puts
     one disturbance on all six channels)."""
     src = np.arange(N_CHANNEL)
     for i in range(N_CHANNEL):

@@ -17,8 +17,8 @@ _W5, _W10 = math.pi / 5.0, math.pi / 10.0
 
 
 @jit
-def seed(t, p, out):
-    """Seed trajectory [sin(pi t/5), cos(pi t/10) - 1, t + 0.5, psi = 0]; pi/5 = 2 pi/10, so one sine and
+def paper(t, p, out):
+    """The paper's trajectory [sin(pi t/5), cos(pi t/10) - 1, t + 0.5, psi = 0]; pi/5 = 2 pi/10, so one sine and
     cosine give both harmonics (double-angle formulas)."""
     s10, c10 = math.sin(_W10 * t), math.cos(_W10 * t)
     s5, c5 = 2.0 * s10 * c10, (c10 - s10) * (c10 + s10)
@@ -65,7 +65,7 @@ def figure_eight(t, p, out):
     out[3, 0], out[3, 1], out[3, 2] = psi, 0.0, 0.0
 
 
-REF_SEED, REF_HOVER, REF_CIRCLE, REF_FIGURE_EIGHT = 0, 1, 2, 3
+REF_PAPER, REF_HOVER, REF_CIRCLE, REF_FIGURE_EIGHT = 0, 1, 2, 3
 
 
 @jit
@@ -84,7 +84,7 @@ REFERENCE = "reference"
 REFERENCES = Table(
     REFERENCE,
     (
-        Piece(REFERENCE, "seed", REF_SEED, seed, "the seed's [sin(pi t/5), cos(pi t/10) - 1, t + 0.5], yaw 0"),
+        Piece(REFERENCE, "paper", REF_PAPER, paper, "the paper's [sin(pi t/5), cos(pi t/10) - 1, t + 0.5], yaw 0"),
         Piece(
             REFERENCE,
             "hover",

@@ -22,7 +22,7 @@ from . import monitor, step
 from .sensors import sense
 
 
-def _scenario_and_controller(compiled_from):
+def _scenario_and_controller(compiled_from) -> tuple:
     """The entry points of the reference, the disturbance, the controller modules and the cascade's funnels;
     ``compiled_from`` (the core's digest) in their closure keys their cache."""
 
@@ -68,7 +68,7 @@ def _scenario_and_controller(compiled_from):
     return reference_at, disturbance_at, controller_setup, controller_reset, controller_step, funnel_bounds
 
 
-def _plant(compiled_from):
+def _plant(compiled_from) -> tuple:
     """The entry points of the plants and the sensors; ``compiled_from`` (the
     core's digest) in their closure keys their cache."""
 
@@ -101,7 +101,7 @@ def _plant(compiled_from):
     return plant_reset, plant_actuate, plant_advance, sensed_measurement
 
 
-def _monitor(compiled_from):
+def _monitor(compiled_from) -> tuple:
     """The entry points of the monitor; ``compiled_from`` (the
     core's digest) in their closure keys their cache."""
 
@@ -133,7 +133,7 @@ def _monitor(compiled_from):
     return monitor_status, monitor_prescribe, monitor_start, monitor_finish
 
 
-def _step(compiled_from):
+def _step(compiled_from) -> tuple:
     """The entry points of the step's parts (simulation/step.py); ``compiled_from`` (the
     core's digest) in their closure keys their cache."""
 

@@ -1,12 +1,12 @@
 """Per-run figures of merit, read from the kernel's running metrics (layout M_*).
 
-The seed names its table columns but defines none of them; the definitions used here are:
+The paper names its table columns but defines none of them; the definitions used here are:
 
 - mean_abs_error: time average of |e| over the valid part of the run, one sample per control step;
   e = x1 - x1d, with phi and theta measured against the filtered attitude command.
 - rise_time: 10 %-90 % removal of the initial error, t(|e| <= 0.1 |e(0)|) - t(|e| <= 0.9 |e(0)|),
   each the first such time. Undefined (null) for a channel that starts on its reference or never
-  gets there. "min" and "max" are taken over x, y, z and psi, as in the seed's table; "max" is null
+  gets there. "min" and "max" are taken over x, y, z and psi, as in the paper's table; "max" is null
   when one of them never rises (listed in "never").
 - settling_time: the time after which |e| stays within 5 % of |e(0)| until the end of the run.
 - funnel_exits: number of times an error left its prescribed-performance funnel (every controller
@@ -63,7 +63,7 @@ from ..core.layout import (
 )
 
 TABLE_CHANNELS = ("x", "y", "z", "psi")
-"""The channels of the seed's tables."""
+"""The channels of the paper's tables."""
 
 DEFINITIONS = {
     "mean_abs_error": "time average of |e| over the run (m, rad)",

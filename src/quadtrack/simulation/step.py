@@ -132,7 +132,7 @@ def unjudged():
 
 @jit
 def start(w, v, x0):
-    """The vehicle ``v`` at t = 0 from the 12 seed states ``x0``: the disturbance at 0, the plant's
+    """The vehicle ``v`` at t = 0 from the 12 states of the paper's model ``x0``: the disturbance at 0, the plant's
     state, its true measurement and what the sensors give of it."""
     disturbance(w.dist_code, 0.0, w.dist, w.src, v.d)
     plants.reset(w.plant_code, x0, v.ps)

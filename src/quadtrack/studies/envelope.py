@@ -40,7 +40,7 @@ AXES = (
     Axis("yaw", ("dpsi0",), 0.25, "rad"),
     Axis("tilt", ("dphi0", "dtheta0"), 0.3, "rad"),
 )
-"""The default axes: each offset up to about what keeps the seed's start inside the seed's funnels."""
+"""The default axes: each offset up to about what keeps the paper's start inside the paper's funnels."""
 MASS_SCALES = (0.75, 1.25)
 """Default range of the mass scale."""
 

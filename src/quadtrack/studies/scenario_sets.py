@@ -1,4 +1,4 @@
-"""Sets of scenarios a controller is tuned or tested on: the seed's two scenarios, or runs drawn from a
+"""Sets of scenarios a controller is tuned or tested on: the paper's two scenarios, or runs drawn from a
 study file's ``[uncertainty]`` by the Monte-Carlo machinery (``montecarlo.draws``).
 
 A ``ScenarioSet`` is a list of parts, each a study configuration (the nominal run and its
@@ -86,7 +86,7 @@ class ScenarioSet:
 
 
 def seed_set() -> ScenarioSet:
-    """The seed's two scenarios (scenarios.py), each one run without uncertainty."""
+    """The paper's two scenarios (scenarios.py), each one run without uncertainty."""
     return ScenarioSet(tuple(Part(s, StudyConfig(**scenario_config(s).model_dump()), 0, range(1)) for s in SCENARIOS))
 
 

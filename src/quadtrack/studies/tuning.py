@@ -8,10 +8,10 @@ span decades, linear otherwise). Gains that play the same role get the same rang
 point into the configuration's names (``surface.c3``, ``observer_gain``, ``law_params``), which is what
 ``quadtrack tune`` writes.
 
-A candidate flies every scenario of a ``ScenarioSet`` (scenario_sets.py: the seed's two, or K runs
+A candidate flies every scenario of a ``ScenarioSet`` (scenario_sets.py: the paper's two, or K runs
 drawn from a study file's ``[uncertainty]``) in one parallel batch. A scenario is passed when the run
 is a success (``metrics.succeeded``, the same for every controller) and keeps the shared budget
-(``presets.budget_breach``); its error E is the sum of the seed's four mean errors (x, y, z in m, psi
+(``presets.budget_breach``); its error E is the sum of the paper's four mean errors (x, y, z in m, psi
 in rad). The objective, minimised, is
 
     J = mean(E) + CVaR_a(E)   when every scenario is passed (CVaR_a: mean of the worst 1 - a share),
@@ -21,7 +21,7 @@ so success is a constraint: any candidate that passes everything beats any that 
 those that do not, fewer failures win.
 
 Procedure (``tune``): CMA-ES (Hansen's ``cma``, ask/tell, bounded to the cube) from ``START``, the
-seed-tuned gains, with spread ``SIGMA0``, ``population`` candidates a generation, its normal draws from
+paper-tuned gains, with spread ``SIGMA0``, ``population`` candidates a generation, its normal draws from
 ``numpy.random.default_rng(seed)``, until ``evaluations`` candidates have flown. Every generation is
 appended to a state file when a folder is given; a rerun replays the saved generations (the same asks,
 checked, told the saved objectives) and continues, so it ends where an uninterrupted run ends.
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.controllers import CONTROLLERS, ROBUST, SEED_TUNED
+from ..control.controllers import CONTROLLERS, PAPER_TUNED, ROBUST
 from ..control.design import Design
 from ..control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
 from ..core.jit import core_digest
@@ -56,8 +56,8 @@ CVAR_LEVEL = 0.8
 FAIL_PENALTY = 1000.0
 """Objective added per failed share of the scenarios: far above any error sum of a run that tracks."""
 FORMAT = "quadtrack-tune/1"
-START = {name: r.start or r.gain_sets.get(SEED_TUNED, r.gain_sets[ROBUST]) for name, r in CONTROLLERS.items()}
-"""Where CMA-ES starts, per controller: the record's ``start`` if it has one, else the seed-tuned gains,
+START = {name: r.start or r.gain_sets.get(PAPER_TUNED, r.gain_sets[ROBUST]) for name, r in CONTROLLERS.items()}
+"""Where CMA-ES starts, per controller: the record's ``start`` if it has one, else the paper-tuned gains,
 from which the robust defaults were tuned, so that the documented command reproduces them (a record
 without either: its default gains)."""
 
@@ -72,7 +72,7 @@ def failure(m: dict) -> str:
 
 
 def error(m: dict) -> float:
-    """E of a run: the sum of the seed's four mean errors (x, y, z in m, psi in rad)."""
+    """E of a run: the sum of the paper's four mean errors (x, y, z in m, psi in rad)."""
     return float(sum(m["mean_abs_error"][c] for c in TABLE_CHANNELS))
 
 

@@ -1,11 +1,11 @@
-"""The seed plant as a unit: its state, its actuators, one control period of its motion, and the
+"""The paper's plant as a unit: its state, its actuators, one control period of its motion, and the
 measurement it hands out (controller-math section 1).
 
-A plant's state array is its own (layout PS_*: the seed's 12 states, then the sines and cosines of its
+A plant's state array is its own (layout PS_*: the paper's 12 states, then the sines and cosines of its
 attitude, kept so that one control period costs one set of trigonometric functions). A controller never
 reads it: it reads the measurement (layout MS_*), which any plant can fill.
 
-- ``reset(x0, ps)``: the state at t = 0 from the 12 seed states.
+- ``reset(x0, ps)``: the state at t = 0 from the 12 states of the paper's model.
 - ``actuate(ps, p, f_cmd, f, u)``: for the commanded rotor thrusts, the inputs U they ask of the plant in
   state ``ps`` (the commands clipped to the plant's limits, U = A F) and the thrusts ``f`` its rotors give at
   the period's start; returns whether a rotor was clipped. Instant rotors give what U asks.
@@ -47,8 +47,8 @@ def rotation_from_trig(trig, out, at):
 
 @jit
 def observe(x, trig, out):
-    """The measurement of the observables ``x`` (position, Euler angles, velocity, Euler rates, the seed
-    state's order) whose attitude has the ``attitude_trig`` ``trig``: x itself, the body rates (the seed
+    """The measurement of the observables ``x`` (position, Euler angles, velocity, Euler rates, the paper
+    state's order) whose attitude has the ``attitude_trig`` ``trig``: x itself, the body rates (the paper
     model's, which are the Euler-angle rates) and the rotation matrix."""
     for i in range(N_OBSERVABLE):
         out[i] = x[i]
@@ -72,7 +72,7 @@ def trig_of(ps):
 
 @jit
 def reset(x0, ps):
-    """The plant state at t = 0 from the 12 seed states ``x0``."""
+    """The plant state at t = 0 from the 12 states of the paper's model ``x0``."""
     for i in range(N_STATE):
         ps[i] = x0[i]
     _cache_trig(ps)
