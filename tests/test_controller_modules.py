@@ -145,8 +145,8 @@ def test_the_lqr_flies_the_gymnasium_environment_as_a_quadtrack_controller():
 
 def _funnel_rows_as_gains(funnel):
     """The prescribed funnel rows in the gain-row slots ``cascade.funnels`` reads."""
-    from quadtrack.core import layout as L
+    from quadtrack.control import cascade_slots as S
 
-    gains = np.zeros((6, L.N_GAIN))
-    gains[:, [L.G_RHO0, L.G_RHOINF, L.G_KAPPA, L.G_DPLUS, L.G_DMINUS]] = funnel
+    gains = np.zeros((6, S.N_GAIN))
+    gains[:, [S.G_RHO0, S.G_RHOINF, S.G_KAPPA, S.G_DPLUS, S.G_DMINUS]] = funnel
     return gains

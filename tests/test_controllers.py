@@ -33,7 +33,8 @@ from quadtrack.reports.tables import paper_claim
 from quadtrack.studies.paper import SCENARIOS, scenario_config
 from quadtrack.studies.tuning import failure
 
-BASES = tuple(CONTROLLERS)
+BASES = tuple(n for n, r in CONTROLLERS.items() if r.compared)
+"""The controllers compared (tuned by the common procedures; the LQR's record says why it is not)."""
 PAPER_TUNED = tuple(n for n in (f"{b}{presets.PAPER_TUNED_SUFFIX}" for b in BASES) if n in presets.PRESETS)
 """The paper-tuned presets: every base that has that gain set (ppstsmc-lag was tuned on the realistic vehicle only)."""
 OBSERVERLESS = tuple(n for n in presets.PRESETS if n.endswith("-observer"))
@@ -350,6 +351,13 @@ def test_ablations_change_the_expected_slots():
     assert np.all(full[:, G_C1] > 0) and np.all(surface[:, [G_C1, G_C4]] == 0)
     np.testing.assert_array_equal(surface[:, G_C3], full[:, G_C3])  # the slope is kept
     assert np.all(full[:, G_R0 + 3] == 1.0) and np.all(expgain[:, G_R0 + 3] == 0.0)  # beta
+
+
+def test_every_controller_is_judged_against_the_same_prescribed_funnel():
+    """The monitor's funnel of every named controller, the LQR's too, is the proposed controller's."""
+    ref = build_spec(Config(controller={"name": "ppstsmc"})).funnel
+    for name in CONTROLLERS:
+        np.testing.assert_array_equal(build_spec(Config(controller={"name": name})).funnel, ref, err_msg=name)
 
 
 def test_baselines_share_the_funnel_used_for_monitoring():

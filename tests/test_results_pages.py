@@ -70,10 +70,14 @@ def test_a_results_page_names_the_command_that_regenerates_it():
         assert commands, f"{page.name} names no command that regenerates it"
 
 
-def test_reproduce_flies_every_preset():
+def test_reproduce_flies_every_preset_of_the_compared_controllers():
+    from quadtrack.control.controllers import CONTROLLERS as NAMED
+    from quadtrack.control.controllers import split_name
     from quadtrack.control.presets import PRESETS
 
-    assert sorted(CONTROLLERS) == sorted(PRESETS), "a new preset must get a row in quadtrack reproduce"
+    compared = [n for n in PRESETS if NAMED[split_name(n)[0]].compared]
+    assert sorted(CONTROLLERS) == sorted(compared), "a new preset must get a row in quadtrack reproduce"
+    assert "lqr" in PRESETS and "lqr" not in CONTROLLERS
 
 
 def test_the_spelled_out_example_is_the_seed_scenario():

@@ -96,7 +96,7 @@ def test_a_hand_loop_of_plant_and_controller_reproduces_simulate(preset, plant):
     assert np.array_equal(np.array(thrusts), np.column_stack([run.series[f"F{i}"] for i in range(1, 5)])[:-1])
 
 
-@pytest.mark.parametrize("preset", list(PRESETS))
+@pytest.mark.parametrize("preset", [p for p in PRESETS if PRESETS[p]().module == "cascade"])
 def test_every_observer_starts_at_rest(preset):
     """Started in motion, d_hat(0) = 0 (controller-math section 7): z(0) = -L x2(0)."""
     controller = quadtrack.Controller(preset)

@@ -12,7 +12,7 @@ import os
 import numpy as np
 
 from .config import Config, build_spec, load
-from .control.modules import N_CCFG, N_CMEMORY
+from .control.modules import MODULES, N_CCFG, N_CMEMORY
 from .control.presets import PRESETS
 from .core.layout import MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_DIAG, N_MEAS, N_STATE, ST_OK, STATUS_NAMES
 from .core.validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
@@ -68,6 +68,8 @@ class Controller:
         self.dt = self.config.simulation.dt
         self.code = spec.structure.controller
         self.params = spec.params
+        # a controller that holds no funnel of its own reports the prescribed one, as in the kernel
+        self._funnel = None if MODULES[self.code].REPORTS_FUNNEL else spec.funnel
         self.settings = np.zeros(N_CCFG)
         entry.controller_setup(self.code, self.params, spec.model, self.dt, self.settings)
         self.state = np.zeros(N_CMEMORY)
@@ -103,6 +105,8 @@ class Controller:
         )
         if code == NONFINITE_INPUT:
             refuse_nonfinite(measurement=meas, reference=ref)
+        if self._funnel is not None:
+            entry.monitor_prescribe(t, self._funnel, self.diagnostics)
         self.status = int(code)
         return self._f.copy() if self.status == ST_OK else np.full(4, math.nan)
 

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ..core.jit import jit
+from ..core.jit import alive, jit
 from ..core.layout import (
     DG_ATT,
     DG_BOUND,
@@ -339,26 +339,16 @@ def _winds_up(law, s, e, gains, c, z, dz, shortfall):
 
 
 @jit
-def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
-    """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
-    ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
-    ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace(params)``."""
-    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
-    outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
-    inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
-    att_code = int(params[CP_ATTITUDE])
-    wn, dt = cfg[K_CTRL + C_FILTER_WN], cfg[K_DT]
-    drift(meas, _belief(cfg), fm)
-    tau = t - state[CS_T0]
-    funnels(tau, gains, fun)
-    # --- outer loop: x, y, z -> virtual inputs (controller-math sections 3-6, 9) ---
+def _outer(law, tr, tau, gains, cfg, state, meas, r, fun, bnd, fm, diag, e_seen, v):
+    """The outer loop: x, y, z -> the virtual inputs ``v`` (controller-math sections 3-6, 9); whether every
+    channel's law kept going."""
     ok = True
     for c in range(3):
         e_seen[c] = meas[c] - r[c, 0]
         v[c], ok_c = _robust_channel(
             c,
-            outer_tr,
-            outer_law,
+            tr,
+            law,
             e_seen[c],
             meas[MS_VEL + c] - r[c, 1],
             r[c, 2],
@@ -374,9 +364,14 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
             diag,
         )
         ok = ok and ok_c
-    psi_d = r[3, 0]
-    phi_cmd, theta_cmd, u[0], limited = extract(v[0], v[1], v[2], psi_d, cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT])
-    u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, psi_d, meas)
+    return alive(ok, gains, cfg, state, meas, r, fun, bnd, fm, diag, e_seen, v)
+
+
+@jit
+def _attitude_reference(cfg, state, r, phi_cmd, theta_cmd, att):
+    """The inner loop's reference ``att`` (rows phi, theta, psi; value, rate, acceleration): the command
+    filter's state for roll and pitch, driven towards the commands, and the reference's yaw."""
+    wn = cfg[K_CTRL + C_FILTER_WN]
     phi_f, phi_fd, theta_f, theta_fd = (
         state[CS_FILTER],
         state[CS_FILTER + 1],
@@ -386,9 +381,13 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     att[0, 0], att[0, 1], att[0, 2] = phi_f, phi_fd, command_filter.acceleration(phi_f, phi_fd, phi_cmd, wn)
     att[1, 0], att[1, 1] = theta_f, theta_fd
     att[1, 2] = command_filter.acceleration(theta_f, theta_fd, theta_cmd, wn)
-    att[2, 0], att[2, 1], att[2, 2] = psi_d, r[3, 1], r[3, 2]
-    # --- inner loop: phi, theta, psi -> U2..U4 ---
-    attitude_errors(att_code, meas, att, att_work, att_err)
+    att[2, 0], att[2, 1], att[2, 2] = r[3, 0], r[3, 1], r[3, 2]
+
+
+@jit
+def _inner(law, tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, fun, bnd, fm, diag, e_seen, u):
+    """The inner loop: phi, theta, psi -> U2..U4 into ``u``; whether every channel's law kept going."""
+    ok = True
     for j in range(3):
         c = 3 + j
         e_seen[c] = att_err[j, 0]
@@ -397,8 +396,8 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
         e_start = e_seen[c] if j == 2 else meas[MS_EULER + j] - (phi_cmd if j == 0 else theta_cmd)
         u[1 + j], ok_c = _robust_channel(
             c,
-            inner_tr,
-            inner_law,
+            tr,
+            law,
             att_err[j, 0],
             att_err[j, 1],
             att_err[j, 2],
@@ -414,7 +413,12 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
             diag,
         )
         ok = ok and ok_c
-    state[CS_OPENED] = 1.0
+    return alive(ok, gains, cfg, state, meas, att_err, fun, bnd, fm, diag, e_seen, u)
+
+
+@jit
+def _report(diag, fun, e_seen, att, u, limited):
+    """The step's diagnostics: funnels, errors, attitude reference, inputs and the thrust extraction's limit."""
     for c in range(6):
         diag[DG_RHO + c] = fun[c, 0]
         diag[DG_E + c] = e_seen[c]
@@ -423,7 +427,12 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     for i in range(4):
         diag[DG_U + i] = u[i]
     diag[DG_LIMITED] = 1.0 if limited else 0.0
-    # --- rotors: thrusts by the belief's allocation; the U the belief's rotor limits let through ---
+
+
+@jit
+def _rotors(cfg, u, f_cmd, f_seen, u_seen):
+    """Rotor thrusts by the belief's allocation into ``f_cmd``, and into ``u_seen`` the U the belief's rotor
+    limits let through; whether they clipped a thrust."""
     arm, kyaw = cfg[K_MODEL + P_ARM], cfg[K_MODEL + P_KYAW]
     thrusts_from_inputs(u, arm, kyaw, f_cmd)
     for i in range(4):
@@ -433,7 +442,13 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     clipped = False
     for i in range(4):
         clipped = clipped or f_seen[i] != f_cmd[i]
-    # --- saturation-aware widening: the realised input against the commanded one (section 9) ---
+    return alive(clipped, cfg, u, f_cmd, f_seen, u_seen)
+
+
+@jit
+def _widen(cfg, gains, state, v, u, u_seen, phi_cmd, theta_cmd, psi_d, limited, clipped):
+    """The saturation-aware widening's step: the realised input against the commanded one (section 9)."""
+    dt = cfg[K_DT]
     saturated = limited or clipped
     vr = virtual_inputs(u[0], phi_cmd, theta_cmd, psi_d) if limited else (v[0], v[1], v[2])
     scale = u_seen[0] / u[0] if clipped and u[0] != 0.0 else 1.0
@@ -441,7 +456,13 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
         _saturation_step(c, cfg[K_GIN + c] * (scale * vr[c] - v[c]) if saturated else 0.0, gains, state, dt)
     for c in range(3, 6):
         _saturation_step(c, cfg[K_GIN + c] * (u_seen[c - 2] - u[c - 2]) if saturated else 0.0, gains, state, dt)
-    # --- observers see the input the controller believes acted (controller-math section 7) ---
+    return alive(None, cfg, gains, state, v, u, u_seen)
+
+
+@jit
+def _observe(cfg, gains, state, meas, fm, u_seen):
+    """The observers' step, on the input the controller believes acted (controller-math section 7)."""
+    dt = cfg[K_DT]
     for c in range(6):
         if c < 3:
             gu = u_seen[0] * cfg[K_GIN] * meas[MS_R + 2 + 3 * c]  # U1 / m times the thrust axis
@@ -449,8 +470,43 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
             gu = u_seen[c - 2] * cfg[K_GIN + c]
         z = state[CS_ZOBS + c]
         state[CS_ZOBS + c] = z + dt * observer.state_rate(z, meas[MS_VEL + c], fm[c], gu, gains[c, G_LOBS])
-    state[CS_FILTER], state[CS_FILTER + 1] = command_filter.step(phi_f, phi_fd, phi_cmd, wn, dt)
-    state[CS_FILTER + 2], state[CS_FILTER + 3] = command_filter.step(theta_f, theta_fd, theta_cmd, wn, dt)
+    return alive(None, cfg, gains, state, meas, fm, u_seen)
+
+
+@jit
+def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
+    """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
+    ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
+    ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace(params)``."""
+    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
+    outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
+    inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
+    att_code = int(params[CP_ATTITUDE])
+    drift(meas, _belief(cfg), fm)
+    tau = t - state[CS_T0]
+    funnels(tau, gains, fun)
+    ok = _outer(outer_law, outer_tr, tau, gains, cfg, state, meas, r, fun, bnd, fm, diag, e_seen, v)
+    psi_d = r[3, 0]
+    phi_cmd, theta_cmd, u[0], limited = extract(v[0], v[1], v[2], psi_d, cfg[K_CTRL + C_UZ_MIN], cfg[K_TAN_TILT])
+    u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, psi_d, meas)
+    _attitude_reference(cfg, state, r, phi_cmd, theta_cmd, att)
+    attitude_errors(att_code, meas, att, att_work, att_err)
+    ok_inner = _inner(
+        inner_law, inner_tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, fun, bnd, fm, diag, e_seen, u
+    )
+    ok = ok and ok_inner
+    state[CS_OPENED] = 1.0
+    _report(diag, fun, e_seen, att, u, limited)
+    clipped = _rotors(cfg, u, f_cmd, f_seen, u_seen)
+    _widen(cfg, gains, state, v, u, u_seen, phi_cmd, theta_cmd, psi_d, limited, clipped)
+    _observe(cfg, gains, state, meas, fm, u_seen)
+    wn, dt = cfg[K_CTRL + C_FILTER_WN], cfg[K_DT]
+    state[CS_FILTER], state[CS_FILTER + 1] = command_filter.step(
+        state[CS_FILTER], state[CS_FILTER + 1], phi_cmd, wn, dt
+    )
+    state[CS_FILTER + 2], state[CS_FILTER + 3] = command_filter.step(
+        state[CS_FILTER + 2], state[CS_FILTER + 3], theta_cmd, wn, dt
+    )
     if not ok:
         return _failure(outer_tr, inner_tr, e_seen, bnd, gains)
     return ST_OK

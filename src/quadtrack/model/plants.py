@@ -1,6 +1,6 @@
 """The plants, chosen by code: one dispatch per unit function (``model/paper_plant.py`` documents them).
 
-Every plant keeps its state in an array of length ``layout.N_PLANT_STATE`` (its own slots) and hands
+Every plant keeps its state in an array of length ``N_PLANT_STATE`` (its own slots) and hands
 out the measurement (layout MS_*). A plant is one module with the five unit functions ``reset``,
 ``actuate``, ``advance``, ``measure_state`` and ``measurement_of``, and one record in ``PLANTS`` that names
 the module: the dispatches below are derived from the records (docs/architecture.md). An unknown code gives NaN, so a
