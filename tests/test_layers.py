@@ -113,3 +113,17 @@ def test_the_rule_sees_a_climbing_import(tmp_path, monkeypatch):
     fake.write_text(text)
     monkeypatch.setitem(MODULES, "core.jit", fake)
     assert "api" in _imports("core.jit")
+
+
+LONGEST = 60
+"""Lines of the longest function the package may hold (docstring included): short enough to read at once."""
+
+
+def test_no_function_is_longer_than_a_screen():
+    long = [
+        f"{name}.{node.name} ({node.end_lineno - node.lineno + 1} lines)"
+        for name, path in MODULES.items()
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno + 1 > LONGEST
+    ]
+    assert not long, long

@@ -269,10 +269,7 @@ def tune(
     """
     if name not in SPACES:
         raise ValueError(f"cannot tune {name!r}; tunable controllers: {', '.join(SPACES)}")
-    if population < 2 or evaluations < population or evaluations % population:
-        raise ValueError(
-            f"evaluations ({evaluations}) must be a positive multiple of the population ({population}) >= 2"
-        )
+    _check_budget(evaluations, population)
     evaluate = Evaluator(name, scenarios)
     ident = manifest(name, scenarios, population, seed)
     saved = _load(state, ident)
@@ -297,6 +294,14 @@ def tune(
     return TuneResult(
         name, gains, score(metrics, evaluate.names), dict(zip(evaluate.names, metrics)), evaluations, seed, history
     )
+
+
+def _check_budget(evaluations: int, population: int) -> None:
+    """Refuse a search that is not whole generations of at least two candidates."""
+    if population < 2 or evaluations < population or evaluations % population:
+        raise ValueError(
+            f"evaluations ({evaluations}) must be a positive multiple of the population ({population}) >= 2"
+        )
 
 
 def _objectives(g: int, x, saved: list, state, fly) -> list:
