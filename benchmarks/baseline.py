@@ -71,3 +71,29 @@ def report(pairs, key: str, label: str, unit: str, scale: float = 1.0, higher_is
         f"{median(ratios):.3f} (rounds: {', '.join(f'{r:.3f}' for r in ratios)}; {better} is better)"
     )
     return median(ratios)
+
+
+def paper():
+    """The module of the paper's scenarios in the revision being measured (``quadtrack.studies.paper``, or
+    ``quadtrack.scenarios`` in a revision laid out before the layers)."""
+    try:
+        from quadtrack.studies import paper as module
+    except ImportError:
+        from quadtrack import scenarios as module  # type: ignore[no-redef]
+    return module
+
+
+def layout():
+    """The revision's ``layout`` module (``quadtrack.core.layout``, or the older ``quadtrack.layout``)."""
+    try:
+        from quadtrack.core import layout as module
+    except ImportError:
+        from quadtrack import layout as module  # type: ignore[no-redef]
+    return module
+
+
+def paper_kind() -> str:
+    """The revision's name of the paper's plant, reference and disturbance: "paper", or the older "seed"."""
+    import importlib.util
+
+    return "paper" if importlib.util.find_spec("quadtrack.config.renamed") else "seed"

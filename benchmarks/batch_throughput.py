@@ -18,6 +18,7 @@ import json
 import time
 from dataclasses import replace
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
 ROTORPY_STEPS_PER_S = 32_000
@@ -27,8 +28,9 @@ def runs(n: int):
     """``n`` run specs of the disturbed seed scenario with the plant's mass and inertia scaled by draws
     in [0.8, 1.2] (seeded), and their simulation settings (only API every revision has)."""
     from quadtrack.config import build_spec
-    from quadtrack.core import layout as L
-    from quadtrack.studies.paper import scenario_config
+
+    L = baseline.layout()
+    scenario_config = baseline.paper().scenario_config
 
     config = scenario_config("disturbed")
     spec = build_spec(config)

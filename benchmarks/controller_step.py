@@ -10,6 +10,7 @@ controller) inside one compiled run, so the ratio says what calling from Python 
 import argparse
 import time
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
 
@@ -37,7 +38,7 @@ def main():
     from quadtrack.simulation.run import simulate
 
     numba.set_num_threads(1)
-    config = quadtrack.load_config({"disturbance": {"kind": "paper"}})
+    config = quadtrack.load_config({"disturbance": {"kind": baseline.paper_kind()}})
     controller, reference = quadtrack.Controller(config), quadtrack.Reference(config)
     meas = quadtrack.Plant(config).reset()
     r = reference(0.0)

@@ -14,9 +14,13 @@ time for one vehicle at dt = 1 ms. Each figure is the median of ``--repeat`` tim
 import argparse
 import time
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
-CONFIG = {"disturbance": {"kind": "paper"}, "uncertainty": {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2]}}
+CONFIG = {
+    "disturbance": {"kind": baseline.paper_kind()},
+    "uncertainty": {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2]},
+}
 
 
 def time_steps(env, action, steps: int, repeat: int) -> float:

@@ -11,6 +11,7 @@ well before its disturbance drives it out of its limits); the figure is the fast
 import argparse
 import time
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
 
@@ -39,7 +40,7 @@ def main():
     from quadtrack.simulation import entry
 
     numba.set_num_threads(1)
-    plant = quadtrack.Plant(quadtrack.load_config({"disturbance": {"kind": "paper"}}))
+    plant = quadtrack.Plant(quadtrack.load_config({"disturbance": {"kind": baseline.paper_kind()}}))
     hover = np.full(4, plant.config.plant.mass * plant.config.plant.gravity / 4)
 
     def unchecked():  # Plant.step's body without the checks

@@ -23,6 +23,7 @@ import json
 import time
 from dataclasses import replace
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
 FLOOR = 1.5e6
@@ -37,7 +38,7 @@ def controller() -> str:
 
 
 def plants() -> dict:
-    from quadtrack.studies.paper import REALISTIC_PLANT
+    REALISTIC_PLANT = baseline.paper().REALISTIC_PLANT
 
     windy = {
         **REALISTIC_PLANT,
@@ -56,8 +57,9 @@ def specs(plant: dict, n: int):
     """``n`` runs of the paper's disturbed scenario by paper-tuned PID on ``plant``, 2 sub-steps, mass and
     inertia drawn."""
     from quadtrack.config import Config, build_spec
-    from quadtrack.core import layout as L
-    from quadtrack.studies.paper import scenario_config
+
+    L = baseline.layout()
+    scenario_config = baseline.paper().scenario_config
 
     base = Config.model_validate({"plant": plant, "simulation": {"substeps": 2}})
     config = scenario_config("disturbed", controller(), base)

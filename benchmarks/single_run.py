@@ -15,12 +15,14 @@ import sys
 import time
 from pathlib import Path
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
 
 def seed_run(controller: str = "ppstsmc"):
     from quadtrack.config import build_spec
-    from quadtrack.studies.paper import scenario_config
+
+    scenario_config = baseline.paper().scenario_config
 
     config = scenario_config("disturbed", controller)
     return build_spec(config), config.simulation.settings()
