@@ -50,8 +50,20 @@ REPORTS_FUNNEL = False
 """The monitor writes the prescribed funnel into the diagnostics."""
 
 
+class _Loop:
+    """What the LQR's two loop records share: the module that flies them, no error transform, and their
+    weights by the configuration's names (``[controller.outer]``, ``[controller.inner]``)."""
+
+    MODULE: ClassVar[str] = "lqr"
+    transform: ClassVar[str] = "raw"
+
+    def gains(self) -> dict:
+        """The weights by their configuration names."""
+        return {k: v for k, v in asdict(self).items() if k != "funnels"}  # type: ignore[call-overload]  # the subclasses are dataclasses
+
+
 @dataclass(frozen=True)
-class Translation:
+class Translation(_Loop):
     """The outer loop's weights: ``q`` on the position errors (1/m^2), ``q_rate`` on the velocity errors
     ((s/m)^2), ``r`` on U1 (1/N^2); ``funnels`` the three (x, y, z) the monitor judges it against."""
 
@@ -59,16 +71,10 @@ class Translation:
     q_rate: float
     r: float
     funnels: tuple
-    MODULE: ClassVar[str] = "lqr"
-    transform: ClassVar[str] = "raw"
-
-    def gains(self) -> dict:
-        """The weights by their configuration names (``[controller.outer]``)."""
-        return {k: v for k, v in asdict(self).items() if k != "funnels"}
 
 
 @dataclass(frozen=True)
-class Rotation:
+class Rotation(_Loop):
     """The inner loop's weights: ``q``, ``q_rate`` on the roll and pitch errors and rates (1/rad^2,
     (s/rad)^2), ``r`` on U2 and U3 (1/(N m)^2), and the yaw's own ``q_yaw``, ``q_yaw_rate``, ``r_yaw``
     (U4); ``funnels`` the three (phi, theta, psi) the monitor judges it against."""
@@ -80,12 +86,6 @@ class Rotation:
     q_yaw_rate: float
     r_yaw: float
     funnels: tuple
-    MODULE: ClassVar[str] = "lqr"
-    transform: ClassVar[str] = "raw"
-
-    def gains(self) -> dict:
-        """The weights by their configuration names (``[controller.inner]``)."""
-        return {k: v for k, v in asdict(self).items() if k != "funnels"}
 
 
 def weights(outer: Translation, inner: Rotation) -> tuple:
