@@ -174,7 +174,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     from quadtrack.core.angle_sum import add_angle
     from quadtrack.model.dynamics import derivative
     from quadtrack.scenario.disturbances import channel_disturbance, disturbance, sources
-    from quadtrack.scenario.references import seed
+    from quadtrack.scenario.references import paper
     from quadtrack.simulation.kernel import _spread
 
     g = cascade.gain_rows(build_spec(scenario_config("normal")).params)[0].copy()
@@ -197,7 +197,7 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     disturbance(0, 2.7, dist, src, out)
     np.testing.assert_array_equal(out, [channel_disturbance(0, 2.7, dist[i]) for i in range(6)])
     r = np.zeros((4, 3))
-    seed(7.3, np.zeros(L.N_REF), r)
+    paper(7.3, np.zeros(L.N_REF), r)
     w = math.pi / 5
     np.testing.assert_allclose(
         r[0], [math.sin(w * 7.3), w * math.cos(w * 7.3), -w * w * math.sin(w * 7.3)], rtol=0, atol=1e-15
