@@ -45,7 +45,7 @@ def test_each_section_gives_its_own_thrust_limits_and_yaw_row():
             "plant.yaw_coefficient: is not used by kind = 'rigid_body' (got 0.2; allowed only with kind = 'paper')",
         ),
         ({"rotors": {"tau_m": -0.01}}, "plant.rotors.tau_m: out of range (got -0.01; allowed 0 <= tau_m <= 1)"),
-        ({"kind": "rotorpy"}, "plant.kind: unknown choice (got 'rotorpy'; allowed seed, rigid_body)"),
+        ({"kind": "rotorpy"}, "plant.kind: unknown choice (got 'rotorpy'; allowed paper, rigid_body)"),
     ],
 )
 def test_a_key_of_another_plant_is_refused_in_one_line(plant, message):

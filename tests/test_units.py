@@ -78,7 +78,7 @@ HAND_LOOPS = [(p, BUDGET_ROTORS) for p in PRESETS] + [
 ]
 
 
-@pytest.mark.parametrize(("preset", "plant"), HAND_LOOPS, ids=[f"{p}-{q.get('kind', 'seed')}" for p, q in HAND_LOOPS])
+@pytest.mark.parametrize(("preset", "plant"), HAND_LOOPS, ids=[f"{p}-{q.get('kind', 'paper')}" for p, q in HAND_LOOPS])
 def test_a_hand_loop_of_plant_and_controller_reproduces_simulate(preset, plant):
     cfg = _config(preset, plant=plant)
     run = quadtrack.simulate(cfg)
