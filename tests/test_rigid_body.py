@@ -12,6 +12,7 @@ from quadtrack.layout import (
     MS_EULER,
     MS_OMEGA,
     MS_R,
+    N_DIST,
     N_MEAS,
     N_OBSERVABLE,
     N_PLANT_STATE,
@@ -55,7 +56,7 @@ def _truth(plant) -> np.ndarray:
 
 def _fly_held(code, p, x0, u, steps, dt=1e-3, nsub=1):
     """The measurements of plant ``code`` with the inputs ``u`` held, no disturbance."""
-    ps, meas, d, dist = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS), np.zeros(6), np.zeros((6, 7))
+    ps, meas, d, dist = np.zeros(N_PLANT_STATE), np.zeros(N_MEAS), np.zeros(6), np.zeros((6, N_DIST))
     entry.plant_reset(code, x0, ps, meas)
     out = [meas.copy()]
     for k in range(steps):
@@ -81,7 +82,7 @@ def test_torque_free_rotation_keeps_its_energy_and_angular_momentum():
         return 0.5 * omega @ inertia @ omega, r @ inertia @ omega
 
     e0, h0 = invariants()
-    d, dist = np.zeros(6), np.zeros((6, 7))
+    d, dist = np.zeros(6), np.zeros((6, N_DIST))
     for k in range(2000):
         entry.plant_advance(PL_RIGID_BODY, ps, np.zeros(4), k * 1e-3, 1e-3, 2, p, 0, 0, dist, d, meas)
     e1, h1 = invariants()

@@ -6,13 +6,15 @@ every mutation of the core modules (``GROUPS``); a seeded sample of ``--per-grou
 is kept (the others are marked skipped in the session) and run twice:
 
 - before: against the tests of ``BEFORE`` (the suite's tests of the core that are fast as plain Python);
-- after: the survivors of ``before`` against ``AFTER`` (tests/test_physics.py,
-  tests/test_montecarlo_uncertainty.py and tests/test_metrics_definitions.py), the tests of issue 14.
+- after: the survivors of ``before`` against ``AFTER`` (the tests that pin the core's definitions:
+  tests/test_physics.py, tests/test_montecarlo_uncertainty.py, tests/test_metrics_definitions.py and
+  every tests/test_*_lines.py).
 
-The three mutants of issue 14 (``ISSUE_MUTANTS``, one-line edits cosmic-ray has no operator for) run
-the same way. Everything runs in a copy of the repository (``--work``), so the checkout is never
-mutated. The report (per group: mutants, killed before, killed after, the scores, every survivor with
-its diff) is printed and written to ``<work>/report.json``.
+The hand-written mutants (``HAND_MUTANTS``, one-line edits cosmic-ray has no operator for) run the same
+way. Everything runs in a copy of the repository (``--work``), so the checkout is never mutated; the
+tests must pass on that copy before any mutant runs. The report (per group: mutants, killed before,
+killed after, the scores, every survivor with its diff, the wall time) is printed and written to
+``<work>/report.json``.
 
     python tools/mutation.py                         # 10 mutants per group, seed 14
     python tools/mutation.py --per-group 40 --jobs 2 --seed 3
@@ -29,6 +31,7 @@ import random
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from cosmic_ray.work_db import WorkDB, use_db
@@ -47,15 +50,24 @@ GROUPS = {
         "model/plants.py",
         "model/seed_plant.py",
     ],
+    "rigid body": [
+        "model/rigid_body.py",
+        "model/rotation.py",
+        "model/rotors.py",
+        "model/wind.py",
+        "model/wrench.py",
+    ],
     "control": [
         "control/cascade.py",
         "control/channel.py",
         "control/command_filter.py",
         "control/funnel.py",
         "control/geometric.py",
+        "control/lqr.py",
         "control/observer.py",
         "control/reaching.py",
         "control/surfaces.py",
+        "control/units.py",
     ],
     "references": ["references.py"],
     "disturbances": ["disturbances.py"],
@@ -64,16 +76,24 @@ GROUPS = {
         "simulation/monitor.py",
         "simulation/noise.py",
         "simulation/recorder.py",
-        "simulation/stepped.py",
         "simulation/run.py",
+        "simulation/sensors.py",
+        "simulation/step.py",
+        "simulation/stepped.py",
     ],
     "metrics": ["metrics.py"],
-    "montecarlo draws": ["montecarlo.py"],
+    "montecarlo draws": ["montecarlo/draws.py", "montecarlo/uncertainty.py"],
+    "validation": ["validation.py"],
 }
-"""The core modules by group (paths under src/quadtrack)."""
+"""The core modules by group (paths under src/quadtrack; a module moved into a subfolder is found there,
+see ``_resolve``)."""
 
-MONTECARLO_DRAWS = ("UncertaintyConfig", "draw", "perturbed")
-"""The definitions of montecarlo.py that are its draws (the rest is chunking, files and the summary)."""
+ONLY = {
+    "montecarlo/draws.py": ("draw", "perturbed", "hardest"),
+    "montecarlo/uncertainty.py": ("UncertaintyConfig",),
+}
+"""The definitions mutated in a module given here (the draws of a study, not its files nor its summary);
+every definition of the other modules."""
 
 EXCLUDED_OPERATORS = (
     "core/RemoveDecorator",
@@ -101,10 +121,22 @@ def _meaningful(operator: str) -> bool:
 
 _FAST = "-x -q -p no:cacheprovider"
 _PRESETS = ("ppstsmc", "eerl", "ifpprl", "sta", "pid", "se3")  # the base presets (not their ablations)
+_SLOW = (
+    # minutes each as plain Python: whole scenarios on the rigid body, a long turbulence record
+    "tests/test_rigid_body.py::test_every_controller_finishes_the_seed_normal_scenario_on_the_rigid_body",
+    "tests/test_rigid_body.py::test_dryden_turbulence_has_its_intensity_and_correlation",
+)
 BEFORE = " ".join(
     [
         "tests/test_pieces.py",
         "tests/test_registry.py",
+        "tests/test_validation.py",
+        "tests/test_disturbances.py",
+        "tests/test_wind.py",
+        "tests/test_lag_aware.py",
+        "tests/test_controller_units.py",
+        "tests/test_rigid_body.py",
+        *(f"--deselect {t}" for t in _SLOW),
         "tests/test_batch.py",
         *(
             f"tests/test_controllers.py::test_{name}"
@@ -139,35 +171,39 @@ BEFORE = " ".join(
             for p in _PRESETS
             for n in ("exact", "noisy")
         ),
+        *(f"tests/test_units.py::test_every_preset_holds_hover_on_the_exact_model[{p}]" for p in _PRESETS),
         *(
-            f"tests/test_units.py::test_{t}[{p}]"
+            f"tests/test_units.py::test_a_hand_loop_of_plant_and_controller_reproduces_simulate[{p}-seed]"
             for p in _PRESETS
-            for t in (
-                "a_hand_loop_of_plant_and_controller_reproduces_simulate",
-                "every_preset_holds_hover_on_the_exact_model",
-            )
         ),
     ]
 )
-"""The suite's tests of the core that are fast as plain Python (about 40 s together): every unit and
-piece test, the stepped loop against the kernel for the base presets; not the long seed and tuning runs."""
-AFTER = "tests/test_physics.py tests/test_montecarlo_uncertainty.py tests/test_metrics_definitions.py"
+"""The suite's tests of the core that are fast as plain Python: every unit and piece test, the
+validation, disturbance, wind, rigid-body and controller-unit tests but the two slow ones (``_SLOW``), the
+stepped loop against the kernel for the base presets; not the long seed and tuning runs. The tool
+checks that they pass on the unmutated copy first (``_baseline``): a test id that no longer exists
+would fail every mutant, which cosmic-ray counts as killed."""
+AFTER = " ".join(
+    [
+        "tests/test_physics.py",
+        "tests/test_montecarlo_uncertainty.py",
+        "tests/test_metrics_definitions.py",
+        *sorted(p.relative_to(REPO).as_posix() for p in (REPO / "tests").glob("test_*_lines.py")),
+    ]
+)
+"""The tests that pin the core's definitions, run on the survivors of ``BEFORE``."""
 
-ISSUE_MUTANTS = {
+HAND_MUTANTS = {
     "observer fed the commanded input": (
         "control/cascade.py",
         [("gu = u_seen[0] * cfg[K_GIN]", "gu = u[0] * cfg[K_GIN]"), ("gu = u_seen[c - 2]", "gu = u[c - 2]")],
     ),
-    "noise on only with position noise (kernel)": (
-        "simulation/kernel.py",
-        [("    for i in range(N_NOISE):\n        if sigma[i]", "    for i in range(3):\n        if sigma[i]")],
-    ),
-    "noise on only with position noise (stepped loop)": (
-        "simulation/stepped.py",
-        [("np.any(spec.noise != 0.0)", "np.any(spec.noise[:3] != 0.0)")],
+    "noise on only with position noise": (
+        "simulation/sensors.py",
+        [("    for i in range(sigma.shape[0]):\n        if sigma[i]", "    for i in range(3):\n        if sigma[i]")],
     ),
     "inertia draws leave Iz unscaled": (
-        "montecarlo.py",
+        "montecarlo/draws.py",
         [
             (
                 'zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale"))',
@@ -176,11 +212,28 @@ ISSUE_MUTANTS = {
         ],
     ),
 }
-"""The three mutants of issue 14 as text edits (file, [(old, new)])."""
+"""One-line edits cosmic-ray has no operator for, as text edits (file, [(old, new)])."""
+
+
+def _resolve(root: Path, module: str) -> str:
+    """The path (under ``root``) of the core module ``module`` (a path under src/quadtrack): where it is,
+    or its one namesake in a subfolder of the package, for a module moved into one."""
+    if (root / PKG / module).is_file():
+        return f"{PKG}/{module}"
+    found = sorted((root / PKG).glob(f"**/{module}"))
+    if len(found) != 1:
+        raise SystemExit(f"mutation.py: {module} is not in {root / PKG} ({len(found)} matches); update GROUPS")
+    return found[0].relative_to(root).as_posix()
 
 
 def _environment(work: Path) -> dict:
-    return {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(work / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+    return {
+        **os.environ,
+        "NUMBA_DISABLE_JIT": "1",
+        "NUMBA_NUM_THREADS": "1",
+        "PYTHONPATH": str(work / "src"),
+        "PYTHONDONTWRITEBYTECODE": "1",
+    }
 
 
 def _pytest(tests: str) -> str:
@@ -198,6 +251,19 @@ def _copy(work: Path) -> None:
             shutil.copytree(src, work / name, ignore=ignore)
         else:
             shutil.copy2(src, work / name)
+
+
+def _baseline(work: Path, suites: tuple, timeout: float) -> None:
+    """Stop unless every test of ``suites`` passes on the unmutated copy: a test id that no longer exists,
+    or a test already failing, would fail every mutant, and cosmic-ray would count it killed."""
+    for tests in suites:
+        run = subprocess.run(
+            _pytest(tests).split(), cwd=work, env=_environment(work), capture_output=True, text=True, timeout=timeout
+        )
+        if run.returncode != 0:
+            raise SystemExit(
+                f"mutation.py: the tests fail on the unmutated code:\n{run.stdout[-3000:]}{run.stderr[-2000:]}"
+            )
 
 
 def _mutable_lines(path: Path, only=None) -> set:
@@ -222,7 +288,7 @@ def _mutable_lines(path: Path, only=None) -> set:
 
 
 def _config(work: Path, name: str, tests: str, timeout: float) -> Path:
-    modules = [f"{PKG}/{m}" for ms in GROUPS.values() for m in ms]
+    modules = [_resolve(work, m) for ms in GROUPS.values() for m in ms]
     text = "\n".join(
         [
             "[cosmic-ray]",
@@ -277,8 +343,9 @@ def _results(db: Path) -> dict:
 def _sample(work: Path, db: Path, per_group: int, seed: int) -> dict:
     """job_id -> (group, module, operator, line, occurrence) of a seeded sample of ``per_group`` mutations
     per group."""
-    group_of = {f"{PKG}/{m}": g for g, ms in GROUPS.items() for m in ms}
-    lines = {m: _mutable_lines(work / m, MONTECARLO_DRAWS if m.endswith("montecarlo.py") else None) for m in group_of}
+    group_of = {_resolve(work, m): g for g, ms in GROUPS.items() for m in ms}
+    only = {_resolve(work, m): names for m, names in ONLY.items()}
+    lines = {m: _mutable_lines(work / m, only.get(m)) for m in group_of}
     candidates = {g: [] for g in GROUPS}
     # ordered by what names a mutation across sessions (job ids are random), so a seed gives one sample
     for job, module, operator, row, occurrence in sorted(_jobs(db), key=lambda j: j[1:]):
@@ -317,15 +384,16 @@ def _run_session(work: Path, config: Path, db: Path, keep: set, jobs: int) -> di
     return out
 
 
-def _issue_mutants(work: Path, timeout: float) -> dict:
-    """Name -> (killed before, killed after, the first test that failed) of each mutant of issue 14."""
+def _hand_mutants(work: Path, timeout: float) -> dict:
+    """Name -> (killed before, killed after, the first test that failed) of each mutant of
+    ``HAND_MUTANTS``."""
     out = {}
-    for name, (module, edits) in ISSUE_MUTANTS.items():
-        copy = work.parent / f"{work.name}-issue"
+    for name, (module, edits) in HAND_MUTANTS.items():
+        copy = work.parent / f"{work.name}-hand"
         if copy.exists():
             shutil.rmtree(copy)
         shutil.copytree(work, copy, ignore=shutil.ignore_patterns("*.sqlite", "*-job*"))
-        path = copy / PKG / module
+        path = copy / _resolve(copy, module)
         text = path.read_text()
         for old, new in edits:
             assert text.count(old) == 1, (name, old)
@@ -356,7 +424,8 @@ def _issue_mutants(work: Path, timeout: float) -> dict:
 
 
 def _study(work: Path, args) -> dict:
-    """Sample, run before and after, and the report (without the issue's mutants)."""
+    """Sample, run before and after, and the report (without the hand-written mutants)."""
+    _baseline(work, (BEFORE, AFTER), args.timeout)
     before_cfg = _config(work, "before", BEFORE, args.timeout)
     after_cfg = _config(work, "after", AFTER, args.timeout)
     _cosmic_ray(work, "init", before_cfg.name, "before.sqlite")
@@ -393,6 +462,7 @@ def _study(work: Path, args) -> dict:
 def _recheck(work: Path, args, report: dict) -> dict:
     """The survivors of an earlier ``report`` run again against ``AFTER`` (after tests were added): the
     ones now killed leave the survivors and count in their group's ``killed_after``."""
+    _baseline(work, (AFTER,), args.timeout)
     after_cfg = _config(work, "after", AFTER, args.timeout)
     _cosmic_ray(work, "init", after_cfg.name, "after.sqlite")
     wanted = {(s["module"], s["operator"], s["occurrence"]): s for s in report["survivors"]}
@@ -417,18 +487,19 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=1, help="mutants run at once (default 1)")
     parser.add_argument("--timeout", type=float, default=600.0, help="seconds before a test run counts as killed")
     parser.add_argument("--work", type=Path, default=Path("/tmp/quadtrack-mutation"), help="scratch folder")
-    parser.add_argument("--no-issue-mutants", action="store_true", help="skip the three mutants of issue 14")
+    parser.add_argument("--no-hand-mutants", action="store_true", help="skip the hand-written mutants")
     parser.add_argument("--recheck", type=Path, help="a report.json whose survivors to run again against AFTER")
     args = parser.parse_args(argv)
     work = args.work.resolve()
     earlier = json.loads(args.recheck.read_text()) if args.recheck is not None else None  # before work is cleared
+    start = time.monotonic()
     _copy(work)
     if earlier is not None:
         report = _recheck(work, args, earlier)
     else:
         report = _study(work, args)
-    if not args.no_issue_mutants:
-        report["issue_mutants"] = _issue_mutants(work, args.timeout)
+    if not args.no_hand_mutants:
+        report["hand_mutants"] = _hand_mutants(work, args.timeout)
     total = {k: sum(v[k] for v in report["groups"].values()) for k in ("mutants", "killed_before", "killed_after")}
     for v in (*report["groups"].values(), total):
         n = max(v["mutants"], 1)
@@ -439,12 +510,14 @@ def main(argv=None) -> int:
         print(f"{g:18} {v['mutants']:7d} {v['killed_before'] / n:8.0%} {v['killed_after'] / n:8.0%}")
     for s in report["survivors"]:
         print(f"\nsurvived: {s['module']}:{s['line']} {s['operator']}\n{s['diff']}")
-    for name, v in report.get("issue_mutants", {}).items():
+    for name, v in report.get("hand_mutants", {}).items():
         print(
-            f"issue mutant '{name}': killed before {v['killed_before']}, after {v['killed_after']}, "
+            f"hand mutant '{name}': killed before {v['killed_before']}, after {v['killed_after']}, "
             f"by {', '.join(v['caught_by']) or '-'}"
         )
     report["all"] = total
+    report["wall_seconds"] = round(time.monotonic() - start)
+    print(f"wall time: {report['wall_seconds']} s")
     (work / "report.json").write_text(json.dumps(report, indent=1))
     print(f"\nreport: {work / 'report.json'}")
     return 0
