@@ -204,3 +204,18 @@ def test_the_rotor_limit_scale_scales_the_rigid_body_s_thrust_as_its_speed_limit
     assert mc.perturbed(spec, draws, 0, np.zeros(L.N_NOISE)).plant[L.P_FMAX] == pytest.approx(
         r.k_eta * (0.9 * r.speed_max) ** 2, rel=1e-14
     )
+
+
+def test_the_hardest_draw_is_the_lowest_rotor_ceiling_and_the_largest_fastest_reference(nominal_spec):
+    """``hardest`` takes each range's hardest end (low rotor ceiling, high amplitude, high speed) and the
+    nominal value of every other draw: exactly those three slots move, each by its own end."""
+    uncertainty = mc.UncertaintyConfig(
+        rotor_limit_scale=(0.8, 1.1), reference_amplitude_scale=(0.9, 1.3), reference_speed_scale=(0.7, 1.6)
+    )
+    got = mc.hardest(nominal_spec, uncertainty)
+    expected = {name: getattr(nominal_spec, name).copy() for name in ("plant", "dist", "x0", "ref")}
+    expected["plant"][L.P_FMAX] *= 0.8
+    expected["ref"][L.RP_LOG_AMPLITUDE] += np.log(1.3)
+    expected["ref"][L.RP_LOG_SPEED] += np.log(1.6)
+    for name, value in expected.items():
+        np.testing.assert_array_equal(getattr(got, name), value, err_msg=name)
