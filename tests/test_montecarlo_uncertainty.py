@@ -219,3 +219,11 @@ def test_the_hardest_draw_is_the_lowest_rotor_ceiling_and_the_largest_fastest_re
     expected["ref"][L.RP_LOG_SPEED] += np.log(1.6)
     for name, value in expected.items():
         np.testing.assert_array_equal(getattr(got, name), value, err_msg=name)
+
+
+def test_the_noise_seeds_spread_over_the_non_negative_int64():
+    """A run's noise seed is uniform over [0, 2^63): 64 runs give 64 distinct seeds, none negative, the
+    largest in the top half (each run falls below 2^62 with probability 1/2; all 64 do with 2^-64)."""
+    seeds = mc.draw(mc.UncertaintyConfig(), 5, range(64))["noise_seed"]
+    assert len(set(seeds.tolist())) == 64
+    assert seeds.min() >= 0 and seeds.max() >= 2**62
