@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from quadtrack.control.cascade import _failure
+from quadtrack.control.cascade_slots import G_DMINUS, G_DPLUS, N_GAIN
 from quadtrack.control.funnel import TR_FUNNEL, TR_RAW
-from quadtrack.layout import G_DMINUS, G_DPLUS, N_GAIN, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW, ST_NONFINITE
+from quadtrack.core.layout import ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW, ST_NONFINITE
 
 RHO = 0.5
 DPLUS, DMINUS = 0.6, 0.9  # unequal, so a side swapped in the bound shows

@@ -3,7 +3,7 @@
 
 import pytest
 
-from quadtrack.disturbances import step
+from quadtrack.scenario.disturbances import step
 
 
 @pytest.mark.parametrize(("t_on", "t_off"), [(0.1, 0.4), (0.0, 0.9), (2.0, 3.5)])

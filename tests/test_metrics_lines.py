@@ -4,8 +4,8 @@ does not count against it."""
 
 import pytest
 
-from quadtrack.layout import STATUS_NAMES
-from quadtrack.metrics import succeeded
+from quadtrack.core.layout import STATUS_NAMES
+from quadtrack.simulation.metrics import succeeded
 
 
 def test_an_ok_run_inside_its_funnels_succeeds():

@@ -5,7 +5,7 @@ channel, and once per step however many channels are widened."""
 import numpy as np
 import pytest
 
-from quadtrack.layout import (
+from quadtrack.core.layout import (
     DG_BOUND,
     DG_RHO,
     FN_DMINUS,

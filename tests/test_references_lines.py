@@ -7,9 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from quadtrack import registry
-from quadtrack.layout import N_REF, RP_LOG_AMPLITUDE, RP_LOG_SPEED
-from quadtrack.simulation import entry
+from quadtrack.core.layout import N_REF, RP_LOG_AMPLITUDE, RP_LOG_SPEED
+from quadtrack.simulation import entry, registry
 
 REFERENCES = registry.table("reference").pieces
 SCALES = [(0.5, 1.0), (1.8, 1.0), (1.0, 0.6), (1.0, 1.5)]  # (A, k): one of them at 1

@@ -4,7 +4,7 @@ when every value is finite (its callers test ``>= 0``, so the -1 itself is only 
 import numpy as np
 import pytest
 
-from quadtrack.validation import first_nonfinite
+from quadtrack.core.validation import first_nonfinite
 
 
 def test_an_all_finite_array_gives_minus_one():

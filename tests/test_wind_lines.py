@@ -5,8 +5,10 @@ were (nothing is stepped)."""
 import numpy as np
 import pytest
 
-from quadtrack.layout import N_PLANT_STATE, N_TRUTH, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND, PS_GUST, PS_WIND
+from quadtrack.core.layout import N_TRUTH, P_GUST_LENGTH, P_GUST_SIGMA, P_WIND
 from quadtrack.model import wind
+from quadtrack.model.plants import N_PLANT_STATE
+from quadtrack.model.rigid_body_slots import PS_GUST, PS_WIND
 
 
 def _row(sigma):

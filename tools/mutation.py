@@ -67,10 +67,10 @@ GROUPS = {
         "control/observer.py",
         "control/reaching.py",
         "control/surfaces.py",
-        "control/units.py",
+        "control/modules.py",
     ],
-    "references": ["references.py"],
-    "disturbances": ["disturbances.py"],
+    "references": ["scenario/references.py"],
+    "disturbances": ["scenario/disturbances.py"],
     "simulation": [
         "simulation/kernel.py",
         "simulation/monitor.py",
@@ -81,9 +81,9 @@ GROUPS = {
         "simulation/step.py",
         "simulation/stepped.py",
     ],
-    "metrics": ["metrics.py"],
+    "metrics": ["simulation/metrics.py"],
     "montecarlo draws": ["montecarlo/draws.py", "montecarlo/uncertainty.py"],
-    "validation": ["validation.py"],
+    "validation": ["core/validation.py"],
 }
 """The core modules by group (paths under src/quadtrack; a module moved into a subfolder is found there,
 see ``_resolve``)."""
