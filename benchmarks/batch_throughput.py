@@ -4,7 +4,7 @@ against a loop of single runs, on this tree and on a baseline revision in the sa
     python benchmarks/batch_throughput.py [--runs 1000] [--loop-runs 100] [--repeat 3] [--rounds 3]
                                           [--baseline REV]
 
-The runs are the disturbed seed scenario flown by ppstsmc with the plant's mass and inertia drawn
+The runs are the paper's disturbed scenario flown by ppstsmc with the plant's mass and inertia drawn
 within +-20 % (a mismatch study: the controller's belief stays nominal). Each figure is the median of
 ``--repeat`` timings in a child process; the two trees run alternately for ``--rounds`` rounds, and the
 ratio this tree / baseline is printed per round (the machine's drift cancels in a ratio). Targets: at
@@ -25,7 +25,7 @@ ROTORPY_STEPS_PER_S = 32_000
 
 
 def runs(n: int):
-    """``n`` run specs of the disturbed seed scenario with the plant's mass and inertia scaled by draws
+    """``n`` run specs of the paper's disturbed scenario with the plant's mass and inertia scaled by draws
     in [0.8, 1.2] (seeded), and their simulation settings (only API every revision has)."""
     from quadtrack.config import build_spec
 

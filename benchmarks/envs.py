@@ -4,7 +4,7 @@ the same process, and both against real time.
 
     python benchmarks/envs.py [--vehicles 1,16,256] [--steps 2000] [--repeat 5]
 
-The configuration is the disturbed seed scenario at 1 kHz with the plant's mass and inertia drawn within
+The configuration is the paper's disturbed scenario at 1 kHz with the plant's mass and inertia drawn within
 +-20 % at every reset; every vehicle holds the nominal hover thrust (the figure is the environment's cost,
 not a policy's). A vehicle-step is one control period of one vehicle: 1000 vehicle-steps/s is 1 x real
 time for one vehicle at dt = 1 ms. Each figure is the median of ``--repeat`` timings after a warm-up
@@ -50,7 +50,7 @@ def main():
     real_time = 1.0 / single.config.simulation.dt  # vehicle-steps/s of one vehicle flying in real time
     rate = args.steps / time_steps(single, hover, args.steps, args.repeat)
     print(
-        f"disturbed seed scenario, dt = {single.config.simulation.dt:g} s, mass and inertia drawn +-20 % a reset; "
+        f"paper's disturbed scenario, dt = {single.config.simulation.dt:g} s, mass and inertia drawn +-20 % a reset; "
         f"median of {args.repeat} x {args.steps} steps"
     )
     print(f"{'environment':28} {'vehicle-steps/s':>16} {'x single env':>13} {'x real time':>12}")

@@ -2,7 +2,7 @@
 
     python benchmarks/realistic_plant.py [--runs 400] [--repeat 3] [--threads 2] [--baseline REV [--rounds 2]]
 
-The disturbed seed scenario flown by PID with its paper-tuned gains (the controller that completes it on
+The paper's disturbed scenario flown by PID with its paper-tuned gains (the controller that completes it on
 every plant, so every run lasts its 20 s; the robust defaults' PID diverges on the realistic vehicle) at
 1 kHz control with 2 plant sub-steps per period, the plant's mass and inertia drawn within +-20 %, on:
 the paper's plant; the rigid body of the realistic paper vehicle (rotor lag, speed limits,
@@ -161,7 +161,7 @@ def _print(rates: dict) -> None:
         )
         floor = f" (floor 1.5 M: {verdict})" if realistic else ""
         print(
-            f"  {name:32s} {r['rate'] / 1e6:6.2f} M control steps/s, {r['rate'] / seed:5.2f} x the seed plant; "
+            f"  {name:32s} {r['rate'] / 1e6:6.2f} M control steps/s, {r['rate'] / seed:5.2f} x the paper's plant; "
             f"per CPU second {r['cpu'] / 1e6:5.2f} M, {r['cpu'] / seed_cpu:5.2f} x; "
             f"statuses {', '.join(r['statuses'])}{floor}"
         )

@@ -3,7 +3,7 @@ Jupyter or VS Code, where each ``Run`` shows itself: status, metrics, a figure o
 
     python examples/compare_controllers.py [OUT_FOLDER]
 
-Every preset flies the disturbed seed scenario for 5 s in one parallel batch (``simulate_many``); the
+Every preset flies the paper's disturbed scenario for 5 s in one parallel batch (``simulate_many``); the
 table gives the mean errors, the rotor thrust extremes and the peak tilt, and the tracking figure of the
 proposed controller and the PID goes to OUT_FOLDER.
 """

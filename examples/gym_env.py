@@ -3,7 +3,7 @@ raw measurement, flown through the same environment, and their returns.
 
     python examples/gym_env.py [OUT_FOLDER]   (the folder is not used: nothing is written)
 
-The environment (``quadtrack.envs``, docs/envs.md) is the disturbed seed scenario, 5 s at 1 kHz, with the
+The environment (``quadtrack.envs``, docs/envs.md) is the paper's disturbed scenario, 5 s at 1 kHz, with the
 plant's mass drawn within +-10 % at each reset. The PD policy (``PDPolicy``) reads the 28 observations
 only; the tuned PID preset (``quadtrack.Controller("pid")``) reads ``info["measurement"]`` and
 ``info["reference"]``, and its rotor thrusts become the action through ``env.action_of``. Both fly

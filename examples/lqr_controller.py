@@ -8,7 +8,7 @@ rates), with U_ff = (m (g + z_d''), 0, 0, 0), and the paper's allocation turns U
 
     python examples/lqr_controller.py
 
-It prints the LQR's metrics beside the proposed controller's on the disturbed seed scenario. The weights are
+It prints the LQR's metrics beside the proposed controller's on the paper's disturbed scenario. The weights are
 chosen by hand to stay inside the 15 N rotor budget, not tuned by the search the presets had; with no
 integral action the LQR keeps a steady error under the paper's disturbance.
 """

@@ -23,7 +23,8 @@ def main(out: Path):
     config = quadtrack.load_config(sections)
     run = quadtrack.simulate(config)
     print(
-        f"ppstsmc, disturbed seed scenario, 5 s: {run.status}; mean |e_z| = {run.metrics['mean_abs_error']['z']:.4f} m"
+        f"ppstsmc, the paper's disturbed scenario, 5 s: {run.status}; "
+        f"mean |e_z| = {run.metrics['mean_abs_error']['z']:.4f} m"
     )
     frame = run.to_pandas()
     print(f"series: {frame.shape[0]} samples x {frame.shape[1]} columns; z at t = 1 s: {frame.loc[1.0, 'z']:.4f} m")

@@ -346,7 +346,7 @@ def test_the_check_messages_word_for_word():
         registry.check_code("rotor", 0)
     with pytest.raises(
         ValueError,
-        match=r"^Structure\.plant: unknown plant code 7; known: 0 seed, 1 rigid_body$",
+        match=r"^Structure\.plant: unknown plant code 7; known: 0 paper, 1 rigid_body$",
     ):
         registry.check_structure(Structure(0, 7, 1, 0))
     registry.check_structure(Structure(controller=0, plant=1, reference=3, disturbance=0))

@@ -29,15 +29,15 @@ def test_an_old_configuration_is_the_new_one_with_a_warning_per_spelling():
     assert said == sorted(
         [
             "controller 'pid-seedtuned' is now 'pid-papertuned'",
-            'disturbance.kind = "paper" is now "paper"',
-            'plant.kind = "paper" is now "paper"',
-            'reference.kind = "paper" is now "paper"',
+            'disturbance.kind = "seed" is now "paper"',
+            'plant.kind = "seed" is now "paper"',
+            'reference.kind = "seed" is now "paper"',
         ]
     )
 
 
 def test_the_old_vehicle_name_is_the_papers_vehicle():
-    with pytest.warns(FutureWarning, match='plant.vehicle = "paper" is now "paper"'):
+    with pytest.warns(FutureWarning, match='plant.vehicle = "seed" is now "paper"'):
         old = Config.model_validate({"plant": {"kind": "rigid_body", "vehicle": "seed"}})
     assert old == Config.model_validate({"plant": {"kind": "rigid_body", "vehicle": "paper"}})
 

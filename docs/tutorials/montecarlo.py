@@ -13,7 +13,7 @@
 # `quadtrack.api.montecarlo` flies every controller over the same draws and returns the summary; the
 # table of runs (one row per run and controller: the draws, the status and every metric) is
 # `runs.parquet` in the study's folder, which pandas reads. Here 32 runs of 5 s of
-# `examples/montecarlo.toml` (the disturbed seed scenario with the plant's mass and inertia +-20 %),
+# `examples/montecarlo.toml` (the paper's disturbed scenario with the plant's mass and inertia +-20 %),
 # flown by the proposed controller and PID.
 
 # %%

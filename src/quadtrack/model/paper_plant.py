@@ -11,7 +11,7 @@ reads it: it reads the measurement (layout MS_*), which any plant can fill.
   the period's start; returns whether a rotor was clipped. Instant rotors give what U asks.
 - ``advance(ps, p, u, t, seed, dt, nsub, body, dist_code, dist, src, d, work)``: ``nsub`` RK4 steps over
   the control period from t = k dt with U held (zero-order hold); ``p`` is the parameter row and ``seed``
-  the run's seed (for plants with wind; the seed plant uses neither).
+  the run's seed (for plants with wind; the paper's plant uses neither).
 - ``measure_state(ps, out)``: the true measurement of the state.
 - ``measurement_of(obs, out)``: the measurement of 12 observables (a noisy or delayed copy of the true
   ones), the rest derived from them as the plant does.
