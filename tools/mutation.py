@@ -156,7 +156,7 @@ BEFORE = " ".join(
             )
         ),
         *(
-            f"tests/test_units.py::test_{name}"
+            f"tests/test_objects.py::test_{name}"
             for name in (
                 "every_observer_starts_at_rest",
                 "a_start_in_motion_on_limited_rotors_keeps_the_funnel",
@@ -167,13 +167,13 @@ BEFORE = " ".join(
             )
         ),
         *(
-            f"tests/test_units.py::test_the_stepped_loop_is_the_kernel_bit_for_bit[{p}-{n}]"
+            f"tests/test_objects.py::test_the_stepped_loop_is_the_kernel_bit_for_bit[{p}-{n}]"
             for p in _PRESETS
             for n in ("exact", "noisy")
         ),
-        *(f"tests/test_units.py::test_every_preset_holds_hover_on_the_exact_model[{p}]" for p in _PRESETS),
+        *(f"tests/test_objects.py::test_every_preset_holds_hover_on_the_exact_model[{p}]" for p in _PRESETS),
         *(
-            f"tests/test_units.py::test_a_hand_loop_of_plant_and_controller_reproduces_simulate[{p}-seed]"
+            f"tests/test_objects.py::test_a_hand_loop_of_plant_and_controller_reproduces_simulate[{p}-seed]"
             for p in _PRESETS
         ),
     ]
