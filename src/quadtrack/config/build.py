@@ -11,7 +11,7 @@ import numpy as np
 from ..control import cascade
 from ..control.cascade_slots import G_DMINUS, G_DPLUS, G_RHO0, G_START
 from ..control.funnel import TR_FUNNEL
-from ..control.modules import CASCADE, CONTROLLERS, param_row
+from ..control.modules import CASCADE, param_row
 from ..core import layout as L
 from ..model.plants import PLANTS
 from ..scenario.references import REFERENCES
@@ -36,7 +36,7 @@ def check_rates(controller: ControllerConfig, dt: float) -> None:
     needs L dt < 1, the saturation-aware widening k dt < 1, the command filter wn dt < 0.5
     (``OBSERVER_STEP_LIMIT``, ``FILTER_STEP_LIMIT``)."""
     d = controller.design()
-    if d.module != "cascade":
+    if d.code != CASCADE:
         return  # the observer, the widening and the command filter are the cascade's
     for where, loop in (("outer", d.outer), ("inner", d.inner)):
         if not loop.observer_gain * dt < OBSERVER_STEP_LIMIT:
@@ -67,7 +67,7 @@ def build_spec(config: Config) -> RunSpec:
     """The kernel's view of a configuration; ValueError if a piece code of its structure is unknown."""
     d = config.controller.design()
     structure = Structure(
-        controller=CONTROLLERS.by_name(d.module).code,
+        controller=d.code,
         plant=PLANTS.by_name(config.plant.kind).code,
         reference=REFERENCES.by_name(config.reference.kind).code,
         disturbance=config.disturbance.piece.code,

@@ -16,6 +16,7 @@ from pydantic import Field, create_model, field_validator, model_validator
 from ..control.cascade_slots import C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, N_CTRL
 from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
+from ..control.modules import CASCADE
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
 from ..core import layout as L
@@ -207,7 +208,7 @@ class ControllerConfig(_Section):
 
     def design(self) -> Design:
         base = design(self.name)
-        build = _loop if base.module == "cascade" else _own_loop
+        build = _loop if base.code == CASCADE else _own_loop
         outer = build(base.outer, self.outer, ("x", "y", "z"), "outer")
         inner = build(base.inner, self.inner, ("phi", "theta", "psi"), "inner")
         try:

@@ -172,7 +172,7 @@ def _se3_loop(g, funnels):
 
 
 # --- the own gains of each search space, per loop (c and L are every controller's: ranges.space) ----
-def _own_loop(kind, g, funnels):
+def _loop_record(kind, g, funnels):
     """A loop of a compiled controller of its own shape: its record ``kind`` from the gains by name."""
     return kind(**g, funnels=funnels)
 
@@ -464,7 +464,7 @@ LQR = Named(
     "LQR about hover of the belief with feed-forward, no integral action (control/lqr.py); hand-set weights, "
     "not compared: without integral action no weights of a 360-evaluation robust search hold the prescribed "
     "funnel under the disturbance (0/32 training scenarios)",
-    partial(_own_loop, lqr.Translation),
+    partial(_loop_record, lqr.Translation),
     {
         "outer": {"q": Range(1.0, 1e5), "q_rate": Range(0.1, 1e4), "r": Range(1e-2, 1e2)},
         "inner": {
@@ -484,7 +484,7 @@ LQR = Named(
     },
     ablations=(),
     reference="the linear-quadratic regulator about hover (docs/architecture.md, the worked controller example)",
-    inner_loop=partial(_own_loop, lqr.Rotation),
+    inner_loop=partial(_loop_record, lqr.Rotation),
     compared=False,
 )
 

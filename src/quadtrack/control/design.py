@@ -192,10 +192,15 @@ class Design:
         attitude = ATTITUDE_NAMES.index(self.attitude)
         return {"outer_transform": ot, "outer_law": ol, "inner_transform": it, "inner_law": il, "attitude": attitude}
 
+    @property
+    def code(self) -> int:
+        """The code of the compiled controller that flies it (its record in modules.CONTROLLERS)."""
+        return CONTROLLERS.by_name(self.module).code
+
     def params(self, ctrl, model) -> np.ndarray:
         """Its compiled controller's parameter row (that module's ``row``), with the cascade's loop settings
         ``ctrl`` (layout C_*) on the belief ``model`` (layout P_*)."""
-        return MODULES[CONTROLLERS.by_name(self.module).code].row(self, ctrl, model)
+        return MODULES[self.code].row(self, ctrl, model)
 
     def funnel_rows(self) -> np.ndarray:
         """The prescribed funnel (6, N_FUNNEL) of its six channels, outer loop first: what the monitor

@@ -59,7 +59,7 @@ class _Loop:
 
     def gains(self) -> dict:
         """The weights by their configuration names."""
-        return {k: v for k, v in asdict(self).items() if k != "funnels"}  # type: ignore[call-overload]  # the subclasses are dataclasses
+        return {k: v for k, v in asdict(self).items() if k != "funnels"}  # type: ignore[call-overload]
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 from ..config import build_spec, shared_settings
 from ..control import cascade
 from ..control.design import Design
-from ..control.modules import CONTROLLERS, param_row
+from ..control.modules import param_row
 from ..montecarlo import Plan, StudyConfig, draw, perturbed
 from ..simulation.run import SimSettings
 from .paper import SCENARIOS, scenario_config
@@ -111,11 +111,10 @@ def pooled(studies: dict, runs: int, seed: int, start: int = 0) -> ScenarioSet:
 def with_design(specs: list, d: Design) -> list:
     """``specs`` flown by the design ``d`` (its controller, pieces and gains, the specs' own loop settings
     and belief) instead of their own."""
-    code = CONTROLLERS.by_name(d.module).code
     return [
         replace(
             s,
-            structure=s.structure._replace(controller=code),
+            structure=s.structure._replace(controller=d.code),
             params=param_row(d.params(cascade.settings(s.params), s.model)),
             funnel=d.funnel_rows(),
         )
