@@ -79,6 +79,10 @@ class Scenario:
     def __init__(self, config, yaw_weight: float, effort_weight: float, divergence_penalty: float):
         self.config = study_config(config)
         self.spec = build_spec(self.config)
+        if "sensors.delay" in self.config.uncertainty.plant:  # the buffers are sized once, from the nominal delay
+            raise ValueError(
+                "uncertainty.plant: sensors.delay is not drawn in an environment; set [plant.sensors] delay"
+            )
         self.delay = int(self.spec.plant[P_DELAY])  # the sensors' delay in control periods
         self.settings = self.config.simulation.settings()
         self.sigma = self.config.uncertainty.sigma()
@@ -95,7 +99,7 @@ class Scenario:
 
     def episode(self, seed: int, i: int):
         """The ``RunSpec`` of episode i after a reset with ``seed``: run i of the Monte-Carlo study ``seed``."""
-        return perturbed(self.spec, draw(self.config.uncertainty, seed, [i]), 0, self.sigma)
+        return perturbed(self.spec, draw(self.config.uncertainty, seed, [i]), 0, self.sigma, self.config.plant)
 
     def action_of(self, thrusts, shape: tuple) -> np.ndarray:
         """The normalised action (float32, clipped to [-1, 1]) that commands the rotor ``thrusts`` (N) of

@@ -7,11 +7,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..config.plant import PlantConfig
 from ..core import layout as L
 from ..scenario.disturbances import DIST_HARMONIC
 from ..scenario.disturbances import PARAMETERS as DIST_PARAMETERS
 from ..simulation.run import RunSpec
-from .uncertainty import UncertaintyConfig
+from . import plant_draws
+from .uncertainty import NOMINAL, UncertaintyConfig
 
 DRAWS = (
     ("mass_scale", "mass_scale", 1),
@@ -29,7 +31,8 @@ LATE_DRAWS = (
     ("reference_speed_scale", "reference_speed_scale", 1),
 )
 """The draws after the noise seed, in order (as ``DRAWS``): added later, they leave every draw of a study
-written before them as it was."""
+written before them as it was. After them, and only when the study sets them, the weak rotor's and the
+plant fields' draws (``plant_draws``)."""
 
 
 def _columns(draws) -> tuple:
@@ -39,8 +42,19 @@ def _columns(draws) -> tuple:
 DRAW_COLUMNS: tuple[str, ...] = _columns(DRAWS) + _columns(LATE_DRAWS) + ("noise_seed",)
 
 
+def _weak(uncertainty: UncertaintyConfig) -> bool:
+    return tuple(uncertainty.weak_rotor) != NOMINAL
+
+
+def draw_columns(uncertainty: UncertaintyConfig) -> tuple:
+    """The table columns of the draws of ``uncertainty``: ``DRAW_COLUMNS``, then the weak rotor's and the
+    plant fields' where it sets them."""
+    weak = (plant_draws.WEAK_ROTOR, plant_draws.WEAK_ROTOR_FACTOR) if _weak(uncertainty) else ()
+    return DRAW_COLUMNS + weak + tuple(plant_draws.columns(uncertainty.plant))
+
+
 def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:
-    """The draws of the run indices ``runs``: column name -> array (``DRAW_COLUMNS``)."""
+    """The draws of the run indices ``runs``: column name -> array (``draw_columns``)."""
     rows = []
     for i in runs:
         rng = np.random.default_rng([seed, i])
@@ -52,21 +66,33 @@ def draw(uncertainty: UncertaintyConfig, seed: int, runs) -> dict:
         for name, _, n in LATE_DRAWS:
             lo, hi = getattr(uncertainty, name)
             row.extend(rng.uniform(lo, hi, size=n))
+        if _weak(uncertainty):
+            row += [float(rng.integers(1, 5)), rng.uniform(*uncertainty.weak_rotor)]
+        row += plant_draws.draw_fields(rng, uncertainty.plant)
         rows.append((row, noise_seed))
-    values = np.array([r for r, _ in rows], dtype=float).reshape(len(rows), len(DRAW_COLUMNS) - 1)
-    out = {c: values[:, j].copy() for j, c in enumerate(DRAW_COLUMNS[:-1])}
+    names = [c for c in draw_columns(uncertainty) if c != "noise_seed"]
+    values = np.array([r for r, _ in rows], dtype=float).reshape(len(rows), len(names))
+    out = {c: values[:, j].copy() for j, c in enumerate(names)}
     out["noise_seed"] = np.array([s for _, s in rows], dtype=np.int64)
-    return out
+    return {c: out[c] for c in draw_columns(uncertainty)}
 
 
 _A, _B, _OMEGA, _PHASE, _OFFSET = (DIST_PARAMETERS[0].index(n) for n in ("a", "b", "omega", "phase", "offset"))
 
 
-def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
+def perturbed(
+    spec: RunSpec, draws: dict, j: int, sigma: np.ndarray, plant_section: PlantConfig | None = None
+) -> RunSpec:
     """``spec`` with the plant, rotor ceiling, disturbance, reference, initial state and noise of row j
     of ``draws`` (the noise ``sigma`` of the uncertainty where it is set, else the plant's sensors'; the
-    run's seed draws its noise and its wind). The controller's belief is not changed."""
-    plant = spec.plant.copy()
+    run's seed draws its noise and its wind). Where ``draws`` hold the weak rotor's or plant fields'
+    draws, the truth row is built from ``plant_section`` with them (``plant_draws.truth``). The
+    controller's belief is not changed."""
+    plant, noise = spec.plant.copy(), spec.noise
+    if set(draws) != set(DRAW_COLUMNS):
+        if plant_section is None:
+            raise ValueError("draws of the plant's fields need the plant's section: perturbed(..., plant_section)")
+        plant, noise = plant_draws.truth(plant_section, draws, j)
     plant[L.P_MASS] *= draws["mass_scale"][j]
     plant[L.P_FMAX] *= draws["rotor_limit_scale"][j]
     for p, c in zip((L.P_IX, L.P_IY, L.P_IZ), ("ix_scale", "iy_scale", "iz_scale")):
@@ -91,7 +117,7 @@ def perturbed(spec: RunSpec, draws: dict, j: int, sigma: np.ndarray) -> RunSpec:
         dist=dist,
         ref=ref,
         x0=x0,
-        noise=np.where(sigma > 0.0, sigma, spec.noise),
+        noise=np.where(sigma > 0.0, sigma, noise),
         seed=int(draws["noise_seed"][j]),
     )
 

@@ -23,11 +23,12 @@ IN_FLIGHT = 2
 that the draws and results waiting in this process stay bounded."""
 
 
-def simulate_chunk(specs: dict, draws: dict, sigma: np.ndarray, settings: SimSettings):
+def simulate_chunk(specs: dict, draws: dict, sigma: np.ndarray, settings: SimSettings, plants: dict):
     """Simulate the runs of one chunk for every controller: ``specs`` are the nominal RunSpecs by
-    controller, ``draws`` the chunk's draws. Returns (metrics, status), controller-major."""
+    controller, ``plants`` their plant sections, ``draws`` the chunk's draws. Returns (metrics, status),
+    controller-major."""
     n = len(draws["noise_seed"])
-    batch = [perturbed(spec, draws, j, sigma) for spec in specs.values() for j in range(n)]
+    batch = [perturbed(specs[c], draws, j, sigma, plants[c]) for c in specs for j in range(n)]
     result = simulate_batch(batch, settings)
     return result.metrics, result.status
 
@@ -97,14 +98,14 @@ def _run(plan, folder, chunk_size, resume, force, scheduler, on_chunk, keep) -> 
 
     todo = (c for c in range(len(chunks)) if c not in done)
     specs, sigma, settings = plan.specs(), plan.uncertainty.sigma(), plan.settings
+    plants = {name: c.plant for name, c in plan.configs.items()}
     if scheduler is None:
         for c in todo:
             draws = draw(plan.uncertainty, plan.seed, chunks[c])
-            finish(c, draws, *simulate_chunk(specs, draws, sigma, settings))
+            finish(c, draws, *simulate_chunk(specs, draws, sigma, settings, plants))
     else:
-        _run_distributed(
-            scheduler, todo, lambda c: draw(plan.uncertainty, plan.seed, chunks[c]), specs, sigma, settings, finish
-        )
+        study = (specs, sigma, settings, plants)
+        _run_distributed(scheduler, todo, lambda c: draw(plan.uncertainty, plan.seed, chunks[c]), study, finish)
     merged = folder.merge(chunks, plan.controllers, csv=keep)
     summary = summarize(merged.schema_arrow, lambda name: merged.read(columns=[name]).column(0), plan)
     if keep:
@@ -112,9 +113,11 @@ def _run(plan, folder, chunk_size, resume, force, scheduler, on_chunk, keep) -> 
     return summary
 
 
-def _run_distributed(address, todo, draws_of, specs, sigma, settings, finish) -> None:
+def _run_distributed(address, todo, draws_of, study, finish) -> None:
     """Run the chunks ``todo`` on the Dask cluster at ``address``, ``IN_FLIGHT`` per worker thread at a
-    time; ``finish`` each as it completes."""
+    time; ``finish`` each as it completes. ``study`` holds ``simulate_chunk``'s specs, sigma, settings and
+    plants."""
+    specs, sigma, settings, plants = study
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
@@ -128,7 +131,7 @@ def _run_distributed(address, todo, draws_of, specs, sigma, settings, finish) ->
 
         def submit(c):
             draws = draws_of(c)
-            future = client.submit(simulate_chunk, specs, draws, sigma, settings, pure=False)
+            future = client.submit(simulate_chunk, specs, draws, sigma, settings, plants, pure=False)
             futures[future] = (c, draws)
             return future
 

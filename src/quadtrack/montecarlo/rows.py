@@ -10,7 +10,6 @@ import pyarrow as pa
 
 from ..control.presets import budget_breach
 from ..simulation.metrics import run_metrics, worst_channel
-from .draws import DRAW_COLUMNS
 
 
 def flatten(d: dict, prefix: str = "") -> dict:
@@ -44,7 +43,7 @@ def chunk_rows(controllers, dt: float, runs: range, draws: dict, metrics: np.nda
         for c, name in enumerate(controllers):
             b = c * n + j
             row = {"run": i, "controller": name}
-            row.update({col: draws[col][j].item() for col in DRAW_COLUMNS})
+            row.update({col: draws[col][j].item() for col in draws})
             row.update(run_row(run_metrics(metrics[b], int(status[b]), dt)))
             rows.append(row)
     return rows

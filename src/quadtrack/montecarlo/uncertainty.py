@@ -9,6 +9,7 @@ from pydantic import Field, model_validator
 from ..config import DISTURBANCE_SECTIONS, Config, FieldError, Real, _Section
 from ..scenario.disturbances import DIST_HARMONIC
 from ..simulation.monitor import TILT_LIMIT
+from . import plant_draws
 
 Range = tuple[Real, Real]
 """A closed interval [low, high] of a uniform draw; low = high fixes the value."""
@@ -32,6 +33,11 @@ class UncertaintyConfig(_Section):
     the reference's excursion from its start and reference_speed_scale its clock, on every reference
     kind (references.reference). noise_* are the standard deviations of white Gaussian noise on the state the controller
     measures (position m, attitude rad, velocity m/s, Euler rates rad/s), drawn anew at every control step.
+    weak_rotor: one rotor drawn at random (each alike) has its efficiency multiplied by a draw from this
+    range (rigid body). plant: any numeric field of the ``[plant]`` section by its path (``"rotors.tau_m"``,
+    ``"sensors.delay"``, ``"wind.mean"``, ``"aero.c_d"``) -> its range: one draw per run, per component
+    of a tuple (from one range, or a range per component), a whole number for a whole-number field
+    (``plant_draws``); they replace the section's values, and the belief keeps the nominal ones.
     """
 
     mass_scale: Range = NOMINAL
@@ -48,6 +54,8 @@ class UncertaintyConfig(_Section):
     noise_attitude: Real = Field(0.0, ge=0)
     noise_velocity: Real = Field(0.0, ge=0)
     noise_rates: Real = Field(0.0, ge=0)
+    weak_rotor: Range = NOMINAL
+    plant: dict[str, Range | list[Range]] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _ranges(self):
@@ -57,6 +65,12 @@ class UncertaintyConfig(_Section):
                 raise FieldError((name,), "low end above high end", [lo, hi], "[low, high] with low <= high")
             if name in SCALES and not lo > 0:
                 raise FieldError((name,), "a scale must be positive", [lo, hi], "0 < low <= high")
+        for path, spec in self.plant.items():
+            if not all(lo <= hi for lo, hi in plant_draws.components(spec, 1)):
+                raise FieldError(("plant", path), "low end above high end", spec, "[low, high] with low <= high")
+        lo, hi = self.weak_rotor
+        if not 0 <= lo <= hi <= 1:
+            raise FieldError(("weak_rotor",), "not an efficiency factor", [lo, hi], "0 <= low <= high <= 1")
         lo, hi = self.initial_attitude
         if not max(-lo, hi) < TILT_LIMIT:
             raise FieldError(
@@ -111,6 +125,7 @@ class StudyConfig(Config):
                         getattr(u, name),
                         f"only with [disturbance] kind = {' or '.join(map(repr, HARMONIC_KINDS))}",
                     )
+        plant_draws.check(self.plant, u.plant, u.weak_rotor)
         if u.rotor_limit_scale != NOMINAL:
             floor, ceiling = self.plant.thrust_limits()
             if not math.isfinite(ceiling):

@@ -108,11 +108,19 @@ def markdown_summary(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def _ranges(spec) -> str:
+    if spec and isinstance(spec[0], (list, tuple)):
+        return "(" + ", ".join(_ranges(r) for r in spec) + ")"
+    return f"[{spec[0]:g}, {spec[1]:g}]"
+
+
 def _uncertainty_text(u: dict) -> str:
     parts = []
     for name, v in u.items():
-        nominal = (1.0, 1.0) if name.endswith("_scale") else (0.0, 0.0)
-        if isinstance(v, (list, tuple)) and tuple(v) != nominal:
+        nominal = (1.0, 1.0) if name.endswith("_scale") or name == "weak_rotor" else (0.0, 0.0)
+        if isinstance(v, dict):  # the plant's fields
+            parts += [f"plant.{path} {_ranges(spec)}" for path, spec in v.items()]
+        elif isinstance(v, (list, tuple)) and tuple(v) != nominal:
             parts.append(f"{name} [{v[0]:g}, {v[1]:g}]")
         elif not isinstance(v, (list, tuple)) and v:
             parts.append(f"{name} {v:g}")

@@ -64,7 +64,7 @@ class ScenarioSet:
             spec = build_spec(p.study.nominal(controller))
             draws = draw(p.study.uncertainty, p.seed, p.runs)
             sigma = p.study.uncertainty.sigma()
-            out += [perturbed(spec, draws, j, sigma) for j in range(len(p.runs))]
+            out += [perturbed(spec, draws, j, sigma, p.study.plant) for j in range(len(p.runs))]
         return out
 
     def after(self, study: StudyConfig, runs: int, label: str = "held-out") -> "ScenarioSet":
