@@ -115,7 +115,8 @@ DG_U = DG_ATT + 3  # commanded U1..U4
 DG_LIMITED = DG_U + 4  # 1 when the thrust extraction was limited (u_z floor, tilt bound), else 0
 DG_BOUND = DG_LIMITED + 1  # the funnel bound each channel's law used: rho(t) and its widening
 DG_REOPEN = DG_BOUND + N_CHANNEL  # 1 for a channel whose funnel was re-opened at this step, else 0
-N_DIAG = DG_REOPEN + N_CHANNEL
+DG_SATURATED = DG_REOPEN + N_CHANNEL  # 1 when a rotor thrust command was clipped to the belief's range, else 0
+N_DIAG = DG_SATURATED + 1
 
 # --- reference parameters (meaning per kind: references.py), then the scaling every kind shares --------
 RP_LOG_AMPLITUDE = 8  # ln of the factor on the reference's excursion from its start (0: as the kind gives it)
@@ -177,7 +178,7 @@ M_PEAK_F = M_TV_U + 4
 M_MIN_F = M_PEAK_F + 1
 M_PEAK_TILT = M_MIN_F + 1
 M_LIMITED_STEPS = M_PEAK_TILT + 1  # control steps with a limited thrust extraction (u_z floor, tilt bound)
-M_SAT_STEPS = M_LIMITED_STEPS + 1  # control steps with a rotor at a thrust limit
+M_SAT_STEPS = M_LIMITED_STEPS + 1  # control steps at which the plant clipped a rotor command to its limits
 M_N_SAMPLES = M_SAT_STEPS + 1
 M_T_END = M_N_SAMPLES + 1  # time of the last valid sample
 M_T_STATUS = M_T_END + 1  # time the status was raised (NaN when the run ended normally)
@@ -186,7 +187,8 @@ M_RECOVERIES = M_T_LIMITED + 1  # funnel re-openings (recoveries) per channel
 M_T_RECOVER_FIRST = M_RECOVERIES + N_CHANNEL  # first and last time of a recovery (NaN if none)
 M_T_RECOVER_LAST = M_T_RECOVER_FIRST + 1
 M_WIDENED_STEPS = M_T_RECOVER_LAST + 1  # control steps with a law's bound wider than the prescribed funnel (monitor)
-N_METRIC = M_WIDENED_STEPS + 1
+M_CMD_SAT_STEPS = M_WIDENED_STEPS + 1  # control steps at which the controller clipped a rotor command (DG_SATURATED)
+N_METRIC = M_CMD_SAT_STEPS + 1
 
 # --- run status -------------------------------------------------------------------------------
 ST_OK, ST_NONFINITE, ST_STATE_LIMIT, ST_FUNNEL_EXIT, ST_GAIN_OVERFLOW = 0, 1, 2, 3, 4

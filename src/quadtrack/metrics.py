@@ -27,6 +27,10 @@ The seed names its table columns but defines none of them; the definitions used 
 - thrust_extraction_limited_steps / _from: control steps at which the thrust extraction was limited
   (u_z below uz_min raised to it, or a command tilted beyond tilt_max brought back to it), and the
   first such time.
+- command_saturated_fraction: the share of the control steps at which the controller clipped a rotor
+  thrust command to its belief's rotor range (0 for a controller that does not report it);
+  rotor_saturated_steps: control steps at which the plant clipped a command to its own limits (none
+  while the belief's range lies inside the plant's).
 """
 
 import math
@@ -36,6 +40,7 @@ import numpy as np
 from .layout import (
     CHANNELS,
     FUNNEL_CLOSED,
+    M_CMD_SAT_STEPS,
     M_E0,
     M_FUNNEL_EXITS,
     M_FUNNEL_LATE,
@@ -79,6 +84,7 @@ DEFINITIONS = {
     "peak_rotor_thrust": "largest rotor thrust over the run (N)",
     "peak_tilt": "largest acos(cos phi cos theta) (rad)",
     "chattering": "total variation of U_i per second, sum |dU_i| / T",
+    "command_saturated_fraction": "share of the control steps with a rotor command clipped to the belief's range",
 }
 """One-line definitions printed next to the figures."""
 
@@ -150,4 +156,5 @@ def run_metrics(m: np.ndarray, status: int, dt: float) -> dict:
         "thrust_extraction_limited_steps": int(m[M_LIMITED_STEPS]),
         "thrust_extraction_limited_from": _finite(m[M_T_LIMITED]),
         "rotor_saturated_steps": int(m[M_SAT_STEPS]),
+        "command_saturated_fraction": float(m[M_CMD_SAT_STEPS] / n),
     }

@@ -17,6 +17,7 @@ from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
+from ..model.vehicles import thrust_range
 from ..references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from ..simulation.run import SimSettings
@@ -38,7 +39,9 @@ MAX_PLANT_STEPS it still admits runs of 100 s."""
 
 class ModelConfig(_Section):
     """The controller's belief about the plant; a field left out takes the plant's value (and the
-    resolved limits follow the plant's rule: rotor_max alone sets rotor_min = 0)."""
+    resolved limits follow the plant's rule: rotor_max alone sets rotor_min = 0). A plant without a rotor
+    limit gives the belief its vehicle's (``vehicles.thrust_range``): every controller clips its rotor
+    commands to a finite range."""
 
     mass: Real | None = Field(None, gt=0)
     gravity: Real | None = Field(None, gt=0)
@@ -47,20 +50,31 @@ class ModelConfig(_Section):
     iz: Real | None = Field(None, gt=0)
     arm: Real | None = Field(None, gt=0)
     yaw_coefficient: Real | None = Field(None, gt=0)
-    rotor_min: Real | None = Field(None, description="defaults to the plant's, or to 0 when only a rotor_max is given")
-    rotor_max: Real | None = Field(None, gt=0)
+    rotor_min: Real | None = Field(
+        None,
+        description="defaults to the plant's (its vehicle's when the plant has none), or to 0 when only a "
+        "rotor_max is given",
+    )
+    rotor_max: Real | None = Field(
+        None, gt=0, description="defaults to the plant's (its vehicle's when the plant has none)"
+    )
 
     def resolve(self, plant: PlantConfig) -> SeedPlantConfig:
         """The believed plant: the seed kind with the plant's values (its thrust limits and yaw coefficient
-        as the plant's rotors give them), the fields given here overriding them."""
+        as the plant's rotors give them; a limit the plant does not have, its vehicle's), the fields given
+        here overriding them."""
         values = plant.model_dump(include=set(PlantConfig.model_fields) - {"kind"})
         lo, hi = plant.thrust_limits()
+        vehicle_lo, vehicle_hi = thrust_range(plant.vehicle)
         values.update(
-            rotor_min=None if math.isinf(lo) else lo,
-            rotor_max=None if math.isinf(hi) else hi,
+            rotor_min=vehicle_lo if math.isinf(lo) else lo,
+            rotor_max=vehicle_hi if math.isinf(hi) else hi,
             yaw_coefficient=plant.yaw(),
         )
-        values.update({k: v for k, v in self.model_dump().items() if v is not None})
+        given = {k: v for k, v in self.model_dump().items() if v is not None}
+        values.update(given)
+        if math.isinf(hi) and "rotor_max" not in given and values["rotor_min"] >= values["rotor_max"]:
+            values["rotor_max"] = None  # a floor above the vehicle's ceiling: no ceiling rather than none below it
         return SeedPlantConfig(**values)
 
 

@@ -6,7 +6,7 @@ columns value, rate, acceleration):
 
   outer loop (x, y, z) -> virtual inputs -> phi_d, theta_d, U1 (``model.attitude.extract``)
   -> command filter -> inner loop (phi, theta, psi) -> U2..U4 -> rotor thrust commands (the belief's
-  allocation) -> the U the controller believes the rotors produce (its belief's rotor limits)
+  allocation, clipped to its belief's rotor thrust range) -> the U those thrusts give
   -> observers, reaching-law states and command filter stepped by Euler to t + dt.
 
 Every piece of the loops is chosen by a code of its parameter row ``params`` (layout CP_*, ``pack``): the
@@ -44,6 +44,7 @@ from ..layout import (
     DG_REOPEN,
     DG_RHO,
     DG_S,
+    DG_SATURATED,
     DG_U,
     G_DMINUS,
     G_DPLUS,
@@ -194,7 +195,7 @@ def workspace(params):
     made once per run rather than in every step, where a new array would keep numba's reference
     counting in the step), prescribed funnels and the laws' bounds (6, 3) each, drift (6), errors (6),
     attitude references and errors (3, 3) each, the geometric errors' rotations (18), virtual inputs
-    (3), U (4), the believed rotor thrusts (4) and U (4)."""
+    (3), U (4), the rotor thrusts before the belief's limits (4) and the U of the clipped ones (4)."""
     return (
         gain_rows(params),
         np.zeros((6, 3)),
@@ -331,11 +332,29 @@ def _winds_up(law, s, e, gains, c, z, dz, shortfall):
 
 
 @jit
+def rotor_commands(u, cfg, f_wanted, f_cmd, u_seen):
+    """Rotor thrust commands ``f_cmd`` for the inputs ``u``: the belief's allocation A^-1 U (into
+    ``f_wanted``) clipped to the belief's rotor thrust range, so that the controller never asks for
+    more than it believes its rotors give, on any plant; ``u_seen`` = A f_cmd. Returns whether a rotor
+    was clipped (a NaN command counts as clipped)."""
+    arm, kyaw = cfg[K_MODEL + P_ARM], cfg[K_MODEL + P_KYAW]
+    thrusts_from_inputs(u, arm, kyaw, f_wanted)
+    for i in range(4):
+        f_cmd[i] = f_wanted[i]
+    limit_thrusts(f_cmd, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX])
+    inputs_from_thrusts(f_cmd, arm, kyaw, u_seen)
+    clipped = False
+    for i in range(4):
+        clipped = clipped or f_wanted[i] != f_cmd[i]
+    return clipped
+
+
+@jit
 def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace(params)``."""
-    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
+    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_wanted, u_seen = work
     outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
     inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
     att_code = int(params[CP_ATTITUDE])
@@ -415,16 +434,10 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     for i in range(4):
         diag[DG_U + i] = u[i]
     diag[DG_LIMITED] = 1.0 if limited else 0.0
-    # --- rotors: thrusts by the belief's allocation; the U the belief's rotor limits let through ---
-    arm, kyaw = cfg[K_MODEL + P_ARM], cfg[K_MODEL + P_KYAW]
-    thrusts_from_inputs(u, arm, kyaw, f_cmd)
-    for i in range(4):
-        f_seen[i] = f_cmd[i]
-    limit_thrusts(f_seen, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX])
-    inputs_from_thrusts(f_seen, arm, kyaw, u_seen)
-    clipped = False
-    for i in range(4):
-        clipped = clipped or f_seen[i] != f_cmd[i]
+    # --- rotors: the belief's allocation within its rotor range; the U of those thrusts is what the
+    # anti-windup and the observers see ---
+    clipped = rotor_commands(u, cfg, f_wanted, f_cmd, u_seen)
+    diag[DG_SATURATED] = 1.0 if clipped else 0.0
     # --- saturation-aware widening: the realised input against the commanded one (section 9) ---
     saturated = limited or clipped
     vr = virtual_inputs(u[0], phi_cmd, theta_cmd, psi_d) if limited else (v[0], v[1], v[2])

@@ -8,6 +8,12 @@ heading frame, the attitude against the attitude that gives the reference's hori
 the Euler rates), U_ff = (m (g + z_d''), 0, 0, 0), and the rotor thrusts are the belief's allocation
 of U. It has no integral action and no funnel of its own (``REPORTS_FUNNEL`` False): the monitor judges
 it against the run's prescribed funnel.
+
+Its limits are its belief's. The roll and pitch rows hold an attitude command implicitly: U2 =
+-K_phi (phi - phi_c) - ..., phi_c = phi_ff - (K's position and velocity terms of the row) / K_phi, and
+likewise theta_c; a command tilted beyond the bound ``tilt_max`` of the parameter row has (phi_c,
+theta_c) scaled back to it, and the rotor thrusts are clipped to the belief's rotor thrust range
+(layout P_FMIN, P_FMAX), both reported in the diagnostics (DG_LIMITED, DG_SATURATED).
 """
 
 import math
@@ -18,12 +24,16 @@ from ..jit import alive, jit
 from ..layout import (
     DG_ATT,
     DG_E,
+    DG_LIMITED,
+    DG_SATURATED,
     DG_U,
     MS_EULER,
     MS_EULER_RATE,
     MS_POS,
     MS_VEL,
     P_ARM,
+    P_FMAX,
+    P_FMIN,
     P_GRAV,
     P_IX,
     P_IY,
@@ -32,12 +42,15 @@ from ..layout import (
     P_MASS,
     ST_OK,
 )
-from ..model.allocation import thrusts_from_inputs
+from ..model.allocation import limit_thrusts, thrusts_from_inputs
 
-N_PARAM = 48
-"""K, row-major (4, 12)."""
-N_CFG = 4
-"""The belief's mass, gravity, arm and yaw coefficient."""
+N_K = 48
+"""K, row-major (4, 12): the first slots of the parameter row."""
+LQ_TILT = N_K
+"""The slot of the bound on the commanded tilt (rad; 0: none)."""
+N_PARAM = LQ_TILT + 1
+N_CFG = 6
+"""The belief's mass, gravity, arm, yaw coefficient and rotor thrust range."""
 N_MEMORY = 1
 """No state is carried (one unused slot)."""
 REPORTS_FUNNEL = False
@@ -47,11 +60,16 @@ Q_DEFAULT = (1e3, 1e3, 1e3, 10.0, 10.0, 100.0, 100.0, 100.0, 100.0, 0.1, 0.1, 1.
 """State weights: position, attitude, velocity, Euler rates."""
 R_DEFAULT = (1.0, 2e3, 2e3, 1e3)
 """Input weights on U1..U4."""
+TILT_MAX = 1.2
+"""Default bound on the commanded tilt (rad): the cascade's, ``[controller] tilt_max``."""
+OUTER = (0, 1, 2, 6, 7, 8)
+"""The errors of the outer loop (position and velocity): their terms of a row make its attitude command."""
 
 
-def gains(model, q=Q_DEFAULT, r=R_DEFAULT) -> np.ndarray:
+def gains(model, q=Q_DEFAULT, r=R_DEFAULT, tilt_max=TILT_MAX) -> np.ndarray:
     """The parameter row (N_PARAM,): K = R^-1 B^T P of the belief ``model`` (layout P_*) linearised about
-    hover, P the solution of the continuous algebraic Riccati equation for weights ``q`` (12) and ``r`` (4)."""
+    hover, P the solution of the continuous algebraic Riccati equation for weights ``q`` (12) and ``r`` (4),
+    then the bound ``tilt_max`` on the commanded tilt (rad; 0: none)."""
     from scipy.linalg import solve_continuous_are
 
     a, b = np.zeros((12, 12)), np.zeros((12, 4))
@@ -59,13 +77,15 @@ def gains(model, q=Q_DEFAULT, r=R_DEFAULT) -> np.ndarray:
     a[6, 4], a[7, 3] = model[P_GRAV], -model[P_GRAV]
     b[8, 0], b[9, 1], b[10, 2], b[11, 3] = 1 / model[P_MASS], 1 / model[P_IX], 1 / model[P_IY], 1 / model[P_IZ]
     qm, rm = np.diag(q), np.diag(r)
-    return np.linalg.solve(rm, b.T @ solve_continuous_are(a, b, qm, rm)).reshape(-1)
+    k = np.linalg.solve(rm, b.T @ solve_continuous_are(a, b, qm, rm)).reshape(-1)
+    return np.append(k, tilt_max)
 
 
 @jit
 def setup(params, model, dt, cfg):
     """The belief's constants the step needs."""
     cfg[0], cfg[1], cfg[2], cfg[3] = model[P_MASS], model[P_GRAV], model[P_ARM], model[P_KYAW]
+    cfg[4], cfg[5] = model[P_FMIN], model[P_FMAX]
 
 
 @jit
@@ -77,12 +97,36 @@ def reset(params, cfg, state, meas, t0):
 @jit
 def workspace(params):
     """K as a (4, 12) view of the parameter row (made once per run), the errors (12) and U (4)."""
-    return params[:N_PARAM].reshape((4, 12)), np.zeros(12), np.zeros(4)
+    return params[:N_K].reshape((4, 12)), np.zeros(12), np.zeros(4)
+
+
+@jit
+def limit_tilt(k_gain, e, u, phi_ff, theta_ff, tilt_max):
+    """Bring the attitude command that U2, U3 hold back to the bound ``tilt_max`` (0: none): with
+    phi_c = phi_ff - o_1 / K_phi (o_1 the outer errors' terms of U2's row) and theta_c likewise, a
+    command whose norm |(phi_c, theta_c)| (at least its tilt acos(cos phi_c cos theta_c)) exceeds the bound
+    is scaled to it, U_j moved by K_j (c' - c). Returns whether it was."""
+    k_phi, k_theta = k_gain[1, 3], k_gain[2, 4]
+    if not (tilt_max > 0.0 and k_phi != 0.0 and k_theta != 0.0):
+        return False
+    o_phi, o_theta = 0.0, 0.0
+    for j in OUTER:
+        o_phi += k_gain[1, j] * e[j]
+        o_theta += k_gain[2, j] * e[j]
+    phi_c, theta_c = phi_ff - o_phi / k_phi, theta_ff - o_theta / k_theta
+    tilt = math.sqrt(phi_c * phi_c + theta_c * theta_c)
+    if not tilt > tilt_max:
+        return False
+    shrink = tilt_max / tilt - 1.0  # c' - c = shrink c
+    u[1] += k_phi * shrink * phi_c
+    u[2] += k_theta * shrink * theta_c
+    return True
 
 
 @jit
 def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
-    """U = U_ff - K e, allocated to rotor thrusts; the errors, the attitude references and U into ``diag``."""
+    """U = U_ff - K e within the tilt bound, allocated to rotor thrusts within the belief's range; the
+    errors, the attitude references, U and both limits into ``diag``."""
     k_gain, e, u = work
     mass, g = cfg[0], cfg[1]
     psi = meas[MS_EULER + 2]
@@ -100,7 +144,10 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
         for j in range(12):
             u[i] -= k_gain[i, j] * e[j]
     u[0] += mass * (g + r[2, 2])
+    limited = limit_tilt(k_gain, e, u, phi_ff, theta_ff, params[LQ_TILT])
     thrusts_from_inputs(u, cfg[2], cfg[3], f_cmd)
+    diag[DG_SATURATED] = 1.0 if limit_thrusts(f_cmd, cfg[4], cfg[5]) else 0.0
+    diag[DG_LIMITED] = 1.0 if limited else 0.0
     for i in range(3):
         diag[DG_E + i] = meas[MS_POS + i] - r[i, 0]
         diag[DG_E + 3 + i] = e[3 + i]

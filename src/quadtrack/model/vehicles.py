@@ -82,3 +82,11 @@ its thrust's fall with the inflow along the rotor axis (to zero at 25 m/s) is no
 
 VEHICLES = {"seed": SEED, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, "iris": IRIS}
 """The presets by name."""
+
+
+def thrust_range(name: str) -> tuple[float, float]:
+    """The rotor thrust range (N) of vehicle ``name``: k_eta w_min^2 to k_eta w_max^2 of its ``rotors``
+    (the seed's: 0 to 15 N, 14.9989 at 1224.7 rad/s). The belief of a plant without rotor limits holds this
+    range (``config.ModelConfig.resolve``), so every controller clips its commands to a finite one."""
+    r = VEHICLES[name]["rotors"]
+    return r["k_eta"] * r["speed_min"] ** 2, r["k_eta"] * r["speed_max"] ** 2

@@ -19,12 +19,14 @@ from ..layout import (
     DG_LIMITED,
     DG_REOPEN,
     DG_RHO,
+    DG_SATURATED,
     FN_DMINUS,
     FN_DPLUS,
     FN_KAPPA,
     FN_RHO0,
     FN_RHOINF,
     FUNNEL_CLOSED,
+    M_CMD_SAT_STEPS,
     M_E0,
     M_FUNNEL_EXITS,
     M_FUNNEL_LATE,
@@ -147,8 +149,8 @@ def prescribe(t, funnel, diag):
 def sample(m, k, t, meas, r, diag, funnel, out):
     """Fold the sample of control step k (time t) into ``m``: every channel's true error against the
     funnel ``diag`` reports (``out`` (6,) bool: which channel is outside, updated), the re-opened and
-    widened funnels of the laws (DG_REOPEN, DG_BOUND against DG_RHO), the thrust extraction's limit and
-    the tilt."""
+    widened funnels of the laws (DG_REOPEN, DG_BOUND against DG_RHO), the controller's clipped rotor
+    commands (DG_SATURATED), the thrust extraction's limit and the tilt."""
     for c in range(6):
         out[c] = track_error(
             m,
@@ -173,6 +175,8 @@ def sample(m, k, t, meas, r, diag, funnel, out):
             m[M_T_RECOVER_LAST] = t
     if widened:
         m[M_WIDENED_STEPS] += 1.0
+    if diag[DG_SATURATED] > 0.0:  # False for NaN: a controller that does not report it
+        m[M_CMD_SAT_STEPS] += 1.0
     if diag[DG_LIMITED] != 0.0:
         m[M_LIMITED_STEPS] += 1.0
         if math.isnan(m[M_T_LIMITED]):
