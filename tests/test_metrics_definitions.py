@@ -71,6 +71,8 @@ def test_every_metric_is_its_definition_over_the_recorded_run(preset, rotor_max)
     f = np.column_stack([s[f"F{i}"] for i in range(1, 5)])
     assert m["peak_rotor_thrust"] == f.max() and m["min_rotor_thrust"] == f.min()
     assert m["rotor_saturated_steps"] == np.sum(np.any((f >= rotor_max) | (f <= 0.0), axis=1)) > 0
+    # the controller clips its commands to its belief's range, the plant's here: the same steps
+    assert m["command_saturated_fraction"] == pytest.approx(m["rotor_saturated_steps"] / len(t), rel=1e-12)
     tilt = np.arccos(np.cos(s["phi"]) * np.cos(s["theta"]))
     assert m["peak_tilt"] == pytest.approx(tilt.max(), rel=1e-9)
     for i in range(1, 5):

@@ -29,8 +29,7 @@ The seed names its table columns but defines none of them; the definitions used 
   first such time.
 - command_saturated_fraction: the share of the control steps at which the controller clipped a rotor
   thrust command to its belief's rotor range (0 for a controller that does not report it);
-  rotor_saturated_steps: control steps at which the plant clipped a command to its own limits (none
-  while the belief's range lies inside the plant's).
+  rotor_saturated_steps: control steps with a rotor at a thrust limit of the plant, whoever clipped it.
 """
 
 import math

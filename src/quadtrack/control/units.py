@@ -11,8 +11,9 @@ A compiled controller is a module with the lengths of its three arrays and four 
   P_*) and the control period, computed once;
 - ``reset(params, cfg, state, meas, t0)``: its state at time t0 for the measurement ``meas`` (MS_*);
 - ``step(params, cfg, state, t, meas, r, f_cmd, diag, work) -> status``: rotor thrust commands into
-  ``f_cmd`` (4), diagnostics into ``diag`` (layout DG_*, NaN where it has none), the state advanced to
-  t + dt; returns ST_OK or why it gave up;
+  ``f_cmd`` (4) within the belief's rotor thrust range (P_FMIN, P_FMAX), whether it clipped them into
+  DG_SATURATED, the other diagnostics into ``diag`` (layout DG_*, NaN where it has none), the state
+  advanced to t + dt; returns ST_OK or why it gave up;
 - ``workspace(params)``: its scratch arrays for the parameter row ``params``, of any shape (made once
   per run by the kernel; views of ``params`` made here cost the step nothing).
 

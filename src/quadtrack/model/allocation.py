@@ -45,13 +45,14 @@ def inputs_from_thrusts(f, arm, kyaw, u):
 
 @jit
 def limit_thrusts(f, f_min, f_max):
-    """Clip each rotor thrust to [f_min, f_max]; returns True when any rotor was clipped."""
-    clipped = False
+    """Clip each rotor thrust to [f_min, f_max]; returns True when any rotor is then at a limit (clipped to
+    it, or commanded to it by a controller that clipped first)."""
+    at_limit = False
     for i in range(4):
-        if f[i] < f_min:
+        if f[i] <= f_min:
             f[i] = f_min
-            clipped = True
-        elif f[i] > f_max:
+            at_limit = True
+        elif f[i] >= f_max:
             f[i] = f_max
-            clipped = True
-    return clipped
+            at_limit = True
+    return at_limit

@@ -1,0 +1,90 @@
+"""Every compiled controller clips its rotor thrust commands to its belief's rotor range on any plant and
+reports it (DG_SATURATED); the run's metrics count it (``command_saturated_fraction``)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import quadtrack
+from quadtrack.config import Config, build_spec
+from quadtrack.control import lqr, units
+from quadtrack.control.presets import PRESETS
+from quadtrack.layout import M_CMD_SAT_STEPS, M_MIN_F, M_PEAK_F, M_SAT_STEPS, P_FMAX, P_FMIN
+from quadtrack.model.vehicles import thrust_range
+from quadtrack.simulation.run import SimSettings, simulate_batch
+
+SHORT = SimSettings(dt=1e-3, duration=1.0)
+HOSTILE = {
+    # inside every preset's funnel at t = 0 (rho0: 0.7 m on x, y, 1.8 m on z, 0.5 rad on psi), far from
+    # the reference in every other state: the first commands ask for far more than the rotors give
+    "position": (0.65, -0.65, -1.2),
+    "attitude": (0.4, -0.4, 0.45),
+    "velocity": (3.0, -3.0, 2.0),
+    "rates": (4.0, -4.0, 2.0),
+}
+
+
+def _hostile(controller: str, duration: float = 20.0) -> Config:
+    """The seed scenario from the hostile start on the seed plant without rotor limits (the default)."""
+    return Config(controller={"name": controller}, initial=HOSTILE, simulation={"duration": duration})
+
+
+def _specs():
+    """Every preset on the cascade, then every other CONTROLLERS record (the LQR) with its own row."""
+    specs = {name: build_spec(_hostile(name)) for name in PRESETS}
+    base = specs["ppstsmc"]
+    code = units.CONTROLLERS.by_name("lqr").code
+    specs["lqr"] = dataclasses.replace(
+        base, structure=base.structure._replace(controller=code), params=units.param_row(lqr.gains(base.model))
+    )
+    assert {s.structure.controller for s in specs.values()} == {p.code for p in units.CONTROLLERS.pieces}
+    return specs
+
+
+def test_the_belief_of_a_plant_without_rotor_limits_holds_its_vehicles_range():
+    spec = build_spec(Config())
+    assert np.isinf(spec.plant[P_FMAX]) and np.isinf(spec.plant[P_FMIN])
+    assert (spec.model[P_FMIN], spec.model[P_FMAX]) == thrust_range("seed") == pytest.approx((0.0, 15.0), abs=2e-3)
+    given = build_spec(Config(plant={"rotor_max": 12.0}, model={"rotor_max": 10.0}))
+    assert (given.model[P_FMIN], given.model[P_FMAX]) == (0.0, 10.0)
+
+
+def test_every_controller_commands_thrusts_within_its_belief_range_from_a_hostile_start():
+    """On a plant that clips nothing, the rotors give what the controller commands: its peak and least
+    thrusts are the commands', and every record and every preset keeps them within its belief's range."""
+    specs = _specs()
+    result = simulate_batch(list(specs.values()), SHORT)
+    for i, (name, spec) in enumerate(specs.items()):
+        m = result.metrics[i]
+        lo, hi = spec.model[P_FMIN], spec.model[P_FMAX]
+        assert lo <= m[M_MIN_F] <= m[M_PEAK_F] <= hi, (name, result.status_name(i), m[M_MIN_F], m[M_PEAK_F])
+        assert m[M_CMD_SAT_STEPS] > 0, name  # the start is hostile to each: it did clip
+        assert m[M_SAT_STEPS] == 0, name
+
+
+def test_the_saturation_metric_counts_the_steps_with_a_clipped_command():
+    """Where the controller clips, a rotor gives exactly a limit of the belief's range (the plant has
+    none): the steps with a rotor at such a limit are the counted ones."""
+    run = quadtrack.simulate(_hostile("ppstsmc", 2.0))
+    lo, hi = thrust_range("seed")
+    f = np.column_stack([run.series[f"F{i}"] for i in range(1, 5)])
+    at_limit = np.sum(np.any((f == lo) | (f == hi), axis=1))
+    assert 0 < at_limit < len(f)
+    assert run.metrics["command_saturated_fraction"] == pytest.approx(at_limit / len(f), rel=1e-12)
+    assert run.metrics["rotor_saturated_steps"] == 0
+
+
+class _Hover:
+    """A Python controller at hover thrust that reports no diagnostics."""
+
+    def reset(self, measurement, t):
+        pass
+
+    def step(self, t, measurement, reference):
+        return np.full(4, 4.9)
+
+
+def test_a_controller_that_does_not_report_saturation_counts_none():
+    run = quadtrack.simulate(Config(simulation={"duration": 0.1}), controller=_Hover())
+    assert run.metrics["command_saturated_fraction"] == 0.0
