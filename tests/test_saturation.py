@@ -10,8 +10,22 @@ import quadtrack
 from quadtrack.config import Config, build_spec
 from quadtrack.control import lqr, units
 from quadtrack.control.presets import PRESETS
-from quadtrack.layout import M_CMD_SAT_STEPS, M_MIN_F, M_PEAK_F, M_SAT_STEPS, P_FMAX, P_FMIN
+from quadtrack.layout import (
+    DG_LIMITED,
+    DG_U,
+    M_CMD_SAT_STEPS,
+    M_MIN_F,
+    M_PEAK_F,
+    M_SAT_STEPS,
+    MS_POS,
+    MS_R,
+    N_DIAG,
+    N_MEAS,
+    P_FMAX,
+    P_FMIN,
+)
 from quadtrack.model.vehicles import thrust_range
+from quadtrack.simulation import entry
 from quadtrack.simulation.run import SimSettings, simulate_batch
 
 SHORT = SimSettings(dt=1e-3, duration=1.0)
@@ -88,3 +102,25 @@ class _Hover:
 def test_a_controller_that_does_not_report_saturation_counts_none():
     run = quadtrack.simulate(Config(simulation={"duration": 0.1}), controller=_Hover())
     assert run.metrics["command_saturated_fraction"] == 0.0
+
+
+def test_the_lqr_bounds_the_attitude_command_its_rows_hold():
+    """Far from the reference the LQR's roll and pitch rows hold an attitude command beyond the tilt
+    bound: it is brought back to the bound (DG_LIMITED), and near the reference it is left alone."""
+    spec = _specs()["lqr"]
+    k = spec.params[: lqr.N_K].reshape(4, 12)
+    cfg, state, diag = np.zeros(units.N_CCFG), np.zeros(units.N_CMEMORY), np.full(N_DIAG, np.nan)
+    code = spec.structure.controller
+    entry.controller_setup(code, spec.params, spec.model, 1e-3, cfg)
+    r = np.zeros((4, 3))
+    for offset, limited in ((5.0, True), (0.01, False)):
+        meas = np.zeros(N_MEAS)
+        meas[MS_POS], meas[MS_POS + 1] = offset, -offset
+        meas[MS_R], meas[MS_R + 4], meas[MS_R + 8] = 1.0, 1.0, 1.0
+        entry.controller_reset(code, spec.params, cfg, state, meas, 0.0)
+        entry.controller_step(code, spec.params, cfg, state, 0.0, meas, r, np.zeros(4), diag)
+        assert diag[DG_LIMITED] == (1.0 if limited else 0.0)
+        # at the level attitude and rest, U2 = K_phi phi_c and U3 = K_theta theta_c
+        phi_c, theta_c = diag[DG_U + 1] / k[1, 3], diag[DG_U + 2] / k[2, 4]
+        tilt = np.hypot(phi_c, theta_c)
+        assert tilt == pytest.approx(lqr.TILT_MAX, rel=1e-12) if limited else 0.0 < tilt < lqr.TILT_MAX
