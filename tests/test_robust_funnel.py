@@ -18,31 +18,37 @@ from quadtrack.montecarlo.rows import run_row
 FAR = {"position": (1.6, -1.4, -1.2), "attitude": (0.0, 0.0, 0.9)}  # rho0 = 0.7, 0.7, 1.8 m and 0.5 rad
 OUT = {"position": (0.9, -0.9, 0.0), "attitude": (0.0, 0.0, 0.6)}  # outside the seed's funnels in x, y and psi
 BUDGET_ROTORS = {"rotor_min": 0.0, "rotor_max": 15.0}
+UNLIMITED_BELIEF = {"rotor_min": -1e9, "rotor_max": 1e9}  # the controller clips at +-1 GN: never
 
 
 def _fly(cfg, steps):
     """Fly ``cfg`` for ``steps`` control steps with the units; the controller's bound and prescribed
-    funnel (DG_BOUND, DG_RHO) and whether any rotor command was beyond the plant's limits, per step."""
+    funnel (DG_BOUND, DG_RHO) and whether the controller clipped a rotor command (DG_SATURATED), per step."""
     plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)
     meas = plant.reset()
     controller.reset(meas)
     bound, rho, clipped = np.zeros((steps, 6)), np.zeros((steps, 6)), np.zeros(steps, dtype=bool)
-    fmax = cfg["plant"]["rotor_max"]
     for k in range(steps):
         f = controller.step(plant.t, meas, reference(plant.t))
         assert controller.status == L.ST_OK, k
         bound[k] = controller.diagnostics[L.DG_BOUND : L.DG_BOUND + 6]
         rho[k] = controller.diagnostics[L.DG_RHO : L.DG_RHO + 6]
-        clipped[k] = np.any(f > fmax) or np.any(f < 0.0)
+        clipped[k] = controller.diagnostics[L.DG_SATURATED] == 1.0
         meas = plant.step(f)
     return bound, rho, clipped
 
 
 def test_a_start_far_outside_the_seed_funnels_is_accepted_and_flown():
-    """The robust funnel admits and flies FAR, with the seed-tuned gains on the seed's unlimited rotors.
-    (With the robust defaults that start diverges, at 7 ms on unlimited rotors and at 0.4 s on [0, 15] N
-    ones: a finding, README; they fly OUT, also outside the seed's funnels, on the rotors of their tuning.)"""
-    cfg = {"controller": {"name": "ppstsmc-seedtuned"}, "initial": FAR, "simulation": {"duration": 8.0}}
+    """The robust funnel admits and flies FAR, with the seed-tuned gains on the seed's unlimited rotors,
+    believed unlimited (within the vehicle's 15 N that start diverges). (With the robust defaults it
+    diverges, at 7 ms on unlimited rotors and at 0.4 s on [0, 15] N ones: a finding, README; they fly OUT,
+    also outside the seed's funnels, on the rotors of their tuning.)"""
+    cfg = {
+        "controller": {"name": "ppstsmc-seedtuned"},
+        "initial": FAR,
+        "model": UNLIMITED_BELIEF,
+        "simulation": {"duration": 8.0},
+    }
     with pytest.raises(ValidationError, match="outside its funnel"):
         quadtrack.load_config({**cfg, "controller": {"name": "ppstsmc-robust"}})  # the seed's funnel refuses it
     controller = quadtrack.Controller(cfg)
@@ -110,9 +116,10 @@ def test_a_forced_boundary_hit_is_recovered_and_counted():
 
 
 def test_idle_options_change_nothing():
-    """In the seed scenario nothing saturates and every start is inside: the options leave the run bit
-    for bit as the seed's funnel flies it."""
-    runs = quadtrack.simulate_many([{"controller": {"name": n}} for n in ("ppstsmc", "ppstsmc-robust")])
+    """In the seed scenario on rotors believed unlimited nothing saturates and every start is inside: the
+    options leave the run bit for bit as the seed's funnel flies it."""
+    configs = [{"controller": {"name": n}, "model": UNLIMITED_BELIEF} for n in ("ppstsmc", "ppstsmc-robust")]
+    runs = quadtrack.simulate_many(configs)
     a, b = (r.metrics for r in runs)
     assert a == b and a["funnel_widened_time"] == 0.0
 

@@ -9,7 +9,7 @@ the Euler rates), U_ff = (m (g + z_d''), 0, 0, 0), and the rotor thrusts are the
 of U. It has no integral action and no funnel of its own (``REPORTS_FUNNEL`` False): the monitor judges
 it against the run's prescribed funnel.
 
-Its limits are its belief's. The roll and pitch rows hold an attitude command implicitly: U2 =
+It saturates to its own model. The roll and pitch rows hold an attitude command implicitly: U2 =
 -K_phi (phi - phi_c) - ..., phi_c = phi_ff - (K's position and velocity terms of the row) / K_phi, and
 likewise theta_c; a command tilted beyond the bound ``tilt_max`` of the parameter row has (phi_c,
 theta_c) scaled back to it, and the rotor thrusts are clipped to the belief's rotor thrust range
