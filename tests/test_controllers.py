@@ -212,8 +212,8 @@ def budget_runs():
 def test_every_controller_tracks_the_seed_trajectory(seed_runs):
     """The seed's scenarios (unlimited rotors, as in the seed): the seed-tuned controllers track to within
     about a centimetre, and the proposed controller's ablations never diverge. (The robust defaults were
-    tuned on [0, 15] N rotors; on the seed's unlimited ones IFPRRL's diverge, with its observer or
-    without: the README's seed tables. Every default flies on the budget's rotors, below.)"""
+    tuned on [0, 15] N rotors, and here the belief keeps the vehicle's 15 N. Every default flies on the
+    budget's rotors, below.)"""
     for scenario, results in seed_runs.items():
         for name, m in results.items():
             if name in SEED_TUNED or name.startswith("ppstsmc-"):
