@@ -109,9 +109,9 @@ def _rot(phi, theta, psi):
 
 
 def test_se3_matches_an_independent_implementation_of_lee_et_al():
-    """se3 without observer, normal scenario, 0.2 s: the kernel's U equals Lee's law written out with
-    numpy matrices (PD force, ZYX R_d from the filtered commands, f = F_des . R e3, the SO(3) moment)
-    on the seed plant stepped by RK4, to round-off."""
+    """se3 without observer, normal scenario, 0.2 s, believing its rotors unlimited: the kernel's U equals
+    Lee's law written out with numpy matrices (PD force, ZYX R_d from the filtered commands,
+    f = F_des . R e3, the SO(3) moment) on the seed plant stepped by RK4, to round-off."""
     d = presets.design("se3-observer")
     co, ko, ci, ki = d.outer.surface.c3, d.outer.law_params["k"], d.inner.surface.c3, d.inner.law_params["k"]
     m, g, inertia, wn, dt, n = 2.0, 9.8, np.array([0.0021, 0.0021, 0.0036]), presets.COMMAND_FILTER_WN, 1e-3, 200
@@ -163,6 +163,7 @@ def test_se3_matches_an_independent_implementation_of_lee_et_al():
         x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + deriv(x + dt * k3, u))
     cfg = scenario_config("normal", "se3-observer").model_dump()
     cfg["simulation"]["duration"] = n * dt
+    cfg["model"].update(rotor_min=-1e9, rotor_max=1e9)  # Lee's law unclipped: a belief without rotor limits
     series = run_study({"n": {"se3": Config(**cfg)}}).runs["n"]["se3"].series
     got = np.stack([series[c] for c in ("U1", "U2", "U3", "U4")], axis=1)
     np.testing.assert_allclose(got, np.array(expected), rtol=0, atol=1e-10)
