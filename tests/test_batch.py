@@ -107,7 +107,7 @@ def test_measurement_noise_is_a_function_of_the_run_seed(specs):
     # the noise reaches the controller, not the plant's truth: small, but the flight differs
     clean, measured = r.series(0), r.series(1)
     gap = np.max(np.abs(clean["x"] - measured["x"]))
-    assert 1e-6 < gap < 1e-2
+    assert 1e-6 < gap < 5e-2  # a few cm: the noise moves the steps at which the start clips the rotors
     zero = dataclasses.replace(specs["ppstsmc"], noise=np.zeros(L.N_NOISE), seed=99)
     np.testing.assert_array_equal(simulate_batch([zero], SHORT).metrics[0], r.metrics[0])
 

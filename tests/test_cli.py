@@ -810,8 +810,8 @@ FAULTS = {
             "controller": {"name": "ppstsmc-robust"},
             "disturbance": {"kind": "harmonic", "offset": 200.0, "channels": ["x"]},
         },
-        0.075,
-        0.075,
+        0.072,
+        0.072,
     ),
     # beta = 1000: exp(beta sqrt|s|) would overflow at the initial error already
     "gain_overflow": ({"controller": {"outer": {"law_params": {"beta": 1000.0}}}}, 0.0, 0.0),

@@ -166,10 +166,11 @@ def test_summary_statistics_and_success_rate(tmp_path):
         assert stats["p5"] <= stats["median"] <= stats["p95"]
         assert stats["p95"] == pytest.approx(np.percentile(values, 95))
     assert summary["controllers"]["pid"]["success_rate"] == 1.0
-    # the robust defaults were tuned on [0, 15] N rotors: on these unlimited ones two of the twelve starts
-    # make the proposed controller's first commands diverge (state limits at 6 ms; README, seed tables)
-    assert summary["controllers"]["ppstsmc"]["diverged"] == 2
-    assert summary["controllers"]["ppstsmc"]["statuses"] == {"ok": 10, "state_limit": 2}
+    # the robust defaults were tuned on [0, 15] N rotors: on these unlimited ones the controller clips its
+    # commands to the belief's 15 N, and none of the twelve starts diverges (believing the rotors
+    # unlimited, two do, at 6 ms)
+    assert summary["controllers"]["ppstsmc"]["diverged"] == 0
+    assert summary["controllers"]["ppstsmc"]["statuses"] == {"ok": 12}
 
 
 def test_divergent_runs_count_as_failures(tmp_path):
