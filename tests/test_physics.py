@@ -29,6 +29,8 @@ from quadtrack.disturbances import SERIES_D, SERIES_N, SERIES_T
 from quadtrack.layout import (
     CS_ZOBS,
     DG_DHAT,
+    DG_SATURATED,
+    DG_U,
     G_KAPPA,
     G_LOBS,
     G_RHO0,
@@ -439,9 +441,9 @@ def _allocated(f, arm, kyaw):
 
 
 def test_the_observers_integrate_the_input_the_rotors_realised():
-    """Rotors limited to 5.5 N (hover takes 4.9 N each) on the disturbed seed run: they clip on hundreds
-    of steps, and at every step each observer moves by its equation with the realised U, which differs
-    from the commanded U enough to tell them apart."""
+    """Rotors limited to 5.5 N (hover takes 4.9 N each) on the disturbed seed run: the controller clips its
+    commands on hundreds of steps, and at every step each observer moves by its equation with the realised
+    U, which differs from the commanded U enough to tell them apart."""
     cfg = Config(disturbance={"kind": "seed"}, plant={"rotor_max": 5.5}, simulation={"duration": 1.0})
     spec = build_spec(cfg)
     p, dt, lobs = spec.model, cfg.simulation.dt, cascade.gain_rows(spec.params)[:, G_LOBS]
@@ -449,7 +451,7 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
     plant, reference, controller = quadtrack.Plant(cfg), quadtrack.Reference(cfg), quadtrack.Controller(cfg)
     meas = plant.reset()
     controller.reset(meas)
-    apart = 0
+    apart = saturated = 0
     for _ in range(round(cfg.simulation.duration / dt)):
         z = controller.state[CS_ZOBS : CS_ZOBS + 6].copy()
         f_cmd = controller.step(plant.t, meas, reference(plant.t))
@@ -460,13 +462,17 @@ def test_the_observers_integrate_the_input_the_rotors_realised():
         after = plant.step(f_cmd)
         assert np.all(plant.thrusts <= spec.plant[P_FMAX])
         f = _drift(meas[MS_VEL + 3 : MS_VEL + 6], p)
-        u_cmd = _allocated(f_cmd, p[P_ARM], p[P_KYAW])
+        # the controller returns the thrusts within its belief's limits, the plant's here: A f_cmd is the
+        # realised U, and the U it commanded is its diagnostic
+        np.testing.assert_allclose(_allocated(f_cmd, p[P_ARM], p[P_KYAW]), plant.inputs, rtol=1e-12, atol=1e-12)
+        u_cmd = controller.diagnostics[DG_U : DG_U + 4]
+        saturated += controller.diagnostics[DG_SATURATED] == 1.0
         realised = z + dt * (-lobs * z - lobs * (lobs * x2 + f + _input_term(meas, plant.inputs, p)))
         commanded = z + dt * (-lobs * z - lobs * (lobs * x2 + f + _input_term(meas, u_cmd, p)))
         np.testing.assert_allclose(controller.state[CS_ZOBS : CS_ZOBS + 6], realised, rtol=1e-11, atol=1e-9)
         apart += np.max(np.abs(commanded - realised)) > 1e-6
         meas = after
-    assert apart > 200
+    assert apart > 200 and saturated >= apart
 
 
 # --- derivatives of the core ------------------------------------------------------------------------
