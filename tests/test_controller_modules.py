@@ -106,7 +106,7 @@ def test_the_lqr_weights_of_the_configuration_reach_its_gains():
     base, stiff = (
         _lqr_spec(Config(**{**LQR, "controller": {"name": "lqr", "inner": over}})) for over in ({}, {"q_yaw": 1e3})
     )
-    k, k_stiff = (s.params[: lqr.N_PARAM].reshape(4, 12) for s in (base, stiff))
+    k, k_stiff = (s.params[: lqr.N_K].reshape(4, 12) for s in (base, stiff))
     assert abs(k_stiff[3, 5]) > 2 * abs(k[3, 5])
     np.testing.assert_allclose(k_stiff[:3], k[:3], rtol=1e-9, atol=1e-12)
 

@@ -125,9 +125,9 @@ def _rot(phi, theta, psi):
 
 
 def test_se3_matches_an_independent_implementation_of_lee_et_al():
-    """se3 without observer, normal scenario, 0.2 s: the kernel's U equals Lee's law written out with
-    numpy matrices (PD force, ZYX R_d from the filtered commands, f = F_des . R e3, the SO(3) moment)
-    on the paper's plant stepped by RK4, to round-off."""
+    """se3 without observer, normal scenario, 0.2 s, believing its rotors unlimited: the kernel's U equals
+    Lee's law written out with numpy matrices (PD force, ZYX R_d from the filtered commands,
+    f = F_des . R e3, the SO(3) moment) on the paper's plant stepped by RK4, to round-off."""
     d = presets.design("se3-observer")
     co, ko, ci, ki = d.outer.surface.c3, d.outer.law_params["k"], d.inner.surface.c3, d.inner.law_params["k"]
     m, g, inertia, wn, dt, n = 2.0, 9.8, np.array([0.0021, 0.0021, 0.0036]), presets.COMMAND_FILTER_WN, 1e-3, 200
@@ -179,6 +179,7 @@ def test_se3_matches_an_independent_implementation_of_lee_et_al():
         x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + deriv(x + dt * k3, u))
     cfg = scenario_config("normal", "se3-observer").model_dump()
     cfg["simulation"]["duration"] = n * dt
+    cfg["model"].update(rotor_min=-1e9, rotor_max=1e9)  # Lee's law unclipped: a belief without rotor limits
     series = simulate_grid({"n": {"se3": Config(**cfg)}}).runs["n"]["se3"].series
     got = np.stack([series[c] for c in ("U1", "U2", "U3", "U4")], axis=1)
     np.testing.assert_allclose(got, np.array(expected), rtol=0, atol=1e-10)
@@ -232,8 +233,8 @@ def budget_runs():
 def test_every_controller_tracks_the_seed_trajectory(seed_runs):
     """The paper's scenarios (unlimited rotors, as in the paper): the paper-tuned controllers track to within
     about a centimetre, and the proposed controller's ablations never diverge. (The robust defaults were
-    tuned on [0, 15] N rotors; on the paper's unlimited ones IFPRRL's diverge, with its observer or
-    without: the README's seed tables. Every default flies on the budget's rotors, below.)"""
+    tuned on [0, 15] N rotors, and here the belief keeps the vehicle's 15 N. Every default flies on the
+    budget's rotors, below.)"""
     for scenario, results in seed_runs.items():
         for name, m in results.items():
             if name in PAPER_TUNED or name.startswith("ppstsmc-"):

@@ -6,7 +6,7 @@ columns value, rate, acceleration):
 
   outer loop (x, y, z) -> virtual inputs -> phi_d, theta_d, U1 (``model.attitude.extract``)
   -> command filter -> inner loop (phi, theta, psi) -> U2..U4 -> rotor thrust commands (the belief's
-  allocation) -> the U the controller believes the rotors produce (its belief's rotor limits)
+  allocation, clipped to its belief's rotor thrust range) -> the U those thrusts give
   -> observers, reaching-law states and command filter stepped by Euler to t + dt.
 
 Every piece of the loops is chosen by a code of its parameter row ``params`` (layout CP_*, ``pack``): the
@@ -32,6 +32,7 @@ from ..core.layout import (
     DG_REOPEN,
     DG_RHO,
     DG_S,
+    DG_SATURATED,
     DG_U,
     MS_EULER,
     MS_R,
@@ -202,7 +203,7 @@ def workspace(params):
     made once per run rather than in every step, where a new array would keep numba's reference
     counting in the step), prescribed funnels and the laws' bounds (6, 3) each, drift (6), errors (6),
     attitude references and errors (3, 3) each, the geometric errors' rotations (18), virtual inputs
-    (3), U (4), the believed rotor thrusts (4) and U (4)."""
+    (3), U (4), the rotor thrusts before the belief's limits (4) and the U of the clipped ones (4)."""
     return (
         gain_rows(params),
         np.zeros((6, 3)),
@@ -430,19 +431,21 @@ def _report(diag, fun, e_seen, att, u, limited):
 
 
 @jit
-def _rotors(cfg, u, f_cmd, f_seen, u_seen):
-    """Rotor thrusts by the belief's allocation into ``f_cmd``, and into ``u_seen`` the U the belief's rotor
-    limits let through; whether they clipped a thrust."""
+def _rotors(cfg, u, f_cmd, f_wanted, u_seen):
+    """Rotor thrust commands ``f_cmd`` for the inputs ``u``: the belief's allocation A^-1 U (into
+    ``f_wanted``) clipped to the belief's rotor thrust range, so that the controller never asks for more
+    than it believes its rotors give, on any plant; ``u_seen`` = A f_cmd, the U the anti-windup and the
+    observers see. Returns whether a rotor was clipped (a NaN command counts as clipped)."""
     arm, kyaw = cfg[K_MODEL + P_ARM], cfg[K_MODEL + P_KYAW]
-    thrusts_from_inputs(u, arm, kyaw, f_cmd)
+    thrusts_from_inputs(u, arm, kyaw, f_wanted)
     for i in range(4):
-        f_seen[i] = f_cmd[i]
-    limit_thrusts(f_seen, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX])
-    inputs_from_thrusts(f_seen, arm, kyaw, u_seen)
+        f_cmd[i] = f_wanted[i]
+    limit_thrusts(f_cmd, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX])
+    inputs_from_thrusts(f_cmd, arm, kyaw, u_seen)
     clipped = False
     for i in range(4):
-        clipped = clipped or f_seen[i] != f_cmd[i]
-    return alive(clipped, cfg, u, f_cmd, f_seen, u_seen)
+        clipped = clipped or f_wanted[i] != f_cmd[i]
+    return alive(clipped, cfg, u, f_cmd, f_wanted, u_seen)
 
 
 @jit
@@ -478,7 +481,7 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace(params)``."""
-    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_seen, u_seen = work
+    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_wanted, u_seen = work
     outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
     inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
     att_code = int(params[CP_ATTITUDE])
@@ -497,7 +500,8 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     ok = ok and ok_inner
     state[CS_OPENED] = 1.0
     _report(diag, fun, e_seen, att, u, limited)
-    clipped = _rotors(cfg, u, f_cmd, f_seen, u_seen)
+    clipped = _rotors(cfg, u, f_cmd, f_wanted, u_seen)
+    diag[DG_SATURATED] = 1.0 if clipped else 0.0
     _widen(cfg, gains, state, v, u, u_seen, phi_cmd, theta_cmd, psi_d, limited, clipped)
     _observe(cfg, gains, state, meas, fm, u_seen)
     wn, dt = cfg[K_CTRL + C_FILTER_WN], cfg[K_DT]
