@@ -212,8 +212,10 @@ def _edited_chunk(folder, made):
 
 def _flip_rows(folder, made):
     path = _chunk(folder, 0)
+    column = pq.ParquetFile(path).metadata.row_group(0).column(0)
     data = bytearray(path.read_bytes())
-    data[len(data) // 3] ^= 0xFF  # in the column data, which the page checksums cover
+    start = column.dictionary_page_offset if column.has_dictionary_page else column.data_page_offset
+    data[start + column.total_compressed_size - 1] ^= 0xFF  # the chunk's last byte: page data, under its checksum
     path.write_bytes(bytes(data))
 
 

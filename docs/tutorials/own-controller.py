@@ -21,7 +21,8 @@
 #
 # Here a controller of one's own is built from a compiled unit: the tuned PID (`quadtrack.Controller`)
 # with a limit of its own on every rotor command, flown on the paper's disturbed scenario on unlimited
-# rotors, next to the PID alone.
+# rotors, next to the PID alone. The compiled PID already holds its commands to its belief's rotor range
+# (0 to 15 N, the paper vehicle's); the object around it holds them to 12 N.
 
 # %%
 import numpy as np
@@ -48,7 +49,7 @@ class LimitedPID:
 
 # %%
 config = {"controller": {"name": "pid"}, "disturbance": {"kind": "paper"}, "simulation": {"duration": 10.0}}
-for label, controller in (("PID", None), ("PID, commands in [0, 15] N", LimitedPID(0.0, 15.0))):
+for label, controller in (("PID", None), ("PID, commands in [0, 12] N", LimitedPID(0.0, 12.0))):
     run = quadtrack.simulate(config, controller=controller, record=False)
     e_z, peak = run.metrics["mean_abs_error"]["z"], run.metrics["peak_rotor_thrust"]
     print(f"{label:27} {run.status}  mean |e_z| {e_z:.4f} m  peak F {peak:.2f} N")
