@@ -1,39 +1,19 @@
 """The lag-aware pieces: the limit-cycle prediction behind the oscillation feasibility warning, the
 warning itself, and the names of the lag-aware preset."""
 
-import cmath
 import math
 
 import pytest
 
 import quadtrack
 from quadtrack.config import build_spec, oscillation_feasibility
-from quadtrack.config.feasibility import DF_C1, predicted_oscillation, sta_limit_cycle
+from quadtrack.config.feasibility import channel, predicted_oscillation
 from quadtrack.control.cascade_slots import G_CLIP
 from quadtrack.control.controllers import PPSTSMC, ROBUST, STA, split_name
+from quadtrack.control.describing import predict
 from quadtrack.control.funnel import inverse_transform
 from quadtrack.control.presets import PAPER_FUNNELS_INNER, design
 from quadtrack.reports import labels
-
-
-@pytest.mark.parametrize("delay", [0.0, 0.002, 0.005])
-def test_the_limit_cycle_solves_the_harmonic_balance(delay):
-    """W(jw) N(a, w) = -1 with W = e^(-jw T) / (jw (tau jw + 1)) and the super-twisting N(a, w)."""
-    k1, k2, tau = 30.0, 440.0, 0.015
-    a, w = sta_limit_cycle(k1, k2, tau, delay)
-    n = DF_C1 * k1 / math.sqrt(a) - 4j * k2 / (math.pi * a * w)
-    loop = cmath.exp(-1j * w * delay) / (1j * w * (tau * 1j * w + 1.0)) * n
-    assert loop == pytest.approx(-1.0, abs=1e-9)
-
-
-def test_the_limit_cycle_without_delay_is_the_closed_form():
-    """a = 1.309 tau^2 k2^2 / k1^2, w = 0.986 k1 / (tau sqrt k2) (the coefficients to their 4 digits)."""
-    k1, k2, tau = 30.0, 440.0, 0.015
-    a, w = sta_limit_cycle(k1, k2, tau, 0.0)
-    assert a == pytest.approx(1.309 * tau**2 * k2**2 / k1**2, rel=2e-4)
-    assert w == pytest.approx(0.986 * k1 / (tau * math.sqrt(k2)), rel=3e-4)
-    assert sta_limit_cycle(k1, k2, 0.0, 0.0) == (0.0, math.inf)  # no lag, no delay: no cycle
-    assert sta_limit_cycle(k1, k2, tau, 0.005)[0] > a  # a delay adds phase lag: a larger cycle
 
 
 def _spec(name, sensors=None, **rotors):
@@ -43,34 +23,41 @@ def _spec(name, sensors=None, **rotors):
 
 
 def test_the_predicted_oscillation_by_hand_on_the_raw_error():
-    """sta: k1 = kp1, k2 = kp2; |e| = a / sqrt(w^2 + c^2) on s = e' + c e; the delay is half a period."""
+    """sta: the harmonic balance of its channel (k1 = kp1, k2 = kp2, c, L; the delay is half a period);
+    |e| = a / sqrt(w^2 + c^2) on s = e' + c e."""
     spec, dt = _spec("sta", tau_m=0.05)
     inner = STA.gain_sets[ROBUST]["inner"]
-    a, w = sta_limit_cycle(inner["k1"], inner["k2"], 0.05, 0.5 * dt)
-    assert list(predicted_oscillation(spec, dt)) == pytest.approx([a / math.hypot(w, inner["c"])] * 3, rel=1e-12)
-    assert list(predicted_oscillation(_spec("pid", tau_m=0.05)[0], dt)) == [0.0] * 3  # no prediction for PI
+    ch = channel(spec, dt, 3)
+    assert ch.params[1:3] == (inner["k1"], inner["k2"]) and ch.delay == 0.5 * dt and ch.observer == inner["L"]
+    cycle = predict(ch).cycle
+    assert cycle.e == pytest.approx(cycle.a / math.hypot(cycle.w, inner["c"]), rel=1e-12)
+    yaw = predict(channel(spec, dt, 5)).cycle.e  # the same law on other rotor limits
+    assert list(predicted_oscillation(spec, dt)) == pytest.approx([cycle.e, cycle.e, yaw], rel=1e-12)
 
 
 def test_the_predicted_oscillation_under_the_funnel_is_a_share_of_rho_inf():
-    """ppstsmc: k1 = kp1, k2 = kp2 (k = 1); lambda's amplitude a / sqrt(w^2 + K0^2), K0 = (1 + c1 ln c2) c3
-    (c2 = 1: K0 = c3), and |e| = rho_inf alpha(lambda)."""
-    spec, dt = _spec("ppstsmc", tau_m=0.03)
+    """ppstsmc: lambda's amplitude a / sqrt(w^2 + K0^2), K0 = (1 + c1 ln c2) c3 (c2 = 1: K0 = c3), and
+    |e| = rho_inf alpha(lambda) with the law's own funnel."""
+    spec, dt = _spec("ppstsmc", tau_m=0.005)
     inner = PPSTSMC.gain_sets[ROBUST]["inner"]
-    a, w = sta_limit_cycle(inner["kp1"], inner["kp2"], 0.03, 0.5 * dt)
-    lam = a / math.hypot(w, inner["c"])
     rho_inf = [f.rhoinf for f in PAPER_FUNNELS_INNER]
-    expected = [r * inverse_transform(lam, 1.0, 1.0) for r in rho_inf]
-    assert list(predicted_oscillation(spec, dt)) == pytest.approx(expected, rel=1e-12)
+    for j in range(3):
+        ch = channel(spec, dt, 3 + j)
+        assert ch.funnel == (rho_inf[j], 1.0, 1.0) and ch.c == pytest.approx(inner["c"])
+        cycle = predict(ch).cycle
+        lam = cycle.a / math.hypot(cycle.w, inner["c"])
+        assert predicted_oscillation(spec, dt)[j] == pytest.approx(rho_inf[j] * inverse_transform(lam, 1.0, 1.0))
 
 
 def test_the_oscillation_warning_names_the_channels_that_cannot_keep_their_band():
-    assert oscillation_feasibility(*_spec("sta", tau_m=0.015)) == ""  # 0.015 rad predicted, band 0.05 rad
+    assert oscillation_feasibility(*_spec("sta", tau_m=0.005)) == ""  # 0.0013 rad predicted, bands 0.05, 0.02 rad
     slow = oscillation_feasibility(*_spec("sta", tau_m=0.05))  # 0.3 rad predicted
     assert slow.startswith("warning: the funnel's steady band is narrower than the predicted oscillation")
     assert "phi: rho_inf 0.05 < " in slow and "psi: rho_inf 0.02 < " in slow and "x:" not in slow
     assert "\n" not in slow
     noisy = oscillation_feasibility(*_spec("pid", sensors={"noise_position": 0.01}))  # 3 sigma 0.03 > 0.02
-    assert "x: rho_inf 0.02 < 0 + 3 x 0.01" in noisy and "phi" not in noisy
+    assert "x: rho_inf 0.02 < 0 + 3 x 0.01" in noisy  # and PID's attitude loop does not survive 15 ms of lag
+    assert "phi: rho_inf 0.05 < a loop predicted to diverge" in noisy
 
 
 def test_a_base_whose_name_holds_a_dash_is_labelled_and_split():

@@ -25,12 +25,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
-    from . import envelope, montecarlo, plot, reproduce, simulate, tune  # the heavy imports: after main's handlers
+    from . import analyze, envelope, montecarlo, plot, reproduce, simulate, tune  # the heavy imports: after main's handlers
 
     p = _Parser(prog="quadtrack", description="Robust quadrotor trajectory-tracking control.")
     p.add_argument("--version", action="version", version=f"quadtrack {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in (reproduce, simulate, plot, tune, montecarlo, envelope):
+    for module in (reproduce, simulate, plot, tune, montecarlo, envelope, analyze):
         module.register(sub)
     return p
 

@@ -26,11 +26,13 @@ import math
 import numpy as np
 
 from ..control import cascade
-from ..control.cascade_slots import C_TILT_MAX, G_C1, G_C2, G_C3, G_DMINUS, G_DPLUS, G_R0
-from ..control.funnel import TR_FUNNEL, inverse_transform
+from ..control.cascade_slots import C_TILT_MAX, G_C1, G_C2, G_C3, G_DMINUS, G_DPLUS, G_LOBS, G_R0, G_RHO0, G_RHOINF, G_START
+from ..control.describing import LAWS_WITH_DF, Channel, predict
+from ..control.funnel import TR_FUNNEL
 from ..control.modules import CASCADE
-from ..control.reaching import RL_CAPPED_STA, RL_EXP_STA, RL_GSTA
+from ..control.reaching import LAWS
 from ..core import layout as L
+from ..model.allocation import thrusts_from_inputs
 from ..scenario.disturbances import DISTURBANCES
 from ..simulation.entry import reference_at
 from ..simulation.run import RunSpec
@@ -91,85 +93,95 @@ def funnel_feasibility(spec: RunSpec, duration: float, start_offset=(0.0, 0.0, 0
     )
 
 
-DF_C1 = 1.1128
-"""First-harmonic coefficient of |s|^1/2 sign s: N(a) = DF_C1 / sqrt(a) (Boiko & Fridman, IEEE TAC 2005)."""
+def _rotor_knees(spec: RunSpec, index: int, scale: float) -> tuple:
+    """The rotors' limits on channel ``index``'s command (``describing.saturation_df``), in the law's units
+    of acceleration (``scale`` per N m): about hover, half the channel's rotors thrust less and half more
+    (``allocation.thrusts_from_inputs``), and the realised input follows the command with slope 1 until
+    the first half reaches its bound, then with slope 1/2 until the second does."""
+    p = spec.plant
+    lo, hi = p[L.P_FMIN], p[L.P_FMAX]
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return ()
+    u, f = np.zeros(4), np.zeros(4)
+    u[index - 2] = 1.0
+    thrusts_from_inputs(u, p[L.P_ARM], p[L.P_KYAW], f)
+    beta = float(np.max(np.abs(f)))  # N of rotor thrust per N m of the channel's input
+    hover = 0.25 * p[L.P_MASS] * p[L.P_GRAV]
+    return ((0.5, scale * (hover - lo) / beta), (0.5, scale * (hi - hover) / beta))
 
 
-def _sta_gains(law: int, g: np.ndarray):
-    """Small-signal gains (k1, k2) of a super-twisting law in Levant's form s' = -k1 |s|^1/2 sign s + v,
-    v' = -k2 sign s (its gains at s -> 0), or None for a law that is not a super-twisting one."""
-    p = g[G_R0 : G_R0 + 3]
-    if law in (RL_EXP_STA, RL_CAPPED_STA):
-        return p[1] * p[0], p[2] * p[0] ** 2
-    if law == RL_GSTA:
-        return p[0], 0.5 * p[1]
-    return None
+def channel(spec: RunSpec, dt: float, index: int) -> Channel:
+    """The attitude channel ``index`` (3 phi, 4 theta, 5 psi) of a run as its reaching law sees it
+    (``describing.Channel``): its law and gain slots, the surface's slope at 0 (1 + c1 ln c2) c3, the
+    plant's rotor lag, the measurement delay plus half a control period, the observer's gain, the rotors'
+    limits and, under the funnel transform, its steady funnel. A ValueError names what cannot be analysed."""
+    if spec.structure.controller != CASCADE:
+        raise ValueError("the run's controller is not the cascade: it has no reaching law to analyse")
+    law = LAWS.names[int(spec.params[cascade.CP_INNER_LAW])]
+    if law not in LAWS_WITH_DF:
+        raise ValueError(f"reaching law {law!r} has no describing function; known: {', '.join(LAWS_WITH_DF)}")
+    g = cascade.gain_rows(spec.params)[index]
+    c = (1.0 + g[G_C1] * math.log(g[G_C2])) * g[G_C3]
+    gain = 1.0 / spec.model[L.P_IX + index - 3]  # the belief's input gain, by which the law's u is divided
+    funnel, r = None, 1.0
+    if spec.params[cascade.CP_INNER_TRANSFORM] == TR_FUNNEL:
+        funnel = (float(g[G_RHOINF]), float(g[G_DPLUS]), float(g[G_DMINUS]))
+        r = 2.0 / ((g[G_DPLUS] + g[G_DMINUS]) * g[G_RHOINF])
+    return Channel(
+        law,
+        tuple(float(v) for v in g[G_R0 : G_R0 + 6]),
+        float(c),
+        float(spec.plant[L.P_TAU_M]),
+        (float(spec.plant[L.P_DELAY]) + 0.5) * dt,
+        float(g[G_LOBS]),
+        _rotor_knees(spec, index, r * gain),
+        float(r),
+        funnel,
+        float(spec.funnel[index, L.FN_RHOINF]),
+    )
 
 
-def sta_limit_cycle(k1: float, k2: float, tau: float, delay: float):
-    """Amplitude a of s and frequency w (rad/s) of the limit cycle of Levant's super-twisting law on
-    s' = u acting through a first-order lag tau (s) and a pure delay (s): the first-harmonic balance
-    W(jw) N(a, w) = -1, W = e^(-jw delay) / (jw (tau jw + 1)), N = DF_C1 k1 / sqrt(a) - j 4 k2 / (pi a w).
-    With phi(w) = atan(1 / (w tau)) - w delay the phase lag N must have, it is the lowest root of
-    4 k2 sqrt(1 + w^2 tau^2) cos^2 phi = pi DF_C1^2 k1^2 sin phi, with sqrt(a) = DF_C1 k1 /
-    (w sqrt(1 + w^2 tau^2) cos phi); for delay = 0 the closed form a = 1.309 tau^2 k2^2 / k1^2,
-    w = 0.986 k1 / (tau sqrt(k2)). (0, inf) without lag and delay (no cycle)."""
-    if tau <= 0.0 and delay <= 0.0:
-        return 0.0, math.inf
-
-    def phase(w):
-        return math.atan2(1.0, w * tau) - w * delay
-
-    def balance(w):
-        ph = phase(w)
-        lead = 4.0 * k2 * math.sqrt(1.0 + (w * tau) ** 2) * math.cos(ph) ** 2
-        return lead - math.pi * DF_C1**2 * k1**2 * math.sin(ph)
-
-    lo, hi = 1e-3, 1e-3
-    while phase(hi) > 0.0 and balance(hi) < 0.0:
-        lo, hi = hi, 2.0 * hi
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if phase(mid) > 0.0 and balance(mid) < 0.0 else (lo, mid)
-    w = 0.5 * (lo + hi)
-    root_a = DF_C1 * k1 / (w * math.sqrt(1.0 + (w * tau) ** 2) * math.cos(phase(w)))
-    return root_a**2, w
+def start_amplitude(spec: RunSpec, index: int) -> float:
+    """The amplitude of s that channel ``index`` (3, 4, 5) starts from: its surface's slope at 0 times the
+    first error (the start's angle against the reference's yaw, roll and pitch commanded level), through the
+    funnel's transform under the funnel, lam = atanh(alpha / delta) with alpha the opened funnel's share
+    ``G_START`` or |e(0)| / rho(0)."""
+    g = cascade.gain_rows(spec.params)[index]
+    r = np.zeros((4, 3))
+    reference_at(spec.structure.reference, 0.0, spec.ref, r)
+    e0 = abs(spec.x0[L.MS_EULER + index - 3] - (r[3, 0] if index == 5 else 0.0))
+    c = (1.0 + g[G_C1] * math.log(g[G_C2])) * g[G_C3]
+    if spec.params[cascade.CP_INNER_TRANSFORM] != TR_FUNNEL:
+        return float(c * e0)
+    delta = 0.5 * (g[G_DPLUS] + g[G_DMINUS])
+    share = g[G_START] if g[G_START] > 0.0 else e0 / g[G_RHO0]
+    return float(c * math.atanh(min(share / delta, 0.95)))
 
 
 def predicted_oscillation(spec: RunSpec, dt: float) -> np.ndarray:
-    """The amplitude of each attitude channel's error (rad; 3) in the limit cycle ``sta_limit_cycle``
-    predicts for the inner loop's super-twisting law under the plant's rotor lag tau_m and its delay (the
-    measurement delay plus half a control period of the zero-order hold). s to e through the surface's
-    slope K0 at 0, (1 + c1 ln c2) c3: |e| = a / sqrt(w^2 + K0^2) on the raw error; under the funnel
-    transform that is the amplitude of lambda, and |e| = rho_inf alpha(lambda). 0 for the other laws (no
-    prediction) and without lag and delay."""
+    """The amplitude of each attitude channel's error (rad; 3) in the limit cycle the harmonic balance
+    predicts for the inner loop (``describing.predict`` of ``channel`` from ``start_amplitude``): 0 when it
+    converges to rest or
+    the controller is not the cascade, inf when it is predicted to diverge."""
     out = np.zeros(3)
-    if spec.structure.controller != CASCADE:
+    if spec.structure.controller != CASCADE or LAWS.names[int(spec.params[cascade.CP_INNER_LAW])] not in LAWS_WITH_DF:
         return out
-    gains = cascade.gain_rows(spec.params)
-    tau, delay = spec.plant[L.P_TAU_M], (spec.plant[L.P_DELAY] + 0.5) * dt
     for j in range(3):
-        g = gains[3 + j]
-        k = _sta_gains(int(spec.params[cascade.CP_INNER_LAW]), g)
-        if k is None:
-            continue
-        a, w = sta_limit_cycle(k[0], k[1], tau, delay)
-        slope = (1.0 + g[G_C1] * math.log(g[G_C2])) * g[G_C3]
-        amp = a / math.hypot(w, slope) if a > 0.0 else 0.0
-        if spec.params[cascade.CP_INNER_TRANSFORM] == TR_FUNNEL:
-            amp = spec.funnel[3 + j, L.FN_RHOINF] * inverse_transform(amp, g[G_DPLUS], g[G_DMINUS])
-        out[j] = amp
+        pred = predict(channel(spec, dt, 3 + j), start_amplitude(spec, 3 + j))
+        out[j] = math.inf if not pred.stable else pred.cycle.e if pred.cycle is not None else 0.0
     return out
 
 
 def oscillation_feasibility(spec: RunSpec, dt: float) -> str:
     """A one-line warning when a channel's steady band rho_inf (of the prescribed funnel) is below its
-    predicted oscillation (``predicted_oscillation``; 0 on x, y, z, whose lag is the attitude loop's)
-    plus three standard deviations of the noise measured on its error, else "" (module docstring)."""
+    predicted oscillation (``predicted_oscillation``; 0 on x, y, z, whose lag is the attitude loop's; inf
+    for a loop predicted to diverge) plus three standard deviations of the noise measured on its error,
+    else "" (module docstring)."""
     osc = np.concatenate([np.zeros(3), predicted_oscillation(spec, dt)])
     sigma = spec.noise[:6]
     short = [
-        f"{L.CHANNELS[c]}: rho_inf {spec.funnel[c, L.FN_RHOINF]:.4g} < {osc[c]:.3g} + 3 x {sigma[c]:.3g}"
+        f"{L.CHANNELS[c]}: rho_inf {spec.funnel[c, L.FN_RHOINF]:.4g} < "
+        + (f"{osc[c]:.3g} + 3 x {sigma[c]:.3g}" if math.isfinite(osc[c]) else "a loop predicted to diverge")
         for c in range(6)
         if spec.funnel[c, L.FN_RHOINF] < osc[c] + 3.0 * sigma[c]
     ]
