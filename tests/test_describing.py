@@ -12,10 +12,9 @@ import quadtrack
 from quadtrack.cli import main
 from quadtrack.config import build_spec
 from quadtrack.config.feasibility import channel, predicted_oscillation, start_amplitude
+from quadtrack.control import cascade, reaching
 from quadtrack.control import describing as D
-from quadtrack.control import reaching
-from quadtrack.control import cascade
-from quadtrack.control.cascade_slots import G_R0, G_START, N_GAIN
+from quadtrack.control.cascade_slots import G_R0, G_RHO0, G_START, N_GAIN
 from quadtrack.control.controllers import ROBUST, SE3, STA
 from quadtrack.studies import describing as S
 
@@ -85,7 +84,9 @@ def test_the_classic_law_and_the_relay_have_their_closed_forms():
 def test_the_static_and_two_input_laws_against_their_fourier_coefficients():
     a, w, c = 0.8, 70.0, 25.0
     params = (0.5, 40.0, 3.0, 0.6, 1.8)
-    want = _harmonic(lambda t: reaching.fixed_time_power(a * math.sin(t), 0.0, _row(*params), 0.0)[0], a, [0, math.pi, 2 * math.pi])
+    want = _harmonic(
+        lambda t: reaching.fixed_time_power(a * math.sin(t), 0.0, _row(*params), 0.0)[0], a, [0, math.pi, 2 * math.pi]
+    )
     got = D.describing_function("ifpprl", params, a, np.array([w]))[0]
     assert abs(got - want) <= 1e-6 * abs(want)
     params = (120.0, 0.2, 2.1, 1.9, 1e-6)
@@ -220,14 +221,16 @@ def test_the_oscillation_warning_uses_the_same_prediction():
 
 
 def test_the_start_amplitude_by_hand():
-    """s(0) = c e(0) on the raw error (0.05 rad of roll); under the funnel opened from the first error,
-    c atanh(share)."""
+    """s(0) = c e(0) on the raw error (0.05 rad of roll); under the funnel c atanh(e(0) / rho(0)) (delta = 1),
+    at most c atanh(G_START), the share of a funnel opened from the first error."""
     spec = build_spec(S.sweep_config("sta", 0.0, 0))
     assert start_amplitude(spec, 3) == pytest.approx(STA.gain_sets[ROBUST]["inner"]["c"] * 0.05)
     spec = build_spec(S.sweep_config("ppstsmc-lag", 0.0, 0))
-    share = cascade.gain_rows(spec.params)[3, G_START]
-    assert 0.0 < share < 1.0
-    assert start_amplitude(spec, 3) == pytest.approx(channel(spec, 0.001, 3).c * math.atanh(share))
+    g = cascade.gain_rows(spec.params)[3]
+    assert 0.05 / g[G_RHO0] < g[G_START]  # inside the prescribed funnel: nothing opened
+    assert start_amplitude(spec, 3) == pytest.approx(channel(spec, 0.001, 3).c * math.atanh(0.05 / g[G_RHO0]))
+    spec.x0[3] = 0.9 * g[G_RHO0]  # beyond the share: opened to hold e(0) at G_START
+    assert start_amplitude(spec, 3) == pytest.approx(channel(spec, 0.001, 3).c * math.atanh(g[G_START]))
 
 
 def test_measured_cycle_of_a_sine():

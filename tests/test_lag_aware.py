@@ -7,7 +7,7 @@ import pytest
 
 import quadtrack
 from quadtrack.config import build_spec, oscillation_feasibility
-from quadtrack.config.feasibility import channel, predicted_oscillation
+from quadtrack.config.feasibility import channel, predicted_oscillation, start_amplitude
 from quadtrack.control.cascade_slots import G_CLIP
 from quadtrack.control.controllers import PPSTSMC, ROBUST, STA, split_name
 from quadtrack.control.describing import predict
@@ -41,10 +41,10 @@ def test_the_predicted_oscillation_under_the_funnel_is_a_share_of_rho_inf():
     spec, dt = _spec("ppstsmc", tau_m=0.005)
     inner = PPSTSMC.gain_sets[ROBUST]["inner"]
     rho_inf = [f.rhoinf for f in PAPER_FUNNELS_INNER]
-    for j in range(3):
+    for j in range(2):  # roll and pitch start level
         ch = channel(spec, dt, 3 + j)
         assert ch.funnel == (rho_inf[j], 1.0, 1.0) and ch.c == pytest.approx(inner["c"])
-        cycle = predict(ch).cycle
+        cycle = predict(ch, start_amplitude(spec, 3 + j)).cycle
         lam = cycle.a / math.hypot(cycle.w, inner["c"])
         assert predicted_oscillation(spec, dt)[j] == pytest.approx(rho_inf[j] * inverse_transform(lam, 1.0, 1.0))
 

@@ -25,7 +25,15 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
-    from . import analyze, envelope, montecarlo, plot, reproduce, simulate, tune  # the heavy imports: after main's handlers
+    from . import (
+        analyze,
+        envelope,
+        montecarlo,
+        plot,
+        reproduce,
+        simulate,
+        tune,
+    )  # the heavy imports: after main's handlers
 
     p = _Parser(prog="quadtrack", description="Robust quadrotor trajectory-tracking control.")
     p.add_argument("--version", action="version", version=f"quadtrack {__version__}")

@@ -60,7 +60,9 @@ def _config(args) -> cfg.Config:
     else:
         close = cfg.closest(name, PRESETS)
         hint = f"did you mean {close!r}? " if close else ""
-        raise UserError(f"{args.config!r} is neither a configuration file nor a preset; {hint}presets: {', '.join(PRESETS)}")
+        raise UserError(
+            f"{args.config!r} is neither a configuration file nor a preset; {hint}presets: {', '.join(PRESETS)}"
+        )
     plant = dict(data.get("plant", {}))
     if args.tau_m is not None:
         plant["rotors"] = {**plant.get("rotors", {}), "tau_m": args.tau_m}

@@ -26,7 +26,19 @@ import math
 import numpy as np
 
 from ..control import cascade
-from ..control.cascade_slots import C_TILT_MAX, G_C1, G_C2, G_C3, G_DMINUS, G_DPLUS, G_LOBS, G_R0, G_RHO0, G_RHOINF, G_START
+from ..control.cascade_slots import (
+    C_TILT_MAX,
+    G_C1,
+    G_C2,
+    G_C3,
+    G_DMINUS,
+    G_DPLUS,
+    G_LOBS,
+    G_R0,
+    G_RHO0,
+    G_RHOINF,
+    G_START,
+)
 from ..control.describing import LAWS_WITH_DF, Channel, predict
 from ..control.funnel import TR_FUNNEL
 from ..control.modules import CASCADE
@@ -144,8 +156,8 @@ def channel(spec: RunSpec, dt: float, index: int) -> Channel:
 def start_amplitude(spec: RunSpec, index: int) -> float:
     """The amplitude of s that channel ``index`` (3, 4, 5) starts from: its surface's slope at 0 times the
     first error (the start's angle against the reference's yaw, roll and pitch commanded level), through the
-    funnel's transform under the funnel, lam = atanh(alpha / delta) with alpha the opened funnel's share
-    ``G_START`` or |e(0)| / rho(0)."""
+    funnel's transform under the funnel, lam = atanh(alpha / delta) with alpha / delta = |e(0)| / (delta
+    rho(0)), at most the opened funnel's share ``G_START``."""
     g = cascade.gain_rows(spec.params)[index]
     r = np.zeros((4, 3))
     reference_at(spec.structure.reference, 0.0, spec.ref, r)
@@ -154,8 +166,10 @@ def start_amplitude(spec: RunSpec, index: int) -> float:
     if spec.params[cascade.CP_INNER_TRANSFORM] != TR_FUNNEL:
         return float(c * e0)
     delta = 0.5 * (g[G_DPLUS] + g[G_DMINUS])
-    share = g[G_START] if g[G_START] > 0.0 else e0 / g[G_RHO0]
-    return float(c * math.atanh(min(share / delta, 0.95)))
+    share = e0 / (delta * g[G_RHO0])  # an opened funnel holds e(0) at the share G_START
+    if g[G_START] > 0.0:
+        share = min(share, g[G_START])
+    return float(c * math.atanh(min(share, 0.95)))
 
 
 def predicted_oscillation(spec: RunSpec, dt: float) -> np.ndarray:

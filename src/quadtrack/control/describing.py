@@ -283,17 +283,17 @@ def describing_function(law: str, params, a: float, w, c: float = 0.0):
         N(a, w), of the shape of ``w``.
     """
     a, w = float(a), np.asarray(w, dtype=float)
+    p = tuple(float(x) for x in params) + (0.0,) * 6
     if law == "exp_super_twisting":
-        return exp_sta_df(*params[:4], a, w)
+        return exp_sta_df(p[0], p[1], p[2], p[3], a, w)
     if law == "capped_super_twisting":
-        return capped_sta_df(*params[:5], a, w)
+        return capped_sta_df(p[0], p[1], p[2], p[3], p[4], a, w)
     if law == "gsta":
-        return gsta_df(*params[:3], a, w)
+        return gsta_df(p[0], p[1], p[2], a, w)
     if law == "ifpprl":
-        k1, k2, k3, a1, a2 = params[:5]
-        return (k1 * power_df(a1, a) + k2 * power_df(a2, a) + k3) + 0j * w
+        return (p[0] * power_df(p[3], a) + p[1] * power_df(p[4], a) + p[2]) + 0j * w
     if law == "eerl":
-        return eerl_df(*params[:5], c, a, w.ravel()).reshape(w.shape)
+        return eerl_df(p[0], p[1], p[2], p[3], p[4], c, a, w.ravel()).reshape(w.shape)
     if law == "pi":
         return params[0] - 1j * params[1] / w
     if law == "pd":

@@ -9,7 +9,7 @@ and frequency of s and of the attitude error beside the predicted ones.
 """
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
