@@ -80,6 +80,7 @@ nav:
       - RotorPy, both ways: results/rotorpy.md
       - Monte-Carlo studies: results/montecarlo.md
       - Envelope and large starts: results/envelope.md
+      - Describing functions: results/describing.md
       - Tuning: results/tuning.md
       - Speed: results/speed.md
   - Reference:

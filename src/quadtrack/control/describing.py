@@ -1,5 +1,5 @@
 """Describing functions of the reaching laws and the harmonic balance of a channel under rotor lag and delay
-(docs/describing.md).
+(docs/results/describing.md).
 
 A law is replaced by its first harmonic, u = -N(a, w) s for s = a sin(w t) (Boiko & Fridman, IEEE TAC
 50(9), 2005; Shtessel, Edwards, Fridman & Levant, *Sliding Mode Control and Observation*, 2014, ch. 5).

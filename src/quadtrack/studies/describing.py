@@ -1,5 +1,5 @@
 """Describing-function analysis of a configured controller's attitude channels, and its validation against
-the simulator (docs/describing.md, docs/results/describing.md).
+the simulator (docs/results/describing.md).
 
 ``analyze`` gives, per attitude channel of the inner loop, the harmonic balance's limit cycles
 (control/describing.py) under the vehicle's rotor lag and delay, and the critical lag and delay. ``validate``
