@@ -63,15 +63,18 @@ def measured_critical(rows, name: str, delay: int) -> int:
     return next((i for i, r in enumerate(cells) if not r["success"]), len(cells))
 
 
-def summarise(rows) -> dict:
+def summarise(rows, critical_rows=None) -> dict:
+    """Per controller: the kinds' agreement, the cycles within the targets (the first-harmonic amplitude of
+    s and half its peak to peak), the critical lags (``critical_rows``: reuse those of an earlier summary)."""
     out = {}
     for name in COMPARED:
         mine = [r for r in rows if r["controller"] == name]
         both = [r for r in mine if measured_kind(r) == "cycle" and predicted_kind(r) == "cycle"]
         ratio_a = [r["phi"]["predicted"]["a"] / r["phi"]["measured"]["a"] for r in both]
+        ratio_h = [r["phi"]["predicted"]["a"] / r["phi"]["measured"]["half_ptp"] for r in both]
         ratio_w = [r["phi"]["predicted"]["w"] / r["phi"]["measured"]["w"] for r in both]
-        crit = []
-        for d in S.SWEEP_DELAYS:
+        crit = critical_rows[name]["critical"] if critical_rows else []
+        for d in [] if critical_rows else S.SWEEP_DELAYS:
             lag = predicted_critical_lag(name, d)
             crit.append(
                 {"delay": d, "measured": measured_critical(rows, name, d), "predicted": grid_index(lag), "lag": lag}
@@ -86,6 +89,8 @@ def summarise(rows) -> dict:
             ),
             "both_cycles": len(both),
             "amplitude_ok": sum(1 / 1.5 <= x <= 1.5 for x in ratio_a),
+            "half_ptp_ok": sum(1 / 1.5 <= x <= 1.5 for x in ratio_h),
+            "amplitude_ratio_median": float(np.median(ratio_a)) if ratio_a else math.nan,
             "frequency_ok": sum(abs(x - 1) <= 0.25 for x in ratio_w),
             "critical": crit,
         }
@@ -120,8 +125,9 @@ def grid_table(rows, name: str) -> list:
 def summary_table(summary) -> list:
     out = [
         "| controller | cells with a cycle, measured | kind agrees | cycles in both | amplitude within 1.5x "
-        "| frequency within 25 % | critical lag per delay 0, 2, 5, 10: measured / predicted (ms) | within one step |",
-        "|---|---:|---:|---:|---:|---:|---|---:|",
+        "(first harmonic; half peak to peak) | median predicted / measured amplitude | frequency within 25 % "
+        "| critical lag per delay 0, 2, 5, 10: measured / predicted (ms) | within one step |",
+        "|---|---:|---:|---:|---:|---:|---:|---|---:|",
     ]
     for name, s in summary.items():
         crit = ", ".join(f"{_lag_text(c['measured'])} / {_lag_text(c['predicted'])}" for c in s["critical"])
@@ -129,7 +135,8 @@ def summary_table(summary) -> list:
         n = s["both_cycles"]
         out.append(
             f"| `{name}` | {s['measured_cycles']}/{s['cells']} | {s['kind_agrees']}/{s['cells']} | {n} "
-            f"| {s['amplitude_ok']}/{n} | {s['frequency_ok']}/{n} | {crit} | {close}/{len(s['critical'])} |"
+            f"| {s['amplitude_ok']}/{n}; {s['half_ptp_ok']}/{n} | {s['amplitude_ratio_median']:.2f} "
+            f"| {s['frequency_ok']}/{n} | {crit} | {close}/{len(s['critical'])} |"
         )
     return out + [""]
 
@@ -192,9 +199,14 @@ def page(rows, summary) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--check", action="store_true", help="print the summary, write nothing")
+    p.add_argument("--from-json", action="store_true", help="render the page again from docs/results/describing.json")
     args = p.parse_args(argv)
-    rows = S.validate(COMPARED)
-    summary = summarise(rows)
+    if args.from_json:
+        stored = json.loads(DATA.read_text())
+        rows, summary = stored["rows"], summarise(stored["rows"], stored["summary"])
+    else:
+        rows = S.validate(COMPARED)
+        summary = summarise(rows)
     print("\n".join(summary_table(summary)))
     if args.check:
         return 0
