@@ -71,6 +71,7 @@ nav:
       - Monte-Carlo on one machine or a cluster: montecarlo.md
       - Reinforcement learning with Gymnasium: envs.md
       - RotorPy, both ways: rotorpy.md
+      - Crazyflies identified from flight data: vehicles.md
       - Saved runs: saved-runs.md
       - Development: development.md
       - Mutation testing: mutation-testing.md

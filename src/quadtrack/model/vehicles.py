@@ -2,10 +2,15 @@
 
 Each preset gives the ``[plant]`` fields it sets (mass, inertia, arm) and its ``rotors`` and ``aero``
 tables; a configuration's own values override them. Wind and sensors are not the vehicle's and have no
-preset. RotorPy's vehicles and PX4's iris are X frames; here every vehicle flies in the paper's + layout with
-the same arm (the same vehicle with its body axes turned 45 degrees about z; their inertias are symmetric in
-x and y to 1 %), so every controller's allocation fits every vehicle.
+preset. RotorPy's vehicles, PX4's iris and drone-models' Crazyflies are X frames; here every vehicle flies in the
+paper's + layout with the same arm (the same vehicle with its body axes turned 45 degrees about z; their
+inertias are symmetric in x and y to 1 %, but the Crazyflie 2.1 Brushless's, whose 12 % asymmetry becomes a
+product of inertia the + frame drops), so every controller's allocation fits every vehicle. The four
+Crazyflies identified from flight data (``cf2x_L250``, ``cf2x_P250``, ``cf2x_T350``, ``cf21B_500``) are
+converted from drone-models (``model/identified.py``; docs/vehicles.md).
 """
+
+from .identified import IDENTIFIED
 
 PAPER = {
     "mass": 2.0,
@@ -80,5 +85,5 @@ link inertial, rotor joint poses, the ``gazebo_motor_model`` plugins' parameters
 rotor drag). Its X frame with unequal front and back arms is flown in the + layout with their mean arm, and
 its thrust's fall with the inflow along the rotor axis (to zero at 25 m/s) is not modelled."""
 
-VEHICLES = {"paper": PAPER, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, "iris": IRIS}
+VEHICLES = {"paper": PAPER, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, "iris": IRIS, **IDENTIFIED}
 """The presets by name."""
