@@ -32,7 +32,7 @@ PAGE, FIGURE, DATA = (
 COMPARED = [n for n, r in CONTROLLERS.items() if r.compared]
 REST = 1e-3
 """A measured s amplitude below this (with no divergence) is rest, not a limit cycle."""
-COMMAND = "NUMBA_NUM_THREADS=1 python tools/describing_page.py"
+COMMAND = "python tools/describing_page.py"
 
 
 def measured_kind(row) -> str:
