@@ -252,6 +252,24 @@ def test_the_presets_defaults_are_the_published_robust_gains(name):
     assert runs[2]["mean_abs_error"] != runs[0]["mean_abs_error"]
 
 
+@pytest.mark.parametrize("name", COMPARED)
+def test_the_realistic_gain_sets_are_the_published_realistic_lag_tuning(name):
+    """``<name>-realistic`` flies the gains of examples/realistic-lag-tuned/<name>.toml (the tuning on
+    examples/realistic-lag-tune.toml): the TOML's run without its gain tables, flown by that preset, is the
+    same run, to the bit, and the default preset's is another."""
+    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / "realistic-lag-tuned" / f"{name}.toml")
+    assert data["controller"]["name"] == name
+    untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
+    runs = []
+    for controller in (data["controller"], {**untabled, "name": f"{name}-realistic"}, untabled):
+        config = cfg.Config.model_validate({**data, "controller": controller})
+        settings = config.simulation.settings()
+        run = simulate(build_spec(config), settings, record=False)
+        runs.append(run_metrics(run.metrics[0], int(run.status[0]), settings.dt))
+    assert runs[1] == runs[0]
+    assert runs[2]["mean_abs_error"] != runs[0]["mean_abs_error"]
+
+
 def test_the_example_training_files_draw_the_rotors_and_the_reference():
     """examples/robust-tune-varied.toml spreads the new draws over their ranges; every tuning example
     file is a study every controller can be tuned on (its draws inside the funnels the laws need)."""

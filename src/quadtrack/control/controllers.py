@@ -51,6 +51,8 @@ ROBUST = "robust"
 """The gain set of the presets' defaults."""
 PAPER_TUNED = "papertuned"
 """The paper-tuned gain set, flown by ``<base>-papertuned``."""
+REALISTIC = "realistic"
+"""The gain set tuned on lagging, delayed, windy vehicles, flown by ``<base>-realistic``."""
 PROPOSED = "ppstsmc"
 """The paper's controller: its ablations come first, its runs are drawn on top."""
 
@@ -71,6 +73,11 @@ GAIN_SETS = {
         "disturbances on [0, 15] N rotors",
     ),
     PAPER_TUNED: GainSet("paper-tuned", "the earlier seeded search on the paper's two scenarios only"),
+    REALISTIC: GainSet(
+        "realistic-tuned",
+        "robust CMA-ES tuning over lagging, delayed vehicles in wind with a weak rotor "
+        "(examples/realistic-lag-tune.toml)",
+    ),
 }
 """Gain set -> its record. ``ROBUST`` is every base's default; every other set of a record is the
 preset ``<base>-<set>``."""
@@ -259,6 +266,26 @@ PPSTSMC = Named(
                 "a": 1.79121,
             },
         },
+        REALISTIC: {
+            "outer": {
+                "c": 0.3000754745526612,
+                "L": 26.07588683836999,
+                "kp1": 0.7791666339567088,
+                "kp2": 0.17300203019569654,
+                "c1": 1.6337475869970908,
+                "c4": 2.332536792913186,
+                "a": 1.740148854822658,
+            },
+            "inner": {
+                "c": 5.177799732667943,
+                "L": 5.142503131919644,
+                "kp1": 4.415958673356222,
+                "kp2": 1.0001989499717556,
+                "c1": 1.5000004801534528,
+                "c4": 19.90166064593484,
+                "a": 1.9712624035968105,
+            },
+        },
     },
     ablations=("funnel", "surface", "expgain", "observer", "freestart", "satwiden", "recovery", "antiwindup", "robust"),
     reference="the paper's method, derived in docs/controller-math.md",
@@ -293,7 +320,29 @@ PPSTSMC_LAG = Named(
                 "a": 1.621005837579772,
                 "kappa_max": 4.233376182238982,
             },
-        }
+        },
+        REALISTIC: {
+            "outer": {
+                "c": 0.3199040326463228,
+                "L": 48.599501702812326,
+                "kp1": 2.452423926919878,
+                "kp2": 0.8555624026915508,
+                "c1": 1.7803863232452752,
+                "c4": 1.8780001004360019,
+                "a": 1.0574388617044737,
+                "kappa_max": 1.6666880212084112,
+            },
+            "inner": {
+                "c": 2.9485944867005602,
+                "L": 0.5164571027872964,
+                "kp1": 35.68487630606693,
+                "kp2": 202.10758726318983,
+                "c1": 1.5409605805358393,
+                "c4": 17.422629400932795,
+                "a": 1.437787599437668,
+                "kappa_max": 4.07169872068607,
+            },
+        },
     },
     ablations=("cap", "observer"),
     reference="the paper's method with a bounded gain (docs/lag-aware.md)",
@@ -328,6 +377,24 @@ EERL = Named(
         PAPER_TUNED: {
             "outer": {"c": 6.34749, "L": 185.866, "k": 15.4096, "delta0": 0.231332, "alpha": 0.455, "p": 0.269404},
             "inner": {"c": 200.0, "L": 0.283017, "k": 50.8316, "delta0": 0.158258, "alpha": 100.0, "p": 1.84255},
+        },
+        REALISTIC: {
+            "outer": {
+                "c": 19.588246206779978,
+                "L": 51.158717687933944,
+                "k": 20.53988314557938,
+                "delta0": 0.20785453765746223,
+                "alpha": 0.016253391669508597,
+                "p": 0.337162006306151,
+            },
+            "inner": {
+                "c": 43.7009795552985,
+                "L": 6.844453463799389,
+                "k": 5.007919431779865,
+                "delta0": 0.319423598935147,
+                "alpha": 48.89470388155491,
+                "p": 1.4141495573797545,
+            },
         },
     },
     reference="Mozayan et al., IEEE Trans. Industrial Electronics 63(10):6148-6159, 2016 (docs/baselines.md)",
@@ -380,6 +447,26 @@ IFPPRL = Named(
                 "a2": 1.75899,
             },
         },
+        REALISTIC: {
+            "outer": {
+                "c": 3.375964695893341,
+                "L": 17.808652975082303,
+                "k1": 2.801761243359719,
+                "k2": 0.08511921360921454,
+                "k3": 0.12471662687149951,
+                "a1": 0.8376535622248306,
+                "a2": 1.0668977765185508,
+            },
+            "inner": {
+                "c": 2.250722716800909,
+                "L": 19.29402386682134,
+                "k1": 0.06540587818235025,
+                "k2": 4.713225738503176,
+                "k3": 62.32506390744939,
+                "a1": 0.6050323658854436,
+                "a2": 1.3365648338553315,
+            },
+        },
     },
     reference="ASSUMED form: no source defines the name (docs/baselines.md)",
 )
@@ -403,6 +490,20 @@ STA = Named(
         PAPER_TUNED: {
             "outer": {"c": 5.32308, "L": 39.0766, "k1": 5.37473, "k2": 9.90921},
             "inner": {"c": 85.4474, "L": 0.100506, "k1": 96.7608, "k2": 2493.87},
+        },
+        REALISTIC: {
+            "outer": {
+                "c": 3.151447624837827,
+                "L": 7.980972003478528,
+                "k1": 2.162665632650597,
+                "k2": 2.5613132315041414,
+            },
+            "inner": {
+                "c": 12.535634654203648,
+                "L": 7.696070496777712,
+                "k1": 44.53303106804746,
+                "k2": 20.250378084552402,
+            },
         },
     },
     reference="Levant's super-twisting algorithm (docs/baselines.md)",
@@ -433,6 +534,20 @@ PID = Named(
             "outer": {"c": 2.74835, "L": 32.2801, "kp": 4.868, "ki": 31.9957},
             "inner": {"c": 66.3253, "L": 8.85633, "kp": 22.4577, "ki": 0.226412},
         },
+        REALISTIC: {
+            "outer": {
+                "c": 1.6612367183418828,
+                "L": 18.394641644783302,
+                "kp": 6.3621082548386285,
+                "ki": 0.01669388733197832,
+            },
+            "inner": {
+                "c": 72.14422851371835,
+                "L": 0.1031300121914282,
+                "kp": 18.577863208818286,
+                "ki": 249.25505338354188,
+            },
+        },
     },
     reference="the cascaded PID of flight stacks (docs/baselines.md)",
 )
@@ -451,6 +566,18 @@ SE3 = Named(
         PAPER_TUNED: {
             "outer": {"c": 5.88972, "L": 252.447, "k": 22.536},
             "inner": {"c": 54.1454, "L": 31.3998, "k": 1538.22},
+        },
+        REALISTIC: {
+            "outer": {
+                "c": 7.588301929899488,
+                "L": 32.61136619596615,
+                "k": 10.15359801346703,
+            },
+            "inner": {
+                "c": 53.07948266050844,
+                "L": 12.137036842993172,
+                "k": 569.8148128962694,
+            },
         },
     },
     attitude="geometric",
