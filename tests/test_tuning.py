@@ -239,11 +239,18 @@ def test_the_presets_defaults_are_the_published_robust_gains(name):
     """The preset ``name`` flies the gains of examples/robust-tuned/<name>.toml (its record's robust gain set;
     ``ppstsmc-lag``'s: examples/realistic-tuned/): the TOML's run without its gain tables is the same run, to
     the bit; ``<name>-papertuned`` flies others (``ppstsmc-lag`` has no paper-tuned set: ``ppstsmc-papertuned``)."""
-    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / DEFAULTS_FROM[name] / f"{name}.toml")
-    untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
     other = f"{name}-papertuned" if f"{name}-papertuned" in PRESETS else "ppstsmc-papertuned"
+    _published_gains_are(DEFAULTS_FROM[name], name, name, other)
+
+
+def _published_gains_are(folder: str, name: str, preset: str, other: str):
+    """examples/<folder>/<name>.toml flown as it is and by ``preset`` without its gain tables: the same run,
+    to the bit; by ``other`` without them: another."""
+    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / folder / f"{name}.toml")
+    assert data["controller"]["name"] == name
+    untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
     runs = []
-    for controller in (data["controller"], untabled, {**untabled, "name": other}):
+    for controller in (data["controller"], {**untabled, "name": preset}, {**untabled, "name": other}):
         config = cfg.Config.model_validate({**data, "controller": controller})
         settings = config.simulation.settings()
         run = simulate(build_spec(config), settings, record=False)
@@ -257,17 +264,7 @@ def test_the_realistic_gain_sets_are_the_published_realistic_lag_tuning(name):
     """``<name>-realistic`` flies the gains of examples/realistic-lag-tuned/<name>.toml (the tuning on
     examples/realistic-lag-tune.toml): the TOML's run without its gain tables, flown by that preset, is the
     same run, to the bit, and the default preset's is another."""
-    data = cfg.read(Path(__file__).resolve().parents[1] / "examples" / "realistic-lag-tuned" / f"{name}.toml")
-    assert data["controller"]["name"] == name
-    untabled = {k: v for k, v in data["controller"].items() if k not in ("outer", "inner")}
-    runs = []
-    for controller in (data["controller"], {**untabled, "name": f"{name}-realistic"}, untabled):
-        config = cfg.Config.model_validate({**data, "controller": controller})
-        settings = config.simulation.settings()
-        run = simulate(build_spec(config), settings, record=False)
-        runs.append(run_metrics(run.metrics[0], int(run.status[0]), settings.dt))
-    assert runs[1] == runs[0]
-    assert runs[2]["mean_abs_error"] != runs[0]["mean_abs_error"]
+    _published_gains_are("realistic-lag-tuned", name, f"{name}-realistic", name)
 
 
 def test_the_example_training_files_draw_the_rotors_and_the_reference():
