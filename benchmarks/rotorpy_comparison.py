@@ -27,6 +27,7 @@ import numpy as np
 
 from quadtrack.adapters import rotorpy as adapter
 from quadtrack.control.controllers import CONTROLLERS as NAMED
+from quadtrack.control.presets import PRESETS
 from quadtrack.core.layout import CHANNELS, DG_E, DG_RHO, ST_FUNNEL_EXIT, ST_OK
 
 SIM_RATE = 1000
@@ -35,7 +36,10 @@ FIGURE_EIGHT = {"A": 1.0, "B": 0.5, "a": 0.8, "b": 1.6, "height": 0.5}
 """RotorPy's TwoDLissajous parameters of the figure-eight."""
 ROTORPY_SE3 = "SE3Control"
 """The name of RotorPy's own geometric controller in the table."""
-CONTROLLERS = (*NAMED, ROTORPY_SE3)
+CONTROLLERS = (*PRESETS, ROTORPY_SE3)
+"""What the table can fly: every preset, and RotorPy's SE3Control."""
+DEFAULT = (*(n for n, r in NAMED.items() if r.compared), ROTORPY_SE3)
+"""The table's rows by default: every compared controller with its default gains, and SE3Control."""
 
 
 @dataclass
@@ -180,7 +184,7 @@ PLANTS = {"RotorPy": fly_rotorpy, "quadtrack": fly_quadtrack}
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=20.0)
-    p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
+    p.add_argument("--controllers", nargs="+", default=list(DEFAULT), choices=CONTROLLERS, metavar="PRESET")
     p.add_argument("--plants", nargs="+", default=list(PLANTS), choices=PLANTS)
     args = p.parse_args()
     print(f"figure-eight, {args.duration:g} s, {SIM_RATE} Hz; RMS position error (mm)")
