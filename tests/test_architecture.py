@@ -67,3 +67,15 @@ def test_a_plant_is_one_module_and_one_record(monkeypatch):
     sections = {**plant_config.PLANT_SECTIONS, "weak_rotor": scope["WeakRotorPlantConfig"]}
     chosen = choose(sections, "paper", {"kind": "weak_rotor", "rotor_max": 15.0})
     assert chosen.kind == "weak_rotor" and chosen.array()[[P_FMIN, P_FMAX, P_KYAW]].tolist() == [0.0, 15.0, 0.2]
+
+
+def test_the_kernels_cache_key_reads_every_layer_with_compiled_code():
+    """docs/architecture.md: an edited piece recompiles the kernel. The key's digest reads the pieces of
+    every layer (a digest of core/ alone let a cached kernel fly a stale cascade), and no module without
+    compiled code."""
+    from quadtrack.core.jit import compiled_sources
+
+    names = set(compiled_sources())
+    pieces = {"control/cascade.py", "control/indi.py", "model/rigid_body.py", "scenario/references.py"}
+    assert pieces | {"core/layout.py", "core/piece.py", "simulation/kernel.py"} <= names
+    assert "config/schema.py" not in names and "api.py" not in names

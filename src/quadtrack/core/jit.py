@@ -49,18 +49,26 @@ def alive(value, *arrays):
     return value
 
 
-def core_digest() -> str:
-    """SHA-256 of the sources compiled into the kernel: every module of the package with compiled
-    functions, the layout, and piece.py, which writes the dispatch functions. numba keys its cache by the
-    cached function's own file, and the pieces are compiled into the kernel, so an edit to a piece must
-    reach the key too: it does through the kernel's closure (numba hashes a cached function's closure into
-    its key)."""
-    package = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
+def compiled_sources() -> dict:
+    """The sources compiled into the kernel, path relative to the package -> bytes: every module of the
+    package (all its layers, not only core/) with compiled functions, the layout, and piece.py, which
+    writes the dispatch functions."""
+    package = Path(__file__).resolve().parents[1]
+    sources = {}
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
         if path.name in ("jit.py", "layout.py", "piece.py") or any(
             d in text for d in (b"@jit", b"@parallel_jit", b"@cached_jit")
         ):
-            digest.update(path.relative_to(package).as_posix().encode() + b"\0" + text)
+            sources[path.relative_to(package).as_posix()] = text
+    return sources
+
+
+def core_digest() -> str:
+    """SHA-256 of ``compiled_sources``. numba keys its cache by the cached function's own file, and the
+    pieces are compiled into the kernel, so an edit to a piece must reach the key too: it does through the
+    kernel's closure (numba hashes a cached function's closure into its key)."""
+    digest = hashlib.sha256()
+    for name, text in compiled_sources().items():
+        digest.update(name.encode() + b"\0" + text)
     return digest.hexdigest()
