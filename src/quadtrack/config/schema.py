@@ -13,8 +13,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, create_model, field_validator, model_validator
 
-from ..control.cascade_slots import C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, N_CTRL
-from ..control.design import Design, Funnel, FunnelOptions, Loop, Surface
+from ..control.cascade_slots import C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, N_CTRL, N_INDI_DELAY
+from ..control.design import Design, Funnel, FunnelOptions, Indi, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.modules import CASCADE
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
@@ -158,6 +158,21 @@ class FunnelOptionsConfig(_Section):
         return self
 
 
+class IndiConfig(_Section):
+    """The incremental (INDI) inner loop of the attitude loop (docs/lag-aware.md): off unless the preset
+    or ``cutoff`` switches it on; a loop with it flies no observer (``observer_gain = 0``)."""
+
+    cutoff: Real = Field(
+        0.0,
+        ge=0,
+        description="cutoff wn of the second-order Butterworth low-pass on the rates and torques (rad/s); 0: off",
+    )
+    tau_m: Real = Field(0.0, ge=0, description="the believed first-order rotor lag of the actuator model (s)")
+    delay: Count = Field(
+        0, ge=0, le=N_INDI_DELAY, description="the believed delay of the actuator model (control periods)"
+    )
+
+
 LAW_RANGES = {law.name: {p.name: Field(**p.bounds) for p in law.parameters} for law in LAWS.pieces}
 """Admissible range of every reaching-law parameter, from the laws' registry records (``reaching.LAWS``)."""
 LAW_PARAMS = {law.name: parameters_model(law) for law in LAWS.pieces}
@@ -181,12 +196,24 @@ class LoopConfig(_Section):
         description="the reaching law's integral holds while it would push the command further beyond "
         "what the rotors, the tilt bound or the u_z floor let through (conditional integration)",
     )
+    indi: IndiConfig = Field(default_factory=IndiConfig)
 
     @model_validator(mode="after")
     def _law_params(self):
         params = LAW_PARAMS[self.law]  # one per law: tests/test_config_errors.py checks LAW_RANGES
         with _located(("law_params",), params):
             params.model_validate(self.law_params)
+        return self
+
+    @model_validator(mode="after")
+    def _one_estimate(self):
+        if self.indi.cutoff > 0 and self.observer_gain != 0:
+            raise FieldError(
+                ("observer_gain",),
+                "must be 0 with indi (INDI estimates the disturbance itself: one, not both, per loop)",
+                self.observer_gain,
+                "0 while indi.cutoff > 0",
+            )
         return self
 
 
@@ -296,6 +323,7 @@ def _loop(base: Loop, override: dict, channels, where: str) -> Loop:
         observer_gain=merged.observer_gain,
         funnel_options=FunnelOptions(**merged.funnel_options.model_dump()),
         antiwindup=merged.antiwindup,
+        indi=Indi(**merged.indi.model_dump()),
     )
 
 

@@ -5,9 +5,10 @@ One step at time t, from the measurement (layout MS_*) and the reference (4 x 3:
 columns value, rate, acceleration):
 
   outer loop (x, y, z) -> virtual inputs -> phi_d, theta_d, U1 (``model.attitude.extract``)
-  -> command filter -> inner loop (phi, theta, psi) -> U2..U4 -> rotor thrust commands (the belief's
-  allocation, clipped to its belief's rotor thrust range) -> the U those thrusts give
-  -> observers, reaching-law states and command filter stepped by Euler to t + dt.
+  -> command filter -> inner loop (phi, theta, psi; with INDI, its filters stepped first: control/indi.py)
+  -> U2..U4 -> rotor thrust commands (the belief's allocation, clipped to its belief's rotor thrust range)
+  -> the U those thrusts give -> INDI's actuator models, observers, reaching-law states and command
+  filter stepped to t + dt.
 
 Every piece of the loops is chosen by a code of its parameter row ``params`` (layout CP_*, ``pack``): the
 error transform and reaching law of each loop and the inner loop's attitude errors; the numbers are its
@@ -35,6 +36,7 @@ from ..core.layout import (
     DG_SATURATED,
     DG_U,
     MS_EULER,
+    MS_OMEGA,
     MS_R,
     MS_VEL,
     N_PLANT,
@@ -50,7 +52,7 @@ from ..core.layout import (
 from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
 from ..model.attitude import extract, virtual_inputs
 from ..model.dynamics import drift, input_gain, rigid_body
-from . import command_filter, observer
+from . import command_filter, indi, observer
 from .cascade_slots import (
     C_FILTER_WN,
     C_TILT_MAX,
@@ -58,6 +60,7 @@ from .cascade_slots import (
     CS_CHI,
     CS_DU,
     CS_FILTER,
+    CS_INDI,
     CS_OPENED,
     CS_T0,
     CS_TWIDE,
@@ -67,6 +70,9 @@ from .cascade_slots import (
     G_DMINUS,
     G_DPLUS,
     G_HOLD,
+    G_INDI_DELAY,
+    G_INDI_TAU,
+    G_INDI_WN,
     G_KAPPA,
     G_KCHI,
     G_LOBS,
@@ -80,12 +86,20 @@ from .cascade_slots import (
     K_CTRL,
     K_DT,
     K_GIN,
+    K_INDI,
     K_MODEL,
     K_TAN_TILT,
     N_CSTATE,
     N_CTRL,
     N_GAIN,
+    N_INDI_DELAY,
     N_KCFG,
+    N_KINDI,
+    N_SINDI,
+    SI_ACT,
+    SI_LINE,
+    SI_RATE,
+    SI_TORQUE,
 )
 from .channel import control
 from .funnel import TR_FUNNEL, bound_ratio, opening_width, performance_from_decay, widened
@@ -148,6 +162,13 @@ def setup(params, model, dt, cfg):
         cfg[K_GIN + c] = input_gain(model, c)
     cfg[K_DT] = dt
     cfg[K_TAN_TILT] = math.tan(params[CP_CTRL + C_TILT_MAX])
+    gains = gain_rows(params)
+    for j in range(3):
+        k, wn = K_INDI + N_KINDI * j, gains[3 + j, G_INDI_WN]
+        coefficients = indi.filter_coefficients(wn, dt) if wn > 0.0 else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        for i in range(6):
+            cfg[k + i] = coefficients[i]
+        cfg[k + 6] = indi.lag_decay(gains[3 + j, G_INDI_TAU], dt)
 
 
 @jit
@@ -160,8 +181,9 @@ def _belief(cfg):
 @jit
 def reset(params, cfg, state, meas, t0):
     """The state at time t0 for a vehicle measured ``meas``: integrals at 0, the command filter on the
-    measured roll and pitch at rest, and every observer at rest, z(0) = -L x2(0) so that d_hat(0) = 0
-    (controller-math section 7)."""
+    measured roll and pitch at rest, every observer at rest, z(0) = -L x2(0) so that d_hat(0) = 0
+    (controller-math section 7), and the INDI loops' rate filters on the measured body rates at rest,
+    their actuator models at zero torque."""
     gains = gain_rows(params)
     state[:] = 0.0
     for c in range(6):
@@ -169,6 +191,8 @@ def reset(params, cfg, state, meas, t0):
     state[CS_FILTER] = meas[MS_EULER]
     state[CS_FILTER + 2] = meas[MS_EULER + 1]
     state[CS_T0] = t0
+    for j in range(3):
+        state[CS_INDI + N_SINDI * j + SI_RATE] = meas[MS_OMEGA + j]
 
 
 @jit
@@ -300,9 +324,14 @@ def _saturation_step(c, delta, gains, state, dt):
 @jit
 def _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, fun, fm, diag):
     """Channel c's input for the error e, its rate ed and the reference acceleration xdd under the loop's
-    transform and law (``channel.control``), with the observer's estimate; its s and d_hat into ``diag``
-    and its reaching-law state stepped by Euler. Returns ``(u, ok)``."""
-    d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
+    transform and law (``channel.control``), with the observer's estimate, or INDI's on an attitude
+    channel with INDI on (``indi.estimate``; its observer's is then not used); its s and d_hat into
+    ``diag`` and its reaching-law state stepped by Euler. Returns ``(u, ok)``."""
+    if c >= 3 and gains[c, G_INDI_WN] > 0.0:
+        b = CS_INDI + N_SINDI * (c - 3)
+        d_hat = indi.estimate(state[b + SI_RATE + 1], fm[c], cfg[K_GIN + c], state[b + SI_TORQUE])
+    else:
+        d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
     u, s, z_rate, ok = control(
         transform,
         law,
@@ -418,6 +447,29 @@ def _inner(law, tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, f
 
 
 @jit
+def _indi_measure(cfg, gains, state, meas):
+    """The INDI loops' low-pass filters stepped to this step: the measured body rates and the actuator
+    models' torques (``indi.filter_step``)."""
+    for j in range(3):
+        if gains[3 + j, G_INDI_WN] > 0.0:
+            b, k = CS_INDI + N_SINDI * j, K_INDI + N_KINDI * j
+            indi.filter_step(state, b + SI_RATE, meas[MS_OMEGA + j], cfg, k)
+            indi.filter_step(state, b + SI_TORQUE, state[b + SI_ACT], cfg, k)
+    return alive(None, cfg, gains, state, meas)
+
+
+@jit
+def _indi_actuate(cfg, gains, state, u_seen):
+    """The INDI loops' actuator models stepped over the coming period with the torques ``u_seen`` the
+    belief's rotor limits let through (``indi.actuator_step``)."""
+    for j in range(3):
+        if gains[3 + j, G_INDI_WN] > 0.0:
+            b, n = CS_INDI + N_SINDI * j, min(int(gains[3 + j, G_INDI_DELAY]), N_INDI_DELAY)
+            indi.actuator_step(state, b + SI_ACT, b + SI_LINE, n, cfg[K_INDI + N_KINDI * j + 6], u_seen[1 + j])
+    return alive(None, cfg, gains, state, u_seen)
+
+
+@jit
 def _report(diag, fun, e_seen, att, u, limited):
     """The step's diagnostics: funnels, errors, attitude reference, inputs and the thrust extraction's limit."""
     for c in range(6):
@@ -494,6 +546,7 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, psi_d, meas)
     _attitude_reference(cfg, state, r, phi_cmd, theta_cmd, att)
     attitude_errors(att_code, meas, att, att_work, att_err)
+    _indi_measure(cfg, gains, state, meas)
     ok_inner = _inner(
         inner_law, inner_tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, fun, bnd, fm, diag, e_seen, u
     )
@@ -503,6 +556,7 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     clipped = _rotors(cfg, u, f_cmd, f_wanted, u_seen)
     diag[DG_SATURATED] = 1.0 if clipped else 0.0
     _widen(cfg, gains, state, v, u, u_seen, phi_cmd, theta_cmd, psi_d, limited, clipped)
+    _indi_actuate(cfg, gains, state, u_seen)
     _observe(cfg, gains, state, meas, fm, u_seen)
     wn, dt = cfg[K_CTRL + C_FILTER_WN], cfg[K_DT]
     state[CS_FILTER], state[CS_FILTER + 1] = command_filter.step(

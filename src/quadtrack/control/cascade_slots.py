@@ -19,7 +19,12 @@ G_REOPEN = G_RECOVER + 1  # share |e| / bound of a funnel re-opened from the err
 G_WDECAY = G_REOPEN + 1  # decay rate of the width added at the start or at a recovery (1/s)
 G_HOLD = G_WDECAY + 1  # 1: the law's integral holds while it would push further into saturation (anti-windup)
 G_CLIP = G_HOLD + 1  # share of delta at which the funnel transform's alpha = e / rho is clipped (0: no clip)
-N_GAIN = G_CLIP + 1
+# the incremental (INDI) inner loop (control/indi.py), the attitude channels only; a cutoff of 0 switches it off
+G_INDI_WN = G_CLIP + 1  # cutoff (natural frequency) of its second-order Butterworth low-pass (rad/s)
+G_INDI_TAU = G_INDI_WN + 1  # the believed rotor lag tau_m of its actuator model (s)
+G_INDI_DELAY = G_INDI_TAU + 1  # the believed delay of its actuator model (control periods, at most N_INDI_DELAY)
+N_GAIN = G_INDI_DELAY + 1
+N_INDI_DELAY = 10  # the longest delay (control periods) the actuator model's delay line holds
 
 # --- loop-level controller settings ----------------------------------------------------------
 C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
@@ -34,7 +39,9 @@ K_BODY = K_MODEL + N_PLANT  # the belief's dynamics.rigid_body constants (8)
 K_GIN = K_BODY + 8  # input gains 1/m, 1/I of the six channels
 K_DT = K_GIN + 6  # control period (s): the controller's states are stepped by Euler over it
 K_TAN_TILT = K_DT + 1  # tan of the commanded tilt's bound C_TILT_MAX
-N_KCFG = K_TAN_TILT + 1
+K_INDI = K_TAN_TILT + 1  # per attitude channel, the INDI filter's step (a00, a01, a10, a11, b0, b1), the lag's decay
+N_KINDI = 7
+N_KCFG = K_INDI + 3 * N_KINDI
 
 # --- the cascade controller's state: everything it carries from one step to the next -------------
 CS_ZLAW = 0  # reaching-law states of the six channels (super-twisting integral, PI integrator)
@@ -46,4 +53,9 @@ CS_TWIDE = CS_WIDE + N_CHANNEL  # time (on the funnels' clock t - t0) at which e
 CS_CHI = CS_TWIDE + N_CHANNEL  # saturation-aware widening: chi1 of the six channels, then chi2
 CS_DU = CS_CHI + 2 * N_CHANNEL  # the last step's G (u_realised - u_commanded) of the six channels
 CS_OPENED = CS_DU + N_CHANNEL  # 1 once the first step has opened the funnels, else 0
-N_CSTATE = CS_OPENED + 1
+# per attitude channel, the INDI loop's state (control/indi.py): the low-pass of the body rate (value, rate),
+# the low-pass of the actuator model's torque (value, rate), the model's torque, its delay line (newest first)
+CS_INDI = CS_OPENED + 1
+SI_RATE, SI_TORQUE, SI_ACT, SI_LINE = 0, 2, 4, 5
+N_SINDI = SI_LINE + N_INDI_DELAY
+N_CSTATE = CS_INDI + 3 * N_SINDI

@@ -21,8 +21,12 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
   kappa_max tuned per loop), for vehicles with lagging rotors (docs/lag-aware.md). Its default gains are its
   tuning on the realistic vehicle, ``quadtrack tune ppstsmc-lag --scenarios examples/realistic-tune.toml
   --runs 32 --evaluations 240 --population 12 --seed 0`` from its ``start`` (examples/realistic-tuned/).
+- ``ppstsmc-lag-indi`` and ``se3-indi``: ``ppstsmc-lag`` and ``se3`` with the incremental (INDI) inner loop
+  in the place of the attitude loop's observer (control/indi.py; its cutoff tuned, its actuator model
+  ``INDI_ACTUATOR``), the second as in Tal and Karaman (IEEE TCST 2021). Their defaults and how they were
+  found: docs/lag-aware.md, "The INDI inner loop".
 
-Every controller runs the observer with its own tuned gain L (``c`` is the slope of the surface, c3 of
+Every controller runs the observer with its own tuned gain L (but the INDI ones' attitude loops) (``c`` is the slope of the surface, c3 of
 the terminal one; ``L`` the observer gain).
 
 Gain sets (docs/tuning.md): every record has the two sets of ``GAIN_SETS``, each from one procedure with
@@ -40,12 +44,12 @@ more entry of ``GAIN_SETS`` and of the records' ``gain_sets``.
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 from . import lqr
-from .design import FunnelOptions, Loop, Surface
-from .ranges import KAPPA_MAX, REACHING, STA1, STA2, Range, space
+from .design import FunnelOptions, Indi, Loop, Surface
+from .ranges import INDI_CUTOFF, KAPPA_MAX, REACHING, STA1, STA2, Range, space
 
 ROBUST = "robust"
 """The gain set of the presets' defaults."""
@@ -176,6 +180,24 @@ def _pid_loop(g, funnels):
 
 def _se3_loop(g, funnels):
     return Loop("raw", "pd", {"k": g["k"]}, Surface(c3=g["c"]), funnels, g["L"])
+
+
+INDI_ACTUATOR = {"tau_m": 0.015, "delay": 0}
+"""The actuator model of the INDI presets: the realistic paper vehicle's nominal rotor lag (model/vehicles.py)
+and no delay beyond the control period (its sensors have none); a belief, not read from the plant."""
+
+
+def _indi_loop(loop, g, funnels):
+    """The attitude loop ``loop`` builds from the gains ``g``, with INDI of cutoff ``g["cutoff"]`` on the
+    actuator model ``INDI_ACTUATOR`` in the place of its observer (L = 0)."""
+    return replace(loop({**g, "L": 0.0}, funnels), indi=Indi(g["cutoff"], **INDI_ACTUATOR))
+
+
+def _indi_space(sp: dict) -> dict:
+    """The search space ``sp`` of a controller with its attitude loop's observer gain L replaced by the
+    INDI cutoff."""
+    inner = {g: r for g, r in sp["inner"].items() if g != "L"}
+    return {"outer": sp["outer"], "inner": {"c": inner.pop("c"), "cutoff": INDI_CUTOFF, **inner}}
 
 
 # --- the own gains of each search space, per loop (c and L are every controller's: ranges.space) ----
@@ -347,6 +369,33 @@ PPSTSMC_LAG = Named(
     ablations=("cap", "observer"),
     reference="the paper's method with a bounded gain (docs/lag-aware.md)",
     start=_PPSTSMC_LAG_START,
+)
+PPSTSMC_LAG_INDI = Named(
+    "ppstsmc-lag-indi",
+    "Proposed, lag-aware, INDI",
+    "#EE3377",
+    "prescribed-performance funnel, terminal surface, super-twisting with the exponential gain capped, "
+    "INDI attitude loop, position observer",
+    _ppstsmc_lag_loop,
+    _indi_space(PPSTSMC_LAG.space),
+    {
+        ROBUST: {
+            "outer": dict(PPSTSMC_LAG.gain_sets[ROBUST]["outer"]),
+            "inner": {
+                "c": 31.193407622147003,
+                "cutoff": 50.0,
+                "kp1": 17.31977268234543,
+                "kp2": 118.01404777194394,
+                "c1": 1.998259329509103,
+                "c4": 10.666891822154652,
+                "a": 1.621005837579772,
+                "kappa_max": 4.233376182238982,
+            },
+        }
+    },
+    reference="the paper's method with a bounded gain and an INDI inner loop (Smeur, Chu and de Croon, JGCD 2016; "
+    "docs/lag-aware.md)",
+    inner_loop=partial(_indi_loop, _ppstsmc_lag_loop),
 )
 EERL = Named(
     "eerl",
@@ -583,6 +632,23 @@ SE3 = Named(
     attitude="geometric",
     reference="Lee, Leok, McClamroch, IEEE CDC 2010 (docs/baselines.md)",
 )
+SE3_INDI = Named(
+    "se3-indi",
+    "SE(3)+INDI",
+    "#33BBEE",
+    "geometric SE(3) tracking: PD + SO(3) law on an INDI attitude loop (Tal and Karaman 2021), position observer",
+    _se3_loop,
+    _indi_space(SE3.space),
+    {
+        ROBUST: {
+            "outer": {"c": 8.155683431119021, "L": 53.503621912858065, "k": 25.197554523620397},
+            "inner": {"c": 80.80785863291011, "cutoff": 50.0, "k": 1357.122264241765},
+        },
+    },
+    attitude="geometric",
+    reference="Lee, Leok, McClamroch, IEEE CDC 2010, with INDI as in Tal and Karaman, IEEE TCST 29(3), 2021",
+    inner_loop=partial(_indi_loop, _se3_loop),
+)
 
 LQR = Named(
     "lqr",
@@ -625,7 +691,7 @@ def table(*records: Named) -> dict:
     return dict(zip(names, records))
 
 
-CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3, PPSTSMC_LAG, LQR)
+CONTROLLERS = table(PPSTSMC, EERL, IFPPRL, STA, PID, SE3, PPSTSMC_LAG, PPSTSMC_LAG_INDI, SE3_INDI, LQR)
 """Base controller name -> its record."""
 
 

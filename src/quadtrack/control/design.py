@@ -22,6 +22,9 @@ from .cascade_slots import (
     G_DMINUS,
     G_DPLUS,
     G_HOLD,
+    G_INDI_DELAY,
+    G_INDI_TAU,
+    G_INDI_WN,
     G_KAPPA,
     G_KCHI,
     G_LOBS,
@@ -33,6 +36,7 @@ from .cascade_slots import (
     G_START,
     G_WDECAY,
     N_GAIN,
+    N_INDI_DELAY,
 )
 from .funnel import TRANSFORM_NAMES
 from .geometric import ATTITUDE_NAMES
@@ -101,6 +105,29 @@ class Surface:
 
 
 @dataclass(frozen=True)
+class Indi:
+    """The incremental (INDI) inner loop of an attitude loop (control/indi.py): the cutoff wn (rad/s) of
+    its second-order Butterworth low-pass on the body rates and on its actuator model, and that model, the
+    controller's belief of its rotors: a first-order lag ``tau_m`` (s) after a ``delay`` of whole control
+    periods. ``cutoff = 0`` (the default) switches it off."""
+
+    cutoff: float = 0.0
+    tau_m: float = 0.0
+    delay: int = 0
+
+    def __post_init__(self):
+        if not (self.cutoff >= 0.0 and self.tau_m >= 0.0):
+            raise ValueError(f"indi cutoff and tau_m must be >= 0, got {self.cutoff} and {self.tau_m}")
+        if self.delay != int(self.delay) or not 0 <= self.delay <= N_INDI_DELAY:
+            raise ValueError(f"indi delay must be a whole number of periods in [0, {N_INDI_DELAY}], got {self.delay}")
+
+    @property
+    def on(self) -> bool:
+        """Whether the loop flies INDI."""
+        return self.cutoff > 0.0
+
+
+@dataclass(frozen=True)
 class Loop:
     """One loop (outer: x, y, z; inner: phi, theta, psi) of a design."""
 
@@ -112,7 +139,15 @@ class Loop:
     observer_gain: float = 0.0  # L; 0 switches the observer off
     funnel_options: FunnelOptions = FunnelOptions()  # the kernel uses them with the funnel transform only
     antiwindup: bool = False  # the law's integral holds while it would push further into saturation
+    indi: Indi = Indi()  # the incremental inner loop, in the place of the observer (attitude loop only)
     MODULE: ClassVar[str] = "cascade"  # the compiled controller that flies it (modules.CONTROLLERS)
+
+    def __post_init__(self):
+        if self.indi.on and self.observer_gain != 0.0:
+            raise ValueError(
+                "observer_gain must be 0 in a loop with indi: INDI estimates the disturbance itself, "
+                "so a loop flies one of them, not both"
+            )
 
     def gains(self) -> dict:
         """The tuned values by their configuration names (``[controller.outer]``, ``[controller.inner]``)."""
@@ -149,6 +184,7 @@ class Loop:
             rows[c, G_LOBS] = self.observer_gain
             rows[c, G_HOLD] = 1.0 if self.antiwindup else 0.0
             rows[c, G_CLIP] = self.funnel_options.clip
+            rows[c, [G_INDI_WN, G_INDI_TAU, G_INDI_DELAY]] = self.indi.cutoff, self.indi.tau_m, self.indi.delay
             rows[c, [G_START, G_KCHI, G_RECOVER, G_REOPEN, G_WDECAY]] = self.funnel_options.slots(fn.kappa)
         return rows
 
@@ -171,6 +207,8 @@ class Design:
             raise ValueError(f"attitude must be one of {', '.join(ATTITUDE_NAMES)}, not {self.attitude!r}")
         if self.outer.MODULE != self.inner.MODULE:
             raise ValueError(f"the outer loop is {self.outer.MODULE}'s and the inner loop {self.inner.MODULE}'s")
+        if getattr(self.outer, "indi", Indi()).on:
+            raise ValueError("indi is a piece of the attitude (inner) loop; the outer loop has none")
         if self.attitude == "geometric" and self.inner.transform != "raw":
             raise ValueError(
                 "geometric attitude errors need the raw transform in the inner loop "

@@ -45,6 +45,8 @@ STA2 = {"outer": Range(0.1, 500.0), "inner": Range(1.0, 1.0e4)}
 """Super-twisting k2 (kp2 with k = 1), per loop."""
 KAPPA_MAX = Range(1.0, 20.0)
 """Cap kappa_max of a bounded exponential gain (1: constant gain), both loops."""
+INDI_CUTOFF = Range(5.0, 300.0)
+"""Cutoff (rad/s) of the INDI inner loop's low-pass on the body rates and torques (design.Indi)."""
 REACHING = {"outer": Range(0.01, 50.0), "inner": Range(0.05, 500.0)}
 """The gains of the EERL and IFPRRL reaching laws, per loop."""
 LOOPS = ("outer", "inner")
