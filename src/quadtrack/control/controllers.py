@@ -26,8 +26,8 @@ Every controller is an assembly (design.py) on the same cascade, plant, metrics 
   ``INDI_ACTUATOR``), the second as in Tal and Karaman (IEEE TCST 2021). Their defaults and how they were
   found: docs/lag-aware.md, "The INDI inner loop".
 
-Every controller runs the observer with its own tuned gain L (but the INDI ones' attitude loops) (``c`` is the slope of the surface, c3 of
-the terminal one; ``L`` the observer gain).
+Every controller runs the observer with its own tuned gain L, but in the attitude loops of the INDI ones
+(``c`` is the slope of the surface, c3 of the terminal one; ``L`` the observer gain).
 
 Gain sets (docs/tuning.md): every record has the two sets of ``GAIN_SETS``, each from one procedure with
 one budget for all six (presets.ROTOR_BUDGET, presets.TILT_BUDGET). The defaults (``ROBUST``) come from
