@@ -181,6 +181,6 @@ def test_one_record_added_to_the_table_is_a_named_controller():
     }
     assert got["space"] == {"outer": ["c", "L", "k"], "inner": ["c", "L", "k"]} and got["dimension"] == 6
     assert got["start"] == C.SE3.gain_sets[C.ROBUST]  # no paper-tuned set: the search starts at its defaults
-    assert got["bases"] == ["eerl", "ifpprl", "ppstsmc", "pd", "pid", "ppstsmc-lag", "se3", "sta"]
-    assert got["reproduced"] == ["pd", "pd-observer"] and got["last"] == ["se3-observer", "sta-observer"]
+    assert got["bases"] == ["eerl", "ifpprl", "ppstsmc", "pd", "pid", "ppstsmc-lag", "ppstsmc-lag-indi", "se3"]
+    assert got["reproduced"] == ["pd", "pd-observer"] and got["last"] == ["se3-indi-observer", "sta-observer"]
     assert got["status"] == "ok"

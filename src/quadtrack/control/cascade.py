@@ -327,11 +327,11 @@ def _channel(c, transform, law, e, ed, xdd, gains, cfg, state, meas, fun, fm, di
     transform and law (``channel.control``), with the observer's estimate, or INDI's on an attitude
     channel with INDI on (``indi.estimate``; its observer's is then not used); its s and d_hat into
     ``diag`` and its reaching-law state stepped by Euler. Returns ``(u, ok)``."""
-    if c >= 3 and gains[c, G_INDI_WN] > 0.0:
-        b = CS_INDI + N_SINDI * (c - 3)
-        d_hat = indi.estimate(state[b + SI_RATE + 1], fm[c], cfg[K_GIN + c], state[b + SI_TORQUE])
-    else:
-        d_hat = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
+    on = gains[c, G_INDI_WN] > 0.0 and c >= 3
+    b = CS_INDI + N_SINDI * max(c - 3, 0)  # both estimates evaluated: a branch would count references
+    by_indi = indi.estimate(state[b + SI_RATE + 1], fm[c], cfg[K_GIN + c], state[b + SI_TORQUE])
+    by_observer = observer.estimate(state[CS_ZOBS + c], meas[MS_VEL + c], gains[c, G_LOBS])
+    d_hat = by_indi if on else by_observer
     u, s, z_rate, ok = control(
         transform,
         law,
@@ -447,25 +447,24 @@ def _inner(law, tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, f
 
 
 @jit
-def _indi_measure(cfg, gains, state, meas):
+def _indi_measure(cfg, state, meas):
     """The INDI loops' low-pass filters stepped to this step: the measured body rates and the actuator
-    models' torques (``indi.filter_step``)."""
+    models' torques (``indi.filter_step``). A channel without INDI has zero coefficients (``setup``) and
+    its filters stay at zero; they run anyway, as a branch would bring reference counting into the step."""
     for j in range(3):
-        if gains[3 + j, G_INDI_WN] > 0.0:
-            b, k = CS_INDI + N_SINDI * j, K_INDI + N_KINDI * j
-            indi.filter_step(state, b + SI_RATE, meas[MS_OMEGA + j], cfg, k)
-            indi.filter_step(state, b + SI_TORQUE, state[b + SI_ACT], cfg, k)
-    return alive(None, cfg, gains, state, meas)
+        b, k = CS_INDI + N_SINDI * j, K_INDI + N_KINDI * j
+        indi.filter_step(state, b + SI_RATE, meas[MS_OMEGA + j], cfg, k)
+        indi.filter_step(state, b + SI_TORQUE, state[b + SI_ACT], cfg, k)
+    return alive(None, cfg, state, meas)
 
 
 @jit
 def _indi_actuate(cfg, gains, state, u_seen):
     """The INDI loops' actuator models stepped over the coming period with the torques ``u_seen`` the
-    belief's rotor limits let through (``indi.actuator_step``)."""
+    belief's rotor limits let through (``indi.actuator_step``; run, unread, on a channel without INDI)."""
     for j in range(3):
-        if gains[3 + j, G_INDI_WN] > 0.0:
-            b, n = CS_INDI + N_SINDI * j, min(int(gains[3 + j, G_INDI_DELAY]), N_INDI_DELAY)
-            indi.actuator_step(state, b + SI_ACT, b + SI_LINE, n, cfg[K_INDI + N_KINDI * j + 6], u_seen[1 + j])
+        b, n = CS_INDI + N_SINDI * j, min(int(gains[3 + j, G_INDI_DELAY]), N_INDI_DELAY)
+        indi.actuator_step(state, b + SI_ACT, b + SI_LINE, n, cfg[K_INDI + N_KINDI * j + 6], u_seen[1 + j])
     return alive(None, cfg, gains, state, u_seen)
 
 
@@ -546,7 +545,7 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     u[0] = collective_thrust(att_code, u[0], phi_cmd, theta_cmd, psi_d, meas)
     _attitude_reference(cfg, state, r, phi_cmd, theta_cmd, att)
     attitude_errors(att_code, meas, att, att_work, att_err)
-    _indi_measure(cfg, gains, state, meas)
+    _indi_measure(cfg, state, meas)
     ok_inner = _inner(
         inner_law, inner_tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, fun, bnd, fm, diag, e_seen, u
     )

@@ -58,13 +58,14 @@ def filter_step(state, i, x, cfg, k):
 @jit
 def actuator_step(state, i, line, n, decay, u):
     """The actuator model at ``state[i]`` over one period for the believed torque u: its delay line at
-    ``state[line]`` (newest first) hands on the torque of n periods ago, which the lag follows."""
-    u_line = u
-    if n > 0:
-        u_line = state[line + n - 1]
-        for m in range(n - 1, 0, -1):
-            state[line + m] = state[line + m - 1]
-        state[line] = u
+    ``state[line]`` (newest first) hands on the torque of n periods ago, which the lag follows. Written
+    without a branch on n (the line is shifted for n <= 1 too, unread), as the step is kept free of
+    reference counting (tests/test_refcounts.py)."""
+    held = state[line + max(n - 1, 0)]
+    u_line = held if n > 0 else u
+    for m in range(n - 1, 0, -1):
+        state[line + m] = state[line + m - 1]
+    state[line] = u
     state[i] = decay * state[i] + (1.0 - decay) * u_line
     return alive(None, state)
 
