@@ -3,6 +3,7 @@ actuator model, one step of the loop computed by hand, the disturbance it estima
 one estimate per loop (INDI or the observer), and every preset without it unchanged."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -226,3 +227,15 @@ def test_indi_is_off_in_every_preset_but_the_indi_ones_and_its_model_alone_chang
     assert runs[0].metrics == runs[1].metrics
     for column, values in runs[0].series.items():
         np.testing.assert_array_equal(values, runs[1].series[column], err_msg=column)
+
+
+def test_a_tuned_indi_loop_is_written_with_its_cutoff_and_read_back():
+    """The tuner's overrides of an INDI design carry its INDI settings (the cutoff is a tuned gain), and
+    the configuration made of them builds the same design."""
+    from quadtrack.studies.tuning import overrides
+
+    base = design("se3-indi")
+    tuned = replace(base, inner=replace(base.inner, indi=Indi(123.0, 0.01, 3)))
+    table = overrides(tuned)
+    assert table["inner"]["indi"] == {"cutoff": 123.0, "tau_m": 0.01, "delay": 3} and "indi" not in table["outer"]
+    assert Config(controller={"name": "se3-indi", **table}).controller.design() == tuned

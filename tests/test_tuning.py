@@ -201,13 +201,13 @@ def test_a_scenario_set_refuses_starts_outside_a_funnel_the_law_needs(study_file
     train.check("ppstsmc")  # its funnel opens from the first error
 
 
-LAG_AWARE = "ppstsmc-lag"
-"""The record whose defaults are its tuning on the realistic vehicle (examples/realistic-tuned/), not the
-robust one: it was not tuned on the robust distributions (docs/lag-aware.md)."""
+LAG_AWARE = ("ppstsmc-lag", "ppstsmc-lag-indi", "se3-indi")
+"""The records whose defaults are their tuning on the realistic vehicle (examples/realistic-tuned/), not the
+robust one: they were not tuned on the robust distributions (docs/lag-aware.md)."""
 COMPARED = tuple(n for n, r in CONTROLLERS.items() if r.compared)
 """The controllers tuned by the common procedures (the LQR is not: its record says why)."""
-ROBUST_TUNED = tuple(n for n in COMPARED if n != LAG_AWARE)
-DEFAULTS_FROM = {n: "realistic-tuned" if n == LAG_AWARE else "robust-tuned" for n in CONTROLLERS}
+ROBUST_TUNED = tuple(n for n in COMPARED if n not in LAG_AWARE)
+DEFAULTS_FROM = {n: "realistic-tuned" if n in LAG_AWARE else "robust-tuned" for n in CONTROLLERS}
 
 
 @pytest.mark.parametrize("folder", ["robust-tuned", "robust-tuned-varied"])

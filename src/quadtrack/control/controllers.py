@@ -370,6 +370,17 @@ PPSTSMC_LAG = Named(
     reference="the paper's method with a bounded gain (docs/lag-aware.md)",
     start=_PPSTSMC_LAG_START,
 )
+_INDI_CUTOFF_START = 50.0
+"""Where the tuning of the INDI presets starts the cutoff (rad/s): about the rotors' bandwidth 1 / tau_m = 67 rad/s."""
+
+
+def _indi_start(gains: dict) -> dict:
+    """A start of the INDI presets' tuning: ``gains`` (its parent's realistic tuning) with the attitude
+    loop's observer gain replaced by the cutoff ``_INDI_CUTOFF_START``."""
+    inner = {g: v for g, v in gains["inner"].items() if g != "L"}
+    return {"outer": dict(gains["outer"]), "inner": {"c": inner.pop("c"), "cutoff": _INDI_CUTOFF_START, **inner}}
+
+
 PPSTSMC_LAG_INDI = Named(
     "ppstsmc-lag-indi",
     "Proposed, lag-aware, INDI",
@@ -380,21 +391,31 @@ PPSTSMC_LAG_INDI = Named(
     _indi_space(PPSTSMC_LAG.space),
     {
         ROBUST: {
-            "outer": dict(PPSTSMC_LAG.gain_sets[ROBUST]["outer"]),
+            "outer": {
+                "c": 2.6276346347415696,
+                "L": 27.054369068469935,
+                "kp1": 1.603461283644455,
+                "kp2": 0.12102088639523077,
+                "c1": 1.4791356009331529,
+                "c4": 3.9211398308146945,
+                "a": 1.0978750387772311,
+                "kappa_max": 2.653317349854613,
+            },
             "inner": {
-                "c": 31.193407622147003,
-                "cutoff": 50.0,
-                "kp1": 17.31977268234543,
-                "kp2": 118.01404777194394,
-                "c1": 1.998259329509103,
-                "c4": 10.666891822154652,
-                "a": 1.621005837579772,
-                "kappa_max": 4.233376182238982,
+                "c": 7.353648864830611,
+                "cutoff": 229.7947169848549,
+                "kp1": 319.5506213838515,
+                "kp2": 26.79185315068725,
+                "c1": 1.9355893278654859,
+                "c4": 10.981937993153668,
+                "a": 1.415982891301737,
+                "kappa_max": 1.817036366102985,
             },
         }
     },
     reference="the paper's method with a bounded gain and an INDI inner loop (Smeur, Chu and de Croon, JGCD 2016; "
     "docs/lag-aware.md)",
+    start=_indi_start(PPSTSMC_LAG.gain_sets[ROBUST]),
     inner_loop=partial(_indi_loop, _ppstsmc_lag_loop),
 )
 EERL = Named(
@@ -632,6 +653,11 @@ SE3 = Named(
     attitude="geometric",
     reference="Lee, Leok, McClamroch, IEEE CDC 2010 (docs/baselines.md)",
 )
+_SE3_REALISTIC = {
+    "outer": {"c": 8.155683431119021, "L": 53.503621912858065, "k": 25.197554523620397},
+    "inner": {"c": 80.80785863291011, "L": 19.949005336898548, "k": 1357.122264241765},
+}
+"""se3's realistic tuning (examples/realistic-tuned/se3.toml), where the tuning of ``se3-indi`` starts."""
 SE3_INDI = Named(
     "se3-indi",
     "SE(3)+INDI",
@@ -641,12 +667,13 @@ SE3_INDI = Named(
     _indi_space(SE3.space),
     {
         ROBUST: {
-            "outer": {"c": 8.155683431119021, "L": 53.503621912858065, "k": 25.197554523620397},
-            "inner": {"c": 80.80785863291011, "cutoff": 50.0, "k": 1357.122264241765},
+            "outer": {"c": 6.880394820456399, "L": 71.76363725215914, "k": 23.30083194834786},
+            "inner": {"c": 125.52235359909285, "cutoff": 55.387589549145716, "k": 3708.254988049877},
         },
     },
     attitude="geometric",
     reference="Lee, Leok, McClamroch, IEEE CDC 2010, with INDI as in Tal and Karaman, IEEE TCST 29(3), 2021",
+    start=_indi_start(_SE3_REALISTIC),
     inner_loop=partial(_indi_loop, _se3_loop),
 )
 

@@ -150,12 +150,14 @@ class Loop:
             )
 
     def gains(self) -> dict:
-        """The tuned values by their configuration names (``[controller.outer]``, ``[controller.inner]``)."""
-        return {
+        """The tuned values by their configuration names (``[controller.outer]``, ``[controller.inner]``);
+        with INDI on, its settings (its cutoff is tuned)."""
+        gains = {
             "law_params": dict(self.law_params),
             "surface": asdict(self.surface),
             "observer_gain": self.observer_gain,
         }
+        return {**gains, "indi": asdict(self.indi)} if self.indi.on else gains
 
     def codes(self):
         return TRANSFORM_NAMES.index(self.transform), REACHING_NAMES.index(self.law)
