@@ -130,15 +130,18 @@ def _measurement(rates, angles=(0.05, -0.03, 0.2)):
 
 def test_one_step_of_the_loop_is_the_hand_computed_incremental_inversion():
     """From rest on the rates w0, a step measured w1: the rate filter's y' is -a10 (w1 - w0) (Ad, Bd by
-    the matrix exponential), the torque filter's y is 0 (the actuator model starts at zero torque), so
-    INDI's torque is the same law's without any estimate minus (y' - f) / G, f the belief's drift."""
+    the matrix exponential); the actuator model and its filter start at the torque u0 = -f0 / G that
+    holds w0 (f0 the belief's drift there) and stay on it; so INDI's estimate is y' - f1 - G u0 and its
+    torque the same law's without any estimate minus that estimate over G, f1 the drift at w1."""
     model = build_spec(Config()).model
     w0, w1 = np.array([0.1, -0.2, 0.05]), np.array([0.4, -0.1, -0.15])
     ad, _ = _filter_matrices(WN, DT)
     rate_dot_f = -ad[1, 0] * (w1 - w0)
-    f = np.zeros(6)
-    drift(_measurement(w1), rigid_body(model), f)
+    f0, f1 = np.zeros(6), np.zeros(6)
+    drift(_measurement(w0), rigid_body(model), f0)
+    drift(_measurement(w1), rigid_body(model), f1)
     gain = 1.0 / model[[P_IX, P_IY, P_IZ]]  # G = 1 / I of the belief
+    d_hat = rate_dot_f - f1[3:] - gain * (-f0[3:] / gain)
     r = np.zeros((4, 3))
     r[:, 0] = 0.01, 0.02, 0.03, 0.1
     u = {}
@@ -149,9 +152,10 @@ def test_one_step_of_the_loop_is_the_hand_computed_incremental_inversion():
         cascade.step(params, cfg, state, DT, _measurement(w1), r, np.zeros(4), diag, work)
         u[name] = diag[DG_U + 1 : DG_U + 4].copy()
         if name == "indi":
-            np.testing.assert_allclose(diag[DG_DHAT + 3 : DG_DHAT + 6], rate_dot_f - f[3:], rtol=1e-12)
-    np.testing.assert_allclose(u["indi"], u["plain"] - (rate_dot_f - f[3:]) / gain, rtol=1e-10, atol=1e-12)
+            np.testing.assert_allclose(diag[DG_DHAT + 3 : DG_DHAT + 6], d_hat, rtol=1e-12)
+    np.testing.assert_allclose(u["indi"], u["plain"] - d_hat / gain, rtol=1e-10, atol=1e-12)
     assert np.all(np.abs(u["indi"] - u["plain"]) > 1e-4)  # a change far above the tolerance
+    assert np.all(np.abs(f0[3:5]) > 1e-3)  # the start's roll and pitch torques are not zero (yaw's is: Ix = Iy)
 
 
 def _step_disturbed(inner: dict, name: str = "se3") -> "quadtrack.Run":

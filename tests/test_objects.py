@@ -98,14 +98,19 @@ def test_a_hand_loop_of_plant_and_controller_reproduces_simulate(preset, plant):
 
 @pytest.mark.parametrize("preset", [p for p in PRESETS if PRESETS[p]().module == "cascade"])
 def test_every_observer_starts_at_rest(preset):
-    """Started in motion, d_hat(0) = 0 (controller-math section 7): z(0) = -L x2(0)."""
+    """Started in motion, d_hat(0) = 0 (controller-math section 7): z(0) = -L x2(0); an INDI attitude loop's
+    estimate too, to rounding (its actuator model starts on the torque -f / G that holds the rates)."""
     controller = quadtrack.Controller(preset)
     meas = quadtrack.measurement(position=(0.2, -0.2, 0.0), velocity=(0.8, -0.5, 0.3), rates=(0.4, -0.3, 0.2))
     controller.reset(meas)
     for c in range(6):
         assert controller.state[CS_ZOBS + c] == -cascade.gain_rows(controller.params)[c, G_LOBS] * meas[MS_VEL + c]
     controller.step(0.0, meas, quadtrack.Reference()(0.0))
-    assert np.array_equal(controller.diagnostics[DG_DHAT : DG_DHAT + 6], np.zeros(6))
+    d_hat = controller.diagnostics[DG_DHAT : DG_DHAT + 6]
+    if PRESETS[preset]().inner.indi.on:
+        assert np.array_equal(d_hat[:3], np.zeros(3)) and np.max(np.abs(d_hat[3:])) < 1e-12
+    else:
+        assert np.array_equal(d_hat, np.zeros(6))
 
 
 def test_a_start_in_motion_on_limited_rotors_keeps_the_funnel():

@@ -182,8 +182,9 @@ def _belief(cfg):
 def reset(params, cfg, state, meas, t0):
     """The state at time t0 for a vehicle measured ``meas``: integrals at 0, the command filter on the
     measured roll and pitch at rest, every observer at rest, z(0) = -L x2(0) so that d_hat(0) = 0
-    (controller-math section 7), and the INDI loops' rate filters on the measured body rates at rest,
-    their actuator models at zero torque."""
+    (controller-math section 7), and every INDI loop at rest too: its rate filter on the measured body
+    rate, its actuator model, delay line and torque filter on the torque that holds that rate without a
+    disturbance, u_0 = -f / G, so that its d_hat(0) = 0 as well (to rounding)."""
     gains = gain_rows(params)
     state[:] = 0.0
     for c in range(6):
@@ -191,8 +192,14 @@ def reset(params, cfg, state, meas, t0):
     state[CS_FILTER] = meas[MS_EULER]
     state[CS_FILTER + 2] = meas[MS_EULER + 1]
     state[CS_T0] = t0
+    f = np.zeros(6)
+    drift(meas, _belief(cfg), f)
     for j in range(3):
-        state[CS_INDI + N_SINDI * j + SI_RATE] = meas[MS_OMEGA + j]
+        b, u0 = CS_INDI + N_SINDI * j, -f[3 + j] / cfg[K_GIN + 3 + j]
+        state[b + SI_RATE] = meas[MS_OMEGA + j]
+        for i in range(SI_TORQUE, N_SINDI):
+            state[b + i] = u0
+        state[b + SI_TORQUE + 1] = 0.0
 
 
 @jit
