@@ -210,6 +210,8 @@ def _controller() -> list:
     out += _fields(C.SurfaceConfig)
     out += ["", "`funnel.<channel>` (the prescribed-performance funnel of one channel):", ""]
     out += _fields(C.FunnelConfig)
+    out += ["", "`indi` (the incremental inner loop of the attitude loop, docs/lag-aware.md):", ""]
+    out += _fields(C.IndiConfig)
     out += ["", "`law_params`, by `law`:", "", "| law | key | admissible |", "|---|---|---|"]
     for law, model in C.LAW_PARAMS.items():
         out += [f"| `{law}` | `{k}` | {_range(info)} |" for k, info in model.model_fields.items()]

@@ -196,7 +196,10 @@ class LoopConfig(_Section):
         description="the reaching law's integral holds while it would push the command further beyond "
         "what the rotors, the tilt bound or the u_z floor let through (conditional integration)",
     )
-    indi: IndiConfig = Field(default_factory=IndiConfig)
+    indi: IndiConfig = Field(
+        default_factory=IndiConfig,
+        description="the incremental (INDI) attitude loop, in the place of the observer (inner loop only)",
+    )
 
     @model_validator(mode="after")
     def _law_params(self):
