@@ -411,7 +411,29 @@ PPSTSMC_LAG_INDI = Named(
                 "a": 1.415982891301737,
                 "kappa_max": 1.817036366102985,
             },
-        }
+        },
+        REALISTIC: {
+            "outer": {
+                "c": 0.30027488478166275,
+                "L": 37.42922884150826,
+                "kp1": 0.9375864070478371,
+                "kp2": 1.423648177862417,
+                "c1": 1.6695840166453266,
+                "c4": 4.283942420525066,
+                "a": 1.9375036812374777,
+                "kappa_max": 2.5074781279274694,
+            },
+            "inner": {
+                "c": 11.255726854138635,
+                "cutoff": 130.70893383823594,
+                "kp1": 66.53573799736742,
+                "kp2": 7.456302122599829,
+                "c1": 0.7599113587937968,
+                "c4": 0.021497373447678585,
+                "a": 1.2045786806878265,
+                "kappa_max": 1.113506295591527,
+            },
+        },
     },
     reference="the paper's method with a bounded gain and an INDI inner loop (Smeur, Chu and de Croon, JGCD 2016; "
     "docs/lag-aware.md)",
@@ -653,11 +675,12 @@ SE3 = Named(
     attitude="geometric",
     reference="Lee, Leok, McClamroch, IEEE CDC 2010 (docs/baselines.md)",
 )
-_SE3_REALISTIC = {
+_SE3_REALISTIC_VEHICLE = {
     "outer": {"c": 8.155683431119021, "L": 53.503621912858065, "k": 25.197554523620397},
     "inner": {"c": 80.80785863291011, "L": 19.949005336898548, "k": 1357.122264241765},
 }
-"""se3's realistic tuning (examples/realistic-tuned/se3.toml), where the tuning of ``se3-indi`` starts."""
+"""se3's tuning on the realistic vehicle (examples/realistic-tuned/se3.toml), where the tuning of ``se3-indi``
+starts."""
 SE3_INDI = Named(
     "se3-indi",
     "SE(3)+INDI",
@@ -670,10 +693,14 @@ SE3_INDI = Named(
             "outer": {"c": 6.880394820456399, "L": 71.76363725215914, "k": 23.30083194834786},
             "inner": {"c": 125.52235359909285, "cutoff": 55.387589549145716, "k": 3708.254988049877},
         },
+        REALISTIC: {
+            "outer": {"c": 6.6240490739956135, "L": 28.598371206200053, "k": 19.392206643393795},
+            "inner": {"c": 110.79668867697339, "cutoff": 40.98791716581327, "k": 995.1457123680935},
+        },
     },
     attitude="geometric",
     reference="Lee, Leok, McClamroch, IEEE CDC 2010, with INDI as in Tal and Karaman, IEEE TCST 29(3), 2021",
-    start=_indi_start(_SE3_REALISTIC),
+    start=_indi_start(_SE3_REALISTIC_VEHICLE),
     inner_loop=partial(_indi_loop, _se3_loop),
 )
 
