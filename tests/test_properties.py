@@ -16,6 +16,8 @@ from test_config_errors import LEAVES, _bounds, _models, nested, refused
 from quadtrack import config as C
 from quadtrack.api import simulate_grid
 from quadtrack.cli import main
+from quadtrack.control.cascade_slots import N_INDI_DELAY
+from quadtrack.control.design import Indi
 from quadtrack.control.presets import PRESETS, design
 from quadtrack.core.layout import CHANNELS, STATUS_NAMES
 from quadtrack.scenario.references import PARAMETERS as REF_PARAMETERS
@@ -60,8 +62,20 @@ def funnel(draw):
 
 
 @st.composite
-def loop_override(draw, channels, dt, euler):
+def loop_override(draw, channels, dt, euler, indi=None):
+    """A loop's overrides; ``indi``: for an attitude loop, whether its preset flies INDI (None: an outer
+    loop). An attitude loop flies INDI at times (with no observer: one estimate per loop), or is drawn
+    out of it."""
     loop = {"funnel": {c: draw(funnel()) for c in channels}, "observer_gain": draw(real(0.0, 0.9 / dt))}
+    on = indi is not None and draw(st.booleans())
+    if on or indi:
+        loop["indi"] = {
+            "cutoff": draw(real(5.0, 300.0)) if on else 0.0,
+            "tau_m": draw(real(0.0, 0.05)),
+            "delay": draw(st.integers(0, N_INDI_DELAY)),
+        }
+    if on:
+        loop["observer_gain"] = 0.0
     if draw(st.booleans()):
         loop.update(draw(law_override()))
     if euler and draw(st.booleans()):
@@ -135,7 +149,9 @@ def admissible(draw):
         "uz_min": draw(real(0.01, 2.0)),
         "tilt_max": draw(real(0.1, 1.5)),
         "outer": draw(loop_override(("x", "y", "z"), dt, euler)),
-        "inner": draw(loop_override(("phi", "theta", "psi"), dt, euler)),
+        "inner": draw(
+            loop_override(("phi", "theta", "psi"), dt, euler, getattr(design(name).inner, "indi", Indi()).on)
+        ),
     }
     ref = draw(reference_config())
     r = np.zeros((4, 3))
