@@ -23,8 +23,9 @@ from quadtrack.studies.paper import scenario_config
 
 RECORDS = tuple(C.CONTROLLERS.values())
 NAMES = tuple(C.CONTROLLERS)
-FLIGHT = 1.0
-"""Duration (s) of each record's short run."""
+FLIGHT = 2.0
+"""Duration (s) of each record's short run: the realistic gain sets, tuned for lagging rotors, close the z error
+more slowly (their mean |e_z| over 1 s is 0.37-0.39 m, over 2 s 0.12-0.28 m)."""
 
 
 def _variants(r: C.Named) -> list:
