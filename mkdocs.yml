@@ -78,6 +78,7 @@ nav:
   - Results:
       - The paper's tables: results/paper.md
       - The realistic vehicle: results/realistic.md
+      - Lagging, delayed vehicles: results/realistic-lag.md
       - RotorPy, both ways: results/rotorpy.md
       - Monte-Carlo studies: results/montecarlo.md
       - Envelope and large starts: results/envelope.md
