@@ -80,6 +80,7 @@ nav:
       - The realistic vehicle: results/realistic.md
       - Lagging, delayed vehicles: results/realistic-lag.md
       - RotorPy, both ways: results/rotorpy.md
+      - Every controller on every vehicle: results/vehicles.md
       - Monte-Carlo studies: results/montecarlo.md
       - Envelope and large starts: results/envelope.md
       - Describing functions: results/describing.md

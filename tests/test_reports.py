@@ -145,7 +145,7 @@ def test_chromium_renders_the_report(reproduced, tmp_path):
             "--disable-sync",
             f"--user-data-dir={tmp_path / 'profile'}",
             f"--screenshot={shot}",
-            "--window-size=1400,4000",
+            "--window-size=1400,8000",
             (reproduced / "report.html").as_uri(),
         ],
         check=True,
@@ -153,7 +153,7 @@ def test_chromium_renders_the_report(reproduced, tmp_path):
         timeout=120,
     )
     image = matplotlib.image.imread(shot)[..., :3]
-    assert image.shape[:2] == (4000, 1400)
+    assert image.shape[:2] == (8000, 1400)
     ink = (image < 0.9).any(axis=2).mean()
     assert ink > 0.05, f"only {ink:.1%} of the screenshot is not white"
     # the proposed controller's colour is drawn only in the figures: they were decoded and shown

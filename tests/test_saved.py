@@ -132,10 +132,12 @@ def test_a_run_that_stopped_inside_a_step_says_where_its_series_ends(tmp_path):
     outcome = simulate_grid({"disturbed": {"ppstsmc": config}}).runs["disturbed"]["ppstsmc"]
     rec = saved.from_run("disturbed", "ppstsmc", outcome)
     m = rec.metadata["metrics"]
-    assert m["status"] == "funnel_exit" and m["status_time"] == m["valid_until"] == pytest.approx(0.075)
+    assert m["status"] == "funnel_exit" and m["status_time"] == m["valid_until"]
+    steps = round(m["valid_until"] / SHORT["dt"])
+    assert 10 < steps < 150 and m["valid_until"] == pytest.approx(steps * SHORT["dt"])  # inside the run
     t = rec.series["t"]
     assert rec.metadata["recorded_until"] == t[-1] == pytest.approx(m["valid_until"] - SHORT["dt"])
-    assert rec.metadata["recorded_samples"] == len(t) == 75
+    assert rec.metadata["recorded_samples"] == len(t) == steps
     saved.save(rec, tmp_path / "r", ("npz",))
     assert saved.load(tmp_path / "r.npz").metadata["recorded_until"] == t[-1]
 

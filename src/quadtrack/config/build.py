@@ -78,7 +78,7 @@ def build_spec(config: Config) -> RunSpec:
         structure=structure,
         plant=config.plant.array(),
         model=model,
-        params=param_row(d.params(config.controller.array(), model)),
+        params=param_row(d.params(config.controller.array(config.plant.vehicle), model)),
         funnel=d.funnel_rows(),
         ref=config.reference.array(),
         dist=config.disturbance.array(),

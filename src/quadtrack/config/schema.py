@@ -13,13 +13,15 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, create_model, field_validator, model_validator
 
-from ..control.cascade_slots import C_FILTER_WN, C_TILT_MAX, C_UZ_MIN, N_CTRL, N_INDI_DELAY
+from ..control.cascade_slots import C_FILTER_WN, C_MIXER, C_TILT_MAX, C_UZ_MIN, N_CTRL, N_INDI_DELAY
 from ..control.design import Design, Funnel, FunnelOptions, Indi, Loop, Surface
 from ..control.funnel import TRANSFORMS
 from ..control.modules import CASCADE
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
 from ..core import layout as L
+from ..model.allocation import MIXERS
+from ..model.vehicles import mixer as vehicle_mixer
 from ..model.vehicles import thrust_range
 from ..scenario.references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
@@ -234,6 +236,11 @@ class ControllerConfig(_Section):
         description="bound on the commanded tilt acos(cos phi_d cos theta_d) (rad); "
         "a steeper command keeps its direction",
     )
+    mixer: Literal[MIXERS] | None = Field(  # type: ignore[valid-type]
+        None,
+        description="rotor thrusts beyond the belief's range: 'clip' each rotor alone, or 'prioritised' "
+        "(roll and pitch first, collective thrust second, yaw last); defaults to the vehicle's",
+    )
     outer: dict = Field(default_factory=dict)
     inner: dict = Field(default_factory=dict)
 
@@ -260,9 +267,11 @@ class ControllerConfig(_Section):
         except ValueError as exc:  # the loops do not fit the preset's structure
             raise FieldError((), str(exc)) from None
 
-    def array(self) -> np.ndarray:
+    def array(self, vehicle: str) -> np.ndarray:
+        """The loop settings (layout C_*) on the plant's ``vehicle`` (its mixer unless one is given)."""
         c = np.zeros(N_CTRL)
         c[C_FILTER_WN], c[C_UZ_MIN], c[C_TILT_MAX] = self.filter_wn, self.uz_min, self.tilt_max
+        c[C_MIXER] = MIXERS.index(self.mixer or vehicle_mixer(vehicle))
         return c
 
 

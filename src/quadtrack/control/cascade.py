@@ -49,12 +49,13 @@ from ..core.layout import (
     ST_NONFINITE,
     ST_OK,
 )
-from ..model.allocation import inputs_from_thrusts, limit_thrusts, thrusts_from_inputs
+from ..model.allocation import inputs_from_thrusts, mix, thrusts_from_inputs
 from ..model.attitude import extract, virtual_inputs
 from ..model.dynamics import drift, input_gain, rigid_body
 from . import command_filter, indi, observer
 from .cascade_slots import (
     C_FILTER_WN,
+    C_MIXER,
     C_TILT_MAX,
     C_UZ_MIN,
     CS_CHI,
@@ -491,14 +492,13 @@ def _report(diag, fun, e_seen, att, u, limited):
 @jit
 def _rotors(cfg, u, f_cmd, f_wanted, u_seen):
     """Rotor thrust commands ``f_cmd`` for the inputs ``u``: the belief's allocation A^-1 U (into
-    ``f_wanted``) clipped to the belief's rotor thrust range, so that the controller never asks for more
-    than it believes its rotors give, on any plant; ``u_seen`` = A f_cmd, the U the anti-windup and the
-    observers see. Returns whether a rotor was clipped (a NaN command counts as clipped)."""
+    ``f_wanted``) mixed into the belief's rotor thrust range (the loop setting C_MIXER), so that the
+    controller never asks for more than it believes its rotors give, on any plant; ``u_seen`` = A f_cmd,
+    the U the anti-windup and the observers see. Returns whether a command was changed (a NaN command
+    counts as changed)."""
     arm, kyaw = cfg[K_MODEL + P_ARM], cfg[K_MODEL + P_KYAW]
     thrusts_from_inputs(u, arm, kyaw, f_wanted)
-    for i in range(4):
-        f_cmd[i] = f_wanted[i]
-    limit_thrusts(f_cmd, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX])
+    mix(u, arm, kyaw, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX], cfg[K_CTRL + C_MIXER] == 1.0, f_cmd)
     inputs_from_thrusts(f_cmd, arm, kyaw, u_seen)
     clipped = False
     for i in range(4):

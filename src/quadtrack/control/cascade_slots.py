@@ -30,7 +30,8 @@ N_INDI_DELAY = 10  # the longest delay (control periods) the actuator model's de
 C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
 C_UZ_MIN = 1  # floor on the vertical virtual input u_z before the thrust extraction (N)
 C_TILT_MAX = 2  # bound on the commanded tilt acos(cos phi_d cos theta_d) (rad)
-N_CTRL = 3
+C_MIXER = 3  # the rotor mixing's code (model/allocation.py MIXERS: 0 clip, 1 prioritised)
+N_CTRL = 4
 
 # --- the cascade controller's settings as its step reads them (control/cascade.setup) ----------
 K_CTRL = 0  # the N_CTRL loop settings above

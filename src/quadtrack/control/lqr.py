@@ -16,9 +16,9 @@ Its record (``controllers.LQR``) names its weights per loop, ``Translation`` (x,
 It saturates to its own model. The roll and pitch rows hold an attitude command implicitly: U2 =
 -K_phi (phi - phi_c) - ..., phi_c = phi_ff - (K's position and velocity terms of the row) / K_phi, and
 likewise theta_c; a command tilted beyond the bound ``tilt_max`` (the configuration's ``[controller]
-tilt_max``, as for the cascade) has (phi_c, theta_c) scaled back to it, and the rotor thrusts are clipped
-to the belief's rotor thrust range (layout P_FMIN, P_FMAX), both reported in the diagnostics (DG_LIMITED,
-DG_SATURATED).
+tilt_max``, as for the cascade) has (phi_c, theta_c) scaled back to it, and the rotor thrusts are mixed
+into the belief's rotor thrust range (layout P_FMIN, P_FMAX) as the ``[controller] mixer`` says, both
+reported in the diagnostics (DG_LIMITED, DG_SATURATED).
 """
 
 import math
@@ -49,14 +49,16 @@ from ..core.layout import (
     P_MASS,
     ST_OK,
 )
-from ..model.allocation import limit_thrusts, thrusts_from_inputs
-from .cascade_slots import C_TILT_MAX
+from ..model.allocation import mix
+from .cascade_slots import C_MIXER, C_TILT_MAX
 
 N_K = 48
 """K, row-major (4, 12): the first slots of the parameter row."""
 LQ_TILT = N_K
 """The slot of the bound on the commanded tilt (rad; 0: none)."""
-N_PARAM = LQ_TILT + 1
+LQ_MIXER = LQ_TILT + 1
+"""The slot of the rotor mixing's code (model/allocation.py MIXERS)."""
+N_PARAM = LQ_MIXER + 1
 N_CFG = 6
 """The belief's mass, gravity, arm, yaw coefficient and rotor thrust range."""
 N_MEMORY = 1
@@ -113,13 +115,13 @@ def weights(outer: Translation, inner: Rotation) -> tuple:
 
 def row(design, ctrl, model) -> np.ndarray:
     """The parameter row of ``design`` (its loops a ``Translation`` and a ``Rotation``) on the belief
-    ``model``; of the loop settings ``ctrl`` only the tilt bound applies."""
+    ``model``; of the loop settings ``ctrl`` the tilt bound and the rotor mixing apply."""
     q, r = weights(design.outer, design.inner)
-    return gains(model, q, r, ctrl[C_TILT_MAX])
+    return np.append(gains(model, q, r, ctrl[C_TILT_MAX]), ctrl[C_MIXER])
 
 
 def gains(model, q, r, tilt_max) -> np.ndarray:
-    """The parameter row (N_PARAM,): K = R^-1 B^T P of the belief ``model`` (layout P_*) linearised about
+    """The parameter row up to LQ_MIXER: K = R^-1 B^T P of the belief ``model`` (layout P_*) linearised about
     hover, P the solution of the continuous algebraic Riccati equation for weights ``q`` (12) and ``r`` (4),
     then the bound ``tilt_max`` on the commanded tilt (rad; 0: none)."""
     from scipy.linalg import solve_continuous_are
@@ -197,8 +199,8 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
             u[i] -= k_gain[i, j] * e[j]
     u[0] += mass * (g + r[2, 2])
     limited = limit_tilt(k_gain, e, u, phi_ff, theta_ff, params[LQ_TILT])
-    thrusts_from_inputs(u, cfg[2], cfg[3], f_cmd)
-    diag[DG_SATURATED] = 1.0 if limit_thrusts(f_cmd, cfg[4], cfg[5]) else 0.0
+    saturated = mix(u, cfg[2], cfg[3], cfg[4], cfg[5], params[LQ_MIXER] == 1.0, f_cmd)
+    diag[DG_SATURATED] = 1.0 if saturated else 0.0
     diag[DG_LIMITED] = 1.0 if limited else 0.0
     for i in range(3):
         diag[DG_E + i] = meas[MS_POS + i] - r[i, 0]

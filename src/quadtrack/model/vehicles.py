@@ -89,6 +89,13 @@ VEHICLES = {"paper": PAPER, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, 
 """The presets by name."""
 
 
+def mixer(name: str) -> str:
+    """The rotor mixing (``allocation.MIXERS``) controllers of vehicle ``name`` default to: ``clip`` on the
+    paper's (each rotor clipped alone: the reproduction's, as the paper has no rotor limit and its yaw
+    costs a rotor what roll does), ``prioritised`` on every other, as their flight stacks mix."""
+    return "clip" if name == "paper" else "prioritised"
+
+
 def thrust_range(name: str) -> tuple[float, float]:
     """The rotor thrust range (N) of vehicle ``name``: k_eta w_min^2 to k_eta w_max^2 of its ``rotors``
     (the paper's: 0 to 15 N, 14.9989 at 1224.7 rad/s). The belief of a plant without rotor limits holds this

@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullLocator
 
-from ..control.controllers import CONTROLLERS, PAPER_TUNED, PROPOSED, split_name
+from ..control.controllers import CONTROLLERS, PAPER_TUNED, PROPOSED, REALISTIC, split_name
 from ..control.presets import ABLATIONS
 from ..core.layout import CHANNELS, FUNNEL_CLOSED
 from ..results.output import atomic_path
@@ -64,11 +64,13 @@ COLOURS = {name: r.colour for name, r in CONTROLLERS.items()}
 """Colour of each base controller, its record's (Okabe-Ito, readable with colour-blindness)."""
 VARIANT_COLOURS = {i: a.colour for i, a in ABLATIONS.items() if a.colour is not None}
 """Colour of an ablation ``<base>-<ingredient>`` by its ingredient (presets.ABLATIONS); ``<base>-observer``
-is the base's colour dashed, ``<base>-papertuned`` (the paper-tuned gains) the base's colour dotted."""
+is the base's colour dashed, ``<base>-papertuned`` (the paper-tuned gains) the base's colour dotted,
+``<base>-realistic`` (the gains tuned on the realistic vehicle) the base's colour dash-dotted."""
 _SPARE = ("#44AA99", "#AA4499", "#8C564B", "#CC6677", "#117733", "#6699CC", "#661100")
 """Colours for any other name, chosen by a stable hash of it (Tol's palettes, less those in use)."""
 DASHED = (0, (5, 2))
 DOTTED = (0, (1, 1.5))
+DASH_DOTTED = (0, (5, 1.5, 1, 1.5))
 TARGET = {"color": "black", "linestyle": (0, (4, 2)), "linewidth": 1.0, "zorder": 3}
 """Style of a series shared by every run: reference, command, true disturbance."""
 BOUND = "#7A7A7A"
@@ -101,6 +103,8 @@ def style(controller: str) -> dict:
         return {"color": COLOURS[base], "linestyle": DASHED}
     if variant == PAPER_TUNED and base in COLOURS:
         return {"color": COLOURS[base], "linestyle": DOTTED}
+    if variant == REALISTIC and base in COLOURS:
+        return {"color": COLOURS[base], "linestyle": DASH_DOTTED}
     if variant in VARIANT_COLOURS:
         return {"color": VARIANT_COLOURS[variant], "linestyle": "-"}
     return {"color": _SPARE[zlib.crc32(controller.encode()) % len(_SPARE)], "linestyle": "-"}
