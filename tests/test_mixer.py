@@ -12,7 +12,7 @@ from quadtrack.config import Config, build_spec
 from quadtrack.control import cascade, lqr
 from quadtrack.control.cascade_slots import C_MIXER
 from quadtrack.model.allocation import MIXERS, inputs_from_thrusts, mix, thrusts_from_inputs
-from quadtrack.model.vehicles import VEHICLES, mixer
+from quadtrack.model.vehicles import VEHICLES, default_mixer
 
 ARM, KYAW, F_MIN, F_MAX = 0.17, 0.0244, 0.0, 12.5  # the hummingbird's arm, yaw coefficient and rotor range
 U = st.tuples(st.floats(-10.0, 80.0), st.floats(-6.0, 6.0), st.floats(-6.0, 6.0), st.floats(-1.5, 1.5)).map(np.array)
@@ -20,7 +20,8 @@ U = st.tuples(st.floats(-10.0, 80.0), st.floats(-6.0, 6.0), st.floats(-6.0, 6.0)
 
 def _mixed(u, prioritised):
     f = np.empty(4)
-    at_limit = mix(u, ARM, KYAW, F_MIN, F_MAX, prioritised, f)
+    thrusts_from_inputs(u, ARM, KYAW, f)
+    at_limit = mix(f, u, KYAW, F_MIN, F_MAX, prioritised)
     out = np.empty(4)
     inputs_from_thrusts(f, ARM, KYAW, out)
     return f, out, at_limit
@@ -71,7 +72,7 @@ def test_a_yaw_demand_no_longer_takes_the_roll_authority():
 
 
 def test_the_vehicle_names_the_default_and_the_configuration_overrides_it():
-    assert mixer("paper") == "clip" and {mixer(v) for v in VEHICLES if v != "paper"} == {"prioritised"}
+    assert default_mixer("paper") == "clip" and {default_mixer(v) for v in VEHICLES if v != "paper"} == {"prioritised"}
     for name, slot in (("ppstsmc", cascade.CP_CTRL + C_MIXER), ("lqr", lqr.LQ_MIXER)):
         for vehicle, chosen, code in (
             ("paper", None, 0),
@@ -81,7 +82,7 @@ def test_the_vehicle_names_the_default_and_the_configuration_overrides_it():
         ):
             controller = {"name": name} | ({"mixer": chosen} if chosen else {})
             config = Config(controller=controller, plant={"kind": "rigid_body", "vehicle": vehicle})
-            assert build_spec(config).params[slot] == code == MIXERS.index(chosen or mixer(vehicle))
+            assert build_spec(config).params[slot] == code == MIXERS.index(chosen or default_mixer(vehicle))
     with pytest.raises(ValueError, match="mixer"):
         Config(controller={"mixer": "airmode"})
 

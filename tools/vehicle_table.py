@@ -15,7 +15,7 @@ import numpy as np
 from quadtrack.api import simulate_many
 from quadtrack.control.controllers import CONTROLLERS, ROBUST
 from quadtrack.model.allocation import MIXERS
-from quadtrack.model.vehicles import VEHICLES, mixer
+from quadtrack.model.vehicles import VEHICLES, default_mixer
 from quadtrack.reports.labels import label
 
 NOISE = {"noise_position": 0.002, "noise_attitude": 0.001, "noise_velocity": 0.01, "noise_rates": 0.004}
@@ -56,7 +56,7 @@ def tables(controllers: tuple, vehicles: tuple) -> str:
         lines.append("|---|---|---|" + "---:|" * len(controllers))
         flown = succeeded = 0
         for v in vehicles:
-            chosen = mixer(v) if which == "the vehicle's" else MIXERS[1 - MIXERS.index(mixer(v))]
+            chosen = default_mixer(v) if which == "the vehicle's" else MIXERS[1 - MIXERS.index(default_mixer(v))]
             for r in REFERENCES:
                 row = [runs[v, r, c, chosen] for c in controllers]
                 flown += sum(run.status == "ok" for run in row)

@@ -21,8 +21,7 @@ from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
 from ..core import layout as L
 from ..model.allocation import MIXERS
-from ..model.vehicles import mixer as vehicle_mixer
-from ..model.vehicles import thrust_range
+from ..model.vehicles import default_mixer, thrust_range
 from ..scenario.references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from ..simulation.run import SimSettings
@@ -271,7 +270,7 @@ class ControllerConfig(_Section):
         """The loop settings (layout C_*) on the plant's ``vehicle`` (its mixer unless one is given)."""
         c = np.zeros(N_CTRL)
         c[C_FILTER_WN], c[C_UZ_MIN], c[C_TILT_MAX] = self.filter_wn, self.uz_min, self.tilt_max
-        c[C_MIXER] = MIXERS.index(self.mixer or vehicle_mixer(vehicle))
+        c[C_MIXER] = MIXERS.index(self.mixer or default_mixer(vehicle))
         return c
 
 

@@ -498,7 +498,9 @@ def _rotors(cfg, u, f_cmd, f_wanted, u_seen):
     counts as changed)."""
     arm, kyaw = cfg[K_MODEL + P_ARM], cfg[K_MODEL + P_KYAW]
     thrusts_from_inputs(u, arm, kyaw, f_wanted)
-    mix(u, arm, kyaw, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX], cfg[K_CTRL + C_MIXER] == 1.0, f_cmd)
+    for i in range(4):
+        f_cmd[i] = f_wanted[i]
+    mix(f_cmd, u, kyaw, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX], cfg[K_CTRL + C_MIXER] == 1.0)
     inputs_from_thrusts(f_cmd, arm, kyaw, u_seen)
     clipped = False
     for i in range(4):

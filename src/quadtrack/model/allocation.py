@@ -49,19 +49,19 @@ roll and pitch first, the collective thrust second and yaw last what the rotors 
 
 
 @jit
-def mix(u, arm, kyaw, f_min, f_max, prioritised, f):
-    """Rotor thrusts for the inputs ``u`` within [f_min, f_max], written into ``f``: A^-1 U where it fits;
-    else each rotor clipped alone, or with ``prioritised`` as flight stacks mix (``_desaturate``). Returns
-    whether a rotor is at a limit (clipped to it, or commanded to it).
+def mix(f, u, kyaw, f_min, f_max, prioritised):
+    """The rotor thrusts ``f`` = A^-1 U of the inputs ``u`` (``thrusts_from_inputs``) brought into
+    [f_min, f_max] in place: unchanged where they fit; else each rotor clipped alone, or with
+    ``prioritised`` as flight stacks mix (``_desaturate``). Returns whether a rotor is at a limit (clipped
+    to it, or commanded to it).
 
     A yaw torque costs a real rotor 10-40 times the thrust difference a roll torque of the same size does
     (k_yaw 0.005-0.03 m against L 0.04-0.25 m), so a plain clip lets a yaw error take the roll and pitch
     authority a vehicle needs to stay upright."""
-    thrusts_from_inputs(u, arm, kyaw, f)
     fits = min(f[0], f[1], f[2], f[3]) >= f_min and max(f[0], f[1], f[2], f[3]) <= f_max
     if prioritised and not fits:
         _desaturate(0.25 * u[0], 0.25 * u[3] / kyaw, f_min, f_max, f)
-    return alive(limit_thrusts(f, f_min, f_max), u, f)
+    return alive(limit_thrusts(f, f_min, f_max), f, u)
 
 
 @jit

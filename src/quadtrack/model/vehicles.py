@@ -89,7 +89,7 @@ VEHICLES = {"paper": PAPER, "hummingbird": HUMMINGBIRD, "crazyflie": CRAZYFLIE, 
 """The presets by name."""
 
 
-def mixer(name: str) -> str:
+def default_mixer(name: str) -> str:
     """The rotor mixing (``allocation.MIXERS``) controllers of vehicle ``name`` default to: ``clip`` on the
     paper's (each rotor clipped alone: the reproduction's, as the paper has no rotor limit and its yaw
     costs a rotor what roll does), ``prioritised`` on every other, as their flight stacks mix."""
