@@ -45,8 +45,8 @@ MAX_PLANT_STEPS it still admits runs of 100 s."""
 class ModelConfig(_Section):
     """The controller's belief about the plant; a field left out takes the plant's value (and the
     resolved limits follow the plant's rule: rotor_max alone sets rotor_min = 0). A plant without a rotor
-    limit gives the belief its vehicle's rotor range (0 to 15 N for the paper's): every controller clips its rotor
-    commands to a finite range."""
+    limit gives the belief its vehicle's rotor range (0 to 15 N for the paper's): every controller fits its rotor
+    commands into a finite range (``[controller] mixer``)."""
 
     mass: Real | None = Field(None, gt=0)
     gravity: Real | None = Field(None, gt=0)

@@ -6,7 +6,7 @@ columns value, rate, acceleration):
 
   outer loop (x, y, z) -> virtual inputs -> phi_d, theta_d, U1 (``model.attitude.extract``)
   -> command filter -> inner loop (phi, theta, psi; with INDI, its filters stepped first: control/indi.py)
-  -> U2..U4 -> rotor thrust commands (the belief's allocation, clipped to its belief's rotor thrust range)
+  -> U2..U4 -> rotor thrust commands (the belief's allocation, mixed into its belief's rotor thrust range)
   -> the U those thrusts give -> INDI's actuator models, observers, reaching-law states and command
   filter stepped to t + dt.
 
