@@ -1102,7 +1102,7 @@ def test_the_reproduce_tables_break_no_number_at_80_columns(monkeypatch, capsys)
 
 
 def test_a_cold_kernel_cache_is_announced_on_stderr(tmp_path, monkeypatch, capsys):
-    """The first run compiles the kernel (about 20 s): one line on stderr says so, also with --json -
+    """The first run compiles the kernel (one to two minutes): one line on stderr says so, also with --json -
     (standard output stays the JSON alone); --quiet and a warm cache print nothing."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")

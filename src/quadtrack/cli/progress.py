@@ -30,7 +30,7 @@ def console() -> Console:
 
 
 COMPILING = (
-    "quadtrack: compiling the simulation kernel, once (about 20 s on a laptop); later runs load it from numba's cache"
+    "quadtrack: compiling the simulation kernel, once (1-2 min on 2 cores); later runs load it from numba's cache"
 )
 """What a command says on stderr before a run that compiles the kernel (``kernel_cached``)."""
 
