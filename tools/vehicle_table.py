@@ -23,6 +23,7 @@ NOISE = {"noise_position": 0.002, "noise_attitude": 0.001, "noise_velocity": 0.0
 REFERENCES = ("paper", "figure_eight")
 GAIN_SETS = tuple(sorted({s for r in CONTROLLERS.values() for s in r.gain_sets} - {ROBUST}))
 """The gain sets beside the defaults (the robust set)."""
+MIXING_HEADING = {True: "the vehicle's", False: "the other"}
 SHORT = {"state_limit": "limit", "nonfinite": "NaN", "funnel_exit": "funnel", "gain_overflow": "gain"}
 
 
@@ -50,13 +51,13 @@ def tables(controllers: tuple, vehicles: tuple) -> str:
     keys = [(v, r, c, m) for m in MIXERS for v in vehicles for r in REFERENCES for c in controllers]
     runs = dict(zip(keys, simulate_many([config(*k) for k in keys])))
     lines = []
-    for which in ("the vehicle's", "the other"):
-        lines += [f"Rotor mixing: {which}.", ""]
+    for own in (True, False):
+        lines += [f"Rotor mixing: {MIXING_HEADING[own]}.", ""]
         lines.append("| vehicle | mixing | trajectory | " + " | ".join(f"`{label(c)}`" for c in controllers) + " |")
         lines.append("|---|---|---|" + "---:|" * len(controllers))
         flown = succeeded = 0
         for v in vehicles:
-            chosen = default_mixer(v) if which == "the vehicle's" else MIXERS[1 - MIXERS.index(default_mixer(v))]
+            chosen = default_mixer(v) if own else MIXERS[1 - MIXERS.index(default_mixer(v))]
             for r in REFERENCES:
                 row = [runs[v, r, c, chosen] for c in controllers]
                 flown += sum(run.status == "ok" for run in row)

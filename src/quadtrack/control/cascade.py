@@ -49,7 +49,7 @@ from ..core.layout import (
     ST_NONFINITE,
     ST_OK,
 )
-from ..model.allocation import inputs_from_thrusts, mix, thrusts_from_inputs
+from ..model.allocation import PRIORITISED, inputs_from_thrusts, mix, thrusts_from_inputs
 from ..model.attitude import extract, virtual_inputs
 from ..model.dynamics import drift, input_gain, rigid_body
 from . import command_filter, indi, observer
@@ -500,7 +500,7 @@ def _rotors(cfg, u, f_cmd, f_wanted, u_seen):
     thrusts_from_inputs(u, arm, kyaw, f_wanted)
     for i in range(4):
         f_cmd[i] = f_wanted[i]
-    mix(f_cmd, u, kyaw, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX], cfg[K_CTRL + C_MIXER] == 1.0)
+    mix(f_cmd, u, kyaw, cfg[K_MODEL + P_FMIN], cfg[K_MODEL + P_FMAX], cfg[K_CTRL + C_MIXER] == PRIORITISED)
     inputs_from_thrusts(f_cmd, arm, kyaw, u_seen)
     clipped = False
     for i in range(4):

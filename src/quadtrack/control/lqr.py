@@ -49,7 +49,7 @@ from ..core.layout import (
     P_MASS,
     ST_OK,
 )
-from ..model.allocation import mix, thrusts_from_inputs
+from ..model.allocation import PRIORITISED, mix, thrusts_from_inputs
 from .cascade_slots import C_MIXER, C_TILT_MAX
 
 N_K = 48
@@ -200,7 +200,7 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     u[0] += mass * (g + r[2, 2])
     limited = limit_tilt(k_gain, e, u, phi_ff, theta_ff, params[LQ_TILT])
     thrusts_from_inputs(u, cfg[2], cfg[3], f_cmd)
-    saturated = mix(f_cmd, u, cfg[3], cfg[4], cfg[5], params[LQ_MIXER] == 1.0)
+    saturated = mix(f_cmd, u, cfg[3], cfg[4], cfg[5], params[LQ_MIXER] == PRIORITISED)
     diag[DG_SATURATED] = 1.0 if saturated else 0.0
     diag[DG_LIMITED] = 1.0 if limited else 0.0
     for i in range(3):

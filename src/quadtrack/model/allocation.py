@@ -46,6 +46,8 @@ def inputs_from_thrusts(f, arm, kyaw, u):
 MIXERS = ("clip", "prioritised")
 """The rotor mixings by code: ``clip`` clips each rotor thrust of A^-1 U alone; ``prioritised`` gives
 roll and pitch first, the collective thrust second and yaw last what the rotors have (``mix``)."""
+PRIORITISED = float(MIXERS.index("prioritised"))
+"""The code of the prioritised mixing, as a controller's parameter row holds it."""
 
 
 @jit
