@@ -12,10 +12,11 @@ from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
 from quadtrack.control.controllers import CONTROLLERS
 from quadtrack.control.presets import PRESETS
+from quadtrack.model.vehicles import VEHICLES
 from quadtrack.montecarlo import StudyConfig, draw
 from quadtrack.simulation.metrics import run_metrics, succeeded
 from quadtrack.simulation.run import simulate, simulate_batch
-from quadtrack.studies.scenario_sets import drawn_set, with_design
+from quadtrack.studies.scenario_sets import VEHICLE_LAG_SCALE, drawn_set, vehicle_study, with_design
 from quadtrack.studies.tuning import (
     FAIL_PENALTY,
     SPACES,
@@ -56,9 +57,10 @@ def _train(path, runs=2, seed=0):
     return drawn_set(StudyConfig.model_validate(cfg.read(path)), runs, seed)
 
 
-def _run(status="ok", late=0.5, errors=(0.1, 0.2, 0.3, 0.4), tilt=0.3):
+def _run(status="ok", late=0.5, errors=(0.1, 0.2, 0.3, 0.4), tilt=0.3, flown=1.0):
     return {
         "status": status,
+        "valid_until": flown,
         "success": succeeded(0 if status == "ok" else 1, (late, None)),
         "funnel_worst_late": {"x": late, "psi": None},
         "mean_abs_error": dict(zip(("x", "y", "z", "psi"), errors)),
@@ -76,17 +78,41 @@ def test_cvar_is_the_mean_of_the_worst_share():
 
 def test_the_objective_keeps_success_as_a_constraint():
     ok = _run()
-    s = score([ok, _run(errors=(0.2, 0.2, 0.2, 0.2))], ["a", "b"])
+    s = score([ok, _run(errors=(0.2, 0.2, 0.2, 0.2))], ["a", "b"], 1.0)
     assert s.feasible and s.mean_error == pytest.approx(0.9) and s.cvar_error == pytest.approx(1.0)
     assert s.objective == pytest.approx(1.9)
-    late = score([ok, _run(late=1.0)], ["a", "b"])  # reached the band's edge once the funnel had closed
-    tilted = score([ok, _run(tilt=0.61)], ["a", "b"])  # outside the shared budget
-    stopped = score([_run(status="funnel_exit"), _run(status="funnel_exit")], ["a", "b"])
+    late = score([ok, _run(late=1.0)], ["a", "b"], 1.0)  # reached the band's edge once the funnel had closed
+    tilted = score([ok, _run(tilt=0.61)], ["a", "b"], 1.0)  # outside the shared budget
+    stopped = score([_run(status="funnel_exit", flown=0.0), _run(status="funnel_exit", flown=0.0)], ["a", "b"], 1.0)
     for bad in (late, tilted):
         assert not bad.feasible and bad.passed == 1 and bad.objective == pytest.approx(1.5 * FAIL_PENALTY + 2.0)
     assert "b: " in late.reason and "tilt" in tilted.reason and stopped.reason == "a: funnel_exit"
     assert stopped.objective == 4.0 * FAIL_PENALTY and stopped.mean_error is None
     assert s.objective < late.objective < stopped.objective  # any pass beats any failure; fewer failures win
+
+
+def test_candidates_that_pass_nothing_are_graded_by_how_far_they_got():
+    """J = FAIL_PENALTY (3 + mean shortfall): a run that flew longer, or completed nearer its funnel, ranks
+    better, and every such candidate ranks below any that passes a scenario."""
+
+    def none_passed(*runs):
+        return score(list(runs), [str(i) for i in range(len(runs))], 10.0).objective
+
+    early, late_stop = _run("state_limit", flown=1.0), _run("state_limit", flown=8.0)
+    outside_far, outside_near = _run(late=3.0, flown=10.0), _run(late=1.5, flown=10.0)
+    assert none_passed(early, early) == pytest.approx(FAIL_PENALTY * (3.0 + 0.95))
+    assert none_passed(outside_near, outside_near) == pytest.approx(FAIL_PENALTY * (3.0 + 0.5 * 0.5 / 1.5))
+    ranked = [
+        none_passed(outside_near, outside_near),
+        none_passed(outside_far, outside_far),
+        none_passed(late_stop, late_stop),
+        none_passed(early, late_stop),
+        none_passed(early, early),
+    ]
+    assert ranked == sorted(ranked) and len(set(ranked)) == len(ranked)
+    assert 3.0 * FAIL_PENALTY <= ranked[0] and ranked[-1] <= 4.0 * FAIL_PENALTY
+    one_pass = score([_run(), early], ["a", "b"], 10.0).objective  # anything that passes one scenario is better
+    assert one_pass < ranked[0]
 
 
 @pytest.mark.parametrize("name", tuple(CONTROLLERS))
@@ -284,3 +310,31 @@ def test_the_example_training_files_draw_the_rotors_and_the_reference():
         study = drawn_set(StudyConfig.model_validate(cfg.read(examples / file)), 32, 0)
         for name in CONTROLLERS:
             study.check(name)
+
+
+@pytest.mark.parametrize("vehicle", tuple(VEHICLES))
+def test_a_vehicles_scenarios_draw_its_own_rotor_lag(vehicle):
+    """``tune --vehicle``'s distribution flies the vehicle's rigid body, its lag drawn around the preset's."""
+    study = vehicle_study(vehicle)
+    tau_m = VEHICLES[vehicle]["rotors"]["tau_m"]
+    assert study.plant.kind == "rigid_body" and study.plant.vehicle == vehicle and study.plant.rotors.tau_m == tau_m
+    d = draw(study.uncertainty, 0, range(200))
+    lag, delay = d["plant.rotors.tau_m"], d["plant.sensors.delay"]
+    assert VEHICLE_LAG_SCALE[0] * tau_m <= lag.min() < lag.max() <= VEHICLE_LAG_SCALE[1] * tau_m
+    assert set(np.unique(delay)) == {0, 1, 2}
+
+
+def test_tune_vehicle_tunes_on_that_vehicle(tmp_path, capsys):
+    out = tmp_path / "tuned"
+    argv = ["tune", "se3", "--vehicle", "cf21B_500", "--runs", "2", "--evaluations", "2", "--population", "2"]
+    assert main([*argv, "--held-out-runs", "1", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [p["study"]["plant"]["vehicle"] for p in summary["training"] + summary["held_out"]] == ["cf21B_500"] * 2
+    assert summary["held_out"][0]["runs"] == [2, 3]  # after the training's draws
+    text = (out / "se3.toml").read_text()
+    assert text.startswith("# se3 tuned by quadtrack tune on --vehicle cf21B_500 --runs 2")
+    assert cfg.load(out / "se3.toml").plant.vehicle == "cf21B_500"
+    assert main([*argv, "--scenarios", str(out / "se3.toml")]) == 2
+    assert "--vehicle and --scenarios: give one" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="unknown vehicle 'nope'"):
+        vehicle_study("nope")

@@ -15,11 +15,12 @@ from .. import config as cfg
 from ..config import Config, build_spec
 from ..control.controllers import CONTROLLERS
 from ..control.presets import build
+from ..model.vehicles import VEHICLES
 from ..montecarlo import StudyConfig
 from ..results.output import STDOUT, claim, write_json, write_text
 from ..simulation.metrics import run_metrics
 from ..simulation.run import simulate
-from ..studies.scenario_sets import ScenarioSet, pooled, seed_set
+from ..studies.scenario_sets import ScenarioSet, pooled, seed_set, vehicle_study
 from ..studies.tuning import (
     EVALUATIONS,
     POPULATION,
@@ -57,6 +58,13 @@ def register(sub):
         type=input_file,
         help="study file(s) whose [uncertainty] the training scenarios are drawn from, pooled (e.g. one file "
         "per reference; they must share [simulation]; default: the paper's two scenarios)",
+    )
+    p.add_argument(
+        "--vehicle",
+        choices=tuple(VEHICLES),
+        metavar="NAME",
+        help="tune on the scenarios of vehicle preset NAME (studies.scenario_sets.vehicle_study: its rigid body, "
+        f"rotor lag drawn around its own, noise, delay; one of {', '.join(VEHICLES)}); instead of --scenarios",
     )
     p.add_argument(
         "--runs",
@@ -111,17 +119,22 @@ def _studies(paths, single: str, prefix: str = "") -> dict:
 
 
 def _scenario_sets(args) -> tuple:
-    """The training set (the pooled --scenarios files, or the paper's two) and the held-out set (the pooled
-    --held-out files, by default the --scenarios files, at run indices after the training's; None without
-    a file)."""
+    """The training set (the pooled --scenarios files, the --vehicle's scenarios, or the paper's two) and the
+    held-out set (the pooled --held-out files, by default the training's studies, at run indices after the
+    training's; None without either)."""
     train = seed_set()
-    if args.scenarios:
-        studies = _studies(args.scenarios, "train")
+    if args.scenarios and args.vehicle:
+        raise UserError("--vehicle and --scenarios: give one (a study file names its own vehicle in [plant])")
+    studies = _studies(args.scenarios, "train") if args.scenarios else None
+    if args.vehicle:
+        studies = {"train": vehicle_study(args.vehicle)}
+    if studies:
         train = _sharing("--scenarios", lambda: pooled(studies, args.runs, args.seed))
-    held = args.held_out or args.scenarios
-    if not held:
+    tests = _studies(args.held_out, "held-out", "held-out:") if args.held_out else None
+    if tests is None and studies:
+        tests = {("held-out" if k == "train" else f"held-out:{k}"): v for k, v in studies.items()}
+    if tests is None:
         return train, None
-    tests = _studies(held, "held-out", "held-out:")
     return train, _sharing("--held-out", lambda: train.after_each(tests, args.held_out_runs))
 
 
@@ -222,6 +235,8 @@ def _toml_header(name: str, args) -> str:
     source = "the paper's two scenarios"
     if args.scenarios:
         source = f"--scenarios {' '.join(args.scenarios)} --runs {args.runs}"
+    if args.vehicle:
+        source = f"--vehicle {args.vehicle} --runs {args.runs}"
     return (
         f"# {name} tuned by quadtrack tune on {source}, {args.evaluations} evaluations "
         f"(population {args.population}), seed {args.seed}.\n# quadtrack simulate flies it as it is.\n\n"

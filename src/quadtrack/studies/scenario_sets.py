@@ -8,15 +8,31 @@ and seed. A held-out set takes the run indices after the training set's (``Scena
 its draws come from other generators and never repeat a training scenario, whichever file it uses.
 """
 
+import math
 from dataclasses import dataclass, replace
 
 from ..config import build_spec, shared_settings
 from ..control import cascade
 from ..control.design import Design
 from ..control.modules import param_row
+from ..model.vehicles import VEHICLES
 from ..montecarlo import Plan, StudyConfig, draw, perturbed
 from ..simulation.run import SimSettings
-from .paper import SCENARIOS, scenario_config
+from .paper import REALISTIC_PLANT, SCENARIOS, scenario_config
+
+VEHICLE_LAG_SCALE = (0.8, 1.25)
+"""Range of the rotor lag a vehicle's scenarios draw, as multiples of its preset's tau_m."""
+VEHICLE_UNCERTAINTY = {
+    "mass_scale": (0.9, 1.1),
+    "inertia_scale": (0.9, 1.1),
+    "disturbance_amplitude_scale": (0.5, 1.5),
+    "disturbance_frequency_scale": (0.5, 2.0),
+    "disturbance_phase": (0.0, 2.0 * math.pi),
+    "initial_position": (-0.1, 0.1),
+    "initial_attitude": (-0.1, 0.1),
+    "weak_rotor": (0.9, 1.0),
+}
+"""What a vehicle's scenarios draw beside its rotor lag and the sensors' delay (``vehicle_study``)."""
 
 
 @dataclass(frozen=True)
@@ -88,6 +104,27 @@ class ScenarioSet:
 def seed_set() -> ScenarioSet:
     """The paper's two scenarios (scenarios.py), each one run without uncertainty."""
     return ScenarioSet(tuple(Part(s, StudyConfig(**scenario_config(s).model_dump()), 0, range(1)) for s in SCENARIOS))
+
+
+def vehicle_study(name: str) -> StudyConfig:
+    """The scenarios ``quadtrack tune --vehicle NAME`` tunes on: the paper's disturbed trajectory, 10 s, flown by
+    the rigid body of vehicle preset ``name`` (its rotor lag, limits and aerodynamics) with the realistic
+    state-estimate noise (``paper.REALISTIC_PLANT``); per run its rotor lag drawn in ``VEHICLE_LAG_SCALE``
+    times the preset's, the sensors' delay 0-2 control periods, and ``VEHICLE_UNCERTAINTY``: mass and inertia
+    +-10 %, the disturbance's amplitude, frequency and phase, the start +-0.1 m and +-0.1 rad, one rotor at
+    90-100 %. The controller's belief is the nominal preset."""
+    if name not in VEHICLES:
+        raise ValueError(f"unknown vehicle {name!r}; choose one of {', '.join(VEHICLES)}")
+    tau_m = VEHICLES[name]["rotors"]["tau_m"]  # type: ignore[index]
+    lag = [tau_m * k for k in VEHICLE_LAG_SCALE]
+    return StudyConfig.model_validate(
+        {
+            "plant": {**REALISTIC_PLANT, "vehicle": name},
+            "disturbance": {"kind": "paper"},
+            "simulation": {"duration": 10.0},
+            "uncertainty": {**VEHICLE_UNCERTAINTY, "plant": {"rotors.tau_m": lag, "sensors.delay": [0, 2]}},
+        }
+    )
 
 
 def drawn_set(study: StudyConfig, runs: int, seed: int, label: str = "train") -> ScenarioSet:

@@ -15,10 +15,14 @@ is a success (``metrics.succeeded``, the same for every controller) and keeps th
 in rad). The objective, minimised, is
 
     J = mean(E) + CVaR_a(E)   when every scenario is passed (CVaR_a: mean of the worst 1 - a share),
-    J = FAIL_PENALTY (1 + failed / K) + J(passed ones)   otherwise (FAIL_PENALTY (2 + 1) if none passes),
+    J = FAIL_PENALTY (1 + failed / K) + J(passed ones)   when some are,
+    J = FAIL_PENALTY (3 + mean shortfall)   when none is,
 
 so success is a constraint: any candidate that passes everything beats any that does not, and among
-those that do not, fewer failures win.
+those that do not, fewer failures win. The shortfall of a failed scenario (``shortfall``) grades how far
+it was from passing, so that a search whose start fails everywhere (gains of another vehicle) still
+climbs: a run that diverged scores 1 - t/(2 T) (it flew t of T s), one that completed outside its funnel
+0.5 w / (1 + w) (w: how far its worst late |e|/funnel exceeds 1), one outside the budget 0.
 
 Procedure (``tune``): CMA-ES (Hansen's ``cma``, ask/tell, bounded to the cube) from ``START``, the
 paper-tuned gains, with spread ``SIGMA0``, ``population`` candidates a generation, its normal draws from
@@ -39,7 +43,7 @@ from ..control.design import Design
 from ..control.presets import ROTOR_BUDGET, TILT_BUDGET, budget_breach, build
 from ..core.jit import core_digest
 from ..results.output import refuse_link, write_json
-from ..simulation.metrics import TABLE_CHANNELS, run_metrics
+from ..simulation.metrics import TABLE_CHANNELS, run_metrics, worst_channel
 from ..simulation.run import simulate_batch
 from .scenario_sets import ScenarioSet, with_design
 
@@ -55,7 +59,8 @@ CVAR_LEVEL = 0.8
 """a of the tail measure CVaR_a(E): the mean error of the worst 20 % of the scenarios."""
 FAIL_PENALTY = 1000.0
 """Objective added per failed share of the scenarios: far above any error sum of a run that tracks."""
-FORMAT = "quadtrack-tune/1"
+FORMAT = "quadtrack-tune/2"
+"""Format of the state files; /2 grades the candidates that pass no scenario (``shortfall``)."""
 START = {name: r.start or r.gain_sets.get(PAPER_TUNED, r.gain_sets[ROBUST]) for name, r in CONTROLLERS.items()}
 """Where CMA-ES starts, per controller: the record's ``start`` if it has one, else the paper-tuned gains,
 from which the robust defaults were tuned, so that the documented command reproduces them (a record
@@ -69,6 +74,16 @@ def failure(m: dict) -> str:
     if not m["success"]:
         return m["status"] if m["status"] != "ok" else "left the funnel's band once it had closed"
     return budget_breach(m)
+
+
+def shortfall(m: dict, duration: float) -> float:
+    """How far a failed run was from passing, in [0, 1] (module docstring): a diverged run by the share of
+    the duration it did not fly, one that completed by how far its worst late error left its funnel."""
+    flown = m["valid_until"] or 0.0
+    if flown < duration * (1.0 - 1e-9):
+        return 1.0 - 0.5 * flown / duration
+    w = max(0.0, (worst_channel(m, "funnel_worst_late") or 0.0) - 1.0)
+    return 0.5 * w / (1.0 + w)
 
 
 def error(m: dict) -> float:
@@ -99,16 +114,17 @@ class Score:
         return self.passed == self.scenarios
 
 
-def score(metrics: list, names: list) -> Score:
-    """The Score of one candidate from its metrics per scenario (``names`` label them)."""
+def score(metrics: list, names: list, duration: float) -> Score:
+    """The Score of one candidate from its metrics per scenario (``names`` label them) of ``duration`` s."""
     reasons = [(n, failure(m)) for n, m in zip(names, metrics)]
     errors = [error(m) for m, (_, r) in zip(metrics, reasons) if not r]
     failed = len(metrics) - len(errors)
     mean = float(np.mean(errors)) if errors else None
     tail = cvar(errors) if errors else None
-    j = mean + tail if mean is not None and tail is not None else 2.0 * FAIL_PENALTY
-    if failed:
-        j += FAIL_PENALTY * (1.0 + failed / len(metrics))
+    if mean is not None and tail is not None:
+        j = mean + tail + (FAIL_PENALTY * (1.0 + failed / len(metrics)) if failed else 0.0)
+    else:
+        j = FAIL_PENALTY * (3.0 + float(np.mean([shortfall(m, duration) for m in metrics])))
     first = next((f"{n}: {r}" for n, r in reasons if r), "")
     return Score(j, len(errors), len(metrics), mean, tail, first)
 
@@ -163,7 +179,7 @@ class Evaluator:
 
     def __call__(self, candidates: list) -> list:
         """The Score of each candidate."""
-        return [score(m, self.names) for m in self.metrics(candidates)]
+        return [score(m, self.names, self.settings.duration) for m in self.metrics(candidates)]
 
 
 @dataclass
@@ -292,7 +308,13 @@ def tune(
     gains = gains_at(name, best_u)
     metrics = evaluate.metrics([gains])[0]
     return TuneResult(
-        name, gains, score(metrics, evaluate.names), dict(zip(evaluate.names, metrics)), evaluations, seed, history
+        name,
+        gains,
+        score(metrics, evaluate.names, scenarios.settings.duration),
+        dict(zip(evaluate.names, metrics)),
+        evaluations,
+        seed,
+        history,
     )
 
 
