@@ -70,6 +70,7 @@ nav:
       - Tune for your vehicle: tuning.md
       - Monte-Carlo on one machine or a cluster: montecarlo.md
       - Reinforcement learning with Gymnasium: envs.md
+      - "Command interfaces: attitude and body rates": interfaces.md
       - RotorPy, both ways: rotorpy.md
       - Crazyflies identified from flight data: vehicles.md
       - Saved runs: saved-runs.md

@@ -81,7 +81,7 @@ def _doc() -> str:
         "",
     ]
     sections = [(name, info.annotation) for name, info in C.Config.model_fields.items()]
-    skips = {"controller": ("outer", "inner"), "reference": ("params",)}
+    skips = {"controller": ("outer", "inner", "firmware"), "reference": ("params",)}
     for name, model in sections:
         out += [f"## `[{name}]`", "", _doc_of(model), ""]
         if name in KIND_SECTIONS:
@@ -197,6 +197,8 @@ def _controller() -> list:
         "|---|---|",
     ]
     out += [f"| `{p}` | {design(p).description} |" for p in PRESETS]
+    out += ["", "### `[controller.firmware]`: the vehicle firmware's loops (docs/interfaces.md)", ""]
+    out += [_doc_of(C.FirmwareConfig), ""] + _fields(C.FirmwareConfig)
     out += [
         "",
         "### `[controller.outer]`, `[controller.inner]`: overrides of the preset's loops",

@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import quadtrack  # noqa: E402
 from quadtrack.core.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL, N_OBSERVABLE  # noqa: E402
 from quadtrack.envs import ENV_ID, PDPolicy, TrackingEnv, TrackingVectorEnv  # noqa: E402
-from quadtrack.envs.task import N_OBS, OB_PREVIEW, OB_R, OB_RATES, OB_VEL, OB_YAW, OBS_BOUND, OBS_NAMES  # noqa: E402
+from quadtrack.envs.task import ACTIONS, N_OBS, OB_PREVIEW, OB_R, OB_RATES, OB_VEL, OB_YAW, OBS_BOUND, OBS_NAMES  # noqa: E402
 from quadtrack.montecarlo import draw  # noqa: E402
 
 HOVER = {"reference": {"kind": "hover", "params": {"z": 1.0}}, "simulation": {"duration": 3.0}}
@@ -30,12 +30,13 @@ UNCERTAIN = {
 }
 
 
-def test_gymnasium_check_env_passes_without_a_warning():
-    env = gym.make(ENV_ID, config=UNCERTAIN)
+@pytest.mark.parametrize("action", ACTIONS)
+def test_gymnasium_check_env_passes_without_a_warning(action):
+    env = gym.make(ENV_ID, config=UNCERTAIN, action=action)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env.unwrapped)
-    assert isinstance(gym.make_vec(ENV_ID, num_envs=2, config=UNCERTAIN), TrackingVectorEnv)
+    assert isinstance(gym.make_vec(ENV_ID, num_envs=2, config=UNCERTAIN, action=action), TrackingVectorEnv)
 
 
 def test_the_spaces_and_the_observation_are_as_documented():
@@ -138,9 +139,11 @@ def test_an_episode_is_truncated_at_the_duration():
     assert ends == [(False, False)] * 19 + [(False, True)] and env.steps == 20
 
 
-def test_the_vector_env_steps_as_n_single_envs_bit_for_bit():
+@pytest.mark.parametrize("action", ACTIONS)
+def test_the_vector_env_steps_as_n_single_envs_bit_for_bit(action):
     n = 3
-    vector, singles = TrackingVectorEnv(n, UNCERTAIN), [TrackingEnv(UNCERTAIN) for _ in range(n)]
+    vector = TrackingVectorEnv(n, UNCERTAIN, action=action)
+    singles = [TrackingEnv(UNCERTAIN, action=action) for _ in range(n)]
     obs, info = vector.reset(seed=7)
     for j, env in enumerate(singles):
         o, i = env.reset(seed=7 + j)

@@ -144,7 +144,7 @@ def test_an_environment_refuses_a_drawn_delay():
 
     config = {**RIGID, "uncertainty": {"plant": {"sensors.delay": (0, 2)}}}
     with pytest.raises(ValueError, match="sensors.delay is not drawn in an environment"):
-        Scenario(config, 0.1, 0.0, 100.0)
+        Scenario(config, 0.1, 0.0, 100.0, "rotors")
 
 
 def test_a_tuple_field_takes_one_range_for_all_components_or_one_each():

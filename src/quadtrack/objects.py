@@ -14,7 +14,18 @@ import numpy as np
 from .config import Config, build_spec, load
 from .control.modules import MODULES, N_CCFG, N_CMEMORY
 from .control.presets import PRESETS
-from .core.layout import MS_EULER, MS_EULER_RATE, MS_POS, MS_VEL, N_DIAG, N_MEAS, N_STATE, ST_OK, STATUS_NAMES
+from .core.layout import (
+    DG_COMMAND,
+    MS_EULER,
+    MS_EULER_RATE,
+    MS_POS,
+    MS_VEL,
+    N_DIAG,
+    N_MEAS,
+    N_STATE,
+    ST_OK,
+    STATUS_NAMES,
+)
 from .core.validation import NONFINITE_INPUT, finite_array, finite_number, real_array, refuse_nonfinite
 from .model.plants import N_PLANT_STATE, PL_PAPER
 from .simulation import entry
@@ -59,6 +70,10 @@ class Controller:
     thrust commands (4,) for that instant and advances ``state`` (layout CS_*) by the configuration's
     control period ``dt``. After each step ``diagnostics`` (layout DG_*) holds s, d_hat, the funnel and
     the attitude references, and ``status`` is ST_OK or why the law gave up (the thrusts are then NaN).
+    ``command`` is what it hands the vehicle on its ``interface`` (``[controller] interface``): the rotor
+    thrusts, or the collective thrust (N) and the attitude (rad) or the body rates (rad/s) a flight stack
+    takes from an offboard computer; the thrusts ``step`` returns are then those of the vehicle firmware's
+    model (``control/firmware.py``), what the simulation flies.
     ``code`` is its compiled controller (``control/modules.py``) and ``params`` its parameter row.
     """
 
@@ -67,6 +82,7 @@ class Controller:
         spec = build_spec(self.config)
         self.dt = self.config.simulation.dt
         self.code = spec.structure.controller
+        self.interface = self.config.controller.interface
         self.params = spec.params
         # a controller that holds no funnel of its own reports the prescribed one, as in the kernel
         self._funnel = None if MODULES[self.code].REPORTS_FUNNEL else spec.funnel
@@ -75,12 +91,22 @@ class Controller:
         self.state = np.zeros(N_CMEMORY)
         self.diagnostics = np.full(N_DIAG, math.nan)
         self.status = ST_OK
-        self._f = np.zeros(4)
+        self._f = np.full(4, math.nan)
 
     @property
     def status_name(self) -> str:
         """The name of ``status`` (``layout.STATUS_NAMES``)."""
         return STATUS_NAMES[self.status]
+
+    @property
+    def command(self) -> np.ndarray:
+        """The last step's command on ``interface`` (4,): rotor thrusts (N); (T, phi, theta, psi) in N and rad;
+        or (T, p, q, r) in N and rad/s. NaN before the first step and after a law gave up."""
+        if self.status != ST_OK:
+            return np.full(4, math.nan)
+        if self.interface == "rotors":
+            return self._f.copy()
+        return self.diagnostics[DG_COMMAND : DG_COMMAND + 4].copy()
 
     def reset(self, measurement, t: float = 0.0) -> None:
         """Start at time t for a vehicle measured ``measurement``: integrals at 0, command filter on the

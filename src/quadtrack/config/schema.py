@@ -13,15 +13,25 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, create_model, field_validator, model_validator
 
-from ..control.cascade_slots import C_FILTER_WN, C_MIXER, C_TILT_MAX, C_UZ_MIN, N_CTRL, N_INDI_DELAY
+from ..control.cascade_slots import (
+    C_FILTER_WN,
+    C_FIRMWARE,
+    C_INTERFACE,
+    C_MIXER,
+    C_TILT_MAX,
+    C_UZ_MIN,
+    N_CTRL,
+    N_INDI_DELAY,
+)
 from ..control.design import Design, Funnel, FunnelOptions, Indi, Loop, Surface
+from ..control.firmware import INTERFACES, default_gains
 from ..control.funnel import TRANSFORMS
 from ..control.modules import CASCADE
 from ..control.presets import COMMAND_FILTER_WN, PRESETS, design
 from ..control.reaching import LAWS
 from ..core import layout as L
 from ..model.allocation import MIXERS
-from ..model.vehicles import default_mixer, thrust_range
+from ..model.vehicles import VEHICLES, default_mixer, thrust_range
 from ..scenario.references import REFERENCES
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, TILT_LIMIT, VELOCITY_LIMIT
 from ..simulation.run import SimSettings
@@ -174,6 +184,24 @@ class IndiConfig(_Section):
     )
 
 
+class FirmwareConfig(_Section):
+    """The vehicle firmware's loops that fly the attitude on the ``attitude`` and ``ctbr`` interfaces
+    (``control/firmware.py``): gains in angular accelerations per unit error, each one left out derived
+    from the rotor lag of the plant's vehicle preset (``firmware.default_gains``)."""
+
+    attitude_gain: Real | None = Field(
+        None, gt=0, description="k_att: body-rate setpoint per rad of attitude error (1/s)"
+    )
+    rate_gain: Real | None = Field(None, gt=0, description="k_rate: angular acceleration per rad/s of rate error (1/s)")
+    rate_integral: Real | None = Field(None, ge=0, description="k_int: the rate error's integral gain (1/s^2)")
+
+    def gains(self, vehicle: str) -> tuple:
+        """(k_att, k_rate, k_int) on the vehicle preset ``vehicle``."""
+        derived = default_gains(VEHICLES[vehicle]["rotors"]["tau_m"])  # type: ignore[index]
+        given = (self.attitude_gain, self.rate_gain, self.rate_integral)
+        return tuple(d if g is None else g for g, d in zip(given, derived))
+
+
 LAW_RANGES = {law.name: {p.name: Field(**p.bounds) for p in law.parameters} for law in LAWS.pieces}
 """Admissible range of every reaching-law parameter, from the laws' registry records (``reaching.LAWS``)."""
 LAW_PARAMS = {law.name: parameters_model(law) for law in LAWS.pieces}
@@ -240,6 +268,13 @@ class ControllerConfig(_Section):
         description="rotor thrusts beyond the belief's range: 'clip' each rotor alone, or 'prioritised' "
         "(roll and pitch first, collective thrust second, yaw last); defaults to the vehicle's",
     )
+    interface: Literal[INTERFACES] = Field(  # type: ignore[valid-type]
+        "rotors",
+        description="what the vehicle is handed: 'rotors' (thrusts from the preset's inner loop), 'attitude' "
+        "(collective thrust + attitude) or 'ctbr' (collective thrust + body rates), the firmware's loops "
+        "(below) flying the attitude",
+    )
+    firmware: FirmwareConfig = Field(default_factory=FirmwareConfig)
     outer: dict = Field(default_factory=dict)
     inner: dict = Field(default_factory=dict)
 
@@ -253,7 +288,13 @@ class ControllerConfig(_Section):
 
     @model_validator(mode="after")
     def _loops(self):
-        self.design()
+        if self.design().code != CASCADE and self.interface != "rotors":
+            raise FieldError(
+                ("interface",),
+                f"must be 'rotors' for controller {self.name} (it has no outer loop to hand on)",
+                self.interface,
+                "rotors",
+            )
         return self
 
     def design(self) -> Design:
@@ -271,6 +312,8 @@ class ControllerConfig(_Section):
         c = np.zeros(N_CTRL)
         c[C_FILTER_WN], c[C_UZ_MIN], c[C_TILT_MAX] = self.filter_wn, self.uz_min, self.tilt_max
         c[C_MIXER] = MIXERS.index(self.mixer or default_mixer(vehicle))
+        c[C_INTERFACE] = INTERFACES.index(self.interface)
+        c[C_FIRMWARE : C_FIRMWARE + 3] = self.firmware.gains(vehicle)
         return c
 
 

@@ -6,7 +6,8 @@ columns value, rate, acceleration):
 
   outer loop (x, y, z) -> virtual inputs -> phi_d, theta_d, U1 (``model.attitude.extract``)
   -> command filter -> inner loop (phi, theta, psi; with INDI, its filters stepped first: control/indi.py)
-  -> U2..U4 -> rotor thrust commands (the belief's allocation, mixed into its belief's rotor thrust range)
+  -> U2..U4 (on the attitude or ctbr interface, the vehicle firmware's loops' instead: control/firmware.py)
+  -> rotor thrust commands (the belief's allocation, mixed into its belief's rotor thrust range)
   -> the U those thrusts give -> INDI's actuator models, observers, reaching-law states and command
   filter stepped to t + dt.
 
@@ -27,6 +28,7 @@ from ..core.jit import alive, jit
 from ..core.layout import (
     DG_ATT,
     DG_BOUND,
+    DG_COMMAND,
     DG_DHAT,
     DG_E,
     DG_LIMITED,
@@ -43,6 +45,7 @@ from ..core.layout import (
     P_ARM,
     P_FMAX,
     P_FMIN,
+    P_IX,
     P_KYAW,
     ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW,
@@ -52,15 +55,18 @@ from ..core.layout import (
 from ..model.allocation import PRIORITISED, inputs_from_thrusts, mix, thrusts_from_inputs
 from ..model.attitude import extract, virtual_inputs
 from ..model.dynamics import drift, input_gain, rigid_body
-from . import command_filter, indi, observer
+from . import command_filter, firmware, indi, observer
 from .cascade_slots import (
     C_FILTER_WN,
+    C_FIRMWARE,
+    C_INTERFACE,
     C_MIXER,
     C_TILT_MAX,
     C_UZ_MIN,
     CS_CHI,
     CS_DU,
     CS_FILTER,
+    CS_FW,
     CS_INDI,
     CS_OPENED,
     CS_T0,
@@ -86,6 +92,7 @@ from .cascade_slots import (
     K_BODY,
     K_CTRL,
     K_DT,
+    K_FW,
     K_GIN,
     K_INDI,
     K_MODEL,
@@ -163,6 +170,10 @@ def setup(params, model, dt, cfg):
         cfg[K_GIN + c] = input_gain(model, c)
     cfg[K_DT] = dt
     cfg[K_TAN_TILT] = math.tan(params[CP_CTRL + C_TILT_MAX])
+    for i in range(3):
+        cfg[K_FW + firmware.FW_KATT + i] = params[CP_CTRL + C_FIRMWARE + i]
+        cfg[K_FW + firmware.FW_J + i] = model[P_IX + i]
+    cfg[K_FW + firmware.FW_DT] = dt
     gains = gain_rows(params)
     for j in range(3):
         k, wn = K_INDI + N_KINDI * j, gains[3 + j, G_INDI_WN]
@@ -235,7 +246,8 @@ def workspace(params):
     made once per run rather than in every step, where a new array would keep numba's reference
     counting in the step), prescribed funnels and the laws' bounds (6, 3) each, drift (6), errors (6),
     attitude references and errors (3, 3) each, the geometric errors' rotations (18), virtual inputs
-    (3), U (4), the rotor thrusts before the belief's limits (4) and the U of the clipped ones (4)."""
+    (3), U (4), the rotor thrusts before the belief's limits (4) and the U of the clipped ones (4); the
+    firmware's attitude reference and errors (3, 3) each, its rate setpoints (3) and its U (4)."""
     return (
         gain_rows(params),
         np.zeros((6, 3)),
@@ -248,6 +260,10 @@ def workspace(params):
         np.zeros(3),
         np.zeros(4),
         np.zeros(4),
+        np.zeros(4),
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        np.zeros(3),
         np.zeros(4),
     )
 
@@ -477,6 +493,32 @@ def _indi_actuate(cfg, gains, state, u_seen):
 
 
 @jit
+def _firmware(cfg, state, meas, att, phi_cmd, theta_cmd, fw_att, fw_err, work, omega_sp, u_fw, u, diag):
+    """The vehicle's firmware (control/firmware.py) on the interface C_INTERFACE, sent U1 and the outer loop's
+    attitude command (``phi_cmd``, ``theta_cmd``, the reference's yaw: attitude), or U1 and the body rates
+    computed here from the filtered attitude reference ``att`` and its rates (ctbr): its loops' torques
+    replace the inner loop's in ``u``, the command goes into DG_COMMAND. It runs, unread, on the rotors
+    interface too (a branch would bring reference counting into the step). Returns whether it flies the
+    attitude."""
+    interface = cfg[K_CTRL + C_INTERFACE]
+    ctbr, flies = interface == firmware.IF_CTBR, interface != firmware.IF_ROTORS
+    fw_att[0, 0] = att[0, 0] if ctbr else phi_cmd
+    fw_att[1, 0] = att[1, 0] if ctbr else theta_cmd
+    fw_att[2, 0] = att[2, 0]
+    for j in range(3):
+        fw_att[j, 1] = att[j, 1] if ctbr else 0.0  # an attitude setpoint carries no rate
+        fw_att[j, 2] = 0.0
+    firmware.rate_setpoint(meas, fw_att, cfg[K_FW + firmware.FW_KATT], work, fw_err, omega_sp)
+    firmware.torques(cfg, K_FW, state, CS_FW, meas, omega_sp, u_fw)
+    diag[DG_COMMAND] = u[0] if flies else math.nan
+    for j in range(3):
+        u[1 + j] = u_fw[1 + j] if flies else u[1 + j]
+        sent = omega_sp[j] if ctbr else fw_att[j, 0]
+        diag[DG_COMMAND + 1 + j] = sent if flies else math.nan
+    return alive(flies, cfg, state, meas, att, fw_att, fw_err, work, omega_sp, u_fw, u, diag)
+
+
+@jit
 def _report(diag, fun, e_seen, att, u, limited):
     """The step's diagnostics: funnels, errors, attitude reference, inputs and the thrust extraction's limit."""
     for c in range(6):
@@ -541,7 +583,7 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     """One control step at time t: rotor thrust commands into ``f_cmd`` (4), diagnostics into ``diag``,
     ``state`` advanced to t + dt. Returns ST_OK, or why the law gave up (ST_FUNNEL_EXIT,
     ST_GAIN_OVERFLOW; ``f_cmd`` is then meaningless). ``work`` is ``workspace(params)``."""
-    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_wanted, u_seen = work
+    gains, fun, bnd, fm, e_seen, att, att_err, att_work, v, u, f_wanted, u_seen, fw_att, fw_err, omega_sp, u_fw = work
     outer_tr, outer_law = int(params[CP_OUTER_TRANSFORM]), int(params[CP_OUTER_LAW])
     inner_tr, inner_law = int(params[CP_INNER_TRANSFORM]), int(params[CP_INNER_LAW])
     att_code = int(params[CP_ATTITUDE])
@@ -558,11 +600,13 @@ def step(params, cfg, state, t, meas, r, f_cmd, diag, work):
     ok_inner = _inner(
         inner_law, inner_tr, tau, gains, cfg, state, meas, att_err, phi_cmd, theta_cmd, fun, bnd, fm, diag, e_seen, u
     )
-    ok = ok and ok_inner
+    flies = _firmware(cfg, state, meas, att, phi_cmd, theta_cmd, fw_att, fw_err, att_work, omega_sp, u_fw, u, diag)
+    ok = ok and (ok_inner or flies)
     state[CS_OPENED] = 1.0
     _report(diag, fun, e_seen, att, u, limited)
     clipped = _rotors(cfg, u, f_cmd, f_wanted, u_seen)
     diag[DG_SATURATED] = 1.0 if clipped else 0.0
+    firmware.integrate(cfg, K_FW, state, CS_FW, meas, omega_sp, clipped)
     _widen(cfg, gains, state, v, u, u_seen, phi_cmd, theta_cmd, psi_d, limited, clipped)
     _indi_actuate(cfg, gains, state, u_seen)
     _observe(cfg, gains, state, meas, fm, u_seen)

@@ -4,6 +4,7 @@ rows, the loop settings, the settings its ``setup`` computes and the state it ca
 Module-level integers are compile-time constants for numba."""
 
 from ..core.layout import N_CHANNEL, N_PLANT
+from .firmware import N_FW, N_FW_STATE
 
 # --- per-channel controller gains: one row per channel ---------------------------------------
 G_RHO0, G_RHOINF, G_KAPPA, G_DPLUS, G_DMINUS = 0, 1, 2, 3, 4  # funnel, section 3
@@ -31,7 +32,9 @@ C_FILTER_WN = 0  # command-filter natural frequency for phi_d, theta_d (rad/s)
 C_UZ_MIN = 1  # floor on the vertical virtual input u_z before the thrust extraction (N)
 C_TILT_MAX = 2  # bound on the commanded tilt acos(cos phi_d cos theta_d) (rad)
 C_MIXER = 3  # the rotor mixing's code (model/allocation.py MIXERS: 0 clip, 1 prioritised)
-N_CTRL = 4
+C_INTERFACE = 4  # what the vehicle is handed (control/firmware.py INTERFACES: 0 rotors, 1 attitude, 2 ctbr)
+C_FIRMWARE = 5  # the firmware's gains k_att, k_rate, k_int (control/firmware.py)
+N_CTRL = C_FIRMWARE + 3
 
 # --- the cascade controller's settings as its step reads them (control/cascade.setup) ----------
 K_CTRL = 0  # the N_CTRL loop settings above
@@ -42,7 +45,8 @@ K_DT = K_GIN + 6  # control period (s): the controller's states are stepped by E
 K_TAN_TILT = K_DT + 1  # tan of the commanded tilt's bound C_TILT_MAX
 K_INDI = K_TAN_TILT + 1  # per attitude channel, the INDI filter's step (a00, a01, a10, a11, b0, b1), the lag's decay
 N_KINDI = 7
-N_KCFG = K_INDI + 3 * N_KINDI
+K_FW = K_INDI + 3 * N_KINDI  # the firmware's parameters (control/firmware.py, layout FW_*)
+N_KCFG = K_FW + N_FW
 
 # --- the cascade controller's state: everything it carries from one step to the next -------------
 CS_ZLAW = 0  # reaching-law states of the six channels (super-twisting integral, PI integrator)
@@ -59,4 +63,5 @@ CS_OPENED = CS_DU + N_CHANNEL  # 1 once the first step has opened the funnels, e
 CS_INDI = CS_OPENED + 1
 SI_RATE, SI_TORQUE, SI_ACT, SI_LINE = 0, 2, 4, 5
 N_SINDI = SI_LINE + N_INDI_DELAY
-N_CSTATE = CS_INDI + 3 * N_SINDI
+CS_FW = CS_INDI + 3 * N_SINDI  # the firmware's rate-loop integrals (control/firmware.py)
+N_CSTATE = CS_FW + N_FW_STATE

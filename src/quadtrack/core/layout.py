@@ -57,7 +57,9 @@ DG_LIMITED = DG_U + 4  # 1 when the thrust extraction was limited (u_z floor, ti
 DG_BOUND = DG_LIMITED + 1  # the funnel bound each channel's law used: rho(t) and its widening
 DG_REOPEN = DG_BOUND + N_CHANNEL  # 1 for a channel whose funnel was re-opened at this step, else 0
 DG_SATURATED = DG_REOPEN + N_CHANNEL  # 1 when a rotor thrust command was clipped to the belief's range, else 0
-N_DIAG = DG_SATURATED + 1
+DG_COMMAND = DG_SATURATED + 1  # what the controller hands the vehicle (control/firmware.py INTERFACES): (T, attitude)
+# or (T, body rates) through a firmware interface, NaN for rotor thrusts (the step's own output)
+N_DIAG = DG_COMMAND + 4
 
 # --- reference parameters (meaning per kind: references.py), then the scaling every kind shares --------
 RP_LOG_AMPLITUDE = 8  # ln of the factor on the reference's excursion from its start (0: as the kind gives it)

@@ -21,10 +21,10 @@ def _task(compiled_from) -> tuple:
     """The task's pieces; ``compiled_from`` (the core's digest) in their closure keys their cache."""
 
     @cached_jit
-    def thrust_commands(action, task, f_cmd):
-        """``task.thrust_commands``."""
+    def commands(action, task, seen, z, f_cmd):
+        """``task.commands``."""
         _ = compiled_from
-        T.thrust_commands(action, task, f_cmd)
+        T.commands(action, task, seen, z, T.firmware_workspace(), f_cmd)
 
     @cached_jit
     def observation(seen, r, preview, out):
@@ -38,7 +38,7 @@ def _task(compiled_from) -> tuple:
         _ = compiled_from
         return T.reward(meas, r, f, task)
 
-    return thrust_commands, observation, step_reward
+    return commands, observation, step_reward
 
 
 def _batch(compiled_from):
@@ -64,18 +64,21 @@ def _batch(compiled_from):
         d,
         r,
         f,
+        z,
         obs,
         k,
         reward,
         status,
     ):
-        """One control period of every vehicle j with ``active[j]``: ``actions[j]`` (normalised, float32)
-        on the rotors and the plant over dt (``step.act``, unjudged), then the status, the sensed
-        measurement and the reference (``step.perceive``), the observation ``obs[j]`` and the reward
-        ``reward[j]`` at ``k[j] + 1`` (``k`` advanced). ``codes``: the plant, reference and disturbance codes
-        shared by all; the other arrays have one row per vehicle (``history[j]`` the sensors')."""
+        """One control period of every vehicle j with ``active[j]``: ``actions[j]`` (normalised, float32;
+        ``task.commands``, with its firmware's integrals ``z[j]``) and the plant over dt (``step.act``,
+        unjudged), then the status, the sensed measurement and the reference (``step.perceive``), the
+        observation ``obs[j]`` and the reward ``reward[j]`` at ``k[j] + 1`` (``k`` advanced). ``codes``: the
+        plant, reference and disturbance codes shared by all; the other arrays have one row per vehicle
+        (``history[j]`` the sensors')."""
         _ = compiled_from
         f_cmd, u, scratch, work = np.zeros(4), np.zeros(4), np.zeros(N_OBSERVABLE), workspace()
+        fw_work = T.firmware_workspace()
         preview = np.zeros((T.N_PREVIEW, 4, 3))
         idle, diag = step.unjudged(), np.full(N_DIAG, np.nan)
         for j in range(actions.shape[0]):
@@ -83,7 +86,7 @@ def _batch(compiled_from):
                 continue
             w = step.world(codes[0], codes[1], codes[2], plant[j], refp, dist[j], noise[j], seeds[j], dt, nsub)
             v = step.Vehicle(ps[j], meas[j], seen[j], history[j], scratch, f[j], u, d[j], work)
-            T.thrust_commands(actions[j], task, f_cmd)
+            T.commands(actions[j], task, seen[j], z[j], fw_work, f_cmd)
             moved = step.act(w, v, idle, k[j], k[j] + 1, r[j], f_cmd, diag, ST_OK)
             k[j] += 1
             status[j] = step.perceive(w, v, k[j], r[j]) if moved == ST_OK else moved
@@ -98,5 +101,5 @@ def _batch(compiled_from):
     return step_batch
 
 
-thrust_commands, observation, step_reward = _task(core_digest())
+commands, observation, step_reward = _task(core_digest())
 step_batch = _batch(core_digest())

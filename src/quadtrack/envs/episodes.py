@@ -12,6 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..config import Config, build_spec, read
+from ..control.firmware import FW_DT, FW_J, FW_KATT, N_FW, N_FW_STATE
 from ..control.presets import ROTOR_BUDGET
 from ..core.layout import (
     N_DIAG,
@@ -20,10 +21,13 @@ from ..core.layout import (
     N_NOISE,
     N_OBSERVABLE,
     N_TRUTH,
+    P_ARM,
     P_DELAY,
     P_FMAX,
     P_FMIN,
     P_GRAV,
+    P_IX,
+    P_KYAW,
     P_MASS,
     ST_OK,
 )
@@ -35,14 +39,19 @@ from ..simulation.kernel import CODE_DISTURBANCE, CODE_PLANT, CODE_REFERENCE
 from ..simulation.stepped import world
 from . import entry as task_entry
 from .task import (
+    ACTIONS,
     N_OBS,
     N_PREVIEW,
     N_TASK,
     PREVIEW_STEP,
+    TK_ACTION,
+    TK_ARM,
     TK_DT,
     TK_FMAX,
     TK_FMIN,
+    TK_FW,
     TK_HOVER,
+    TK_KYAW,
     TK_PENALTY,
     TK_W_EFFORT,
     TK_W_YAW,
@@ -76,7 +85,10 @@ def rotor_range(plant: np.ndarray) -> tuple:
 class Scenario:
     """The configuration an environment flies and its task parameters (``task.TK_*``)."""
 
-    def __init__(self, config, yaw_weight: float, effort_weight: float, divergence_penalty: float):
+    def __init__(self, config, yaw_weight: float, effort_weight: float, divergence_penalty: float, action: str):
+        if action not in ACTIONS:
+            raise ValueError(f"action must be one of {', '.join(ACTIONS)}, got {action!r}")
+        self.action = action
         self.config = study_config(config)
         self.spec = build_spec(self.config)
         if "sensors.delay" in self.config.uncertainty.plant:  # the buffers are sized once, from the nominal delay
@@ -96,6 +108,13 @@ class Scenario:
         self.task[TK_W_YAW] = finite_number("yaw_weight", yaw_weight)
         self.task[TK_W_EFFORT] = finite_number("effort_weight", effort_weight)
         self.task[TK_PENALTY] = finite_number("divergence_penalty", divergence_penalty)
+        self.task[TK_ACTION] = ACTIONS.index(action)
+        self.task[TK_ARM], self.task[TK_KYAW] = self.spec.model[P_ARM], self.spec.model[P_KYAW]
+        vehicle = self.config.plant.vehicle
+        fw = self.task[TK_FW : TK_FW + N_FW]
+        fw[FW_KATT : FW_KATT + 3] = self.config.controller.firmware.gains(vehicle)
+        fw[FW_J : FW_J + 3] = self.spec.model[P_IX : P_IX + 3]
+        fw[FW_DT] = self.settings.dt
 
     def episode(self, seed: int, i: int):
         """The ``RunSpec`` of episode i after a reset with ``seed``: run i of the Monte-Carlo study ``seed``."""
@@ -103,7 +122,9 @@ class Scenario:
 
     def action_of(self, thrusts, shape: tuple) -> np.ndarray:
         """The normalised action (float32, clipped to [-1, 1]) that commands the rotor ``thrusts`` (N) of
-        ``shape``; ValueError when they are not finite."""
+        ``shape``; ValueError when they are not finite or the actions command no rotor thrusts."""
+        if self.action != "rotors":
+            raise ValueError(f"action_of gives rotor actions; this environment's actions are {self.action!r}")
         lo, hi = self.task[TK_FMIN], self.task[TK_FMAX]
         a = 2.0 * (finite_array("thrusts", thrusts, shape) - lo) / (hi - lo) - 1.0
         return np.clip(a, -1.0, 1.0).astype(np.float32)
@@ -119,9 +140,11 @@ ROWS = {
     "d": (6,),
     "r": (4, 3),
     "f": (4,),
+    "z": (N_FW_STATE,),
 }
 """The float64 arrays of one vehicle: its episode's plant, disturbance and noise, its plant state, the
-true and the sensed measurement, the disturbance now, the reference now and the rotor thrusts given."""
+true and the sensed measurement, the disturbance now, the reference now, the rotor thrusts given and the
+integrals of its firmware's rate loop (``control/firmware.py``; firmware actions only)."""
 
 
 def allocate(n: int, delay: int) -> dict:
@@ -157,6 +180,7 @@ class Vehicle:
     d: np.ndarray
     r: np.ndarray
     f: np.ndarray
+    z: np.ndarray
     obs: np.ndarray
     history: np.ndarray
 
@@ -191,7 +215,7 @@ class Vehicle:
         self.seed, self.k = spec.seed, 0
         self.world = world(replace(spec, plant=self.plant, dist=self.dist, noise=self.noise), s.settings)
         entry.run_start(self.world, self.vehicle, spec.x0)
-        self.f[:] = 0.0
+        self.f[:], self.z[:] = 0.0, 0.0
         entry.reference_at(s.codes[1], 0.0, s.spec.ref, self.r)
         self._observe()
 
@@ -199,7 +223,7 @@ class Vehicle:
         """One control period with the normalised ``action`` (4,) float32 (``step.act``, unjudged, then
         ``step.perceive``); returns (reward, status code)."""
         s = self.scenario
-        task_entry.thrust_commands(action, s.task, self.f_cmd)
+        task_entry.commands(action, s.task, self.seen, self.z, self.f_cmd)
         v = self.vehicle
         moved = entry.run_act(self.world, v, self._idle, self.k, self.k + 1, self.r, self.f_cmd, self._diag, ST_OK)
         self.k += 1

@@ -1,6 +1,12 @@
 """The tracking task's arithmetic, compiled: action -> rotor thrusts, measurement -> observation, and
 the reward of a step (docs/envs.md states them).
 
+The action (4,) in [-1, 1] is one of three (``ACTIONS``, ``commands``): the four rotor thrusts, -1 and +1
+the rotor range; or a command a flight stack takes, flown by the vehicle firmware's model
+(``control/firmware.py``) and mixed into the rotor range with priority to roll and pitch: collective
+thrust (-1 and +1: four times the rotor range's ends) with the attitude (roll and pitch +-TILT_COMMAND_MAX,
+yaw +-pi) or with the body rates (+-RATE_COMMAND_MAX each).
+
 Both environments run these functions: the single one through their cached entry points
 (``envs/entry.py``), the vector one inlined in its batch step, so both do the same arithmetic.
 
@@ -16,8 +22,11 @@ import math
 
 import numpy as np
 
-from ..core.jit import jit
+from ..control import firmware
+from ..control.firmware import IF_ATTITUDE, IF_CTBR, N_FW
+from ..core.jit import alive, jit
 from ..core.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL
+from ..model.allocation import mix, thrusts_from_inputs
 from ..simulation.monitor import POSITION_LIMIT, RATE_LIMIT, VELOCITY_LIMIT
 
 N_PREVIEW = 3
@@ -49,7 +58,18 @@ TK_HOVER = 2  # the nominal hover thrust m g / 4 of one rotor (N)
 TK_DT = 3  # control period (s): the reward is a rate times dt
 TK_W_YAW, TK_W_EFFORT = 4, 5  # weights of the yaw error and of the effort against the position error
 TK_PENALTY = 6  # the reward of the step that terminates
-N_TASK = 7
+TK_ACTION = 7  # what the action commands (``ACTIONS``: 0 rotors, 1 attitude, 2 ctbr)
+TK_ARM, TK_KYAW = 8, 9  # the vehicle's allocation: arm (m) and yaw coefficient (m)
+TK_FW = 10  # the firmware's parameters (control/firmware.py, layout FW_*)
+N_TASK = TK_FW + N_FW
+
+ACTIONS = firmware.INTERFACES
+"""What an action commands, by code (TK_ACTION): rotor thrusts, collective thrust and attitude, or collective
+thrust and body rates."""
+TILT_COMMAND_MAX = 0.6
+"""Roll and pitch of the attitude actions -1 and +1 (rad): the tuning budget's tilt (presets.TILT_BUDGET)."""
+RATE_COMMAND_MAX = 3.84
+"""Body rates of the rate actions -1 and +1 (rad/s): 220 deg/s, PX4's default roll and pitch rate limit."""
 
 _TWO_PI = 2.0 * math.pi
 
@@ -80,6 +100,46 @@ def thrust_commands(action, task, f_cmd):
     for i in range(4):
         a = min(max(np.float64(action[i]), -1.0), 1.0)
         f_cmd[i] = lo + 0.5 * (a + 1.0) * (hi - lo)
+
+
+@jit
+def firmware_workspace():
+    """Scratch of ``commands``: the attitude setpoint and its SO(3) errors (3, 3) each, their rotations (18),
+    the rate setpoints (3), U (4) and the mixed thrusts (4)."""
+    return np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(18), np.zeros(3), np.zeros(4), np.zeros(4)
+
+
+@jit
+def commands(action, task, seen, z, work, f_cmd):
+    """Rotor thrust commands (N) into ``f_cmd`` of the normalised ``action`` (4,) of kind TK_ACTION (module
+    docstring) for the sensed measurement ``seen``: directly (``thrust_commands``), or through the firmware's
+    loops with their integrals ``z`` (3, stepped) and mixed. ``work``: the firmware's scratch
+    (``firmware_workspace``)."""
+    att, err, rot, omega_sp, u, f_wanted = work
+    kind = task[TK_ACTION]
+    thrust_commands(action, task, f_cmd)  # the rotor action's thrusts, replaced below for a firmware action
+    a = (
+        min(max(np.float64(action[0]), -1.0), 1.0),
+        min(max(np.float64(action[1]), -1.0), 1.0),
+        min(max(np.float64(action[2]), -1.0), 1.0),
+        min(max(np.float64(action[3]), -1.0), 1.0),
+    )
+    lo, hi = task[TK_FMIN], task[TK_FMAX]
+    u[0] = 4.0 * (lo + 0.5 * (a[0] + 1.0) * (hi - lo))
+    tilt = (TILT_COMMAND_MAX, TILT_COMMAND_MAX, math.pi)
+    for j in range(3):
+        att[j, 0], att[j, 1], att[j, 2] = a[1 + j] * tilt[j], 0.0, 0.0
+    firmware.rate_setpoint(seen, att, task[TK_FW + firmware.FW_KATT], rot, err, omega_sp)
+    for j in range(3):
+        omega_sp[j] = a[1 + j] * RATE_COMMAND_MAX if kind == IF_CTBR else omega_sp[j]
+    firmware.torques(task, TK_FW, z, 0, seen, omega_sp, u)
+    thrusts_from_inputs(u, task[TK_ARM], task[TK_KYAW], f_wanted)
+    held = mix(f_wanted, u, task[TK_KYAW], lo, hi, True)
+    firmware.integrate(task, TK_FW, z, 0, seen, omega_sp, held)
+    flies = (kind == IF_ATTITUDE) | (kind == IF_CTBR)
+    for i in range(4):
+        f_cmd[i] = f_wanted[i] if flies else f_cmd[i]
+    return alive(None, action, task, seen, z, work, f_cmd)
 
 
 @jit

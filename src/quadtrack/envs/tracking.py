@@ -37,12 +37,17 @@ class TrackingEnv(gym.Env):
         position error (m).
     divergence_penalty : float
         The reward of the step that terminates is ``-divergence_penalty``.
+    action : {"rotors", "attitude", "ctbr"}
+        What the action commands: the four rotor thrusts, or collective thrust with the attitude or with
+        the body rates, flown by the vehicle firmware's model (``task.commands``, docs/envs.md).
 
     Notes
     -----
     Observation: 28 float32 (``task.OBS_NAMES``): position error, yaw error, velocity error, rotation
-    matrix, body rates, the reference 0.1, 0.2, 0.3 s ahead relative to the position. Action: the four
-    rotor thrusts, -1 and +1 the rotor range (the plant's limits, else 0 and 15 N). Reward: -dt (|e_p|^2
+    matrix, body rates, the reference 0.1, 0.2, 0.3 s ahead relative to the position. Action (``action``):
+    the four rotor thrusts, -1 and +1 the rotor range (the plant's limits, else 0 and 15 N); or the
+    collective thrust (-1 and +1: four times the range's ends) and the attitude (roll and pitch
+    +-``task.TILT_COMMAND_MAX``, yaw +-pi) or the body rates (+-``task.RATE_COMMAND_MAX``). Reward: -dt (|e_p|^2
     + yaw_weight e_psi^2 + effort_weight sum ((F_i - m g / 4) / range)^2). ``terminated`` when the monitor
     finds the vehicle diverged, ``truncated`` at the configured duration. ``info``: ``t``, the raw
     ``measurement`` (layout MS_*, noisy when the uncertainty says so), the ``reference`` (4, 3) at t and
@@ -57,8 +62,9 @@ class TrackingEnv(gym.Env):
         yaw_weight: float = YAW_WEIGHT,
         effort_weight: float = EFFORT_WEIGHT,
         divergence_penalty: float = DIVERGENCE_PENALTY,
+        action: str = "rotors",
     ):
-        self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty)
+        self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty, action)
         self.observation_space, self.action_space = spaces_of(self.scenario)
         self.vehicle = Vehicle(self.scenario, {name: a[0] for name, a in allocate(1, self.scenario.delay).items()})
         self._seed, self._episode, self._status = None, -1, ST_OK

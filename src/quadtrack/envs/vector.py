@@ -29,7 +29,7 @@ class TrackingVectorEnv(VectorEnv):
     ----------
     num_envs : int
         Number of vehicles.
-    config, yaw_weight, effort_weight, divergence_penalty
+    config, yaw_weight, effort_weight, divergence_penalty, action
         As for ``TrackingEnv``.
 
     Notes
@@ -48,9 +48,10 @@ class TrackingVectorEnv(VectorEnv):
         yaw_weight: float = YAW_WEIGHT,
         effort_weight: float = EFFORT_WEIGHT,
         divergence_penalty: float = DIVERGENCE_PENALTY,
+        action: str = "rotors",
     ):
         num_envs = self.num_envs = whole_number("num_envs", num_envs, 1, MAX_ENVS)
-        self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty)
+        self.scenario = Scenario(config, yaw_weight, effort_weight, divergence_penalty, action)
         self.single_observation_space, self.single_action_space = spaces_of(self.scenario)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
@@ -116,6 +117,7 @@ class TrackingVectorEnv(VectorEnv):
             a["d"],
             a["r"],
             a["f"],
+            a["z"],
             a["obs"],
             self._k,
             self._reward,

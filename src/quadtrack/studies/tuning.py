@@ -179,7 +179,11 @@ class Evaluator:
 
     def __call__(self, candidates: list) -> list:
         """The Score of each candidate."""
-        return [score(m, self.names, self.settings.duration) for m in self.metrics(candidates)]
+        return [self.scored(m) for m in self.metrics(candidates)]
+
+    def scored(self, metrics: list) -> Score:
+        """The Score of one candidate's ``metrics`` per scenario."""
+        return score(metrics, self.names, self.settings.duration)
 
 
 @dataclass
@@ -308,13 +312,7 @@ def tune(
     gains = gains_at(name, best_u)
     metrics = evaluate.metrics([gains])[0]
     return TuneResult(
-        name,
-        gains,
-        score(metrics, evaluate.names, scenarios.settings.duration),
-        dict(zip(evaluate.names, metrics)),
-        evaluations,
-        seed,
-        history,
+        name, gains, evaluate.scored(metrics), dict(zip(evaluate.names, metrics)), evaluations, seed, history
     )
 
 
