@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import quadtrack
 from quadtrack import config as cfg
 from quadtrack.cli import main
 from quadtrack.config import FieldError, build_spec
@@ -338,3 +339,18 @@ def test_tune_vehicle_tunes_on_that_vehicle(tmp_path, capsys):
     assert "--vehicle and --scenarios: give one" in capsys.readouterr().err
     with pytest.raises(ValueError, match="unknown vehicle 'nope'"):
         vehicle_study("nope")
+
+
+VEHICLE_TUNED = sorted((Path(__file__).resolve().parents[1] / "examples" / "vehicle-tuned").glob("*/*.toml"))
+
+
+def test_the_gains_tuned_for_each_vehicle_fly_it_as_they_are():
+    """examples/vehicle-tuned/<vehicle>/<controller>.toml (docs/tuning.md, "Tuned for your vehicle"): each
+    names its vehicle and controller and flies; on ``cf21B_500`` every tuning but EERL's succeeds in the
+    nominal run."""
+    configs = [cfg.load(p) for p in VEHICLE_TUNED]
+    assert len(configs) == 9 + 3 * 7
+    assert all((c.plant.vehicle, c.controller.name) == (p.parent.name, p.stem) for c, p in zip(configs, VEHICLE_TUNED))
+    runs = quadtrack.simulate_many(configs)
+    on_b500 = {p.stem: r.metrics["success"] for p, r in zip(VEHICLE_TUNED, runs) if p.parent.name == "cf21B_500"}
+    assert on_b500 == {name: name != "eerl" for name in on_b500}
