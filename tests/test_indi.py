@@ -113,7 +113,7 @@ def _design(indi_loop: Indi, observer_gain: float = 0.0) -> Design:
 
 
 def _controller(d: Design, model):
-    params = d.params(np.array([57.0, 0.1, 1.2, 0.0]), model)  # the loop settings C_*: the clip mixing
+    params = d.params(Config().controller.array("paper"), model)  # the default loop settings C_*: the clip mixing
     cfg, state = np.zeros(cascade.N_CFG), np.zeros(cascade.N_MEMORY)
     cascade.setup(params, model, DT, cfg)
     return params, cfg, state, cascade.workspace(params)

@@ -132,7 +132,8 @@ def _scenario_sets(args) -> tuple:
         train = _sharing("--scenarios", lambda: pooled(studies, args.runs, args.seed))
     tests = _studies(args.held_out, "held-out", "held-out:") if args.held_out else None
     if tests is None and studies:
-        tests = {("held-out" if k == "train" else f"held-out:{k}"): v for k, v in studies.items()}
+        one = len(studies) == 1
+        tests = {("held-out" if one else f"held-out:{k}"): v for k, v in studies.items()}
     if tests is None:
         return train, None
     return train, _sharing("--held-out", lambda: train.after_each(tests, args.held_out_runs))
