@@ -346,11 +346,11 @@ VEHICLE_TUNED = sorted((Path(__file__).resolve().parents[1] / "examples" / "vehi
 
 def test_the_gains_tuned_for_each_vehicle_fly_it_as_they_are():
     """examples/vehicle-tuned/<vehicle>/<controller>.toml (docs/tuning.md, "Tuned for your vehicle"): each
-    names its vehicle and controller and flies; on ``cf21B_500`` every tuning but EERL's succeeds in the
-    nominal run."""
+    names its vehicle and controller and flies; every tuning succeeds in the nominal run of the hummingbird
+    and the iris, and on ``cf21B_500`` every one but EERL's."""
     configs = [cfg.load(p) for p in VEHICLE_TUNED]
-    assert len(configs) == 9 + 3 * 7
+    assert len(configs) == 4 * 9 + 3 * 7
     assert all((c.plant.vehicle, c.controller.name) == (p.parent.name, p.stem) for c, p in zip(configs, VEHICLE_TUNED))
     runs = quadtrack.simulate_many(configs)
-    on_b500 = {p.stem: r.metrics["success"] for p, r in zip(VEHICLE_TUNED, runs) if p.parent.name == "cf21B_500"}
-    assert on_b500 == {name: name != "eerl" for name in on_b500}
+    failed = {(p.parent.name, p.stem) for p, r in zip(VEHICLE_TUNED, runs) if not r.metrics["success"]}
+    assert {f for f in failed if f[0] in ("hummingbird", "iris", "cf21B_500")} == {("cf21B_500", "eerl")}
