@@ -10,7 +10,8 @@ from pydantic import ValidationError
 
 import quadtrack
 from quadtrack.api import simulate_many
-from quadtrack.config import Config
+from quadtrack.config import Config, build_spec
+from quadtrack.config.feasibility import oscillation_feasibility
 from quadtrack.control import firmware
 from quadtrack.core.layout import DG_COMMAND, DG_U, MS_OMEGA
 from quadtrack.model.allocation import inputs_from_thrusts
@@ -118,3 +119,14 @@ def test_the_figure_eight_flies_with_the_outer_loop_here_and_the_attitude_in_the
         assert run.metrics["success"] == (key in SUCCEEDS), key
         if key[1] == "ctbr":
             assert max(run.metrics["mean_abs_error"][c] for c in "xyz") < 0.006, key
+
+
+def test_the_feasibility_check_leaves_out_the_inner_law_the_firmware_replaces():
+    """The harmonic balance predicts the hummingbird's yaw loop under the proposed controller's own inner law
+    to diverge; with the firmware flying the attitude that law is not in the loop, and no warning is given."""
+    base = {"plant": {"kind": "rigid_body", "vehicle": "hummingbird"}, "reference": {"kind": "figure_eight"}}
+    own = oscillation_feasibility(build_spec(Config(**base, controller={"name": "ppstsmc"})), 0.001)
+    assert "psi: rho_inf 0.02 < a loop predicted to diverge" in own
+    for interface in ("attitude", "ctbr"):
+        spec = build_spec(Config(**base, controller={"name": "ppstsmc", "interface": interface}))
+        assert oscillation_feasibility(spec, 0.001) == ""

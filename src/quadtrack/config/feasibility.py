@@ -27,6 +27,7 @@ import numpy as np
 
 from ..control import cascade
 from ..control.cascade_slots import (
+    C_INTERFACE,
     C_TILT_MAX,
     G_C1,
     G_C2,
@@ -40,6 +41,7 @@ from ..control.cascade_slots import (
     G_START,
 )
 from ..control.describing import LAWS_WITH_DF, Channel, predict
+from ..control.firmware import IF_ROTORS
 from ..control.funnel import TR_FUNNEL
 from ..control.modules import CASCADE
 from ..control.reaching import LAWS
@@ -175,10 +177,12 @@ def start_amplitude(spec: RunSpec, index: int) -> float:
 def predicted_oscillation(spec: RunSpec, dt: float) -> np.ndarray:
     """The amplitude of each attitude channel's error (rad; 3) in the limit cycle the harmonic balance
     predicts for the inner loop (``describing.predict`` of ``channel`` from ``start_amplitude``): 0 when it
-    converges to rest or
-    the controller is not the cascade, inf when it is predicted to diverge."""
+    converges to rest, when the controller is not the cascade, or when the vehicle's firmware flies the
+    attitude (``[controller] interface``: the inner law is not in the loop); inf when it is predicted to diverge."""
     out = np.zeros(3)
     if spec.structure.controller != CASCADE or LAWS.names[int(spec.params[cascade.CP_INNER_LAW])] not in LAWS_WITH_DF:
+        return out
+    if spec.params[cascade.CP_CTRL + C_INTERFACE] != IF_ROTORS:
         return out
     for j in range(3):
         pred = predict(channel(spec, dt, 3 + j), start_amplitude(spec, 3 + j))
