@@ -415,6 +415,12 @@ BAD_INPUTS = [
         "pid.state.json is a symbolic link",
     ),
     (
+        "simulate: --json a FIFO, with --force",
+        "",
+        ["simulate", CONFIG, "--json", "out.json", "--force"],
+        "out.json: not a regular file; give the name of a file to write",
+    ),
+    (
         "tune: its state file a FIFO",
         "",
         ["tune", "pid", "--out", "tuned", "--evaluations", "2", "--population", "2"],
@@ -457,6 +463,7 @@ SETUPS = {
     "tune: its state file a planted link": _planted("tuned/pid.state.json"),
     "simulate: a figure folder a planted link": _planted("res/figures"),
     "tune: its state file a FIFO": lambda m: (Path("tuned").mkdir(), os.mkfifo("tuned/pid.state.json")),
+    "simulate: --json a FIFO, with --force": lambda m: os.mkfifo("out.json"),
     "envelope: its table a planted link": _planted("env/envelope.md"),
     "tune: --scenarios files that do not share [simulation]": lambda m: Path("other.toml").write_text(
         "[uncertainty]\nmass_scale = [0.9, 1.1]\n"

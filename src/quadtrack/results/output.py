@@ -37,10 +37,12 @@ def refuse_link(path) -> Path:
 
 def check_free(path, force: bool) -> Path:
     """``path`` as a Path, after checking that it may be written (raises OutputExists): not a folder,
-    not a symbolic link, in a folder, and new unless ``force``."""
+    a device or a FIFO, not a symbolic link, in a folder, and new unless ``force``."""
     path = refuse_link(path)
     if path.is_dir():
         raise OutputExists(f"{path} is a folder; give the name of a file to write")
+    if path.exists() and not path.is_file():  # a device or a FIFO: the rename would replace it, even /dev/null
+        raise OutputExists(f"{path}: not a regular file; give the name of a file to write (- for standard output)")
     for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():
