@@ -182,7 +182,7 @@ def predicted_oscillation(spec: RunSpec, dt: float) -> np.ndarray:
     out = np.zeros(3)
     if spec.structure.controller != CASCADE or LAWS.names[int(spec.params[cascade.CP_INNER_LAW])] not in LAWS_WITH_DF:
         return out
-    if spec.params[cascade.CP_CTRL + C_INTERFACE] != IF_ROTORS:
+    if spec.params[cascade.CP_CTRL + C_INTERFACE] != IF_ROTORS:  # the firmware's loops fly the attitude
         return out
     for j in range(3):
         pred = predict(channel(spec, dt, 3 + j), start_amplitude(spec, 3 + j))

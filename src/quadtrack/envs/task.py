@@ -4,8 +4,8 @@ the reward of a step (docs/envs.md states them).
 The action (4,) in [-1, 1] is one of three (``ACTIONS``, ``commands``): the four rotor thrusts, -1 and +1
 the rotor range; or a command a flight stack takes, flown by the vehicle firmware's model
 (``control/firmware.py``) and mixed into the rotor range with priority to roll and pitch: collective
-thrust (-1 and +1: four times the rotor range's ends) with the attitude (roll and pitch +-TILT_COMMAND_MAX,
-yaw +-pi) or with the body rates (+-RATE_COMMAND_MAX each).
+thrust (-1 and +1: four times the rotor range's ends) with the attitude (roll and pitch +-ACTION_TILT_MAX,
+yaw +-pi) or with the body rates (+-ACTION_RATE_MAX each).
 
 Both environments run these functions: the single one through their cached entry points
 (``envs/entry.py``), the vector one inlined in its batch step, so both do the same arithmetic.
@@ -24,6 +24,7 @@ import numpy as np
 
 from ..control import firmware
 from ..control.firmware import IF_ATTITUDE, IF_CTBR, N_FW
+from ..control.presets import TILT_BUDGET
 from ..core.jit import alive, jit
 from ..core.layout import MS_EULER, MS_OMEGA, MS_POS, MS_R, MS_VEL
 from ..model.allocation import mix, thrusts_from_inputs
@@ -66,9 +67,9 @@ N_TASK = TK_FW + N_FW
 ACTIONS = firmware.INTERFACES
 """What an action commands, by code (TK_ACTION): rotor thrusts, collective thrust and attitude, or collective
 thrust and body rates."""
-TILT_COMMAND_MAX = 0.6
-"""Roll and pitch of the attitude actions -1 and +1 (rad): the tuning budget's tilt (presets.TILT_BUDGET)."""
-RATE_COMMAND_MAX = 3.84
+ACTION_TILT_MAX = TILT_BUDGET
+"""Roll and pitch of the attitude actions -1 and +1 (rad): the tuning budget's tilt."""
+ACTION_RATE_MAX = 3.84
 """Body rates of the rate actions -1 and +1 (rad/s): 220 deg/s, PX4's default roll and pitch rate limit."""
 
 _TWO_PI = 2.0 * math.pi
@@ -93,13 +94,23 @@ def clip(v, bound):
 
 
 @jit
-def thrust_commands(action, task, f_cmd):
-    """Rotor thrust commands (N) of the normalised ``action`` (4,): -1 is TK_FMIN, +1 TK_FMAX, linearly,
-    an action beyond [-1, 1] clipped to it."""
+def unit(a):
+    """The action entry ``a`` as a float64 clipped to [-1, 1]."""
+    return min(max(np.float64(a), -1.0), 1.0)
+
+
+@jit
+def rotor_level(a, task):
+    """The rotor thrust (N) of the action entry ``a``: -1 is TK_FMIN, +1 TK_FMAX, linearly, clipped to them."""
     lo, hi = task[TK_FMIN], task[TK_FMAX]
+    return lo + 0.5 * (unit(a) + 1.0) * (hi - lo)
+
+
+@jit
+def thrust_commands(action, task, f_cmd):
+    """Rotor thrust commands (N) of the normalised ``action`` (4,), each entry's ``rotor_level``."""
     for i in range(4):
-        a = min(max(np.float64(action[i]), -1.0), 1.0)
-        f_cmd[i] = lo + 0.5 * (a + 1.0) * (hi - lo)
+        f_cmd[i] = rotor_level(action[i], task)
 
 
 @jit
@@ -118,23 +129,16 @@ def commands(action, task, seen, z, work, f_cmd):
     att, err, rot, omega_sp, u, f_wanted = work
     kind = task[TK_ACTION]
     thrust_commands(action, task, f_cmd)  # the rotor action's thrusts, replaced below for a firmware action
-    a = (
-        min(max(np.float64(action[0]), -1.0), 1.0),
-        min(max(np.float64(action[1]), -1.0), 1.0),
-        min(max(np.float64(action[2]), -1.0), 1.0),
-        min(max(np.float64(action[3]), -1.0), 1.0),
-    )
-    lo, hi = task[TK_FMIN], task[TK_FMAX]
-    u[0] = 4.0 * (lo + 0.5 * (a[0] + 1.0) * (hi - lo))
-    tilt = (TILT_COMMAND_MAX, TILT_COMMAND_MAX, math.pi)
+    u[0] = 4.0 * rotor_level(action[0], task)
+    tilt = (ACTION_TILT_MAX, ACTION_TILT_MAX, math.pi)
     for j in range(3):
-        att[j, 0], att[j, 1], att[j, 2] = a[1 + j] * tilt[j], 0.0, 0.0
+        att[j, 0], att[j, 1], att[j, 2] = unit(action[1 + j]) * tilt[j], 0.0, 0.0
     firmware.rate_setpoint(seen, att, task[TK_FW + firmware.FW_KATT], rot, err, omega_sp)
     for j in range(3):
-        omega_sp[j] = a[1 + j] * RATE_COMMAND_MAX if kind == IF_CTBR else omega_sp[j]
+        omega_sp[j] = unit(action[1 + j]) * ACTION_RATE_MAX if kind == IF_CTBR else omega_sp[j]
     firmware.torques(task, TK_FW, z, 0, seen, omega_sp, u)
     thrusts_from_inputs(u, task[TK_ARM], task[TK_KYAW], f_wanted)
-    held = mix(f_wanted, u, task[TK_KYAW], lo, hi, True)
+    held = mix(f_wanted, u, task[TK_KYAW], task[TK_FMIN], task[TK_FMAX], True)
     firmware.integrate(task, TK_FW, z, 0, seen, omega_sp, held)
     flies = (kind == IF_ATTITUDE) | (kind == IF_CTBR)
     for i in range(4):

@@ -47,7 +47,7 @@ class TrackingEnv(gym.Env):
     matrix, body rates, the reference 0.1, 0.2, 0.3 s ahead relative to the position. Action (``action``):
     the four rotor thrusts, -1 and +1 the rotor range (the plant's limits, else 0 and 15 N); or the
     collective thrust (-1 and +1: four times the range's ends) and the attitude (roll and pitch
-    +-``task.TILT_COMMAND_MAX``, yaw +-pi) or the body rates (+-``task.RATE_COMMAND_MAX``). Reward: -dt (|e_p|^2
+    +-``task.ACTION_TILT_MAX``, yaw +-pi) or the body rates (+-``task.ACTION_RATE_MAX``). Reward: -dt (|e_p|^2
     + yaw_weight e_psi^2 + effort_weight sum ((F_i - m g / 4) / range)^2). ``terminated`` when the monitor
     finds the vehicle diverged, ``truncated`` at the configured duration. ``info``: ``t``, the raw
     ``measurement`` (layout MS_*, noisy when the uncertainty says so), the ``reference`` (4, 3) at t and
