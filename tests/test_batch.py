@@ -175,7 +175,6 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     from quadtrack.model.dynamics import derivative
     from quadtrack.scenario.disturbances import channel_disturbance, disturbance, sources
     from quadtrack.scenario.references import paper
-    from quadtrack.simulation.kernel import _spread
 
     g = cascade.gain_rows(build_spec(scenario_config("normal")).params)[0].copy()
     g[G_DPLUS], g[G_DMINUS] = 0.8, 1.3
@@ -210,8 +209,6 @@ def test_the_kernels_shortcuts_equal_the_direct_formulas():
     rz = math.cos(0.2) * math.cos(-0.1)
     assert xdot[L.VZ] == pytest.approx(u[0] / m_ * rz - grav + 0.1, rel=1e-14)
     assert xdot[L.DPHI] == pytest.approx((u[1] + (iy - iz) * x[10] * x[11]) / ix + 0.1, rel=1e-13)
-    for n in (1, 2, 10, 200, 1000):
-        assert sorted((i * _spread(n)) % n for i in range(n)) == list(range(n))
 
 
 def test_max_rise_is_unknown_when_a_channel_never_rises():

@@ -1109,28 +1109,35 @@ def test_the_reproduce_tables_break_no_number_at_80_columns(monkeypatch, capsys)
 
 
 def test_a_cold_kernel_cache_is_announced_on_stderr(tmp_path, monkeypatch, capsys):
-    """The first run compiles the kernel (one to two minutes): one line on stderr says so, also with --json -
-    (standard output stays the JSON alone); --quiet and a warm cache print nothing."""
+    """A first run compiles its controller's kernel (about a minute): one line on stderr says so, also with
+    --json - (standard output stays the JSON alone); --quiet and a warm cache print nothing."""
+    from quadtrack.simulation import kernel
+
     monkeypatch.chdir(tmp_path)
     (tmp_path / CONFIG).write_text("[simulation]\nduration = 0.1\n")
-    assert progress.kernel_cached()  # the kernel ran in this process: it is in the cache
-    monkeypatch.setattr(progress, "kernel_cached", lambda: False)
-    for argv, said in (([], True), (["--json", "-"], True), (["--quiet"], False)):
+    assert cli(capsys, "simulate", CONFIG)[2] == ""  # the kernel is compiled (or cached): nothing to say
+    monkeypatch.setattr(kernel, "will_compile", lambda k: True)
+    said = re.escape(progress.COMPILING.format("cascade")) + "\n" + progress.COMPILED.format("cascade", 0.0)
+    said = said.replace(" 0 s", r" \d+ s") + "\n"
+    for argv, speaks in (([], True), (["--json", "-"], True), (["--quiet"], False)):
         status, out, err = cli(capsys, "simulate", CONFIG, *argv)
-        assert status == 0 and (err == progress.COMPILING + "\n") == said and (err == "") != said, argv
+        assert status == 0 and bool(re.fullmatch(said, err)) == speaks and (err == "") != speaks, argv
         if "-" in argv:
             assert json.loads(out)["metrics"]["status"] == "ok"
+    assert kernel.announce is None  # the command line's announcer ends with its command
 
 
-def test_kernel_cached_reads_the_index_of_numbas_cache(tmp_path, monkeypatch):
-    from quadtrack.simulation.kernel import run_batch
+def test_a_kernel_is_cached_when_the_index_of_numbas_cache_lists_it(tmp_path, monkeypatch):
+    from quadtrack.control.modules import CASCADE
+    from quadtrack.simulation.kernel import KERNELS, cached, will_compile
 
     simulate_grid({"s": {"c": Config.model_validate({"simulation": {"duration": 0.01}})}}, record=False)
-    assert progress.kernel_cached()
-    if not hasattr(run_batch, "_cache"):  # NUMBA_DISABLE_JIT=1: nothing to compile, nothing to say
+    runs = KERNELS[CASCADE]
+    assert cached(runs) and not will_compile(runs)
+    if not hasattr(runs, "_cache"):  # NUMBA_DISABLE_JIT=1: nothing to compile, nothing to say
         return
-    monkeypatch.setattr(run_batch._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
-    assert not progress.kernel_cached()
+    monkeypatch.setattr(runs._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    assert not cached(runs) and not will_compile(runs)  # compiled in this process: its next call does not compile
 
 
 def test_json_dash_pipes_into_a_json_reader(tmp_path):

@@ -185,3 +185,14 @@ def test_one_record_added_to_the_table_is_a_named_controller():
     assert got["bases"] == ["eerl", "ifpprl", "ppstsmc", "pd", "pid", "ppstsmc-lag", "ppstsmc-lag-indi", "se3"]
     assert got["reproduced"] == ["pd", "pd-observer"] and got["last"] == ["se3-indi-observer", "sta-observer"]
     assert got["status"] == "ok"
+
+
+@pytest.mark.parametrize("name", presets.PRESETS)
+def test_a_preset_without_overrides_is_its_design_as_the_merge_rebuilds_it(name):
+    """``ControllerConfig.design`` skips the merge when nothing overrides the preset's loops: the merge of no
+    override rebuilds the same design, value for value."""
+    from quadtrack.config.schema import merged
+
+    base = presets.design(name)
+    assert merged(base, {}, {}) == base
+    assert Config.model_validate({"controller": {"name": name}}).controller.design() == base

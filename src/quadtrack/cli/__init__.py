@@ -14,6 +14,7 @@ from contextlib import contextmanager
 
 from .._version import __version__
 from .errors import UserError, describe, internal, interrupted
+from .progress import announcing
 
 INTERRUPTED = 130
 """Exit status after Ctrl-C or a ``STOPPING`` signal."""
@@ -89,7 +90,8 @@ def main(argv=None) -> int:
             with _held():
                 p = parser()
             args = p.parse_args(argv)
-            return args.run(args) or 0
+            with announcing(getattr(args, "quiet", False)):  # as given: --json - makes a command quiet later
+                return args.run(args) or 0
     except KeyboardInterrupt:
         print(interrupted(), file=sys.stderr)
         return INTERRUPTED

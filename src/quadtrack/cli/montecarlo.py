@@ -13,7 +13,7 @@ from ..results.output import counted, write_text
 from .arguments import at_least, input_file, seed
 from .errors import UserError
 from .progress import console as make_console
-from .progress import counting_bar, say_if_compiling
+from .progress import counting_bar
 
 
 def _controllers(text: str) -> list:
@@ -79,8 +79,6 @@ def run(args):
     study = StudyConfig.model_validate(cfg.read(args.config))
     names = args.controllers or [study.controller.name]
     plan = Plan({n: study.nominal(n) for n in names}, study.uncertainty, args.runs, args.seed)
-    if not args.scheduler:  # a cluster's workers compile (or load) the kernel themselves
-        say_if_compiling(args.quiet)
     u = study.uncertainty
     worst = cfg.funnel_feasibility(
         hardest(cfg.build_spec(study.nominal()), u),

@@ -6,6 +6,7 @@ go through its console, so they appear above the bar.
 
 import os
 import sys
+from contextlib import contextmanager
 
 from rich.console import Console
 from rich.progress import (
@@ -30,30 +31,30 @@ def console() -> Console:
 
 
 COMPILING = (
-    "quadtrack: compiling the simulation kernel, once (1-2 min on 2 cores); later runs load it from numba's cache"
+    "quadtrack: compiling the {} controller's kernel, once (about a minute on 2 cores); "
+    "later runs load it from numba's cache"
 )
-"""What a command says on stderr before a run that compiles the kernel (``kernel_cached``)."""
+"""What a command says on stderr before a batch compiles a controller's kernel (``announcing``)."""
+COMPILED = "quadtrack: compiled the {} controller's kernel in {:.0f} s"
+"""What it says after."""
 
 
-def kernel_cached() -> bool:
-    """Whether numba's cache holds the batch kernel of these sources for this machine: its index lists
-    the kernel's bytecode and closure (the sources' digest, ``jit.core_digest``). Reads the small index
-    file and compiles nothing; True when it cannot tell (NUMBA_DISABLE_JIT: nothing is compiled)."""
-    from ..simulation.kernel import run_batch
+@contextmanager
+def announcing(quiet: bool):
+    """Inside, a batch that compiles a controller's kernel (``kernel.will_compile``) says so on stderr before
+    (``COMPILING``) and after (``COMPILED``) unless ``quiet``: a first run otherwise sits silent (and at 0 on
+    its progress bar) while it compiles."""
+    from ..simulation import kernel
 
-    try:  # numba's cache internals (numba.core.caching): if they change, say nothing rather than fail
-        cache = run_batch._cache
-        _, machine, code = cache._index_key(None, run_batch.targetctx.codegen())
-        return any(key[1:] == (machine, code) for key in cache._cache_file._load_index())
-    except Exception:  # noqa: BLE001
-        return True
+    def say(name: str, seconds: float | None) -> None:
+        text = COMPILING.format(name) if seconds is None else COMPILED.format(name, seconds)
+        print(text, file=sys.stderr, flush=True)
 
-
-def say_if_compiling(quiet: bool) -> None:
-    """Print ``COMPILING`` on stderr unless ``quiet`` or the kernel is in numba's cache: a first run
-    otherwise sits silent (and at 0 on its progress bar) while it compiles."""
-    if not quiet and not kernel_cached():
-        print(COMPILING, file=sys.stderr, flush=True)
+    previous, kernel.announce = kernel.announce, None if quiet else say
+    try:
+        yield
+    finally:
+        kernel.announce = previous
 
 
 def counting_bar(console: Console, quiet: bool) -> Progress:

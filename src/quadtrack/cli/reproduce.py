@@ -11,7 +11,7 @@ from ..results import saved
 from ..results.output import claim, counted, write_json
 from ..studies.paper import PAPER_TABLES, REALISTIC, SCENARIOS, realistic_config, scenario_config
 from . import results
-from .progress import Phases, say_if_compiling
+from .progress import Phases
 
 
 def _flown() -> tuple:
@@ -57,10 +57,8 @@ def realistic() -> dict:
 
 
 def run(args):
-    quiet = args.quiet  # as given: results.check makes --json - quiet, but stderr may still speak
     results.check(args)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
-    say_if_compiling(quiet)
     configs = {**reproduced(), **realistic()}
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)

@@ -12,7 +12,7 @@ from ..results.output import claim, write_json
 from . import results
 from .arguments import input_file
 from .errors import UserError
-from .progress import Phases, say_if_compiling
+from .progress import Phases
 
 
 def register(sub):
@@ -26,7 +26,6 @@ def register(sub):
 
 
 def run(args):
-    quiet = args.quiet  # as given: results.check makes --json - quiet, but stderr may still speak
     results.check(args)
     data = cfg.read(args.config)
     if "uncertainty" in data:  # a study file: not one run
@@ -43,7 +42,6 @@ def run(args):
         if warning:
             print(f"quadtrack: {warning}", file=sys.stderr)
     claim([args.json], args.force)  # before simulating, so a refused run costs nothing
-    say_if_compiling(quiet)
     name, scenario = config.controller.name, Path(args.config).stem
     with Phases(args.quiet) as phases, bundle.staged(args.out, args.force) as stage:
         phases.expect(1)

@@ -299,13 +299,9 @@ class ControllerConfig(_Section):
 
     def design(self) -> Design:
         base = design(self.name)
-        build = _loop if base.code == CASCADE else _own_loop
-        outer = build(base.outer, self.outer, ("x", "y", "z"), "outer")
-        inner = build(base.inner, self.inner, ("phi", "theta", "psi"), "inner")
-        try:
-            return replace(base, outer=outer, inner=inner)
-        except ValueError as exc:  # the loops do not fit the preset's structure
-            raise FieldError((), str(exc)) from None
+        if not self.outer and not self.inner:  # the merge would rebuild the preset's own (tests/test_config.py)
+            return base
+        return merged(base, self.outer, self.inner)
 
     def array(self, vehicle: str) -> np.ndarray:
         """The loop settings (layout C_*) on the plant's ``vehicle`` (its mixer unless one is given)."""
@@ -315,6 +311,20 @@ class ControllerConfig(_Section):
         c[C_INTERFACE] = INTERFACES.index(self.interface)
         c[C_FIRMWARE : C_FIRMWARE + 3] = self.firmware.gains(vehicle)
         return c
+
+
+def merged(base: Design, outer: dict, inner: dict) -> Design:
+    """The design ``base`` with the loop overrides ``outer`` and ``inner`` (a ``[controller.outer]`` and
+    ``[controller.inner]`` table) merged in and validated."""
+    build = _loop if base.code == CASCADE else _own_loop
+    loops = (
+        build(base.outer, outer, ("x", "y", "z"), "outer"),
+        build(base.inner, inner, ("phi", "theta", "psi"), "inner"),
+    )
+    try:
+        return replace(base, outer=loops[0], inner=loops[1])
+    except ValueError as exc:  # the loops do not fit the preset's structure
+        raise FieldError((), str(exc)) from None
 
 
 def _merge(base: dict, over: dict) -> dict:

@@ -1,6 +1,6 @@
 """The numba decorators of the compiled core.
 
-Only the batch kernel is cached (``cache=True``): a second process starts from its machine code on
+Only the kernels are cached (``cache=True``): a second process starts from its machine code on
 disk. The pieces it calls (plant, controller, observer, integrator) are compiled into it, inlined
 (``forceinline``), which lets LLVM keep their arrays' reference counts and temporaries out of the
 step. They are not cached themselves: numba caches machine code, and a piece loaded from the cache
@@ -33,8 +33,9 @@ from numba import njit
 jit = njit(cache=False, fastmath=False, error_model="numpy", forceinline=True)
 """Decorator for the scalar pieces of the core (plant, controller, observer, integrator)."""
 
-parallel_jit = njit(cache=True, fastmath=False, error_model="numpy", parallel=True)
-"""Decorator for the batch kernel: cached, with ``prange`` loops run on numba's threads."""
+kernel_jit = njit(cache=True, fastmath=False, error_model="numpy", nogil=True)
+"""Decorator for the kernels (one per controller): cached, releasing the GIL, so that Python threads fly
+a batch's chunks in parallel (``simulation/kernel.run_batch``)."""
 
 cached_jit = njit(cache=True, fastmath=False, error_model="numpy")
 """Decorator for the few entry points Python calls outside a run (the reference at t = 0 for the
@@ -58,7 +59,7 @@ def compiled_sources() -> dict:
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
         if path.name in ("jit.py", "layout.py", "piece.py") or any(
-            d in text for d in (b"@jit", b"@parallel_jit", b"@cached_jit")
+            d in text for d in (b"@jit", b"kernel_jit", b"@cached_jit")
         ):
             sources[path.relative_to(package).as_posix()] = text
     return sources

@@ -3,32 +3,34 @@
 A ``Structure`` names the pieces of one run by their codes: the controller, the plant, the reference
 and the disturbance. Those codes and everything numeric (plant, controller model, the controller's
 parameter row, the prescribed funnel, initial state, disturbance parameters) are runtime arrays, so
-one compiled and cached kernel serves every configuration and a batch can vary all of it, controllers
-included.
+one compiled and cached kernel per controller serves every configuration, and a batch can vary all of it,
+controllers included.
 
 One control step at t_k = k dt is defined once, in ``simulation/step.py``:
 
   perceive (status, sensors, reference) -> controller.step -> act (monitor, rotors, recorder, plant)
 
 The run's loop is written once (``_run``) and compiled once per controller of
-``control/units.CONTROLLERS``, each copy calling its controller's module directly, so a controller's
-arrays (settings, state, workspace) are of its own shapes and its step is inlined into its loop; a run
-is dispatched to its controller's copy by code, once per run.
+``control/modules.CONTROLLERS``, each copy calling its controller's module directly, so a controller's
+arrays (settings, state, workspace) are of its own shapes and its step is inlined into its loop. Each
+copy has its own kernel (``KERNELS``), compiled on the first batch that flies its controller: a command
+compiles what it flies. ``run_batch`` hands each controller's runs to its kernel, on threads.
 ``simulation/stepped.py`` runs the same step from Python for controllers written in Python; it
 reproduces this kernel bit for bit.
 """
 
-import math
+import time
 import types
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
+import numba
 import numpy as np
-from numba import prange
 
-from ..control.modules import MODULES
-from ..core.jit import core_digest, jit, parallel_jit
-from ..core.layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_NONFINITE, ST_OK
-from ..core.piece import dispatcher
+from ..control.modules import CONTROLLERS, MODULES
+from ..core.jit import core_digest, jit, kernel_jit
+from ..core.layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_OK
 from . import monitor, step
 
 
@@ -48,33 +50,23 @@ CODE_CONTROLLER, CODE_PLANT, CODE_REFERENCE, CODE_DISTURBANCE = (
 """Positions of the codes in a run's codes row, derived from ``Structure``'s fields."""
 
 
-def _batch_kernel(sources):
-    @parallel_jit
-    def run_batch(
-        codes, plant, model, params, funnel, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics, status
-    ):
-        """Simulate a batch of N runs in parallel (compiled once, then loaded from numba's cache).
+def _runs_of(module, sources):
+    """The kernel of the controller ``module``: a compiled loop over the runs a batch lists (cached, and
+    releasing the GIL, so ``run_batch``'s threads fly in parallel), each run flown by ``_run``'s copy for
+    that module. ``sources`` (the core's digest) in its closure keys its cache."""
 
-        ``codes`` (N, 4) int: each run's ``Structure``; ``plant`` (N, N_TRUTH) the truth and ``model``
-        (N, N_PLANT) the belief; ``params`` (N, N_CPARAM) the controller's parameter rows; ``funnel``
-        (N, 6, N_FUNNEL) the prescribed funnel; ``ref`` (N, N_REF); ``dist`` (N, 6, N_DIST);
-        ``sim`` (N_SIM,) shared; ``x0`` (N, 12); ``noise`` (N, N_NOISE) the standard deviations of the
-        measurement noise on the observables and ``seeds`` (N,) int its seeds; ``rec_slot`` (N,) int,
-        the row of ``rec`` (n_rec, n_samples, N_REC) a run records into, or -1. Outputs: ``metrics``
-        (N, N_METRIC) and ``status`` (N,) int. Every run depends on its own rows only, so results do not
-        depend on how a study is split into batches or threads.
-        """
+    def runs(
+        order, codes, plant, model, params, funnel, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics, status
+    ):
+        """Fly the runs ``order`` (indices of the batch's rows); the arrays are ``run_batch``'s."""
         compiled_from = sources  # noqa: F841 - the closure that puts the sources' digest in the cache key
         dt = sim[S_DT]
         nstep = int(sim[S_NSTEP])
         nsub = int(sim[S_NSUB])
         rec_every = int(sim[S_REC_EVERY])
-        n = x0.shape[0]
-        stride = _spread(n)
-        for i in prange(n):
-            b = (i * stride) % n  # a permutation: each thread's share of i spans the whole batch
-            status[b] = simulate(
-                codes[b, CODE_CONTROLLER],
+        for i in range(order.shape[0]):
+            b = order[i]
+            status[b] = run(  # noqa: F821 - the copy's globals
                 codes[b],
                 plant[b],
                 model[b],
@@ -94,18 +86,10 @@ def _batch_kernel(sources):
                 metrics[b],
             )
 
-    return run_batch
-
-
-@jit
-def _spread(n):
-    """A stride s coprime with n near 0.618 n, so i -> i s mod n permutes 0..n-1 and any run of
-    consecutive i, such as a thread's static share of a prange, visits runs from all over the batch:
-    neighbours in a batch (the runs of one controller, or a cluster of early divergences) cost alike."""
-    s = max(1, int(0.618 * n))
-    while math.gcd(s, n) != 1:
-        s += 1
-    return s
+    name = f"runs_{module.__name__.rsplit('.', 1)[-1]}"
+    copy = types.FunctionType(runs.__code__, {**runs.__globals__, "run": _for(module)}, name, None, runs.__closure__)
+    copy.__qualname__, copy.__doc__ = name, runs.__doc__  # the qualified name names its cache files
+    return kernel_jit(copy)
 
 
 def _run(codes, plant, model, params, funnel, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot, rec, m):
@@ -149,17 +133,72 @@ def _for(module):
     return jit(types.FunctionType(_run.__code__, scope, f"run_{module.__name__.rsplit('.', 1)[-1]}"))
 
 
-@jit
-def _unknown(
-    codes, plant, model, params, funnel, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot, rec, m
-):
-    """A run of a controller code no record has: no sample, ended as non-finite."""
-    monitor.init_metrics(m)
-    monitor.finish(m, ST_NONFINITE, 0.0)
-    return ST_NONFINITE
+KERNELS = {code: _runs_of(module, core_digest()) for code, module in MODULES.items()}
+"""Each compiled controller's kernel, by code (``_runs_of``): compiled (or loaded from numba's cache) on its
+first batch, so a process compiles only the controllers it flies."""
+
+CHUNKS_PER_THREAD = 8
+"""Chunks a thread's share of a controller's runs is cut into: threads that finish early take more, so runs
+that cost unlike (early divergences, longer lags) balance out."""
 
 
-simulate = dispatcher({code: _for(module) for code, module in MODULES.items()}, _unknown)
-"""``simulate(controller_code, codes, plant, model, params, funnel, ...)``: one run of its controller's loop."""
+def run_batch(codes, *arrays, threads: int | None = None) -> None:
+    """Fly a batch: ``codes`` (N, 4) int, each run's ``Structure``, then the arrays of a kernel (``_runs_of``)
+    after its ``order`` and ``codes``, from ``plant`` to ``status``, which it fills with ``metrics``.
 
-run_batch = _batch_kernel(core_digest())
+    Each controller's runs go to its kernel in interleaved chunks (a chunk takes every k-th run, so
+    neighbours in a batch, such as a cluster of early divergences, are shared out) on ``threads`` threads
+    (None: numba's thread count). Every run depends on its own rows only, so results do not depend on the
+    batch, the chunks or the threads. ValueError for a controller code no kernel has."""
+    threads = threads or numba.get_num_threads()
+    controllers = np.unique(codes[:, CODE_CONTROLLER])
+    unknown = sorted(set(controllers.tolist()) - set(KERNELS))
+    if unknown:
+        raise ValueError(f"Structure.controller: unknown controller code {unknown[0]}; known: {sorted(KERNELS)}")
+    jobs = []
+    for code in controllers:
+        kernel, rows = KERNELS[int(code)], np.flatnonzero(codes[:, CODE_CONTROLLER] == code)
+        say = announce if announce is not None and will_compile(kernel) else None
+        if say is not None:
+            say(CONTROLLERS.by_code(int(code)).name, None)
+        start = time.perf_counter()
+        kernel(rows[:0], codes, *arrays)  # compiles here, not in each thread
+        if say is not None:
+            say(CONTROLLERS.by_code(int(code)).name, time.perf_counter() - start)
+        n = min(len(rows), threads * CHUNKS_PER_THREAD) if threads > 1 else 1
+        jobs += [(kernel, np.ascontiguousarray(rows[j::n])) for j in range(n)]  # one layout: one signature
+    if threads == 1 or len(jobs) == 1:
+        for kernel, rows in jobs:
+            kernel(rows, codes, *arrays)
+        return
+    with ThreadPoolExecutor(threads) as pool:
+        futures = [pool.submit(kernel, rows, codes, *arrays) for kernel, rows in jobs]
+        try:
+            for future in futures:
+                future.result()
+        finally:  # Ctrl-C or an error: the chunks not started are dropped, the running ones end
+            for future in futures:
+                future.cancel()
+
+
+announce: Callable[[str, float | None], None] | None = None
+"""A callable ``announce(name, seconds)`` that ``run_batch`` calls before it compiles the kernel of the
+controller ``name`` (``will_compile``; seconds None) and after (the seconds it took); the command line sets
+it to say so on stderr. None: nothing is said."""
+
+
+def will_compile(kernel) -> bool:
+    """Whether ``kernel``'s next call compiles it: this process has not, and numba's cache does not hold it."""
+    return not getattr(kernel, "signatures", True) and not cached(kernel)
+
+
+def cached(kernel) -> bool:
+    """Whether numba's cache holds ``kernel`` for these sources on this machine: its index lists the kernel's
+    bytecode and closure (the sources' digest, ``jit.core_digest``). Reads the small index file and compiles
+    nothing; True when it cannot tell (NUMBA_DISABLE_JIT: nothing is compiled)."""
+    try:  # numba's cache internals (numba.core.caching): if they change, say nothing rather than fail
+        cache = kernel._cache
+        _, machine, code = cache._index_key(None, kernel.targetctx.codegen())
+        return any(key[1:] == (machine, code) for key in cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001
+        return True
