@@ -28,9 +28,9 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from ..control.modules import CONTROLLERS, MODULES
+from ..control.modules import CONTROLLERS
 from ..core.jit import core_digest, jit, kernel_jit
-from ..core.layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_OK
+from ..core.layout import N_DIAG, S_DT, S_NSTEP, S_NSUB, S_REC_EVERY, ST_NONFINITE, ST_OK
 from . import monitor, step
 
 
@@ -50,10 +50,10 @@ CODE_CONTROLLER, CODE_PLANT, CODE_REFERENCE, CODE_DISTURBANCE = (
 """Positions of the codes in a run's codes row, derived from ``Structure``'s fields."""
 
 
-def _runs_of(module, sources):
-    """The kernel of the controller ``module``: a compiled loop over the runs a batch lists (cached, and
-    releasing the GIL, so ``run_batch``'s threads fly in parallel), each run flown by ``_run``'s copy for
-    that module. ``sources`` (the core's digest) in its closure keys its cache."""
+def _runs_of(name, run, sources):
+    """The kernel ``runs_<name>``: a compiled loop over the runs a batch lists (cached, and releasing the GIL,
+    so ``run_batch``'s threads fly in parallel), each run flown by ``run`` (``_run``'s copy for a controller
+    module). ``sources`` (the core's digest) in its closure keys its cache."""
 
     def runs(
         order, codes, plant, model, params, funnel, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics, status
@@ -86,8 +86,8 @@ def _runs_of(module, sources):
                 metrics[b],
             )
 
-    name = f"runs_{module.__name__.rsplit('.', 1)[-1]}"
-    copy = types.FunctionType(runs.__code__, {**runs.__globals__, "run": _for(module)}, name, None, runs.__closure__)
+    name = f"runs_{name}"
+    copy = types.FunctionType(runs.__code__, {**runs.__globals__, "run": run}, name, None, runs.__closure__)
     copy.__qualname__, copy.__doc__ = name, runs.__doc__  # the qualified name names its cache files
     return kernel_jit(copy)
 
@@ -133,9 +133,21 @@ def _for(module):
     return jit(types.FunctionType(_run.__code__, scope, f"run_{module.__name__.rsplit('.', 1)[-1]}"))
 
 
-KERNELS = {code: _runs_of(module, core_digest()) for code, module in MODULES.items()}
+@jit
+def _unknown(
+    codes, plant, model, params, funnel, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot, rec, m
+):
+    """A run of a controller code no module has: no sample, ended as non-finite."""
+    monitor.init_metrics(m)
+    monitor.finish(m, ST_NONFINITE, 0.0)
+    return ST_NONFINITE
+
+
+KERNELS = {p.code: _runs_of(p.name, _for(p.module), core_digest()) for p in CONTROLLERS.pieces}
 """Each compiled controller's kernel, by code (``_runs_of``): compiled (or loaded from numba's cache) on its
 first batch, so a process compiles only the controllers it flies."""
+UNKNOWN = _runs_of("unknown", _unknown, core_digest())
+"""The kernel of the runs whose controller code no module has (past every Python-side check)."""
 
 CHUNKS_PER_THREAD = 8
 """Chunks a thread's share of a controller's runs is cut into: threads that finish early take more, so runs
@@ -149,22 +161,19 @@ def run_batch(codes, *arrays, threads: int | None = None) -> None:
     Each controller's runs go to its kernel in interleaved chunks (a chunk takes every k-th run, so
     neighbours in a batch, such as a cluster of early divergences, are shared out) on ``threads`` threads
     (None: numba's thread count). Every run depends on its own rows only, so results do not depend on the
-    batch, the chunks or the threads. ValueError for a controller code no kernel has."""
+    batch, the chunks or the threads. A controller code no module has ends its runs as non-finite."""
     threads = threads or numba.get_num_threads()
-    controllers = np.unique(codes[:, CODE_CONTROLLER])
-    unknown = sorted(set(controllers.tolist()) - set(KERNELS))
-    if unknown:
-        raise ValueError(f"Structure.controller: unknown controller code {unknown[0]}; known: {sorted(KERNELS)}")
     jobs = []
-    for code in controllers:
-        kernel, rows = KERNELS[int(code)], np.flatnonzero(codes[:, CODE_CONTROLLER] == code)
+    for code in np.unique(codes[:, CODE_CONTROLLER]):
+        kernel, rows = KERNELS.get(int(code), UNKNOWN), np.flatnonzero(codes[:, CODE_CONTROLLER] == code)
         say = announce if announce is not None and will_compile(kernel) else None
+        name = kernel.__name__.removeprefix("runs_")
         if say is not None:
-            say(CONTROLLERS.by_code(int(code)).name, None)
+            say(name, None)
         start = time.perf_counter()
         kernel(rows[:0], codes, *arrays)  # compiles here, not in each thread
         if say is not None:
-            say(CONTROLLERS.by_code(int(code)).name, time.perf_counter() - start)
+            say(name, time.perf_counter() - start)
         n = min(len(rows), threads * CHUNKS_PER_THREAD) if threads > 1 else 1
         jobs += [(kernel, np.ascontiguousarray(rows[j::n])) for j in range(n)]  # one layout: one signature
     if threads == 1 or len(jobs) == 1:
