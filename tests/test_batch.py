@@ -2,6 +2,10 @@
 isolated, and the measurement noise (counter-based, so deterministic per run)."""
 
 import dataclasses
+import re
+import subprocess
+import sys
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -227,3 +231,25 @@ def test_max_rise_is_unknown_when_a_channel_never_rises():
     m[M_E0 + CHANNELS.index("psi")] = 0.0  # starting on the reference is not a failure to rise
     rise = run_metrics(m, 0, 0.001)["rise_time"]
     assert rise["max"] == pytest.approx(0.7) and rise["never"] == []
+
+
+def test_the_peer_benchmark_prints_a_line_per_fleet_with_or_without_crazyflow():
+    """benchmarks/peers.py at a tiny size: quadtrack's two rates per fleet, then crazyflow's and the ratios, or
+    one clause saying crazyflow is not installed for that Python (quadtrack does not depend on it)."""
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "peers.py"
+    argv = [sys.executable, str(script), "--vehicles", "2", "--seconds", "0.01", "--repeat", "1"]
+    out = subprocess.run(argv, capture_output=True, text=True, check=True, timeout=600).stdout.splitlines()
+    assert out[0].startswith("vehicle-steps/s (M)") and len(out) == 2
+    ours = r"2 vehicles: quadtrack pid [\d.]+, quadtrack ppstsmc [\d.]+"
+    assert re.fullmatch(ours + r"(; crazyflow is not installed for .*: no comparison|, crazyflow euler .*x)", out[1])
+
+
+def test_a_kernel_closes_over_the_digest_alone():
+    """numba hashes a cached function's closure into its cache key: every kernel's one cell is the sources'
+    digest, a string the same in every process (a compiled function there would miss the cache each time)."""
+    from quadtrack.core.jit import core_digest
+    from quadtrack.simulation.kernel import KERNELS, UNKNOWN
+
+    for runs in (*KERNELS.values(), UNKNOWN):
+        function = getattr(runs, "py_func", runs)
+        assert [c.cell_contents for c in function.__closure__] == [core_digest()]

@@ -50,10 +50,12 @@ CODE_CONTROLLER, CODE_PLANT, CODE_REFERENCE, CODE_DISTURBANCE = (
 """Positions of the codes in a run's codes row, derived from ``Structure``'s fields."""
 
 
-def _runs_of(name, run, sources):
+def _runs_of(name, flown, sources):
     """The kernel ``runs_<name>``: a compiled loop over the runs a batch lists (cached, and releasing the GIL,
-    so ``run_batch``'s threads fly in parallel), each run flown by ``run`` (``_run``'s copy for a controller
-    module). ``sources`` (the core's digest) in its closure keys its cache."""
+    so ``run_batch``'s threads fly in parallel), each run flown by ``flown`` (``_run``'s copy for a controller
+    module), which the kernel's copy holds as its global ``run``. ``sources`` (the core's digest) is its
+    closure's one cell, which numba hashes into the cache key: a cell holding a compiled function would
+    change the key in every process, so the kernel would never load from the cache."""
 
     def runs(
         order, codes, plant, model, params, funnel, ref, dist, sim, x0, noise, seeds, rec_slot, rec, metrics, status
@@ -87,7 +89,7 @@ def _runs_of(name, run, sources):
             )
 
     name = f"runs_{name}"
-    copy = types.FunctionType(runs.__code__, {**runs.__globals__, "run": run}, name, None, runs.__closure__)
+    copy = types.FunctionType(runs.__code__, {**runs.__globals__, "run": flown}, name, None, runs.__closure__)
     copy.__qualname__, copy.__doc__ = name, runs.__doc__  # the qualified name names its cache files
     return kernel_jit(copy)
 
