@@ -13,6 +13,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -52,6 +53,16 @@ def compare(script: str, args: list, baseline: str, rounds: int) -> list:
         results = {src: child(script, args, src) for src in order}
         pairs.append((results[here], results[base]))
     return pairs
+
+
+def timed(f, repeat: int) -> float:
+    """Median wall-clock seconds of ``repeat`` calls of f."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return median(times)
 
 
 def median(values):

@@ -15,7 +15,6 @@ machine.
 
 import argparse
 import json
-import time
 from dataclasses import replace
 
 import baseline  # benchmarks/baseline.py, beside this script
@@ -44,16 +43,6 @@ def runs(n: int):
     return specs, config.simulation.settings()
 
 
-def timed(f, repeat: int) -> float:
-    """Median wall-clock seconds of ``repeat`` calls of f."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
-
-
 def measure(n: int, loop_runs: int, repeat: int) -> dict:
     """Control steps per second: a loop of single runs on one thread, the batch on 1 and 2 threads."""
     import numba
@@ -63,11 +52,13 @@ def measure(n: int, loop_runs: int, repeat: int) -> dict:
     specs, settings = runs(n)
     simulate_batch(specs[:2], settings)  # load or compile the kernel
     numba.set_num_threads(1)
-    loop = timed(lambda: [simulate(s, settings, record=False) for s in specs[:loop_runs]], repeat)
+    loop = baseline.timed(lambda: [simulate(s, settings, record=False) for s in specs[:loop_runs]], repeat)
     rates = {"loop": settings.n_steps * loop_runs / loop}
     for threads in (1, 2):
         numba.set_num_threads(threads)
-        rates[f"batch{threads}"] = settings.n_steps * n / timed(lambda: simulate_batch(specs, settings), repeat)
+        rates[f"batch{threads}"] = (
+            settings.n_steps * n / baseline.timed(lambda: simulate_batch(specs, settings), repeat)
+        )
     return rates
 
 

@@ -21,21 +21,16 @@ import json
 import os
 import subprocess
 import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 
+import baseline  # benchmarks/baseline.py, beside this script
 import numpy as np
 
 
 def _median_time(call, repeat: int) -> float:
-    call()
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        call()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times))
+    call()  # untimed: crazyflow's compilation, quadtrack's kernel load
+    return baseline.timed(call, repeat)
 
 
 def crazyflow_rate(vehicles: int, seconds: float, integrator: str, repeat: int) -> float:

@@ -21,7 +21,6 @@ import time
 from pathlib import Path
 
 import baseline  # benchmarks/baseline.py, beside this script
-import numpy as np
 
 SHORT = {"simulation": {"duration": 0.01}}
 """The short run whose wall time is the overhead: 10 control steps."""
@@ -38,12 +37,8 @@ def measure(controller: str, repeat: int) -> dict:
     first = time.perf_counter()
     short = Config.model_validate({**SHORT, "controller": {"name": controller}})
     quadtrack.simulate(short)
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        quadtrack.simulate(short)
-        times.append(time.perf_counter() - t)
-    return {"import": imported - t0, "first": first - imported, "overhead": float(np.median(times))}
+    overhead = baseline.timed(lambda: quadtrack.simulate(short), repeat)
+    return {"import": imported - t0, "first": first - imported, "overhead": overhead}
 
 
 def main():

@@ -88,10 +88,15 @@ def _runs_of(name, flown, sources):
                 metrics[b],
             )
 
-    name = f"runs_{name}"
-    copy = types.FunctionType(runs.__code__, {**runs.__globals__, "run": flown}, name, None, runs.__closure__)
-    copy.__qualname__, copy.__doc__ = name, runs.__doc__  # the qualified name names its cache files
-    return kernel_jit(copy)
+    return kernel_jit(_copy(runs, f"runs_{name}", run=flown))
+
+
+def _copy(function, name, **names):
+    """A copy of ``function`` called ``name`` whose globals also hold ``names`` (its closure kept); the
+    qualified name names a cached copy's files."""
+    copy = types.FunctionType(function.__code__, {**function.__globals__, **names}, name, None, function.__closure__)
+    copy.__qualname__, copy.__doc__ = name, function.__doc__
+    return copy
 
 
 def _run(codes, plant, model, params, funnel, refp, dist, x0, sigma, seed, dt, nstep, nsub, rec_every, slot, rec, m):
@@ -131,8 +136,7 @@ def _run(codes, plant, model, params, funnel, refp, dist, x0, sigma, seed, dt, n
 
 def _for(module):
     """``_run`` compiled for the controller ``module``: a copy whose global ``controller`` names it."""
-    scope = {**_run.__globals__, "controller": module}
-    return jit(types.FunctionType(_run.__code__, scope, f"run_{module.__name__.rsplit('.', 1)[-1]}"))
+    return jit(_copy(_run, f"run_{module.__name__.rsplit('.', 1)[-1]}", controller=module))
 
 
 @jit
@@ -156,15 +160,15 @@ CHUNKS_PER_THREAD = 8
 that cost unlike (early divergences, longer lags) balance out."""
 
 
-def run_batch(codes, *arrays, threads: int | None = None) -> None:
+def run_batch(codes, *arrays) -> None:
     """Fly a batch: ``codes`` (N, 4) int, each run's ``Structure``, then the arrays of a kernel (``_runs_of``)
     after its ``order`` and ``codes``, from ``plant`` to ``status``, which it fills with ``metrics``.
 
     Each controller's runs go to its kernel in interleaved chunks (a chunk takes every k-th run, so
-    neighbours in a batch, such as a cluster of early divergences, are shared out) on ``threads`` threads
-    (None: numba's thread count). Every run depends on its own rows only, so results do not depend on the
+    neighbours in a batch, such as a cluster of early divergences, are shared out) on numba's thread count of
+    threads. Every run depends on its own rows only, so results do not depend on the
     batch, the chunks or the threads. A controller code no module has ends its runs as non-finite."""
-    threads = threads or numba.get_num_threads()
+    threads = numba.get_num_threads()
     jobs = []
     for code in np.unique(codes[:, CODE_CONTROLLER]):
         kernel, rows = KERNELS.get(int(code), UNKNOWN), np.flatnonzero(codes[:, CODE_CONTROLLER] == code)
